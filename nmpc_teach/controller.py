@@ -1,0 +1,247 @@
+"""The constrained NMPC of Section II: predictor (5)-(6), cost (7), constraints (8)-(11).
+
+The QP is one cvxpy :class:`~cvxpy.Problem`, built once with Parameters for ``CΨ``,
+``CΩ``, ``u(k−1)`` and the reference Υ, and re-solved every step:
+
+.. math:: \\min_{ΔU}\\; \\|L_Q (CΨ + CΩ ΔU − Υ)\\|^2 + \\|L_R ΔU\\|^2
+          \\quad\\text{s.t. (8), (9), (10)},
+
+with ``Q = L_Q'L_Q`` and ``R = L_R'L_R``. This is eq. (7) plus the constant
+``(CΨ−Υ)'Q(CΨ−Υ)``, and it is DPP (``problem.is_dpp()``): writing ``Ω'C'QCΩ`` with Ω a
+Parameter would not be.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cvxpy as cp
+import numpy as np
+
+from .models import Model, _as_scalar, as_state
+from .predictor import Prediction, predict
+from .settings import MPCSettings
+
+__all__ = ["NMPC", "StepResult", "psd_factor"]
+
+OK_STATUSES = ("optimal",)
+
+
+def psd_factor(W):
+    """A matrix ``L`` with ``L'L = W`` for a symmetric PSD ``W`` (via eigh)."""
+    w, V = np.linalg.eigh(W)
+    return np.sqrt(np.clip(w, 0.0, None))[:, None] * V.T
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """What one controller step returns.
+
+    Attributes
+    ----------
+    u : float
+        The input to apply, ``u(k) = u(k−1) + Δu(k)``.
+    du : float
+        The applied move ``Δu(k)``.
+    dU : ndarray (Hu,)
+        The optimal ΔU (zeros when the QP failed and the controller held the input).
+    y_pred : ndarray (Hp,)
+        The predicted outputs ``CΨ + CΩ ΔU`` for that ΔU.
+    status : str
+        ``"optimal"``; ``"plan"`` for a move taken from an earlier plan
+        (``apply_moves > 1``); else the solver's status (``"infeasible"``, ...), in which
+        case the input was held.
+    ok : bool
+        True when ``u`` comes from a converged solution (or its plan).
+    slack : float
+        The largest output-constraint slack ε (0 with hard constraints).
+    cost : float
+        V(k) of eq. (7) (with the slack penalty) at ΔU, NaN when not solved.
+    prediction : Prediction or None
+    """
+
+    u: float
+    du: float
+    dU: np.ndarray
+    y_pred: np.ndarray
+    status: str
+    ok: bool
+    slack: float = 0.0
+    cost: float = float("nan")
+    prediction: Prediction | None = None
+
+
+class NMPC:
+    """Constrained NMPC of Section II, one cvxpy problem built once.
+
+    Parameters
+    ----------
+    model : Model
+        The prediction model.
+    settings : MPCSettings
+        Horizons, weights, bounds, and the behaviour on infeasibility.
+
+    Attributes
+    ----------
+    problem : cvxpy.Problem
+        The QP; ``problem.is_dpp()`` is true.
+    dU : cvxpy.Variable
+        ΔU (length Hu).
+    params : dict of cvxpy.Parameter
+        ``"CPsi"``, ``"COmega"``, ``"u_prev"``, ``"ref"``.
+
+    Examples
+    --------
+    >>> import numpy as np, nmpc_teach as nt
+    >>> model = nt.LinearModel([[1.0, 0.1], [0.0, 1.0]], [0.0, 0.1], [1.0, 0.0])
+    >>> mpc = nt.NMPC(model, nt.MPCSettings(Hp=10, Hu=3, Q=1.0, R=0.1, u_min=-1, u_max=1))
+    >>> res = mpc.step(np.zeros(2), 0.0, np.ones(10))
+    >>> res.status, -1 <= res.u <= 1
+    ('optimal', True)
+    """
+
+    def __init__(self, model: Model, settings: MPCSettings):
+        if not isinstance(model, Model):
+            raise ValueError(f"model must be an nmpc_teach.Model, got {type(model).__name__}")
+        if not isinstance(settings, MPCSettings):
+            raise ValueError(f"settings must be an MPCSettings, got {type(settings).__name__}")
+        self.model = model
+        self.settings = settings
+        self._plan = []
+        self._build()
+
+    @property
+    def Hp(self):
+        return self.settings.Hp
+
+    @property
+    def Hu(self):
+        return self.settings.Hu
+
+    def reset(self):
+        """Forget any stored plan (``apply_moves > 1``)."""
+        self._plan = []
+
+    # -- the problem -------------------------------------------------------------------
+    def _build(self):
+        s = self.settings
+        Hp, Hu = s.Hp, s.Hu
+        self.dU = cp.Variable(Hu, name="dU")
+        CPsi = cp.Parameter(Hp, name="CPsi")
+        COmega = cp.Parameter((Hp, Hu), name="COmega")
+        u_prev = cp.Parameter(name="u_prev")
+        ref = cp.Parameter(Hp, name="ref")
+        self.params = {"CPsi": CPsi, "COmega": COmega, "u_prev": u_prev, "ref": ref}
+        Lq, Lr = psd_factor(s.Qm), psd_factor(s.Rm)
+        Y = CPsi + COmega @ self.dU
+        cost = cp.sum_squares(Lq @ (Y - ref)) + cp.sum_squares(Lr @ self.dU)
+        cons = []
+        U = u_prev + np.tril(np.ones((Hu, Hu))) @ self.dU          # eq. (3)
+        if s.u_min is not None:
+            cons.append(U >= s.u_min)                                # (8)
+        if s.u_max is not None:
+            cons.append(U <= s.u_max)
+        if s.du_min is not None:
+            cons.append(self.dU >= s.du_min)                         # (10)
+        if s.du_max is not None:
+            cons.append(self.dU <= s.du_max)
+        self.eps = None
+        if s.has_output_bounds:                                      # (9)
+            lo = hi = 0
+            if s.soft_output:
+                self.eps = cp.Variable(Hp, name="eps", nonneg=True)
+                lo = hi = self.eps
+                cost = cost + s.soft_penalty * cp.sum(self.eps) + s.soft_quadratic * cp.sum_squares(self.eps)
+            if s.y_min is not None:
+                cons.append(Y >= s.y_min - lo)
+            if s.y_max is not None:
+                cons.append(Y <= s.y_max + hi)
+        self.problem = cp.Problem(cp.Minimize(cost), cons)
+        if not self.problem.is_dpp():  # pragma: no cover - a guard against later edits
+            raise RuntimeError("the MPC problem is not DPP")
+
+    # -- one step ----------------------------------------------------------------------
+    def predict(self, x, u_prev, model=None):
+        """The prediction (5)-(6) at ``x(k)`` with this controller's horizons and method."""
+        s = self.settings
+        return predict(self.model if model is None else model, x, u_prev, s.Hp, s.Hu, s.method)
+
+    def _reference(self, reference):
+        Hp = self.settings.Hp
+        r = np.asarray(reference, dtype=float)
+        if r.ndim == 0:
+            r = np.full(Hp, float(r))
+        r = r.reshape(-1)
+        if r.shape != (Hp,):
+            raise ValueError(f"reference must have Hp={Hp} entries r(k+1)...r(k+Hp), got shape {r.shape}")
+        if not np.all(np.isfinite(r)):
+            raise ValueError(f"reference must be finite, got {r!r}")
+        return r
+
+    def solve(self, prediction: Prediction, u_prev, reference):
+        """Solve the QP for a given prediction. Returns ``(dU or None, slack, status)``."""
+        p = self.params
+        p["CPsi"].value = prediction.CPsi
+        p["COmega"].value = prediction.COmega
+        p["u_prev"].value = float(u_prev)
+        p["ref"].value = reference
+        try:
+            self.problem.solve(solver=self.settings.solver, enforce_dpp=True)
+            status = self.problem.status
+        except cp.error.SolverError as exc:
+            status = f"solver_error: {exc}"
+        dU = self.dU.value
+        if status not in OK_STATUSES or dU is None or not np.all(np.isfinite(dU)):
+            return None, 0.0, str(status)
+        slack = 0.0 if self.eps is None else float(np.max(self.eps.value, initial=0.0))
+        return np.array(dU, dtype=float), max(slack, 0.0), status
+
+    def step(self, x, u_prev, reference, model=None):
+        """One receding-horizon step.
+
+        Parameters
+        ----------
+        x : array_like, shape (m,)
+            The current state ``x(k)``, measured or estimated.
+        u_prev : float
+            ``u(k−1)``.
+        reference : float or array_like, shape (Hp,)
+            ``Υ = r(k+1) ... r(k+Hp)`` (a scalar is held over the horizon).
+        model : Model, optional
+            Predict with this model instead of ``self.model`` (for Section IV's
+            corrected model).
+
+        Returns
+        -------
+        StepResult
+
+        Raises
+        ------
+        ValueError
+            On a state, input or reference of the wrong shape or not finite.
+        RuntimeError
+            When the QP fails and ``on_infeasible="raise"``.
+        """
+        s = self.settings
+        mdl = self.model if model is None else model
+        x = as_state(x, mdl.m, "x")
+        u_prev = _as_scalar(u_prev, "u_prev")
+        r = self._reference(reference)
+        if self._plan:
+            du = self._plan.pop(0)
+            return StepResult(u_prev + du, du, np.array([du]), np.full(s.Hp, np.nan), "plan", True)
+        pred = self.predict(x, u_prev, mdl)
+        dU, slack, status = self.solve(pred, u_prev, r)
+        if dU is None:
+            if s.on_infeasible == "raise":
+                raise RuntimeError(f"MPC QP not solved: status {status!r} at x={x!r}, u_prev={u_prev!r}")
+            dU = np.zeros(s.Hu)
+            return StepResult(u_prev, 0.0, dU, pred.outputs(dU), status, False, 0.0, float("nan"), pred)
+        self._plan = [float(v) for v in dU[1:s.apply_moves]]
+        y_pred = pred.outputs(dU)
+        e = y_pred - r
+        cost = float(e @ s.Qm @ e + dU @ s.Rm @ dU)
+        if self.eps is not None:
+            ev = np.asarray(self.eps.value)
+            cost += float(s.soft_penalty * ev.sum() + s.soft_quadratic * ev @ ev)
+        return StepResult(u_prev + float(dU[0]), float(dU[0]), dU, y_pred, status, True, slack, cost, pred)

@@ -1,0 +1,144 @@
+"""Slider dashboards: one figure, re-drawn in place by one callback.
+
+Every dashboard of the collection is a :class:`Dashboard`: a dict of ipywidgets
+controls (sliders with ``continuous_update=False``, checkboxes, dropdowns), one
+matplotlib figure created once, and a :meth:`Dashboard.draw` method that redraws the
+axes and returns a short text of the numbers it computed. :meth:`Dashboard.update` is
+the slider callback; it is a plain method so that tests can call it at the ends of every
+control's range (:func:`control_extremes`) — an exception inside a widget callback
+would not fail a notebook run.
+
+The figure is rendered to PNG into an ``ipywidgets.Image``, so the plot that changes is
+an ordinary widget value (a browser test can watch it) and no matplotlib backend is
+needed.
+"""
+
+from __future__ import annotations
+
+import io
+import itertools
+
+import ipywidgets as widgets
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+__all__ = ["Dashboard", "control_extremes", "slider", "int_slider"]
+
+
+def slider(value, min, max, step, description, readout_format=".3g"):
+    """A FloatSlider with ``continuous_update=False`` (simulations run on release)."""
+    return widgets.FloatSlider(value=value, min=min, max=max, step=step, description=description,
+                               continuous_update=False, readout_format=readout_format,
+                               style={"description_width": "initial"})
+
+
+def int_slider(value, min, max, description, step=1):
+    """An IntSlider with ``continuous_update=False``."""
+    return widgets.IntSlider(value=value, min=min, max=max, step=step, description=description,
+                             continuous_update=False, style={"description_width": "initial"})
+
+
+class Dashboard:
+    """Base class: controls, one figure, one callback.
+
+    Parameters
+    ----------
+    controls : dict of str to ipywidgets.ValueWidget
+        The controls; their names are the keyword arguments of :meth:`draw`.
+    nrows, ncols : int
+        The subplot grid of the one figure.
+    figsize : tuple
+        Figure size in inches.
+    dpi : int
+        Resolution of the rendered PNG.
+
+    Subclasses implement ``draw(**values) -> str``: clear and redraw ``self.axes``,
+    return a short HTML/text summary of the computed numbers.
+    """
+
+    def __init__(self, controls, nrows=1, ncols=1, figsize=(9, 4), dpi=90, **subplot_kw):
+        self.controls = dict(controls)
+        self.fig = Figure(figsize=figsize, layout="constrained")
+        FigureCanvasAgg(self.fig)
+        self.axes = self.fig.subplots(nrows, ncols, squeeze=False, **subplot_kw).ravel()
+        self.dpi = dpi
+        self.image = widgets.Image(format="png")
+        self.text = widgets.HTML()
+        self.summary = ""
+        self._wired = False
+        self._box = None
+
+    # -- to be written by subclasses ---------------------------------------------------
+    def draw(self, **values):  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    # -- the callback ------------------------------------------------------------------
+    def values(self):
+        """The controls' current values."""
+        return {name: w.value for name, w in self.controls.items()}
+
+    def update(self, **values):
+        """Redraw for the given control values (missing ones: the controls' values).
+
+        Returns the summary text. Unknown names raise ``ValueError``.
+        """
+        unknown = set(values) - set(self.controls)
+        if unknown:
+            raise ValueError(f"unknown control(s) {sorted(unknown)}; known: {sorted(self.controls)}")
+        vals = {**self.values(), **values}
+        for ax in self.axes:
+            ax.clear()
+        self.summary = self.draw(**vals) or ""
+        buf = io.BytesIO()
+        self.fig.savefig(buf, format="png", dpi=self.dpi)
+        self.image.value = buf.getvalue()
+        self.text.value = self.summary
+        return self.summary
+
+    def _on_change(self, change):
+        self.update()
+
+    def widget(self):
+        """The dashboard as one widget; the first draw happens here, outside any callback."""
+        if self._box is None:
+            self.update()
+            for w in self.controls.values():
+                w.observe(self._on_change, names="value")
+            rows = [widgets.HBox(list(c)) for c in _chunks(list(self.controls.values()), 3)]
+            self._box = widgets.VBox(rows + [self.image, self.text])
+        return self._box
+
+    def _ipython_display_(self):
+        from IPython.display import display
+        display(self.widget())
+
+
+def _chunks(seq, n):
+    return [seq[i:i + n] for i in range(0, len(seq), n)]
+
+
+def _ends(w):
+    if hasattr(w, "options") and w.options:
+        opts = [o[1] if isinstance(o, tuple) else o for o in w.options]
+        return list(opts)
+    if isinstance(w.value, bool):
+        return [False, True]
+    if hasattr(w, "min") and hasattr(w, "max"):
+        return [w.min, w.max]
+    return [w.value]
+
+
+def control_extremes(dashboard):
+    """Yield control-value dicts: each control at each end of its range, the others at
+    their defaults, and all controls at their low ends and at their high ends together.
+
+    Used by the tests to call every slider callback at the ends of its range.
+    """
+    defaults = dashboard.values()
+    ends = {name: _ends(w) for name, w in dashboard.controls.items()}
+    for name, vals in ends.items():
+        for v in vals:
+            yield {**defaults, name: v}
+    yield {name: vals[0] for name, vals in ends.items()}
+    yield {name: vals[-1] for name, vals in ends.items()}

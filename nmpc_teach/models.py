@@ -1,0 +1,292 @@
+"""Discrete-time SISO models in state-dependent-coefficient form.
+
+Every model of the collection is written as
+
+.. math::  x(k+1) = f(x(k)) + G(x(k))\\,x(k) + b(x(k))\\,u(k), \\qquad y(k) = C x(k),
+
+(see the design notes). The paper's classes of Section II map onto it as
+
+* linear systems: ``f = 0``, ``G = A``, ``b = B``;
+* strict-feedback systems (form (2), Sections III and IV):
+  ``x_i(k+1) = f_i(x) + g_i(x) x_{i+1}``, ``x_m(k+1) = f_m(x) + g_m(x) u``, so
+  ``G`` carries ``g_1 ... g_{m-1}`` on its superdiagonal (plus any constant
+  linear coupling) and ``b = g_m e_m``.
+
+The coefficient ``g_i`` of row ``i`` multiplies the row's *channel*: ``x_{i+1}``
+for ``i < m`` and ``u`` for ``i = m``. Section IV corrects ``f_i`` and ``g_i``;
+:meth:`Model.corrected` applies such a correction.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+__all__ = ["Model", "LinearModel", "StrictFeedbackModel", "as_state"]
+
+
+def as_state(x, m, name="x"):
+    """Return ``x`` as a finite float array of length ``m``.
+
+    Parameters
+    ----------
+    x : array_like
+        The candidate state.
+    m : int
+        The expected length.
+    name : str
+        The name used in the error message.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` has the wrong shape or non-finite entries.
+    """
+    arr = np.asarray(x, dtype=float)
+    if arr.ndim == 0 and m == 1:
+        arr = arr.reshape(1)
+    if arr.shape != (m,):
+        raise ValueError(f"{name} must have shape ({m},), got shape {arr.shape}: {x!r}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, got {arr!r}")
+    return arr
+
+
+def _as_scalar(u, name="u"):
+    arr = np.asarray(u, dtype=float)
+    if arr.size != 1:
+        raise ValueError(f"{name} must be a scalar (SISO), got shape {arr.shape}: {u!r}")
+    val = float(arr.reshape(()))
+    if not np.isfinite(val):
+        raise ValueError(f"{name} must be finite, got {val!r}")
+    return val
+
+
+class Model:
+    """A SISO model ``x(k+1) = f(x) + G(x) x + b(x) u``, ``y = C x``.
+
+    Parameters
+    ----------
+    f : callable
+        ``f(x) -> array (m,)``, the part of the step not multiplied by a state or the input.
+    G : callable or array_like
+        ``G(x) -> array (m, m)``, the state-dependent coefficient of the state
+        (a constant matrix is accepted).
+    b : callable or array_like
+        ``b(x) -> array (m,)``, the state-dependent input coefficient (a constant
+        vector is accepted).
+    C : array_like
+        The output row ``C_y`` of length ``m``: ``y = C x``.
+    m : int, optional
+        The state dimension; inferred from ``C`` when omitted.
+    jacobian : callable, optional
+        ``jacobian(x, u) -> (A, B)``, the exact Jacobians of :meth:`step` with respect
+        to ``x`` (m x m) and ``u`` (m,). When omitted, :meth:`jacobian` uses central
+        finite differences (step ``1e-6``, relative to the size of the argument).
+    name : str, optional
+        A label used in plots and messages.
+    """
+
+    def __init__(self, f, G, b, C, m=None, jacobian=None, name="model"):
+        self.C = np.asarray(C, dtype=float).reshape(-1)
+        self.m = int(m) if m is not None else self.C.size
+        if self.C.shape != (self.m,):
+            raise ValueError(f"C must have length m={self.m}, got shape {self.C.shape}")
+        if not np.all(np.isfinite(self.C)):
+            raise ValueError(f"C must be finite, got {self.C!r}")
+        self._f = f if callable(f) else _const(np.asarray(f, float).reshape(self.m))
+        self._G = G if callable(G) else _const(np.asarray(G, float).reshape(self.m, self.m))
+        self._b = b if callable(b) else _const(np.asarray(b, float).reshape(self.m))
+        self._jacobian = jacobian
+        self.name = name
+
+    # -- coefficients -----------------------------------------------------------------
+    def f(self, x):
+        """The free term ``f(x)`` (length m)."""
+        return np.asarray(self._f(x), dtype=float).reshape(self.m)
+
+    def G(self, x):
+        """The state coefficient ``G(x)`` (m x m)."""
+        return np.asarray(self._G(x), dtype=float).reshape(self.m, self.m)
+
+    def b(self, x):
+        """The input coefficient ``b(x)`` (length m)."""
+        return np.asarray(self._b(x), dtype=float).reshape(self.m)
+
+    def coefficients(self, x):
+        """Return ``(f(x), G(x), b(x))`` at one state."""
+        return self.f(x), self.G(x), self.b(x)
+
+    # -- simulation ---------------------------------------------------------------------
+    def step(self, x, u):
+        """One step of the model: ``x(k+1) = f(x) + G(x) x + b(x) u``.
+
+        Parameters
+        ----------
+        x : array_like, shape (m,)
+            The state ``x(k)``.
+        u : float
+            The input ``u(k)``.
+
+        Returns
+        -------
+        numpy.ndarray, shape (m,)
+            The next state ``x(k+1)``.
+        """
+        x = np.asarray(x, dtype=float)
+        return self.f(x) + self.G(x) @ x + self.b(x) * float(u)
+
+    def output(self, x):
+        """The output ``y = C x`` (a float)."""
+        return float(self.C @ np.asarray(x, dtype=float))
+
+    def __call__(self, x, u, k=None):
+        """Plant protocol of :func:`nmpc_teach.simulate`: ``plant(x, u, k) -> x_next``."""
+        return self.step(x, u)
+
+    def jacobian(self, x, u):
+        """Jacobians of :meth:`step`: ``(dx+/dx (m x m), dx+/du (m,))``.
+
+        Uses the analytic ``jacobian`` given to the constructor, else central finite
+        differences.
+        """
+        x = np.asarray(x, dtype=float)
+        if self._jacobian is not None:
+            A, B = self._jacobian(x, float(u))
+            return np.asarray(A, float).reshape(self.m, self.m), np.asarray(B, float).reshape(self.m)
+        A = np.empty((self.m, self.m))
+        for j in range(self.m):
+            h = 1e-6 * max(1.0, abs(x[j]))
+            e = np.zeros(self.m)
+            e[j] = h
+            A[:, j] = (self.step(x + e, u) - self.step(x - e, u)) / (2 * h)
+        h = 1e-6 * max(1.0, abs(float(u)))
+        B = (self.step(x, u + h) - self.step(x, u - h)) / (2 * h)
+        return A, B
+
+    # -- Section IV ---------------------------------------------------------------------
+    def channel(self, x, u):
+        """The channel of each row, ``[x_2, ..., x_m, u]`` (Section IV, matrix ``B_i``)."""
+        x = np.asarray(x, dtype=float)
+        return np.append(x[1:], float(u))
+
+    def corrected(self, delta_f, delta_g):
+        """Return the model with Section IV's corrections applied.
+
+        ``f_i -> f_i + delta_f[i]`` and the channel coefficient of row ``i``
+        (``G[i, i+1]`` for ``i < m``, ``b[m]`` for the last row) ``-> g_i + delta_g[i]``.
+
+        Parameters
+        ----------
+        delta_f, delta_g : array_like, shape (m,)
+            The corrections ``Δf_i`` and ``Δg_i`` (Assumption 1), held constant.
+
+        Returns
+        -------
+        Model
+            A new model; this one is unchanged.
+        """
+        df = as_state(delta_f, self.m, "delta_f")
+        dg = as_state(delta_g, self.m, "delta_g")
+        dG = np.diag(dg[:-1], 1) if self.m > 1 else np.zeros((1, 1))
+        db = np.zeros(self.m)
+        db[-1] = dg[-1]
+        base = self
+        jac = None
+        if self._jacobian is not None:
+            def jac(x, u):
+                A, B = base.jacobian(x, u)
+                return A + dG, B + db
+        return Model(lambda x: base.f(x) + df, lambda x: base.G(x) + dG,
+                     lambda x: base.b(x) + db, self.C, m=self.m, jacobian=jac,
+                     name=f"{self.name} (corrected)")
+
+    def __repr__(self):
+        return f"{type(self).__name__}(name={self.name!r}, m={self.m})"
+
+
+def _const(value):
+    def fn(x):
+        return value
+    return fn
+
+
+class LinearModel(Model):
+    """A linear model ``x(k+1) = A x + B u``, ``y = C x`` (the paper's first class).
+
+    Parameters
+    ----------
+    A : array_like, shape (m, m)
+    B : array_like, shape (m,) or (m, 1)
+    C : array_like, shape (m,) or (1, m)
+    name : str, optional
+    """
+
+    def __init__(self, A, B, C, name="linear"):
+        A = np.atleast_2d(np.asarray(A, dtype=float))
+        m = A.shape[0]
+        if A.shape != (m, m):
+            raise ValueError(f"A must be square, got shape {A.shape}")
+        B = np.asarray(B, dtype=float).reshape(-1)
+        if B.shape != (m,):
+            raise ValueError(f"B must have {m} entries (SISO), got shape {np.shape(B)}")
+        C = np.asarray(C, dtype=float).reshape(-1)
+        if C.shape != (m,):
+            raise ValueError(f"C must have {m} entries (SISO), got shape {C.shape}")
+        for nm, v in (("A", A), ("B", B)):
+            if not np.all(np.isfinite(v)):
+                raise ValueError(f"{nm} must be finite, got {v!r}")
+        self.A, self.B = A, B
+        zero = np.zeros(m)
+        super().__init__(_const(zero), _const(A), _const(B), C, m=m,
+                         jacobian=lambda x, u: (A, B), name=name)
+
+
+class StrictFeedbackModel(Model):
+    """A strict-feedback model (form (2), Sections III-IV).
+
+    .. math::  x_i(k+1) = f_i(x) + g_i(x)\\,x_{i+1}(k) + (L x)_i, \\quad i < m, \\qquad
+               x_m(k+1) = f_m(x) + g_m(x)\\,u(k) + (L x)_m, \\qquad y = C x.
+
+    Parameters
+    ----------
+    f : callable
+        ``f(x) -> array (m,)``: the nonlinear free terms ``f_i``.
+    g : callable
+        ``g(x) -> array (m,)``: the channel coefficients ``g_1 ... g_m``.
+    C : array_like, shape (m,)
+        The output row.
+    linear : array_like, shape (m, m), optional
+        Constant linear couplings (the ``c_im x_m`` of form (2), the linear part of
+        Example 1). They go into ``G``, not into ``f``, so that the predictor keeps
+        the input's effect through them.
+    jacobian : callable, optional
+        Exact Jacobians of the step, see :class:`Model`.
+    name : str, optional
+    """
+
+    def __init__(self, f, g, C, linear=None, jacobian=None, name="strict-feedback"):
+        C = np.asarray(C, dtype=float).reshape(-1)
+        m = C.size
+        L = np.zeros((m, m)) if linear is None else np.asarray(linear, dtype=float)
+        if L.shape != (m, m):
+            raise ValueError(f"linear must have shape ({m}, {m}), got {L.shape}")
+        self.linear = L
+        self._fs, self._gs = f, g
+        em = np.zeros(m)
+        em[-1] = 1.0
+
+        def G(x):
+            gv = np.asarray(g(x), dtype=float).reshape(m)
+            return L + np.diag(gv[:-1], 1)
+
+        def b(x):
+            return np.asarray(g(x), dtype=float).reshape(m)[-1] * em
+
+        super().__init__(f, G, b, C, m=m, jacobian=jacobian, name=name)
+
+    def g(self, x):
+        """The channel coefficients ``g_1(x) ... g_m(x)``."""
+        return np.asarray(self._gs(x), dtype=float).reshape(self.m)

@@ -1,0 +1,228 @@
+"""The predictor ``X = Ψ + Ω ΔU`` of eq. (5) and ``Y = CΨ + CΩ ΔU`` of eq. (6).
+
+The input over the horizon follows the input-rate parametrisation (3)-(4):
+``u(k+j) = u(k-1) + Σ_{p≤min(j, Hu-1)} Δu(k+p)``. Writing that as ``U = u(k-1) 1 + T ΔU``
+with the ``Hp x Hu`` matrix ``T`` of :func:`input_map`, the prediction propagates
+
+* the nominal trajectory ``x̄(j+1) = step(x̄(j), u(k-1))`` (this is Ψ, since ``ΔU = 0``
+  holds every input at ``u(k-1)``), and
+* the sensitivity ``S(j+1) = A_j S(j) + B_j T[j]`` (this is Ω, block row ``j``).
+
+``method="paper"`` takes ``A_j = G(x̄(j))`` and ``B_j = b(x̄(j))``: the coefficients of the
+state-dependent form frozen along the nominal trajectory, the paper's rule of replacing
+``u(k), ..., u(k+j-2)`` by ``u(k-1)`` inside ``F`` and ``G`` of eq. (1).
+``method="linearized"`` takes the full Jacobians of the step along the same trajectory
+(successive linearisation): same Ψ, different Ω.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .models import Model, _as_scalar, as_state
+
+__all__ = ["Prediction", "predict", "input_map", "prediction_error", "nonaffinity",
+           "simulate_inputs"]
+
+METHODS = ("paper", "linearized")
+
+
+def check_horizons(Hp, Hu):
+    """Validate the horizons ``1 ≤ Hu ≤ Hp``; return them as ints."""
+    for name, v in (("Hp", Hp), ("Hu", Hu)):
+        if isinstance(v, bool) or not float(v).is_integer():
+            raise ValueError(f"{name} must be an integer, got {v!r}")
+        if int(v) < 1:
+            raise ValueError(f"{name} must be at least 1, got {v!r}")
+    if int(Hu) > int(Hp):
+        raise ValueError(f"Hu must not exceed Hp, got Hu={Hu!r} > Hp={Hp!r}")
+    return int(Hp), int(Hu)
+
+
+def input_map(Hp, Hu):
+    """The ``Hp x Hu`` matrix ``T`` with ``U = u(k-1) 1 + T ΔU`` (eq. 3-4).
+
+    Row ``j`` (input ``u(k+j)``) has ones in columns ``0 ... min(j, Hu-1)``.
+    """
+    Hp, Hu = check_horizons(Hp, Hu)
+    T = np.zeros((Hp, Hu))
+    for j in range(Hp):
+        T[j, : min(j, Hu - 1) + 1] = 1.0
+    return T
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """The result of :func:`predict`.
+
+    Attributes
+    ----------
+    Psi : ndarray, shape (m*Hp,)
+        Ψ of eq. (5): ``[x(k+1); ...; x(k+Hp)]`` with every input held at ``u(k-1)``.
+    Omega : ndarray, shape (m*Hp, Hu)
+        Ω of eq. (5).
+    CPsi : ndarray, shape (Hp,)
+        ``CΨ`` of eq. (6).
+    COmega : ndarray, shape (Hp, Hu)
+        ``CΩ`` of eq. (6).
+    Hp, Hu, m : int
+    method : str
+    """
+
+    Psi: np.ndarray
+    Omega: np.ndarray
+    CPsi: np.ndarray
+    COmega: np.ndarray
+    Hp: int
+    Hu: int
+    m: int
+    method: str
+
+    def states(self, dU):
+        """Predicted states ``X = Ψ + Ω ΔU`` reshaped to ``(Hp, m)``."""
+        dU = np.asarray(dU, dtype=float).reshape(self.Hu)
+        return (self.Psi + self.Omega @ dU).reshape(self.Hp, self.m)
+
+    def outputs(self, dU):
+        """Predicted outputs ``Y = CΨ + CΩ ΔU`` (length Hp)."""
+        dU = np.asarray(dU, dtype=float).reshape(self.Hu)
+        return self.CPsi + self.COmega @ dU
+
+
+def predict(model: Model, x, u_prev, Hp, Hu, method="paper"):
+    """Build Ψ and Ω of eq. (5) and ``CΨ, CΩ`` of eq. (6) at the state ``x(k)``.
+
+    Parameters
+    ----------
+    model : Model
+        The prediction model.
+    x : array_like, shape (m,)
+        The current state ``x(k)`` (measured or estimated).
+    u_prev : float
+        The input ``u(k-1)``.
+    Hp, Hu : int
+        Prediction and control horizons, ``1 ≤ Hu ≤ Hp``.
+    method : {"paper", "linearized"}
+        ``"paper"``: coefficients ``G, b`` frozen along the nominal trajectory;
+        ``"linearized"``: full Jacobians along it.
+
+    Returns
+    -------
+    Prediction
+
+    Notes
+    -----
+    The prediction is exact wherever the true trajectory is affine in ΔU: for linear
+    models at any ``Hp``; for a nonlinear model up to the step at which the input first
+    reaches an argument of a nonlinear term. Use :func:`prediction_error` and
+    :func:`nonaffinity` to measure where that is.
+    """
+    Hp, Hu = check_horizons(Hp, Hu)
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    m = model.m
+    xbar = as_state(x, m, "x")
+    u_prev = _as_scalar(u_prev, "u_prev")
+    T = input_map(Hp, Hu)
+    Psi = np.empty((Hp, m))
+    Omega = np.empty((Hp, m, Hu))
+    S = np.zeros((m, Hu))
+    for j in range(Hp):
+        if method == "paper":
+            f, A, B = model.coefficients(xbar)
+            xnext = f + A @ xbar + B * u_prev
+        else:
+            A, B = model.jacobian(xbar, u_prev)
+            xnext = model.step(xbar, u_prev)
+        S = A @ S + np.outer(B, T[j])
+        Psi[j] = xnext
+        Omega[j] = S
+        xbar = xnext
+    Psi = Psi.reshape(Hp * m)
+    Omega = Omega.reshape(Hp * m, Hu)
+    Cbig = np.kron(np.eye(Hp), model.C)
+    return Prediction(Psi, Omega, Cbig @ Psi, Cbig @ Omega, Hp, Hu, m, method)
+
+
+def simulate_inputs(model: Model, x, u_prev, dU, Hp):
+    """Simulate the model over ``Hp`` steps with the inputs (3)-(4) built from ``ΔU``.
+
+    Returns the states ``x(k+1) ... x(k+Hp)`` as an array ``(Hp, m)``.
+    """
+    dU = np.asarray(dU, dtype=float).reshape(-1)
+    U = float(u_prev) + input_map(Hp, dU.size) @ dU
+    xs = np.empty((Hp, model.m))
+    xc = as_state(x, model.m, "x")
+    for j in range(Hp):
+        xc = model.step(xc, U[j])
+        xs[j] = xc
+    return xs
+
+
+def _random_dU(rng, n, Hu, scale):
+    return scale * rng.uniform(-1.0, 1.0, size=(n, Hu))
+
+
+def prediction_error(model, x, u_prev, Hp, Hu, method="paper", scale=1.0, samples=20, seed=0):
+    """Largest state error of the prediction against simulation, per horizon step.
+
+    Parameters
+    ----------
+    model : Model
+    x : array_like, shape (m,)
+    u_prev : float
+    Hp, Hu : int
+    method : {"paper", "linearized"}
+    scale : float
+        ΔU is drawn uniformly from ``[-scale, scale]^Hu``.
+    samples : int
+        Number of random ΔU.
+    seed : int
+        Seed of the random generator.
+
+    Returns
+    -------
+    ndarray, shape (Hp,)
+        ``max over samples of ‖x_pred(k+j) − x_sim(k+j)‖_inf`` for ``j = 1 ... Hp``.
+    """
+    pred = predict(model, x, u_prev, Hp, Hu, method)
+    rng = np.random.default_rng(seed)
+    err = np.zeros(pred.Hp)
+    for dU in _random_dU(rng, samples, pred.Hu, scale):
+        diff = pred.states(dU) - simulate_inputs(model, x, u_prev, dU, pred.Hp)
+        err = np.maximum(err, np.max(np.abs(diff), axis=1))
+    return err
+
+
+def nonaffinity(model, x, u_prev, Hp, Hu, scale=1.0, samples=20, seed=0):
+    """How far the true trajectory is from affine in ΔU, per horizon step.
+
+    For an affine map ``g``, ``g(a) + g(b) − 2 g((a+b)/2) = 0``. This returns, for each
+    ``j = 1 ... Hp``, the largest ``‖x_j(a) + x_j(b) − 2 x_j((a+b)/2)‖_inf`` over random
+    pairs ``a, b`` in ``[-scale, scale]^Hu``. It does not use any predictor: a zero
+    here means an exact affine predictor exists at that step.
+
+    Parameters
+    ----------
+    model : Model
+    x : array_like, shape (m,)
+    u_prev : float
+    Hp, Hu : int
+    scale : float
+    samples : int
+    seed : int
+
+    Returns
+    -------
+    ndarray, shape (Hp,)
+    """
+    Hp, Hu = check_horizons(Hp, Hu)
+    rng = np.random.default_rng(seed)
+    err = np.zeros(Hp)
+    for a, b in zip(_random_dU(rng, samples, Hu, scale), _random_dU(rng, samples, Hu, scale)):
+        d = (simulate_inputs(model, x, u_prev, a, Hp) + simulate_inputs(model, x, u_prev, b, Hp)
+             - 2 * simulate_inputs(model, x, u_prev, (a + b) / 2, Hp))
+        err = np.maximum(err, np.max(np.abs(d), axis=1))
+    return err

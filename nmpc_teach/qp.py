@@ -1,0 +1,226 @@
+"""The QP of Section II written out with numpy: cost (7) and constraints (8)-(11).
+
+The controller (:class:`nmpc_teach.NMPC`) defines the same QP once in cvxpy; the
+explicit matrices here are for teaching and for checking it:
+
+* :func:`range_matrices` builds the paper's ``E = [E, e]``, ``F = [F_1 ... F_Hu, f]`` and
+  ``G = [Φ, g]`` for range constraints, so that ``E [ΔU; 1] ≤ 0``, ``F [U; 1] ≤ 0``,
+  ``G [Y; 1] ≤ 0``;
+* :func:`stacked_constraints` builds the one matrix inequality (11) in ΔU;
+* :func:`qp_matrices` builds ``H = Ω'C'QCΩ + R`` and ``c = Ω'C'Q(CΨ − Υ)`` of eq. (7), so
+  that ``V(k) = ΔU'HΔU + 2c'ΔU + const``, with the soft-constraint slacks if asked;
+* :func:`solve_qp_enumeration` is an independent, exact solver for small QPs
+  (it tries every active set), used in tests and in notebook 02.
+
+A note on scaling: the paper divides each range row by its bound
+(``∓ΔU/Δu_min ± 1 ≤ 0``), which fails for a bound of zero. Here each row is written as
+``-ΔU + Δu_min ≤ 0`` and ``ΔU − Δu_max ≤ 0``: the same set, each row multiplied by a
+positive number.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import combinations
+
+import numpy as np
+
+from .predictor import Prediction, input_map
+from .settings import MPCSettings, weight_matrix
+
+__all__ = ["RangeMatrices", "range_matrices", "stacked_constraints", "qp_matrices",
+           "QPData", "solve_qp_enumeration", "qp_cost"]
+
+
+@dataclass(frozen=True)
+class RangeMatrices:
+    """The paper's constraint matrices for range constraints (Section II).
+
+    ``E`` acts on ``[ΔU; 1]`` (``n_e x (Hu+1)``), ``F`` on ``[U; 1]`` (``n_f x (Hu+1)``),
+    ``G`` on ``[Y; 1]`` (``n_g x (Hp+1)``). Sides with no bound have no rows.
+    """
+
+    E: np.ndarray
+    F: np.ndarray
+    G: np.ndarray
+
+
+def _range_rows(n, lo, hi):
+    rows = []
+    if lo is not None:
+        rows.append(np.hstack([-np.eye(n), np.full((n, 1), lo)]))
+    if hi is not None:
+        rows.append(np.hstack([np.eye(n), np.full((n, 1), -hi)]))
+    if not rows:
+        return np.zeros((0, n + 1))
+    # interleave so that rows 2i, 2i+1 belong to element i, as printed in the paper
+    M = np.vstack(rows)
+    if len(rows) == 2:
+        order = np.ravel(np.column_stack([np.arange(n), n + np.arange(n)]))
+        M = M[order]
+    return M
+
+
+def range_matrices(settings: MPCSettings):
+    """The matrices ``E``, ``F``, ``G`` of Section II for the settings' range constraints.
+
+    Parameters
+    ----------
+    settings : MPCSettings
+
+    Returns
+    -------
+    RangeMatrices
+    """
+    s = settings
+    return RangeMatrices(E=_range_rows(s.Hu, s.du_min, s.du_max),
+                         F=_range_rows(s.Hu, s.u_min, s.u_max),
+                         G=_range_rows(s.Hp, s.y_min, s.y_max))
+
+
+def stacked_constraints(settings: MPCSettings, prediction: Prediction, u_prev):
+    """The stacked inequality (11): ``A ΔU ≤ b``.
+
+    ``A = [𝓕; ΦCΩ; E]`` and ``b = [−𝓕_1 u(k−1) − f; −ΦCΨ − g; −e]``, where
+    ``𝓕_i = Σ_{j≥i} F_j`` (eq. 8), built from :func:`range_matrices`.
+
+    Parameters
+    ----------
+    settings : MPCSettings
+    prediction : Prediction
+        Supplies ``CΨ`` and ``CΩ`` (eq. 6).
+    u_prev : float
+        ``u(k−1)``.
+
+    Returns
+    -------
+    A : ndarray, shape (n, Hu)
+    b : ndarray, shape (n,)
+    """
+    M = range_matrices(settings)
+    Hu = settings.Hu
+    # (8): F [U; 1] with U = u(k-1) 1 + L ΔU, L lower-triangular ones
+    Fcols, f = M.F[:, :Hu], M.F[:, Hu]
+    L = np.tril(np.ones((Hu, Hu)))
+    F_script = Fcols @ L                  # column i = sum_{j>=i} F_j
+    F1 = Fcols.sum(axis=1)                # 𝓕_1
+    # (9): Φ (CΨ + CΩ ΔU) + g ≤ 0
+    Phi, g = M.G[:, :-1], M.G[:, -1]
+    # (10): E ΔU + e ≤ 0
+    E, e = M.E[:, :Hu], M.E[:, Hu]
+    A = np.vstack([F_script, Phi @ prediction.COmega, E])
+    b = np.concatenate([-F1 * float(u_prev) - f, -Phi @ prediction.CPsi - g, -e])
+    return A, b
+
+
+@dataclass(frozen=True)
+class QPData:
+    """``min ½ z'Pz + q'z`` s.t. ``A z ≤ b``, with ``z = [ΔU; ε]`` (ε only when soft).
+
+    ``P = 2H`` and ``q = 2c`` on the ΔU block, so the minimiser is that of eq. (7).
+    ``n_du`` is Hu; ``n_slack`` is Hp when the output constraints are soft, else 0.
+    ``const`` is the constant dropped from eq. (7), so ``½z'Pz + q'z + const = V(k)``.
+    """
+
+    P: np.ndarray
+    q: np.ndarray
+    A: np.ndarray
+    b: np.ndarray
+    n_du: int
+    n_slack: int
+    const: float
+
+
+def qp_matrices(settings: MPCSettings, prediction: Prediction, u_prev, reference):
+    """The QP of eq. (7) subject to (11), as explicit matrices.
+
+    Parameters
+    ----------
+    settings : MPCSettings
+    prediction : Prediction
+    u_prev : float
+    reference : array_like, shape (Hp,)
+        Υ = r(k+1) ... r(k+Hp).
+
+    Returns
+    -------
+    QPData
+    """
+    s = settings
+    Q, R = s.Qm, s.Rm
+    ref = np.asarray(reference, dtype=float).reshape(s.Hp)
+    COm, e0 = prediction.COmega, prediction.CPsi - ref
+    H = COm.T @ Q @ COm + R
+    c = COm.T @ Q @ e0
+    A, b = stacked_constraints(s, prediction, u_prev)
+    const = float(e0 @ Q @ e0)
+    if not (s.soft_output and s.has_output_bounds):
+        return QPData(2 * H, 2 * c, A, b, s.Hu, 0, const)
+    # slack ε (Hp) on the output rows; ε ≥ 0
+    Hp, Hu = s.Hp, s.Hu
+    n_in = _range_rows(Hu, s.u_min, s.u_max).shape[0]
+    Gm = _range_rows(Hp, s.y_min, s.y_max)
+    n_out = Gm.shape[0]
+    # output row r constrains step (r's column in Φ): subtract ε of that step
+    step_of_row = np.argmax(np.abs(Gm[:, :Hp]), axis=1)
+    S = np.zeros((A.shape[0], Hp))
+    S[n_in + np.arange(n_out), step_of_row] = -1.0
+    A_soft = np.vstack([np.hstack([A, S]), np.hstack([np.zeros((Hp, Hu)), -np.eye(Hp)])])
+    b_soft = np.concatenate([b, np.zeros(Hp)])
+    P = np.zeros((Hu + Hp, Hu + Hp))
+    P[:Hu, :Hu] = 2 * H
+    P[Hu:, Hu:] = 2 * s.soft_quadratic * np.eye(Hp)
+    q = np.concatenate([2 * c, np.full(Hp, s.soft_penalty)])
+    return QPData(P, q, A_soft, b_soft, Hu, Hp, const)
+
+
+def qp_cost(data: QPData, z):
+    """The value ``½z'Pz + q'z + const`` (equals V(k) of eq. 7 plus the slack penalty)."""
+    z = np.asarray(z, dtype=float)
+    return float(0.5 * z @ data.P @ z + data.q @ z + data.const)
+
+
+def solve_qp_enumeration(P, q, A, b, tol=1e-9, max_active=None):
+    """Solve ``min ½z'Pz + q'z`` s.t. ``Az ≤ b`` exactly by trying every active set.
+
+    For each set W of at most ``max_active`` rows (default: the number of unknowns) it
+    solves the KKT system with the rows of W as equalities and keeps the candidate that
+    is primal feasible with non-negative multipliers. The cost grows combinatorially:
+    use it only on small problems (Hu ≤ 3 or so). P must be positive definite.
+
+    Parameters
+    ----------
+    P : ndarray (n, n)
+    q : ndarray (n,)
+    A : ndarray (r, n)
+    b : ndarray (r,)
+    tol : float
+        Feasibility and multiplier tolerance.
+    max_active : int, optional
+
+    Returns
+    -------
+    z : ndarray (n,) or None
+        The minimiser, or None when no active set gives a KKT point (infeasible).
+    active : tuple of int
+        The active rows.
+    """
+    P, q = np.asarray(P, float), np.asarray(q, float)
+    A, b = np.asarray(A, float).reshape(-1, q.size), np.asarray(b, float)
+    n, r = q.size, b.size
+    scale = 1.0 + np.abs(b).max(initial=0.0)
+    best = (None, ())
+    for k in range(0, min(r, n if max_active is None else max_active) + 1):
+        for W in combinations(range(r), k):
+            W = list(W)
+            Aw = A[W]
+            K = np.block([[P, Aw.T], [Aw, np.zeros((k, k))]])
+            rhs = np.concatenate([-q, b[W]])
+            try:
+                sol = np.linalg.solve(K, rhs)
+            except np.linalg.LinAlgError:
+                continue
+            z, lam = sol[:n], sol[n:]
+            if np.all(A @ z <= b + tol * scale) and np.all(lam >= -tol * (1 + np.abs(lam).max(initial=0))):
+                return z, tuple(W)
+    return best

@@ -1,0 +1,177 @@
+"""Settings of the constrained MPC of Section II, as one validated dataclass."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields, replace
+
+import numpy as np
+
+from .predictor import METHODS, check_horizons
+
+__all__ = ["MPCSettings", "weight_matrix"]
+
+SOLVERS = ("CLARABEL", "OSQP", "DAQP", "SCS", "HIGHS", "PIQP", "PROXQP", "ECOS")
+ON_INFEASIBLE = ("hold", "raise")
+
+
+def weight_matrix(W, n, name):
+    """Return a weight as a symmetric positive semi-definite ``n x n`` matrix.
+
+    Parameters
+    ----------
+    W : float, array_like (n,) or array_like (n, n)
+        A scalar (``W I``), the diagonal, or the full matrix.
+    n : int
+        The size (``Hp`` for Q, ``Hu`` for R).
+    name : str
+        Used in error messages.
+
+    Raises
+    ------
+    ValueError
+        On a wrong shape, non-finite entries, a non-symmetric matrix or a negative
+        eigenvalue.
+    """
+    arr = np.asarray(W, dtype=float)
+    if arr.ndim == 0:
+        arr = float(arr) * np.eye(n)
+    elif arr.ndim == 1:
+        if arr.shape != (n,):
+            raise ValueError(f"{name} as a diagonal must have {n} entries, got shape {arr.shape}")
+        arr = np.diag(arr)
+    elif arr.shape != (n, n):
+        raise ValueError(f"{name} must be a scalar, a length-{n} diagonal or a {n}x{n} matrix, "
+                         f"got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, got {W!r}")
+    if not np.allclose(arr, arr.T, rtol=0, atol=1e-12 * max(1.0, np.abs(arr).max())):
+        raise ValueError(f"{name} must be symmetric, got {W!r}")
+    lam = np.linalg.eigvalsh(arr).min()
+    if lam < -1e-12 * max(1.0, np.abs(arr).max()):
+        raise ValueError(f"{name} must be positive semi-definite; its smallest eigenvalue is {lam:g} "
+                         f"(weights {W!r})")
+    return arr
+
+
+def _bound(value, name):
+    if value is None:
+        return None
+    v = float(value)
+    if np.isnan(v):
+        raise ValueError(f"{name} must be a number or None, got {value!r}")
+    if np.isinf(v):
+        return None
+    return v
+
+
+@dataclass(frozen=True)
+class MPCSettings:
+    """Horizons, weights and range constraints of the MPC of Section II.
+
+    Parameters
+    ----------
+    Hp : int
+        Prediction horizon, ``Hp ≥ 1``.
+    Hu : int
+        Control horizon, ``1 ≤ Hu ≤ Hp`` (inputs are held after ``Hu`` moves, eq. 4).
+    Q : float or array_like
+        Output-error weight of eq. (7): a scalar (``Q I_Hp``), a diagonal of length Hp
+        or an ``Hp x Hp`` symmetric PSD matrix.
+    R : float or array_like
+        Input-rate weight of eq. (7): scalar, diagonal (Hu) or ``Hu x Hu`` matrix.
+    u_min, u_max, du_min, du_max, y_min, y_max : float or None
+        Range constraints (8)-(10); ``None`` (or an infinite value) leaves that side free.
+        Input and rate bounds hold for ``u(k) ... u(k+Hu-1)``, output bounds for
+        ``y(k+1) ... y(k+Hp)``.
+    soft_output : bool
+        Soften the output constraints with a slack ``ε ≥ 0`` per step,
+        ``y_min − ε ≤ y ≤ y_max + ε``, charged ``soft_penalty Σε + soft_quadratic Σε²``.
+        With ``soft_penalty`` above the constraints' Lagrange multipliers the penalty is
+        exact: the soft QP returns the hard solution whenever that one is feasible.
+    soft_penalty : float
+        The exact-penalty (L1) weight, > 0.
+    soft_quadratic : float
+        A small quadratic slack weight, ≥ 0, keeping the QP strictly convex in ε.
+    apply_moves : int
+        How many moves of the optimal ΔU to apply before solving again: 1 is the
+        receding horizon, up to ``Hu`` is the paper's "apply a few elements".
+    method : {"paper", "linearized"}
+        The predictor, see :func:`nmpc_teach.predict`.
+    solver : str
+        The cvxpy solver name (default ``"CLARABEL"``).
+    on_infeasible : {"hold", "raise"}
+        What the controller does when the QP has no (converged) solution: ``"hold"``
+        applies ``Δu = 0`` (``u(k) = u(k-1)``) and records the status; ``"raise"``
+        raises ``RuntimeError``. An unconverged or garbage ΔU is never applied.
+    """
+
+    Hp: int
+    Hu: int
+    Q: object = 1.0
+    R: object = 0.1
+    u_min: float | None = None
+    u_max: float | None = None
+    du_min: float | None = None
+    du_max: float | None = None
+    y_min: float | None = None
+    y_max: float | None = None
+    soft_output: bool = False
+    soft_penalty: float = 1e4
+    soft_quadratic: float = 1.0
+    apply_moves: int = 1
+    method: str = "paper"
+    solver: str = "CLARABEL"
+    on_infeasible: str = "hold"
+
+    def __post_init__(self):
+        Hp, Hu = check_horizons(self.Hp, self.Hu)
+        object.__setattr__(self, "Hp", Hp)
+        object.__setattr__(self, "Hu", Hu)
+        weight_matrix(self.Q, Hp, "Q")
+        weight_matrix(self.R, Hu, "R")
+        for lo, hi in (("u_min", "u_max"), ("du_min", "du_max"), ("y_min", "y_max")):
+            a, b = _bound(getattr(self, lo), lo), _bound(getattr(self, hi), hi)
+            object.__setattr__(self, lo, a)
+            object.__setattr__(self, hi, b)
+            if a is not None and b is not None and a > b:
+                raise ValueError(f"{lo}={a!r} is above {hi}={b!r}")
+        if self.du_min is not None and self.du_min > 0:
+            raise ValueError(f"du_min={self.du_min!r} must be ≤ 0 (Δu = 0 must be allowed)")
+        if self.du_max is not None and self.du_max < 0:
+            raise ValueError(f"du_max={self.du_max!r} must be ≥ 0 (Δu = 0 must be allowed)")
+        if not (np.isfinite(self.soft_penalty) and self.soft_penalty > 0):
+            raise ValueError(f"soft_penalty must be a positive number, got {self.soft_penalty!r}")
+        if not (np.isfinite(self.soft_quadratic) and self.soft_quadratic >= 0):
+            raise ValueError(f"soft_quadratic must be ≥ 0, got {self.soft_quadratic!r}")
+        if isinstance(self.apply_moves, bool) or int(self.apply_moves) != self.apply_moves \
+                or not 1 <= int(self.apply_moves) <= Hu:
+            raise ValueError(f"apply_moves must be an integer in 1..Hu={Hu}, got {self.apply_moves!r}")
+        object.__setattr__(self, "apply_moves", int(self.apply_moves))
+        if self.method not in METHODS:
+            raise ValueError(f"method must be one of {METHODS}, got {self.method!r}")
+        if str(self.solver).upper() not in SOLVERS:
+            raise ValueError(f"solver must be one of {SOLVERS}, got {self.solver!r}")
+        object.__setattr__(self, "solver", str(self.solver).upper())
+        if self.on_infeasible not in ON_INFEASIBLE:
+            raise ValueError(f"on_infeasible must be one of {ON_INFEASIBLE}, got {self.on_infeasible!r}")
+
+    @property
+    def Qm(self):
+        """Q as an ``Hp x Hp`` matrix."""
+        return weight_matrix(self.Q, self.Hp, "Q")
+
+    @property
+    def Rm(self):
+        """R as an ``Hu x Hu`` matrix."""
+        return weight_matrix(self.R, self.Hu, "R")
+
+    @property
+    def has_output_bounds(self):
+        return self.y_min is not None or self.y_max is not None
+
+    def replace(self, **changes):
+        """A copy with some fields changed (validated again)."""
+        return replace(self, **changes)
+
+    def as_dict(self):
+        return {f.name: getattr(self, f.name) for f in fields(self)}

@@ -1,0 +1,242 @@
+"""Closed-loop simulation: plant → observer → correction → controller → plant.
+
+The loop of :func:`simulate`, per step ``k``::
+
+    y      = output(x) + noise                     # measure
+    x_hat  = observer.update(y, u_prev)            # Section III (or x_hat = x)
+    model  = correction.update(x_hat, u_prev, k)   # Section IV (or the nominal model)
+    res    = controller.step(x_hat, u_prev, r(k+1..k+Hp), model=model)
+    x      = plant(x, res.u, k)                    # the "actual plant" of Section V
+
+Block protocols (any object with these methods can be swapped in):
+
+* plant: an :class:`~nmpc_teach.Model` or a callable ``plant(x, u, k) -> x_next``;
+* observer: ``update(y, u_prev) -> x_hat or None`` (None while it is starting up: the
+  loop then holds the input ``u(k) = u(k−1)`` and records status ``"observer-startup"``);
+* correction: ``update(x, u_prev, k) -> Model or None`` (None: use the controller's own);
+* controller: ``Hp`` and ``step(x, u_prev, reference, model=None) -> StepResult``-like
+  (attributes ``u``, ``du``, ``status``, ``ok``).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .models import Model, _as_scalar, as_state
+
+__all__ = ["simulate", "SimulationResult", "fast_mode", "reference_window"]
+
+
+def fast_mode():
+    """True when ``NMPC_TEACH_FAST`` is set to a true value (CI's short runs).
+
+    The test suite sets it (see ``tests/conftest.py``); set ``NMPC_TEACH_FAST=0`` for the
+    full-length runs.
+    """
+    return os.environ.get("NMPC_TEACH_FAST", "0").strip().lower() not in ("", "0", "false", "no")
+
+
+def reference_window(reference, k, Hp):
+    """``r(k+1) ... r(k+Hp)`` from a callable ``r(k)`` or an array (held at its last value)."""
+    if callable(reference):
+        return np.array([float(reference(k + j)) for j in range(1, Hp + 1)])
+    r = np.asarray(reference, dtype=float).reshape(-1)
+    idx = np.minimum(np.arange(k + 1, k + Hp + 1), r.size - 1)
+    return r[idx]
+
+
+def _reference_now(reference, k):
+    if callable(reference):
+        return float(reference(k))
+    r = np.asarray(reference, dtype=float).reshape(-1)
+    return float(r[min(k, r.size - 1)])
+
+
+@dataclass
+class SimulationResult:
+    """Every signal of a closed-loop run.
+
+    Attributes
+    ----------
+    t : ndarray (steps,)
+        Time ``k · ts``.
+    x : ndarray (steps+1, m)
+        Plant states ``x(0) ... x(steps)``.
+    x_hat : ndarray (steps, m)
+        The states the controller used (NaN while the observer starts up).
+    y : ndarray (steps,)
+        Measured outputs ``y(k)`` (with noise, if any).
+    u, du : ndarray (steps,)
+        Applied inputs ``u(k)`` and moves ``Δu(k) = u(k) − u(k−1)``.
+    r : ndarray (steps,)
+        The reference ``r(k)``.
+    status : ndarray of str (steps,)
+        The controller's status per step.
+    ok : ndarray of bool (steps,)
+        True where the input came from a converged QP (or its plan).
+    slack : ndarray (steps,)
+        The largest output-constraint slack per step.
+    models : list
+        The corrected model used per step (None where the nominal one was).
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    x_hat: np.ndarray
+    y: np.ndarray
+    u: np.ndarray
+    du: np.ndarray
+    r: np.ndarray
+    status: np.ndarray
+    ok: np.ndarray
+    slack: np.ndarray
+    models: list = field(default_factory=list, repr=False)
+
+    @property
+    def error(self):
+        """Tracking error ``y(k) − r(k)``."""
+        return self.y - self.r
+
+    def _window(self, start, stop):
+        n = self.y.size
+        start = 0 if start is None else int(start)
+        stop = n if stop is None else int(stop)
+        if not 0 <= start < stop <= n:
+            raise ValueError(f"window must satisfy 0 <= start < stop <= {n}, got start={start}, stop={stop}")
+        return slice(start, stop)
+
+    def rms_error(self, start=None, stop=None):
+        """RMS of ``y − r`` over steps ``start ... stop−1``."""
+        e = self.error[self._window(start, stop)]
+        return float(np.sqrt(np.mean(e ** 2)))
+
+    def max_error(self, start=None, stop=None):
+        """Largest ``|y − r|`` over steps ``start ... stop−1``."""
+        return float(np.max(np.abs(self.error[self._window(start, stop)])))
+
+    def violation(self, lo=None, hi=None, signal="y", start=None, stop=None):
+        """Largest violation of ``lo ≤ signal ≤ hi`` (0 when respected).
+
+        Parameters
+        ----------
+        lo, hi : float or None
+        signal : {"y", "u", "du"}
+        start, stop : int, optional
+        """
+        v = getattr(self, signal)[self._window(start, stop)]
+        worst = 0.0
+        if lo is not None:
+            worst = max(worst, float(np.max(lo - v)))
+        if hi is not None:
+            worst = max(worst, float(np.max(v - hi)))
+        return worst
+
+    def metrics(self, start=None, stop=None, y_min=None, y_max=None):
+        """A dict of the numbers the notebooks report over one window."""
+        w = self._window(start, stop)
+        return {
+            "rms_error": self.rms_error(start, stop),
+            "max_error": self.max_error(start, stop),
+            "y_violation": self.violation(y_min, y_max, "y", start, stop),
+            "u_min": float(self.u[w].min()),
+            "u_max": float(self.u[w].max()),
+            "du_max_abs": float(np.abs(self.du[w]).max()),
+            "steps_not_ok": int(np.sum(~self.ok[w])),
+        }
+
+
+def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, correction=None,
+             output=None, noise_std=0.0, seed=0, ts=1.0, progress=False):
+    """Run the closed loop for ``steps`` samples and record every signal.
+
+    Parameters
+    ----------
+    plant : Model or callable
+        The "actual plant": a :class:`~nmpc_teach.Model` or ``plant(x, u, k) -> x_next``
+        (time-varying plants, as in Section V, use ``k``).
+    controller : NMPC or compatible
+        See the module docstring for the protocol.
+    reference : callable or array_like
+        ``r(k)`` as a function of the step, or an array (held at its last value beyond
+        its end).
+    steps : int
+        Number of samples, ≥ 1.
+    x0 : array_like (m,)
+        Initial plant state ``x(0)``.
+    u0 : float
+        The input ``u(−1)`` before the first step.
+    observer : object, optional
+        ``update(y, u_prev) -> x_hat or None``. Without one, the controller gets ``x``.
+    correction : object, optional
+        ``update(x_hat, u_prev, k) -> Model or None``.
+    output : callable, optional
+        ``output(x) -> y``; default: ``plant.output`` for a Model, else
+        ``controller.model.output``.
+    noise_std : float
+        Standard deviation of white Gaussian noise added to the measured output.
+    seed : int
+        Seed of the noise.
+    ts : float
+        Sampling period, used only for the time axis ``t``.
+    progress : bool
+        Show a tqdm progress bar.
+
+    Returns
+    -------
+    SimulationResult
+    """
+    if isinstance(steps, bool) or int(steps) != steps or int(steps) < 1:
+        raise ValueError(f"steps must be a positive integer, got {steps!r}")
+    steps = int(steps)
+    if not (np.isfinite(noise_std) and noise_std >= 0):
+        raise ValueError(f"noise_std must be ≥ 0, got {noise_std!r}")
+    cmodel = getattr(controller, "model", None)
+    m = (plant.m if isinstance(plant, Model) else cmodel.m)
+    x = as_state(x0, m, "x0")
+    u_prev = _as_scalar(u0, "u0")
+    if output is None:
+        output = plant.output if isinstance(plant, Model) else cmodel.output
+    if not callable(plant):
+        raise ValueError(f"plant must be a Model or a callable plant(x, u, k), got {plant!r}")
+    if not callable(reference):
+        ref_arr = np.asarray(reference, dtype=float).reshape(-1)
+        if ref_arr.size == 0 or not np.all(np.isfinite(ref_arr)):
+            raise ValueError("reference must be a non-empty array of finite numbers")
+    rng = np.random.default_rng(seed)
+    Hp = controller.Hp
+
+    X = np.empty((steps + 1, m))
+    Xh = np.full((steps, m), np.nan)
+    Y, U, dU, R, S = (np.empty(steps) for _ in range(5))
+    status = np.empty(steps, dtype=object)
+    ok = np.zeros(steps, dtype=bool)
+    models = [None] * steps
+    X[0] = x
+    it = range(steps)
+    if progress:
+        from tqdm.auto import tqdm
+        it = tqdm(it, desc="simulate", leave=False)
+    for k in it:
+        y = float(output(x)) + (rng.normal(0.0, noise_std) if noise_std > 0 else 0.0)
+        xh = observer.update(y, u_prev) if observer is not None else x
+        if xh is None:
+            u, du, st, good, sl = u_prev, 0.0, "observer-startup", False, 0.0
+        else:
+            Xh[k] = xh
+            mdl = correction.update(xh, u_prev, k) if correction is not None else None
+            models[k] = mdl
+            kw = {} if mdl is None else {"model": mdl}
+            res = controller.step(xh, u_prev, reference_window(reference, k, Hp), **kw)
+            u, du, st, good = float(res.u), float(res.du), str(res.status), bool(res.ok)
+            sl = float(getattr(res, "slack", 0.0))
+        Y[k], U[k], dU[k], R[k], S[k] = y, u, du, _reference_now(reference, k), sl
+        status[k], ok[k] = st, good
+        x = np.asarray(plant(x, u, k), dtype=float).reshape(m)
+        if not np.all(np.isfinite(x)):
+            raise FloatingPointError(f"the plant state became non-finite at step {k}: {x!r} (u={u!r})")
+        X[k + 1] = x
+        u_prev = u
+    return SimulationResult(np.arange(steps) * ts, X, Xh, Y, U, dU, R, status, ok, S, models)
