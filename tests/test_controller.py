@@ -1,0 +1,116 @@
+"""MPCSettings validation and the NMPC step (receding horizon, infeasibility)."""
+
+import numpy as np
+import pytest
+
+import nmpc_teach as nt
+from nmpc_teach.qp import qp_matrices
+from systems_for_tests import model15, random_linear
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(Hp=0, Hu=1), "Hp must be at least 1"),
+    (dict(Hp=3, Hu=0), "Hu must be at least 1"),
+    (dict(Hp=2, Hu=3), "Hu must not exceed Hp"),
+    (dict(Hp=3, Hu=2, Q=-1.0), "Q must be positive semi-definite"),
+    (dict(Hp=2, Hu=1, Q=[[1.0, 0.5], [0.0, 1.0]]), "Q must be symmetric"),
+    (dict(Hp=3, Hu=2, R=[1.0, 2.0, 3.0]), "R as a diagonal must have 2"),
+    (dict(Hp=3, Hu=2, R=[[1.0, 0.0], [0.0, -2.0]]), "R must be positive semi-definite"),
+    (dict(Hp=3, Hu=2, Q=np.nan), "Q must be finite"),
+    (dict(Hp=3, Hu=2, u_min=1.0, u_max=0.5), "u_min=1.0 is above u_max=0.5"),
+    (dict(Hp=3, Hu=2, y_min=0.6, y_max=0.5), "y_min=0.6 is above y_max=0.5"),
+    (dict(Hp=3, Hu=2, du_min=0.1), "du_min=0.1 must be"),
+    (dict(Hp=3, Hu=2, du_max=-0.1), "du_max=-0.1 must be"),
+    (dict(Hp=3, Hu=2, u_min=float("nan")), "u_min must be a number"),
+    (dict(Hp=3, Hu=2, apply_moves=3), "apply_moves must be an integer in 1..Hu=2"),
+    (dict(Hp=3, Hu=2, method="magic"), "method must be one of"),
+    (dict(Hp=3, Hu=2, solver="nope"), "solver must be one of"),
+    (dict(Hp=3, Hu=2, on_infeasible="pray"), "on_infeasible must be one of"),
+    (dict(Hp=3, Hu=2, soft_penalty=0.0), "soft_penalty must be a positive"),
+])
+def test_bad_settings_raise_value_error_naming_the_value(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        nt.MPCSettings(**kwargs)
+
+
+def test_infinite_bound_means_no_bound():
+    s = nt.MPCSettings(Hp=3, Hu=2, u_min=-np.inf, u_max=np.inf)
+    assert s.u_min is None and s.u_max is None
+
+
+@pytest.fixture
+def mpc():
+    return nt.NMPC(model15(), nt.MPCSettings(Hp=3, Hu=2, Q=1.0, R=0.1, u_min=-0.5, u_max=0.5))
+
+
+@pytest.mark.parametrize("x, u_prev, ref, match", [
+    ([0.1], 0.0, 0.0, "x must have shape"),
+    ([np.nan, 0.1], 0.0, 0.0, "x must be finite"),
+    ([0.1, 0.1], np.nan, 0.0, "u_prev must be finite"),
+    ([0.1, 0.1], 0.0, [0.0, 1.0], "reference must have Hp=3"),
+    ([0.1, 0.1], 0.0, [0.0, np.inf, 1.0], "reference must be finite"),
+])
+def test_bad_step_input_raises(mpc, x, u_prev, ref, match):
+    with pytest.raises(ValueError, match=match):
+        mpc.step(x, u_prev, ref)
+
+
+def test_problem_is_dpp_and_built_once(mpc):
+    assert mpc.problem.is_dpp()
+    problem = mpc.problem
+    for k in range(3):
+        mpc.step([0.1 * k, 0.2], 0.0, np.full(3, 0.3))
+    assert mpc.problem is problem
+
+
+def test_unconstrained_step_equals_the_closed_form_of_eq_7():
+    model = random_linear(2)
+    s = nt.MPCSettings(Hp=8, Hu=3, Q=2.0, R=0.5)
+    res = nt.NMPC(model, s).step([0.2, -0.1, 0.3], 0.1, np.linspace(0, 1, 8))
+    data = qp_matrices(s, nt.predict(model, [0.2, -0.1, 0.3], 0.1, 8, 3), 0.1, np.linspace(0, 1, 8))
+    np.testing.assert_allclose(res.dU, np.linalg.solve(data.P, -data.q), atol=1e-7)
+    assert res.u == pytest.approx(0.1 + res.dU[0])
+    assert res.status == "optimal" and res.ok
+
+
+def test_infeasible_hard_output_bound_holds_the_input_and_records_status():
+    # the measured output is far above y_max and the input cannot pull it back in one step
+    model = model15()
+    s = nt.MPCSettings(Hp=1, Hu=1, Q=1.0, R=0.1, du_min=-0.01, du_max=0.01, y_min=-0.1, y_max=0.1)
+    res = nt.NMPC(model, s).step([0.0, 2.0], 0.3, [0.0])
+    assert res.status == "infeasible" and not res.ok
+    assert res.u == 0.3 and res.du == 0.0
+    np.testing.assert_array_equal(res.dU, [0.0])
+
+
+def test_infeasible_can_raise():
+    s = nt.MPCSettings(Hp=1, Hu=1, du_min=-0.01, du_max=0.01, y_max=0.1, on_infeasible="raise")
+    with pytest.raises(RuntimeError, match="infeasible"):
+        nt.NMPC(model15(), s).step([0.0, 2.0], 0.3, [0.0])
+
+
+def test_soft_output_recovers_from_the_same_infeasible_situation():
+    s = nt.MPCSettings(Hp=1, Hu=1, Q=1.0, R=0.1, du_min=-0.01, du_max=0.01, y_min=-0.1, y_max=0.1,
+                       soft_output=True)
+    res = nt.NMPC(model15(), s).step([0.0, 2.0], 0.3, [0.0])
+    assert res.ok and res.status == "optimal"
+    assert res.du == pytest.approx(-0.01, abs=1e-7)     # pulls down as hard as allowed
+    assert res.slack == pytest.approx(res.y_pred[0] - 0.1, abs=1e-6)
+
+
+def test_apply_moves_two_uses_the_plan_then_solves_again():
+    model = random_linear(5)
+    s = nt.MPCSettings(Hp=6, Hu=3, Q=1.0, R=0.1, apply_moves=2)
+    mpc = nt.NMPC(model, s)
+    r1 = mpc.step([0.3, 0.0, 0.0], 0.0, np.ones(6))
+    r2 = mpc.step([9.0, 9.0, 9.0], r1.u, np.ones(6))        # state ignored: open-loop move
+    assert r2.status == "plan" and r2.du == pytest.approx(r1.dU[1])
+    r3 = mpc.step([0.3, 0.0, 0.0], r2.u, np.ones(6))
+    assert r3.status == "optimal"
+
+
+def test_bad_model_or_settings_type():
+    with pytest.raises(ValueError, match="model must be"):
+        nt.NMPC(lambda x: x, nt.MPCSettings(Hp=2, Hu=1))
+    with pytest.raises(ValueError, match="settings must be"):
+        nt.NMPC(model15(), dict(Hp=2, Hu=1))

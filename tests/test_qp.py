@@ -1,0 +1,157 @@
+"""The QP: the cvxpy problem against the paper's explicit matrices (7) and (11)."""
+
+import numpy as np
+import pytest
+
+import nmpc_teach as nt
+from nmpc_teach.qp import (qp_cost, qp_matrices, range_matrices, solve_qp_enumeration,
+                           stacked_constraints)
+from systems_for_tests import form2_nonlinear_in_xm1, model15, random_linear
+
+
+def _settings(Hp=4, Hu=2, **kw):
+    base = dict(Q=1.0, R=0.1, u_min=-0.6, u_max=0.8, du_min=-0.3, du_max=0.25, y_min=-0.5, y_max=0.4)
+    base.update(kw)
+    return nt.MPCSettings(Hp=Hp, Hu=Hu, **base)
+
+
+def _solve_cvxpy(mpc, pred, u_prev, ref):
+    """Solve the controller's own cvxpy Problem directly (the readable definition)."""
+    p = mpc.params
+    p["CPsi"].value, p["COmega"].value = pred.CPsi, pred.COmega
+    p["u_prev"].value, p["ref"].value = u_prev, ref
+    mpc.problem.solve(solver="CLARABEL", enforce_dpp=True)
+    return mpc.problem.status, mpc.dU.value, (None if mpc.eps is None else mpc.eps.value)
+
+
+def _direct_feasible(s, pred, u_prev, dU, tol=0.0):
+    """The range constraints evaluated from their definitions, not from (11)."""
+    U = u_prev + np.cumsum(dU)
+    Y = pred.outputs(dU)
+    ok = True
+    for v, lo, hi in ((U, s.u_min, s.u_max), (dU, s.du_min, s.du_max), (Y, s.y_min, s.y_max)):
+        if lo is not None:
+            ok &= bool(np.all(v >= lo - tol))
+        if hi is not None:
+            ok &= bool(np.all(v <= hi + tol))
+    return ok
+
+
+def test_range_matrices_have_the_paper_shapes_and_meaning():
+    s = _settings(Hp=3, Hu=2)
+    M = range_matrices(s)
+    assert M.E.shape == (2 * s.Hu, s.Hu + 1)
+    assert M.F.shape == (2 * s.Hu, s.Hu + 1)
+    assert M.G.shape == (2 * s.Hp, s.Hp + 1)
+    # rows 2i and 2i+1 bound element i from below and above
+    dU = np.array([0.1, -0.29])
+    assert np.all(M.E @ np.append(dU, 1.0) <= 0)
+    assert np.any(M.E @ np.append([0.26, 0.0], 1.0) > 0)
+    # one-sided bounds have rows for that side only
+    assert range_matrices(_settings(y_min=None)).G.shape == (4, 5)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_stacked_inequality_11_describes_the_same_set_as_the_cvxpy_constraints(seed):
+    rng = np.random.default_rng(seed)
+    model = random_linear(seed)
+    s = _settings(Hp=5, Hu=3, y_min=-1.0, y_max=1.2)
+    mpc = nt.NMPC(model, s)
+    x, u_prev = rng.normal(size=3) * 0.1, 0.1
+    pred = nt.predict(model, x, u_prev, s.Hp, s.Hu)
+    A, b = stacked_constraints(s, pred, u_prev)
+    p = mpc.params
+    p["CPsi"].value, p["COmega"].value, p["u_prev"].value = pred.CPsi, pred.COmega, u_prev
+    inside = outside = 0
+    for _ in range(400):
+        dU = rng.uniform(-0.4, 0.4, size=s.Hu)
+        margin = np.max(A @ dU - b)
+        if abs(margin) < 1e-9:
+            continue
+        mpc.dU.value = dU
+        cvx_ok = all(c.violation().max() <= 1e-12 for c in mpc.problem.constraints)
+        assert cvx_ok == (margin < 0) == _direct_feasible(s, pred, u_prev, dU)
+        inside += cvx_ok
+        outside += not cvx_ok
+    assert inside > 5 and outside > 5
+
+
+CASES = [(random_linear, 4, 2), (random_linear, 6, 3), (model15, 3, 2), (form2_nonlinear_in_xm1, 5, 2)]
+
+
+@pytest.mark.parametrize("make, Hp, Hu", CASES)
+@pytest.mark.parametrize("seed", range(6))
+def test_cvxpy_qp_agrees_with_enumeration_of_the_explicit_matrices(make, Hp, Hu, seed):
+    rng = np.random.default_rng(100 + seed)
+    model = make(seed) if make is random_linear else make()
+    s = _settings(Hp=Hp, Hu=Hu, Q=rng.uniform(0.5, 3.0, Hp), R=rng.uniform(0.01, 0.5))
+    mpc = nt.NMPC(model, s)
+    x = rng.normal(size=model.m) * 0.2
+    u_prev = rng.uniform(-0.3, 0.3)
+    ref = rng.uniform(-1.0, 1.0, size=Hp)
+    pred = nt.predict(model, x, u_prev, Hp, Hu)
+    data = qp_matrices(s, pred, u_prev, ref)
+    z, active = solve_qp_enumeration(data.P, data.q, data.A, data.b)
+    status, dU, _ = _solve_cvxpy(mpc, pred, u_prev, ref)
+    if z is None:
+        assert status == "infeasible"
+        return
+    assert status == "optimal"
+    np.testing.assert_allclose(dU, z, atol=1e-6)
+    # the cost value equals V(k) of eq. (7) computed from its definition
+    Y = pred.outputs(z)
+    V = (Y - ref) @ s.Qm @ (Y - ref) + z @ s.Rm @ z
+    assert qp_cost(data, z) == pytest.approx(V, rel=1e-9)
+    assert mpc.problem.value == pytest.approx(V, rel=1e-6, abs=1e-8)
+
+
+def test_enumeration_cases_include_active_constraints():
+    """Guard that the agreement test above really exercises active constraints."""
+    n_active = 0
+    for make, Hp, Hu in CASES:
+        for seed in range(6):
+            rng = np.random.default_rng(100 + seed)
+            model = make(seed) if make is random_linear else make()
+            s = _settings(Hp=Hp, Hu=Hu, Q=rng.uniform(0.5, 3.0, Hp), R=rng.uniform(0.01, 0.5))
+            x, u_prev = rng.normal(size=model.m) * 0.2, rng.uniform(-0.3, 0.3)
+            ref = rng.uniform(-1.0, 1.0, size=Hp)
+            data = qp_matrices(s, nt.predict(model, x, u_prev, Hp, Hu), u_prev, ref)
+            z, active = solve_qp_enumeration(data.P, data.q, data.A, data.b)
+            n_active += z is not None and len(active) > 0
+    assert n_active >= 8
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_soft_output_qp_agrees_with_explicit_soft_matrices(seed):
+    rng = np.random.default_rng(seed)
+    model = model15()
+    s = _settings(Hp=3, Hu=2, soft_output=True, soft_penalty=50.0, soft_quadratic=1.0,
+                  y_min=-0.1, y_max=0.1)
+    mpc = nt.NMPC(model, s)
+    x, u_prev = rng.normal(size=2) * 0.5, 0.0
+    ref = rng.uniform(-1.0, 1.0, size=3)
+    pred = nt.predict(model, x, u_prev, 3, 2)
+    data = qp_matrices(s, pred, u_prev, ref)
+    z, _ = solve_qp_enumeration(data.P, data.q, data.A, data.b)
+    status, dU, eps = _solve_cvxpy(mpc, pred, u_prev, ref)
+    assert status == "optimal" and z is not None
+    np.testing.assert_allclose(dU, z[:2], atol=1e-6)
+    np.testing.assert_allclose(eps, z[2:], atol=1e-6)
+
+
+def test_soft_penalty_is_exact_when_the_hard_problem_is_feasible():
+    model = random_linear(3)
+    hard = _settings(Hp=6, Hu=3, y_min=-0.2, y_max=0.2)
+    soft = hard.replace(soft_output=True, soft_penalty=1e4)
+    x, u_prev, ref = np.array([0.1, 0.0, -0.1]), 0.0, np.full(6, 1.0)
+    rh = nt.NMPC(model, hard).step(x, u_prev, ref)
+    rs = nt.NMPC(model, soft).step(x, u_prev, ref)
+    assert rh.status == rs.status == "optimal"
+    assert np.max(np.abs(rh.y_pred)) > 0.2 - 1e-6  # the output bound is active
+    np.testing.assert_allclose(rs.dU, rh.dU, atol=1e-6)
+    assert rs.slack < 1e-7
+
+
+def test_enumeration_reports_infeasible_as_none():
+    z, _ = solve_qp_enumeration(np.eye(1) * 2, np.zeros(1), np.array([[1.0], [-1.0]]), np.array([-1.0, -1.0]))
+    assert z is None
