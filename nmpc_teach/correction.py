@@ -1,10 +1,347 @@
-"""Section IV: model correction from past information. To be written (issue 4)."""
+"""Section IV: correcting the model from past information.
 
-__all__ = ["PastInformationCorrection"]
+The model of Section IV is strict-feedback,
+
+.. math:: x_i(k+1) = \\hat f_i(x) + \\hat g_i(x)\\,c_i, \\qquad c_i = x_{i+1}\\ (i<m),\\ c_m = u,
+
+and Assumption 1 writes the actual plant as ``f_i = f̂_i + Δf_i``, ``g_i = ĝ_i + Δg_i``.
+Every past transition ``(x(j−1), u(j−1)) → x(j)`` then gives, for every row ``i``, one
+linear equation in ``X_i = [Δf_i, Δg_i]``:
+
+.. math:: \\underbrace{x_i(j) − [\\text{model.step}(x(j−1), u(j−1))]_i}_{\\text{row of } A_i}
+          = \\underbrace{[1,\\; c_i(j−1)]}_{\\text{row of } B_i}\\, X_i .
+
+The general rule ``x_i(j) − step_i`` equals the paper's
+``x_i(j) − f̂_i(j−1) − ĝ_i(j−1) x_{i+1}(j−1)`` for a strict-feedback model and also
+carries any constant linear coupling of form (2).
+
+Indexing of the past horizon ``H_h``
+------------------------------------
+As printed, the paper's ``A_i`` runs over ``x_i(k) ... x_i(k−H_h+1)`` (``H_h`` rows) while
+its ``B_i`` runs over ``x_{i+1}(k−1) ... x_{i+1}(k−H_h+1)`` (``H_h − 1`` rows), and its last
+row of ``A_i`` pairs ``x_i(k−H_h+1)`` with ``f̂_i(k−H_h+1)`` instead of ``f̂_i(k−H_h)``.
+The two cannot both hold. Here **``H_h`` is the number of past transitions used, i.e.
+the number of equations per row**: the transitions ending at ``k, k−1, ..., k−H_h+1``.
+``H_h = 1`` is one equation in two unknowns (as Example 2 uses it), solved by the
+minimum-norm least-squares solution; ``H_h ≥ 2`` determines ``X_i`` when the channel
+values differ.
+
+The least squares ``min ½‖A_i − B_i X_i‖²`` (a linear least-squares problem, not a
+"linear programming problem" as printed) is solved with :func:`numpy.linalg.lstsq`,
+which returns the minimum-norm solution when ``B_i`` has rank one. For ``H_h = 1``
+that is ``X_i = [1, c_i]ᵀ a_i / (1 + c_i²)``.
+
+Guard against a vanishing or sign-changing gain
+-----------------------------------------------
+With ``H_h = 1`` the minimum-norm split puts ``c_i a_i / (1 + c_i²)`` into ``Δg_i``. A
+large residual can then cancel or flip the corrected channel coefficient
+``ĝ_i(x) + Δg_i``; for the input row that inverts or removes the input's effect on the
+prediction, and the QP then pushes the input the wrong way. The guard checks, at the
+current state, ``gain_floor ≤ (ĝ_i(x) + Δg_i) / ĝ_i(x) ≤ gain_ceiling`` for every row with
+a nonzero model coefficient. The floor is the guard the issue asks for (a vanishing or
+sign-changing gain); the ceiling catches the other failure of ``H_h ≥ 2``: when the
+channel values in the window are nearly equal (an input held at its bound, a slow
+state), ``B_i`` is nearly rank one and the least squares returns huge, opposite ``Δf_i``
+and ``Δg_i`` (measured on Example 2 with ``H_h = 5``: ``|Δg_2|`` above 7000) that make
+the QP ill-conditioned. When the check fails, the step is recorded as guarded and the
+policy applies:
+
+* ``"bias"`` (default): drop ``Δg_i`` for that row and that step and refit ``Δf_i`` alone
+  (the bias-only least squares on the same equations);
+* ``"clip"``: move ``Δg_i`` to the nearest value with ratio ``gain_floor`` (or
+  ``gain_ceiling``) and refit ``Δf_i`` for that fixed ``Δg_i``.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+
+from .models import Model, _as_scalar, as_state
+
+__all__ = ["PastInformationCorrection", "channel_coefficients", "fit_row", "fit_rows"]
+
+GUARD_POLICIES = ("bias", "clip")
+
+
+def channel_coefficients(model, x):
+    """The model's channel coefficients ``ĝ_1(x) ... ĝ_m(x)``.
+
+    ``ĝ_i`` multiplies the channel ``c_i`` of row ``i`` (``x_{i+1}``, or ``u`` for the last
+    row): the superdiagonal of ``G(x)`` and the last entry of ``b(x)``.
+
+    Parameters
+    ----------
+    model : Model
+    x : array_like, shape (m,)
+
+    Returns
+    -------
+    ndarray, shape (m,)
+    """
+    G, b = model.G(x), model.b(x)
+    return np.append(np.diag(G, 1), b[-1])
+
+
+def fit_row(a, c, bias_only=False, rcond=None):
+    """Least squares ``min ½‖a − [1, c] X‖²`` for one row ``i`` (Section IV).
+
+    Parameters
+    ----------
+    a : array_like, shape (n,)
+        The row's residuals ``x_i(j) − step_i(x(j−1), u(j−1))`` (the vector ``A_i``).
+    c : array_like, shape (n,)
+        The row's channel values ``c_i(j−1)`` (second column of ``B_i``).
+    bias_only : bool
+        Fit ``Δf_i`` alone (``Δg_i = 0``): the mean residual.
+    rcond : float, optional
+        Passed to :func:`numpy.linalg.lstsq`.
+
+    Returns
+    -------
+    (float, float)
+        ``(Δf_i, Δg_i)``; the minimum-norm solution when ``B_i`` has rank one.
+    """
+    a = np.asarray(a, dtype=float).reshape(-1)
+    c = np.asarray(c, dtype=float).reshape(-1)
+    if a.size == 0 or a.shape != c.shape:
+        raise ValueError(f"a and c must be non-empty and of equal length, got {a.shape} and {c.shape}")
+    if bias_only:
+        return float(a.mean()), 0.0
+    B = np.column_stack([np.ones_like(c), c])
+    X = np.linalg.lstsq(B, a, rcond=rcond)[0]
+    return float(X[0]), float(X[1])
+
+
+def fit_rows(A, C, bias_only=False, rcond=None):
+    """:func:`fit_row` for every row: ``A, C`` of shape ``(n, m)`` → ``(Δf, Δg)`` each ``(m,)``."""
+    A = np.atleast_2d(np.asarray(A, dtype=float))
+    C = np.atleast_2d(np.asarray(C, dtype=float))
+    m = A.shape[1]
+    out = np.array([fit_row(A[:, i], C[:, i], bias_only, rcond) for i in range(m)])
+    return out[:, 0].copy(), out[:, 1].copy()
 
 
 class PastInformationCorrection:
-    """Placeholder until issue 4 lands."""
+    """Section IV's model correction from the last ``H_h`` transitions.
 
-    def __init__(self, *args, **kwargs):
-        raise NotImplementedError("PastInformationCorrection is not written yet (issue 4)")
+    Follows the correction protocol of :func:`nmpc_teach.simulate`:
+    ``update(x, u_prev, k) -> Model or None``.
+
+    Parameters
+    ----------
+    model : Model
+        The nominal model (``f̂``, ``ĝ``). Any :class:`~nmpc_teach.Model`; its
+        :meth:`~nmpc_teach.Model.channel` gives ``c_i`` and
+        :meth:`~nmpc_teach.Model.corrected` applies ``Δf, Δg``.
+    Hh : int
+        The past information horizon: the number of past transitions (equations per
+        row) used, ≥ 1. See the module docstring for why this reading of the paper.
+    start : int
+        The first step ``k`` at which the corrected model is returned (Example 2:
+        500). Transitions are stored from the first call on, so at ``start`` a full
+        window is already available.
+    bias_only : bool
+        Fit ``Δf`` alone, ``Δg = 0``.
+    gain_floor : float or None
+        The guard: the corrected channel coefficient must keep at least this fraction
+        of the model's, ``(ĝ_i + Δg_i)/ĝ_i ≥ gain_floor`` (so it can neither vanish nor
+        change sign). ``None`` disables this side. Must be in ``(0, 1]``.
+    gain_ceiling : float or None
+        The upper side of the same check, ``(ĝ_i + Δg_i)/ĝ_i ≤ gain_ceiling`` (≥ 1);
+        ``None`` disables it.
+    guard_policy : {"bias", "clip"}
+        What to do when the guard fails (module docstring).
+    rcond : float, optional
+        Passed to :func:`numpy.linalg.lstsq`.
+
+    Attributes
+    ----------
+    history : list of dict
+        One entry per call: ``k``, ``df``, ``dg`` (the applied correction; NaN before
+        ``start`` or without data), ``active`` (a corrected model was returned),
+        ``guarded`` (rows whose guard fired), ``residual`` (the newest ``A`` row).
+    """
+
+    def __init__(self, model, Hh=1, start=0, bias_only=False, gain_floor=0.1,
+                 gain_ceiling=10.0, guard_policy="bias", rcond=None):
+        if not isinstance(model, Model):
+            raise ValueError(f"model must be an nmpc_teach.Model, got {type(model).__name__}")
+        if isinstance(Hh, bool) or not float(Hh).is_integer() or int(Hh) < 1:
+            raise ValueError(f"Hh must be an integer ≥ 1, got {Hh!r}")
+        if isinstance(start, bool) or not float(start).is_integer() or int(start) < 0:
+            raise ValueError(f"start must be an integer ≥ 0, got {start!r}")
+        if gain_floor is not None and not (0.0 < float(gain_floor) <= 1.0):
+            raise ValueError(f"gain_floor must be in (0, 1] or None, got {gain_floor!r}")
+        if gain_ceiling is not None and not float(gain_ceiling) >= 1.0:
+            raise ValueError(f"gain_ceiling must be ≥ 1 or None, got {gain_ceiling!r}")
+        if guard_policy not in GUARD_POLICIES:
+            raise ValueError(f"guard_policy must be one of {GUARD_POLICIES}, got {guard_policy!r}")
+        self.model = model
+        self.Hh = int(Hh)
+        self.start = int(start)
+        self.bias_only = bool(bias_only)
+        self.gain_floor = None if gain_floor is None else float(gain_floor)
+        self.gain_ceiling = None if gain_ceiling is None else float(gain_ceiling)
+        self.guard_policy = guard_policy
+        self.rcond = rcond
+        self.reset()
+
+    def reset(self):
+        """Forget the stored past and the history."""
+        self._A = deque(maxlen=self.Hh)
+        self._C = deque(maxlen=self.Hh)
+        self._last = None
+        self.history = []
+
+    # -- the past ----------------------------------------------------------------------
+    def observe(self, x, u_prev):
+        """Store the transition ``(x(k−1), u(k−1)) → x(k)`` (if there was an ``x(k−1)``).
+
+        Parameters
+        ----------
+        x : array_like, shape (m,)
+            The newest state ``x(k)`` (measured or estimated).
+        u_prev : float
+            ``u(k−1)``, the input applied after the previously observed state.
+
+        Returns
+        -------
+        ndarray or None
+            The new row of ``A`` (residuals of every row), or None on the first call.
+        """
+        x = as_state(x, self.model.m, "x")
+        u_prev = _as_scalar(u_prev, "u_prev")
+        row = None
+        if self._last is not None:
+            xp = self._last
+            row = x - self.model.step(xp, u_prev)
+            self._A.append(row)
+            self._C.append(self.model.channel(xp, u_prev))
+        self._last = x
+        return row
+
+    @property
+    def A(self):
+        """The stored residuals, newest first, shape ``(n, m)``: column ``i`` is ``A_i``."""
+        return np.array(list(self._A)[::-1]).reshape(-1, self.model.m)
+
+    @property
+    def B_channel(self):
+        """The stored channels, newest first, shape ``(n, m)``: column ``i`` is the second
+        column of ``B_i``."""
+        return np.array(list(self._C)[::-1]).reshape(-1, self.model.m)
+
+    # -- the correction ----------------------------------------------------------------
+    def estimate(self, x=None):
+        """Solve the least squares of Section IV on the stored window, with the guard.
+
+        Parameters
+        ----------
+        x : array_like, optional
+            The state at which the guard checks the corrected gains (default: the
+            newest stored state).
+
+        Returns
+        -------
+        (df, dg, guarded) or None
+            ``Δf``, ``Δg`` (each ``(m,)``) and the list of rows whose guard fired; None
+            while no transition is stored.
+        """
+        if not self._A:
+            return None
+        A, Cc = self.A, self.B_channel
+        df, dg = fit_rows(A, Cc, self.bias_only, self.rcond)
+        guarded = []
+        lo = -np.inf if self.gain_floor is None else self.gain_floor
+        hi = np.inf if self.gain_ceiling is None else self.gain_ceiling
+        if not self.bias_only and (np.isfinite(lo) or np.isfinite(hi)):
+            xg = self._last if x is None else as_state(x, self.model.m, "x")
+            g = channel_coefficients(self.model, xg)
+            for i in range(self.model.m):
+                if g[i] == 0.0:
+                    continue
+                ratio = (g[i] + dg[i]) / g[i]
+                if lo <= ratio <= hi:
+                    continue
+                guarded.append(i)
+                if self.guard_policy == "bias":
+                    dg[i] = 0.0
+                else:  # "clip"
+                    dg[i] = (min(max(ratio, lo), hi) - 1.0) * g[i]
+                df[i] = float(np.mean(A[:, i] - Cc[:, i] * dg[i]))
+        return df, dg, guarded
+
+    def update(self, x, u_prev, k):
+        """The correction protocol of :func:`nmpc_teach.simulate`.
+
+        Parameters
+        ----------
+        x : array_like, shape (m,)
+            ``x(k)``, measured or estimated.
+        u_prev : float
+            ``u(k−1)``.
+        k : int
+            The step.
+
+        Returns
+        -------
+        Model or None
+            ``model.corrected(Δf, Δg)`` from step ``start`` on (once a transition is
+            stored); None before, meaning "use the nominal model".
+        """
+        row = self.observe(x, u_prev)
+        m = self.model.m
+        entry = {"k": int(k), "df": np.full(m, np.nan), "dg": np.full(m, np.nan),
+                 "active": False, "guarded": [],
+                 "residual": np.full(m, np.nan) if row is None else row}
+        out = None
+        if int(k) >= self.start:
+            est = self.estimate()
+            if est is not None:
+                df, dg, guarded = est
+                entry.update(df=df, dg=dg, active=True, guarded=guarded)
+                out = self.model.corrected(df, dg)
+        self.history.append(entry)
+        return out
+
+    # -- the record --------------------------------------------------------------------
+    def _stack(self, key):
+        return np.array([h[key] for h in self.history]).reshape(-1, self.model.m)
+
+    @property
+    def steps(self):
+        """The steps ``k`` of the history."""
+        return np.array([h["k"] for h in self.history], dtype=int)
+
+    @property
+    def delta_f(self):
+        """Applied ``Δf`` per call, shape ``(calls, m)`` (NaN where not applied)."""
+        return self._stack("df")
+
+    @property
+    def delta_g(self):
+        """Applied ``Δg`` per call, shape ``(calls, m)`` (NaN where not applied)."""
+        return self._stack("dg")
+
+    @property
+    def residuals(self):
+        """The one-step model residual ``x(k) − step(x(k−1), u(k−1))`` per call."""
+        return self._stack("residual")
+
+    @property
+    def guard_count(self):
+        """Number of calls at which the guard fired for at least one row."""
+        return int(sum(bool(h["guarded"]) for h in self.history))
+
+    @property
+    def guarded_steps(self):
+        """The steps ``k`` at which the guard fired."""
+        return np.array([h["k"] for h in self.history if h["guarded"]], dtype=int)
+
+    def __repr__(self):
+        return (f"PastInformationCorrection(Hh={self.Hh}, start={self.start}, "
+                f"bias_only={self.bias_only}, gain_floor={self.gain_floor}, "
+                f"gain_ceiling={self.gain_ceiling}, "
+                f"guard_policy={self.guard_policy!r})")

@@ -1,0 +1,160 @@
+"""Section IV: the past-information correction."""
+
+import numpy as np
+import pytest
+
+import nmpc_teach as nt
+from nmpc_teach.correction import PastInformationCorrection, channel_coefficients, fit_row, fit_rows
+
+
+def chain_model():
+    """A 2-state strict-feedback model with state-dependent terms."""
+    return nt.StrictFeedbackModel(
+        lambda x: np.array([0.5 * np.sin(x[0]), 0.2 * x[0] * x[1]]),
+        lambda x: np.array([0.4 + 0.1 * np.cos(x[0]), 1.0 + 0.2 * x[0] ** 2]),
+        [0.0, 1.0], name="chain")
+
+
+def shifted_plant(model, df, dg):
+    """The model with constant, known Δf, Δg (Assumption 1)."""
+    return model.corrected(df, dg)
+
+
+@pytest.mark.parametrize("Hh", [2, 3, 7])
+@pytest.mark.parametrize("df,dg", [([0.1, -0.2], [0.05, 0.3]), ([-0.3, 0.0], [0.0, -0.4])])
+def test_constant_known_correction_is_recovered(Hh, df, dg):
+    model = chain_model()
+    plant = shifted_plant(model, df, dg)
+    corr = PastInformationCorrection(model, Hh=Hh, start=0, gain_floor=None, gain_ceiling=None)
+    rng = np.random.default_rng(1)
+    x = np.array([0.3, -0.2])
+    u_prev = 0.0
+    for k in range(Hh + 3):
+        out = corr.update(x, u_prev, k)
+        u = float(rng.uniform(-1, 1))
+        x = plant.step(x, u)
+        u_prev = u
+    est = corr.estimate()
+    np.testing.assert_allclose(est[0], df, atol=1e-8)
+    np.testing.assert_allclose(est[1], dg, atol=1e-8)
+    np.testing.assert_allclose(corr.delta_f[-1], df, atol=1e-8)
+    assert isinstance(out, nt.Model)
+    # the corrected model reproduces the plant
+    np.testing.assert_allclose(out.step(x, 0.3), plant.step(x, 0.3), atol=1e-8)
+
+
+def test_window_holds_Hh_transitions_newest_first():
+    model = chain_model()
+    corr = PastInformationCorrection(model, Hh=2)
+    xs = [np.array([0.1, 0.2]), np.array([0.3, -0.1]), np.array([0.0, 0.4]), np.array([0.2, 0.2])]
+    us = [0.5, -0.2, 0.1]
+    corr.update(xs[0], 0.0, 0)
+    for k in range(1, 4):
+        corr.update(xs[k], us[k - 1], k)
+    assert corr.A.shape == (2, 2)
+    np.testing.assert_allclose(corr.A[0], xs[3] - model.step(xs[2], us[2]))
+    np.testing.assert_allclose(corr.A[1], xs[2] - model.step(xs[1], us[1]))
+    np.testing.assert_allclose(corr.B_channel[0], [xs[2][1], us[2]])
+
+
+def test_Hh1_is_minimum_norm():
+    a, c = 0.3, 2.0
+    df, dg = fit_row([a], [c])
+    np.testing.assert_allclose([df, dg], np.array([1.0, c]) * a / (1 + c ** 2), atol=1e-14)
+    # it solves the one equation exactly
+    np.testing.assert_allclose(df + c * dg, a, atol=1e-14)
+
+
+def test_bias_only_is_mean_residual():
+    df, dg = fit_row([0.1, 0.3, 0.2], [1.0, 2.0, 3.0], bias_only=True)
+    assert dg == 0.0
+    np.testing.assert_allclose(df, 0.2)
+    dfs, dgs = fit_rows([[0.1, 1.0], [0.3, 2.0]], [[0.0, 1.0], [0.0, 1.0]], bias_only=True)
+    np.testing.assert_allclose(dfs, [0.2, 1.5])
+    np.testing.assert_allclose(dgs, [0.0, 0.0])
+
+
+def test_none_before_start_and_history():
+    model = chain_model()
+    corr = PastInformationCorrection(model, Hh=1, start=3)
+    x = np.array([0.1, 0.1])
+    outs = []
+    for k in range(6):
+        outs.append(corr.update(x, 0.1, k))
+        x = model.step(x, 0.1) + np.array([0.01, -0.02])
+    assert outs[:3] == [None, None, None]
+    assert all(isinstance(o, nt.Model) for o in outs[3:])
+    assert np.all(np.isnan(corr.delta_f[:3]))
+    assert np.all(np.isfinite(corr.delta_f[3:]))
+    np.testing.assert_array_equal(corr.steps, np.arange(6))
+
+
+def test_plant_equal_model_gives_zero_correction_and_same_tracking():
+    model = chain_model()
+    settings = nt.MPCSettings(Hp=3, Hu=2, Q=1.0, R=0.1)
+    ref = lambda k: 0.3 * np.sin(k / 15.0)
+    base = nt.simulate(model, nt.NMPC(model, settings), ref, 80, [0.1, 0.1])
+    corr = PastInformationCorrection(model, Hh=1, start=0)
+    res = nt.simulate(model, nt.NMPC(model, settings), ref, 80, [0.1, 0.1], correction=corr)
+    np.testing.assert_allclose(np.nan_to_num(corr.delta_f), 0.0, atol=1e-12)
+    np.testing.assert_allclose(np.nan_to_num(corr.delta_g), 0.0, atol=1e-12)
+    np.testing.assert_allclose(res.y, base.y, atol=1e-9)
+    np.testing.assert_allclose(res.rms_error(), base.rms_error(), rtol=1e-9)
+    assert corr.guard_count == 0
+
+
+def _one_transition(corr, model, residual, u):
+    x0 = np.array([0.0, 0.0])
+    corr.update(x0, 0.0, 0)
+    x1 = model.step(x0, u) + residual
+    return corr.update(x1, u, 1)
+
+
+@pytest.mark.parametrize("policy", ["bias", "clip"])
+def test_guard_triggers_on_sign_change_of_input_gain(policy):
+    model = chain_model()       # ĝ_2 = 1 + 0.2 x1², at x1 = 0 it is 1
+    corr = PastInformationCorrection(model, Hh=1, gain_floor=0.1, guard_policy=policy)
+    # Hh = 1 with u = 1: Δg_2 = a/2; a = -4 gives Δg_2 = -2, corrected gain -1
+    mdl = _one_transition(corr, model, np.array([0.0, -4.0]), 1.0)
+    assert corr.guard_count == 1 and corr.history[-1]["guarded"] == [1]
+    g = channel_coefficients(mdl, corr._last)
+    g0 = channel_coefficients(model, corr._last)
+    assert g[1] / g0[1] >= 0.1 - 1e-12
+    if policy == "bias":
+        assert corr.delta_g[-1][1] == 0.0
+        np.testing.assert_allclose(corr.delta_f[-1][1], -4.0)
+    else:
+        np.testing.assert_allclose(g[1] / g0[1], 0.1)
+        # Δf refit for the clipped Δg still explains the equation
+        np.testing.assert_allclose(corr.delta_f[-1][1] + 1.0 * corr.delta_g[-1][1], -4.0)
+
+
+def test_guard_quiet_for_small_residual_and_when_disabled():
+    model = chain_model()
+    corr = PastInformationCorrection(model, Hh=1)
+    _one_transition(corr, model, np.array([0.0, -0.5]), 1.0)   # gain 1 - 0.25 > 0.1
+    assert corr.guard_count == 0
+    off = PastInformationCorrection(model, Hh=1, gain_floor=None, gain_ceiling=None)
+    mdl = _one_transition(off, model, np.array([0.0, -4.0]), 1.0)
+    assert off.guard_count == 0
+    assert channel_coefficients(mdl, off._last)[1] < 0       # the sign really flipped
+
+
+def test_guard_ceiling_triggers_on_huge_gain():
+    model = chain_model()
+    corr = PastInformationCorrection(model, Hh=1, gain_ceiling=10.0)
+    _one_transition(corr, model, np.array([0.0, 30.0]), 1.0)    # Δg_2 = 15 -> ratio 16
+    assert corr.history[-1]["guarded"] == [1]
+
+
+@pytest.mark.parametrize("kw", [{"Hh": 0}, {"Hh": 1.5}, {"start": -1}, {"gain_floor": 0.0},
+                                {"gain_floor": 2.0}, {"gain_ceiling": 0.5},
+                                {"guard_policy": "hold"}])
+def test_bad_arguments_raise(kw):
+    with pytest.raises(ValueError):
+        PastInformationCorrection(chain_model(), **kw)
+
+
+def test_bad_model_raises():
+    with pytest.raises(ValueError, match="model"):
+        PastInformationCorrection("not a model")
