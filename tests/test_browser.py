@@ -1,0 +1,123 @@
+"""A real-browser test: JupyterLab in headless Chromium, Run All, move a slider.
+
+Skipped cleanly when Debian's ``chromium`` or the ``playwright`` package is missing;
+``.ci/run`` installs chromium so that CI does run it. The server runs on a temporary copy
+of the notebooks (JupyterLab autosaves), on 127.0.0.1 with a known token; screenshots
+go to pytest's temporary folder.
+"""
+
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import pytest
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+NB_DIR = Path(__file__).resolve().parents[1] / "notebooks"
+TOKEN = "nmpc-teach-browser-test"
+
+playwright_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
+if not Path(CHROMIUM).exists():  # pragma: no cover - depends on the machine
+    pytest.skip("Debian's chromium is not installed", allow_module_level=True)
+
+FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+
+
+def _free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def lab(tmp_path_factory):
+    root = tmp_path_factory.mktemp("lab")
+    shutil.copytree(NB_DIR, root / "notebooks")
+    port = _free_port()
+    env = {**os.environ, "NMPC_TEACH_FAST": "1"}
+    env.pop("MPLBACKEND", None)
+    log = open(root / "lab.log", "w")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "jupyter", "lab", "--no-browser", "--allow-root", "--ip=127.0.0.1",
+         f"--port={port}", f"--IdentityProvider.token={TOKEN}", f"--ServerApp.root_dir={root / 'notebooks'}",
+         "--ServerApp.open_browser=False", "--LabApp.news_url=", "--LabApp.check_for_updates_class="
+         "jupyterlab.NeverCheckForUpdate"],
+        stdout=log, stderr=subprocess.STDOUT, env=env, cwd=root)
+    url = f"http://127.0.0.1:{port}"
+    deadline = time.time() + 90
+    while time.time() < deadline:
+        try:
+            urllib.request.urlopen(f"{url}/api/status?token={TOKEN}", timeout=2)
+            break
+        except OSError:
+            time.sleep(0.5)
+    else:
+        proc.terminate()
+        pytest.fail("JupyterLab did not start: " + (root / "lab.log").read_text()[-2000:])
+    yield url
+    proc.terminate()
+    try:
+        proc.wait(timeout=20)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+    log.close()
+
+
+@pytest.fixture(scope="module")
+def browser(tmp_path_factory):
+    with playwright_api.sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
+        yield b
+        b.close()
+
+
+def _run_all_and_move_slider(browser, lab, name, shots):
+    page = browser.new_page(viewport={"width": 1400, "height": 1000})
+    page.set_default_timeout(120_000)
+    page.goto(f"{lab}/lab/tree/{name}?token={TOKEN}")
+    # wait until a kernel exists and is idle (the toolbar says idle before a kernel exists)
+    page.wait_for_function(
+        "() => { const t = document.querySelector('.jp-StatusBar-Widget, #jp-main-statusbar');"
+        " return t && /Python 3.*Idle|Idle/.test(t.innerText) && /Python 3/.test(t.innerText); }",
+        timeout=120_000)
+    page.click("text=Run", timeout=30_000)
+    page.click("text=Run All Cells", timeout=30_000)
+    # the dashboard: a slider and its rendered figure
+    handle = page.locator(".jupyter-widgets .noUi-handle, .widget-slider .slider-container .noUi-handle").first
+    handle.wait_for(state="visible", timeout=240_000)
+    img = page.locator(".jupyter-widgets img, .widget-image").first
+    img.wait_for(state="visible", timeout=120_000)
+    page.wait_for_function(
+        "() => document.querySelector('.jp-StatusBar-Widget, #jp-main-statusbar').innerText.includes('Idle')",
+        timeout=240_000)
+    page.screenshot(path=str(shots / f"{name}-before.png"), full_page=False)
+    before_src = img.get_attribute("src")
+    html = page.locator(".jupyter-widgets.widget-html .widget-html-content").first
+    before_text = html.inner_text() if html.count() else ""
+    handle.scroll_into_view_if_needed()
+    handle.focus()
+    handle.press("ArrowRight")
+    page.wait_for_function(
+        "([sel, old]) => { const i = document.querySelector(sel); return i && i.src !== old; }",
+        arg=[".jupyter-widgets img, .widget-image", before_src], timeout=60_000)
+    after_text = html.inner_text() if html.count() else ""
+    page.screenshot(path=str(shots / f"{name}-after.png"), full_page=False)
+    errors = page.locator(".jp-OutputArea-output[data-mime-type='application/vnd.jupyter.stderr']")
+    err_text = "\n".join(errors.all_inner_texts())
+    page.close()
+    return before_text, after_text, err_text
+
+
+@pytest.mark.parametrize("name", ["00-start-here.ipynb", "06-example2-model-correction.ipynb"])
+def test_slider_redraws_the_figure_in_jupyterlab(browser, lab, name, tmp_path):
+    if not (NB_DIR / name).exists():
+        pytest.skip(f"{name} does not exist yet")
+    before, after, errors = _run_all_and_move_slider(browser, lab, name, tmp_path)
+    assert "Traceback" not in errors and "Error" not in errors, errors
+    assert before != after, "the printed numbers did not change when the slider moved"
