@@ -1,0 +1,219 @@
+"""Small teaching systems for notebooks 01 and 02, and eq. (1) read off the predictor.
+
+Three systems, one per class of Section II:
+
+* :func:`double_integrator` — a linear system (the paper's first class): the
+  prediction (5) is exact at every horizon.
+* :func:`form2_example` — a three-state system of the paper's form (2). With the
+  nonlinearity in ``x_{m-1}`` (the default) the input ``u(k)`` reaches the nonlinear
+  term in two steps, so ``x(k+3)`` is *not* affine in ``u(k)``: the paper's claim "form
+  (2) is applicable when Hp ≤ 3" fails at ``Hp = 3``. With the nonlinearity in ``x_1``
+  only (``nonlinear_in=1``, the structure of Example 1) the claim holds.
+* :func:`example2_model` — the plant model (15) of Example 2 (Ge, Li and Lee). Its
+  ``f_2`` depends on ``x_2 = x_m``, so it belongs to the paper's third class: exact at
+  ``Hp = 1`` only.
+
+:func:`eq1_terms` recovers ``F_{i,j}`` and ``G_{i,j,p}`` of eq. (1) from a prediction
+with ``Hu = Hp``, and :func:`exact_horizon` reads the last exact horizon step off a
+per-step error.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .models import LinearModel, StrictFeedbackModel
+from .predictor import predict
+
+__all__ = ["double_integrator", "form2_example", "example2_model", "Eq1Terms", "eq1_terms",
+           "exact_horizon", "TEACHING_SYSTEMS", "teaching_system"]
+
+
+def double_integrator(ts=0.1):
+    """A sampled double integrator, the linear class of Section II.
+
+    .. math:: x_1(k+1) = x_1 + t_s x_2 + \\tfrac{t_s^2}{2} u, \\quad
+              x_2(k+1) = x_2 + t_s u, \\quad y = x_1.
+
+    Parameters
+    ----------
+    ts : float
+        Sampling period, > 0.
+
+    Returns
+    -------
+    LinearModel
+    """
+    ts = float(ts)
+    if not (np.isfinite(ts) and ts > 0):
+        raise ValueError(f"ts must be a positive number, got {ts!r}")
+    return LinearModel([[1.0, ts], [0.0, 1.0]], [ts ** 2 / 2, ts], [1.0, 0.0],
+                       name="double integrator")
+
+
+def form2_example(nonlinear_in=2, a=0.5):
+    """A three-state system of the paper's form (2).
+
+    .. math::
+        x_1(k+1) &= 0.9 x_1 + 0.5 x_2 + a_1 \\sin x_1, \\\\
+        x_2(k+1) &= 0.8 x_2 + a_2 \\sin x_2 + 0.5 x_3, \\\\
+        x_3(k+1) &= 0.7 x_3 + u, \\qquad y = x_1,
+
+    with ``a_2 = a, a_1 = 0`` for ``nonlinear_in=2`` (nonlinear in ``x_{m-1}``) and
+    ``a_1 = a, a_2 = 0`` for ``nonlinear_in=1``. Here ``f_1 = a_1 sin x_1`` and
+    ``f_2 = a_2 sin x_2`` depend on ``x̄_{m-1} = (x_1, x_2)`` only, ``g_1 = 0.5``,
+    ``c_{23} = 0.5``, ``c_{33} = 0.7`` and ``g_3 = 1``, as form (2) requires; the linear
+    terms sit in ``G`` (the ``linear`` argument), so the predictor keeps them.
+
+    ``u(k)`` reaches ``x_3(k+1)``, then ``x_2(k+2)``, then ``x_1(k+3)``. With
+    ``nonlinear_in=2`` the term ``sin x_2(k+2)`` makes ``x(k+3)`` non-affine in ``u(k)``
+    (the prediction is exact up to ``Hp = 2``); with ``nonlinear_in=1`` the first
+    non-affine step is ``x(k+4)`` (exact up to ``Hp = 3``, like Example 1).
+
+    Parameters
+    ----------
+    nonlinear_in : {1, 2}
+        Which state the nonlinearity acts on.
+    a : float
+        The amplitude of the nonlinear term (0 gives a linear system).
+
+    Returns
+    -------
+    StrictFeedbackModel
+    """
+    if nonlinear_in not in (1, 2):
+        raise ValueError(f"nonlinear_in must be 1 or 2, got {nonlinear_in!r}")
+    a = float(a)
+    if not np.isfinite(a):
+        raise ValueError(f"a must be finite, got {a!r}")
+    a1, a2 = (a, 0.0) if nonlinear_in == 1 else (0.0, a)
+    L = np.diag([0.9, 0.8, 0.7])
+    gv = np.array([0.5, 0.5, 1.0])
+
+    def f(x):
+        return np.array([a1 * np.sin(x[0]), a2 * np.sin(x[1]), 0.0])
+
+    def g(x):
+        return gv
+
+    def jac(x, u):
+        A = L + np.diag(gv[:-1], 1)
+        A = A + np.diag([a1 * np.cos(x[0]), a2 * np.cos(x[1]), 0.0])
+        return A, np.array([0.0, 0.0, 1.0])
+
+    return StrictFeedbackModel(f, g, [1.0, 0.0, 0.0], linear=L, jacobian=jac,
+                               name=f"form (2), nonlinear in x{nonlinear_in}")
+
+
+def example2_model():
+    """The plant model (15) of Example 2 (Ge, Li and Lee [9]).
+
+    .. math::
+        x_1(k+1) &= \\frac{1.4 x_1^2}{1 + x_1^2} + 0.3 x_2, \\\\
+        x_2(k+1) &= \\frac{x_1}{1 + x_1^2 + x_2^2} + u, \\qquad y = x_2.
+
+    In strict-feedback form ``f_1 = 1.4x_1²/(1+x_1²)``, ``g_1 = 0.3``,
+    ``f_2 = x_1/(1+x_1²+x_2²)``, ``g_2 = 1``. Because ``f_2`` depends on ``x_2``, which
+    ``u(k)`` reaches in one step, ``x(k+2)`` is not affine in ``u(k)``.
+
+    Returns
+    -------
+    StrictFeedbackModel
+    """
+    def f(x):
+        x1, x2 = x
+        return np.array([1.4 * x1 ** 2 / (1 + x1 ** 2), x1 / (1 + x1 ** 2 + x2 ** 2)])
+
+    def g(x):
+        return np.array([0.3, 1.0])
+
+    def jac(x, u):
+        x1, x2 = x
+        d = 1 + x1 ** 2 + x2 ** 2
+        A = np.array([[2.8 * x1 / (1 + x1 ** 2) ** 2, 0.3],
+                      [(1 + x2 ** 2 - x1 ** 2) / d ** 2, -2 * x1 * x2 / d ** 2]])
+        return A, np.array([0.0, 1.0])
+
+    return StrictFeedbackModel(f, g, [0.0, 1.0], jacobian=jac, name="model (15)")
+
+
+TEACHING_SYSTEMS = {
+    "linear (double integrator)": double_integrator,
+    "form (2), nonlinear in x_{m-1}": lambda: form2_example(2),
+    "form (2), nonlinear in x_1": lambda: form2_example(1),
+    "model (15) of Example 2": example2_model,
+}
+
+
+def teaching_system(name):
+    """One of :data:`TEACHING_SYSTEMS` by name (a fresh model)."""
+    if name not in TEACHING_SYSTEMS:
+        raise ValueError(f"unknown system {name!r}; known: {sorted(TEACHING_SYSTEMS)}")
+    return TEACHING_SYSTEMS[name]()
+
+
+@dataclass(frozen=True)
+class Eq1Terms:
+    """``F_{i,j}`` and ``G_{i,j,p}`` of eq. (1) at one state.
+
+    Attributes
+    ----------
+    F : ndarray, shape (Hp, m)
+        ``F[j-1, i-1] = F_{i,j}``.
+    G : ndarray, shape (Hp, m, Hp)
+        ``G[j-1, i-1, p] = G_{i,j,p}`` (zero for ``p ≥ j``).
+    """
+
+    F: np.ndarray
+    G: np.ndarray
+
+    def states(self, U):
+        """``x(k+j) = F_{·,j} + Σ_p G_{·,j,p} u(k+p)`` for an input sequence ``U`` (Hp)."""
+        U = np.asarray(U, dtype=float).reshape(self.G.shape[2])
+        return self.F + self.G @ U
+
+
+def eq1_terms(model, x, u_prev, Hp, method="paper"):
+    """Read ``F_{i,j}`` and ``G_{i,j,p}`` of eq. (1) off the predictor (5).
+
+    With ``Hu = Hp`` every future input is free and eq. (3) gives
+    ``u(k+p) = u(k−1) + Σ_{q≤p} Δu(k+q)``, so the column ``q`` of Ω's block row ``j`` is
+    ``Σ_{p=q}^{j-1} G_{·,j,p}``: differences of neighbouring columns give ``G_{·,j,p}``,
+    and ``F_{·,j} = Ψ_j − Σ_p G_{·,j,p} u(k−1)``.
+
+    Parameters
+    ----------
+    model : Model
+    x : array_like, shape (m,)
+    u_prev : float
+    Hp : int
+    method : {"paper", "linearized"}
+
+    Returns
+    -------
+    Eq1Terms
+    """
+    pred = predict(model, x, u_prev, Hp, Hp, method)
+    m = model.m
+    Om = pred.Omega.reshape(Hp, m, Hp)
+    G = Om - np.concatenate([Om[:, :, 1:], np.zeros((Hp, m, 1))], axis=2)
+    F = pred.Psi.reshape(Hp, m) - G.sum(axis=2) * float(u_prev)
+    return Eq1Terms(F, G)
+
+
+def exact_horizon(errors, tol=1e-9):
+    """The largest ``j`` with ``errors[0..j-1] ≤ tol`` (0 if the first step errs).
+
+    Parameters
+    ----------
+    errors : array_like, shape (Hp,)
+        A per-step error, e.g. from :func:`nmpc_teach.prediction_error` or
+        :func:`nmpc_teach.nonaffinity`.
+    tol : float
+        The tolerance counted as exact.
+    """
+    e = np.asarray(errors, dtype=float).reshape(-1)
+    bad = np.nonzero(e > tol)[0]
+    return int(e.size if bad.size == 0 else bad[0])
