@@ -9,6 +9,13 @@ The QP is one cvxpy :class:`~cvxpy.Problem`, built once with Parameters for ``C�
 with ``Q = L_Q'L_Q`` and ``R = L_R'L_R``. This is eq. (7) plus the constant
 ``(CΨ−Υ)'Q(CΨ−Υ)``, and it is DPP (``problem.is_dpp()``): writing ``Ω'C'QCΩ`` with Ω a
 Parameter would not be.
+
+Two backends solve that one problem. ``backend="daqp"`` (the default, used by
+:func:`nmpc_teach.simulate`) fills the same QP's matrices with numpy and hands them to
+DAQP (:class:`nmpc_teach.fastqp.FastQP`): tens of microseconds a step.
+``backend="cvxpy"`` solves :attr:`NMPC.problem` itself with ``settings.solver``: about a
+millisecond a step, the readable reference and the test oracle (``tests/test_fastqp.py``
+checks that both give the same ΔU to 1e-6 and the same infeasibility verdicts).
 """
 
 from __future__ import annotations
@@ -18,13 +25,15 @@ from dataclasses import dataclass
 import cvxpy as cp
 import numpy as np
 
+from .fastqp import FastQP
 from .models import Model, _as_scalar, as_state
 from .predictor import Prediction, predict
 from .settings import MPCSettings
 
-__all__ = ["NMPC", "StepResult", "psd_factor"]
+__all__ = ["NMPC", "StepResult", "psd_factor", "BACKENDS"]
 
 OK_STATUSES = ("optimal",)
+BACKENDS = ("daqp", "cvxpy")
 
 
 def psd_factor(W):
@@ -80,11 +89,24 @@ class NMPC:
         The prediction model.
     settings : MPCSettings
         Horizons, weights, bounds, and the behaviour on infeasibility.
+    backend : {"daqp", "cvxpy"}
+        Who solves the QP each step. ``"daqp"`` (default): the same QP as explicit
+        matrices handed to DAQP (:class:`nmpc_teach.fastqp.FastQP`), fast;
+        ``settings.solver`` is then not used. ``"cvxpy"``: :attr:`problem` is solved with
+        ``settings.solver``. Both give the same ΔU (to about 1e-6) and the same statuses.
+    solver_options : dict, optional
+        Keyword arguments for ``problem.solve`` (``backend="cvxpy"`` only), e.g. tighter
+        tolerances: ``{"tol_gap_abs": 1e-12, "tol_gap_rel": 1e-12, "tol_feas": 1e-12}``
+        for Clarabel, whose defaults leave ΔU about 1e-6 from the exact minimiser.
 
     Attributes
     ----------
     problem : cvxpy.Problem
-        The QP; ``problem.is_dpp()`` is true.
+        The QP; ``problem.is_dpp()`` is true. Built in both backends (it is the one
+        readable definition); only ``backend="cvxpy"`` solves it, so only then do
+        ``dU.value`` and ``eps.value`` hold the last solution.
+    fast : FastQP or None
+        The fast path (``backend="daqp"``).
     dU : cvxpy.Variable
         ΔU (length Hu).
     params : dict of cvxpy.Parameter
@@ -100,15 +122,23 @@ class NMPC:
     ('optimal', True)
     """
 
-    def __init__(self, model: Model, settings: MPCSettings):
+    def __init__(self, model: Model, settings: MPCSettings, backend="daqp", solver_options=None):
         if not isinstance(model, Model):
             raise ValueError(f"model must be an nmpc_teach.Model, got {type(model).__name__}")
         if not isinstance(settings, MPCSettings):
             raise ValueError(f"settings must be an MPCSettings, got {type(settings).__name__}")
+        if backend not in BACKENDS:
+            raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
         self.model = model
         self.settings = settings
+        self.backend = backend
+        self.solver_options = dict(solver_options or {})
+        if self.solver_options and backend != "cvxpy":
+            raise ValueError(f"solver_options are for backend='cvxpy', got backend={backend!r}")
         self._plan = []
+        self._Qm, self._Rm = settings.Qm, settings.Rm     # validated once, used every step
         self._build()
+        self.fast = FastQP(settings) if backend == "daqp" else None
 
     @property
     def Hp(self):
@@ -180,21 +210,34 @@ class NMPC:
 
     def solve(self, prediction: Prediction, u_prev, reference):
         """Solve the QP for a given prediction. Returns ``(dU or None, slack, status)``."""
+        dU, eps, status = self._solve(prediction, u_prev, reference)
+        if dU is None:
+            return None, 0.0, status
+        return dU, max(float(np.max(eps, initial=0.0)), 0.0), status
+
+    def _solve(self, prediction, u_prev, reference):
+        """``(dU or None, eps, status)`` with the chosen backend; ``eps`` empty when hard."""
+        if self.fast is not None:
+            sol = self.fast.solve(prediction, float(u_prev), reference)
+            return sol.dU, sol.eps, sol.status
+        return self._solve_cvxpy(prediction, u_prev, reference)
+
+    def _solve_cvxpy(self, prediction, u_prev, reference):
         p = self.params
         p["CPsi"].value = prediction.CPsi
         p["COmega"].value = prediction.COmega
         p["u_prev"].value = float(u_prev)
         p["ref"].value = reference
         try:
-            self.problem.solve(solver=self.settings.solver, enforce_dpp=True)
+            self.problem.solve(solver=self.settings.solver, enforce_dpp=True, **self.solver_options)
             status = self.problem.status
         except cp.error.SolverError as exc:
             status = f"solver_error: {exc}"
         dU = self.dU.value
         if status not in OK_STATUSES or dU is None or not np.all(np.isfinite(dU)):
-            return None, 0.0, str(status)
-        slack = 0.0 if self.eps is None else float(np.max(self.eps.value, initial=0.0))
-        return np.array(dU, dtype=float), max(slack, 0.0), status
+            return None, None, str(status)
+        eps = np.zeros(0) if self.eps is None else np.array(self.eps.value, dtype=float)
+        return np.array(dU, dtype=float), eps, status
 
     def step(self, x, u_prev, reference, model=None):
         """One receding-horizon step.
@@ -231,7 +274,7 @@ class NMPC:
             du = self._plan.pop(0)
             return StepResult(u_prev + du, du, np.array([du]), np.full(s.Hp, np.nan), "plan", True)
         pred = self.predict(x, u_prev, mdl)
-        dU, slack, status = self.solve(pred, u_prev, r)
+        dU, eps, status = self._solve(pred, u_prev, r)
         if dU is None:
             if s.on_infeasible == "raise":
                 raise RuntimeError(f"MPC QP not solved: status {status!r} at x={x!r}, u_prev={u_prev!r}")
@@ -240,8 +283,9 @@ class NMPC:
         self._plan = [float(v) for v in dU[1:s.apply_moves]]
         y_pred = pred.outputs(dU)
         e = y_pred - r
-        cost = float(e @ s.Qm @ e + dU @ s.Rm @ dU)
-        if self.eps is not None:
-            ev = np.asarray(self.eps.value)
-            cost += float(s.soft_penalty * ev.sum() + s.soft_quadratic * ev @ ev)
+        cost = float(e @ self._Qm @ e + dU @ self._Rm @ dU)
+        slack = 0.0
+        if eps.size:
+            cost += float(s.soft_penalty * eps.sum() + s.soft_quadratic * eps @ eps)
+            slack = max(float(eps.max()), 0.0)
         return StepResult(u_prev + float(dU[0]), float(dU[0]), dU, y_pred, status, True, slack, cost, pred)

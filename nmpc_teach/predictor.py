@@ -125,25 +125,28 @@ def predict(model: Model, x, u_prev, Hp, Hu, method="paper"):
     m = model.m
     xbar = as_state(x, m, "x")
     u_prev = _as_scalar(u_prev, "u_prev")
-    T = input_map(Hp, Hu)
+    # Row j of the input map T (eq. 3-4) has ones in columns 0 ... min(j, Hu-1), so
+    # S(j+1) = A_j S(j) + B_j T[j] adds B_j to those columns of A_j S(j).
     Psi = np.empty((Hp, m))
     Omega = np.empty((Hp, m, Hu))
     S = np.zeros((m, Hu))
+    paper = method == "paper"
     for j in range(Hp):
-        if method == "paper":
+        if paper:
             f, A, B = model.coefficients(xbar)
             xnext = f + A @ xbar + B * u_prev
         else:
             A, B = model.jacobian(xbar, u_prev)
             xnext = model.step(xbar, u_prev)
-        S = A @ S + np.outer(B, T[j])
+        S = A @ S
+        S[:, :min(j, Hu - 1) + 1] += B[:, None]
         Psi[j] = xnext
         Omega[j] = S
         xbar = xnext
-    Psi = Psi.reshape(Hp * m)
-    Omega = Omega.reshape(Hp * m, Hu)
-    Cbig = np.kron(np.eye(Hp), model.C)
-    return Prediction(Psi, Omega, Cbig @ Psi, Cbig @ Omega, Hp, Hu, m, method)
+    C = model.C
+    # C acts on each block row: CΨ = [C x(k+1); ...], CΩ = [C S(1); ...] (eq. 6)
+    return Prediction(Psi.reshape(Hp * m), Omega.reshape(Hp * m, Hu), Psi @ C, C @ Omega,
+                      Hp, Hu, m, method)
 
 
 def simulate_inputs(model: Model, x, u_prev, dU, Hp):
