@@ -28,7 +28,7 @@ from .models import LinearModel, StrictFeedbackModel
 from .predictor import predict
 
 __all__ = ["double_integrator", "form2_example", "example2_model", "Eq1Terms", "eq1_terms",
-           "exact_horizon", "TEACHING_SYSTEMS", "teaching_system"]
+           "exact_horizon", "TEACHING_SYSTEMS", "teaching_system", "check_exact_horizon"]
 
 
 def double_integrator(ts=0.1):
@@ -217,3 +217,27 @@ def exact_horizon(errors, tol=1e-9):
     e = np.asarray(errors, dtype=float).reshape(-1)
     bad = np.nonzero(e > tol)[0]
     return int(e.size if bad.size == 0 else bad[0])
+
+
+def check_exact_horizon(model, answer, x=None, u_prev=0.2, Hp=8, Hu=2, scale=1.0):
+    """Exercise check: is ``answer`` the horizon up to which the true trajectory is affine?
+
+    Measures :func:`nmpc_teach.nonaffinity` (no predictor involved) at ``x`` (default
+    ``0.5`` in every entry) and compares its :func:`exact_horizon` with ``answer``.
+
+    Returns
+    -------
+    str
+        A message; raises ``AssertionError`` with a hint when the answer is wrong.
+    """
+    from .predictor import nonaffinity
+
+    x = np.full(model.m, 0.5) if x is None else np.asarray(x, dtype=float)
+    n = nonaffinity(model, x, u_prev, Hp, Hu, scale=scale)
+    got = exact_horizon(n)
+    if int(answer) != got:
+        hint = "too long" if int(answer) > got else "too short"
+        raise AssertionError(f"Not quite: your horizon {answer} is {hint}. Follow u(k) through the "
+                             "equations step by step: at which step does it first enter a "
+                             "nonlinear function?")
+    return f"Correct: x(k+j) is affine in the future inputs for j <= {got} (measured up to Hp={Hp})."

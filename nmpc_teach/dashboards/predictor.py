@@ -17,7 +17,8 @@ from ..predictor import METHODS, nonaffinity, predict, prediction_error, simulat
 from ..systems import TEACHING_SYSTEMS, exact_horizon, teaching_system
 from . import Dashboard, int_slider, slider
 
-__all__ = ["Accuracy", "accuracy_table", "PredictorDashboard", "example_dU", "state_for", "fixed_layout"]
+__all__ = ["Accuracy", "accuracy_table", "PredictorDashboard", "example_dU", "state_for", "fixed_layout",
+           "scale_study"]
 
 FLOOR = 1e-17          # plotted in place of an exact zero on the log axis
 TOL = 1e-9             # what counts as exact
@@ -68,6 +69,26 @@ def accuracy_table(model, x, u_prev, Hp, Hu, scale=1.0, samples=20, seed=0):
     rows["nonaffinity"] = nonaffinity(model, x, u_prev, Hp, Hu, **kw)
     return Accuracy(rows["paper"], rows["linearized"], rows["nonaffinity"],
                     {k: exact_horizon(v, TOL) for k, v in rows.items()})
+
+
+def scale_study(model, x, u_prev, Hp, Hu, scales=(0.01, 0.1, 1.0), samples=20, seed=0):
+    """The error at step ``Hp`` of both predictors, and the non-affinity, for several ΔU scales.
+
+    Beyond the exact horizon the paper's frozen-coefficient Ω is not the derivative of
+    the trajectory, so its error shrinks like the scale; the linearized Ω is, so its
+    error shrinks like the scale squared (as does the non-affinity).
+
+    Returns
+    -------
+    dict of str to ndarray
+        ``"scale"``, ``"paper"``, ``"linearized"``, ``"nonaffinity"``, each of length
+        ``len(scales)``.
+    """
+    out = {"scale": np.asarray(scales, dtype=float)}
+    rows = [accuracy_table(model, x, u_prev, Hp, Hu, sc, samples, seed) for sc in scales]
+    for key in ("paper", "linearized", "nonaffinity"):
+        out[key] = np.array([getattr(r, key)[-1] for r in rows])
+    return out
 
 
 def example_dU(Hu, scale):

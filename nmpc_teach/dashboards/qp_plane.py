@@ -19,6 +19,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from .. import controller as _controller
 from ..controller import NMPC, StepResult
 from ..predictor import Prediction
 from ..qp import QPData, qp_matrices, solve_qp_enumeration, stacked_constraints
@@ -28,7 +29,7 @@ from . import Dashboard, int_slider, slider
 from .predictor import fixed_layout
 
 __all__ = ["constraint_labels", "feasible_polygon", "PlaneSolution", "plane_solution",
-           "solve_daqp", "QPPlaneDashboard", "plot_closed_loop", "default_plane_settings"]
+           "solve_daqp", "QPPlaneDashboard", "available_backends", "make_controller", "plot_closed_loop", "default_plane_settings"]
 
 
 def _side_labels(n, lo, hi, fmt):
@@ -111,6 +112,20 @@ def solve_daqp(data: QPData, primal_tol=1e-9):
     return np.asarray(z, dtype=float) if flag == 1 else None
 
 
+def available_backends():
+    """The QP backends of :class:`~nmpc_teach.NMPC` (``("cvxpy",)`` before there were more)."""
+    return tuple(getattr(_controller, "BACKENDS", ("cvxpy",)))
+
+
+def make_controller(model, settings, backend="cvxpy"):
+    """``NMPC(model, settings)`` solved by ``backend`` (one of :func:`available_backends`)."""
+    if backend not in available_backends():
+        raise ValueError(f"backend must be one of {available_backends()}, got {backend!r}")
+    if available_backends() == ("cvxpy",):
+        return NMPC(model, settings)
+    return NMPC(model, settings, backend=backend)
+
+
 @dataclass(frozen=True)
 class PlaneSolution:
     """Everything :class:`QPPlaneDashboard` draws, for one setting.
@@ -136,6 +151,8 @@ class PlaneSolution:
         The labels of the rows of (11) active at the cvxpy optimum (within 1e-7).
     hard_feasible : bool
         Whether the hard QP has a solution (by enumeration).
+    others : dict of str to StepResult
+        The same step solved by the controller's other backends (e.g. ``"daqp"``).
     """
 
     settings: MPCSettings
@@ -150,6 +167,17 @@ class PlaneSolution:
     check_name: str
     active: list
     hard_feasible: bool
+    others: dict
+
+    def backend_difference(self, name):
+        """``max |ΔU_cvxpy − ΔU_name|`` for another backend (NaN if either failed, 0 if both
+        failed: then both held the input)."""
+        other = self.others[name]
+        if not self.step.ok and not other.ok:
+            return 0.0
+        if self.step.ok != other.ok:
+            return float("nan")
+        return float(np.max(np.abs(self.step.dU - other.dU)))
 
     @property
     def agreement(self):
@@ -159,7 +187,8 @@ class PlaneSolution:
         return float(np.max(np.abs(self.step.dU - self.dU_check[:self.settings.Hu])))
 
 
-def plane_solution(model, settings: MPCSettings, x, u_prev, reference, controller=None):
+def plane_solution(model, settings: MPCSettings, x, u_prev, reference, controller=None,
+                   compare_backends=True):
     """Solve the QP of Section II at one state in every way notebook 02 compares.
 
     Parameters
@@ -171,16 +200,24 @@ def plane_solution(model, settings: MPCSettings, x, u_prev, reference, controlle
     u_prev : float
     reference : float or array_like (Hp,)
     controller : NMPC, optional
-        A controller built for these settings (built here when omitted).
+        A controller built for these settings, solving with cvxpy (built here when
+        omitted).
+    compare_backends : bool
+        Also solve the step with every other backend of :func:`available_backends`.
 
     Returns
     -------
     PlaneSolution
     """
     s = settings
-    ctrl = NMPC(model, s) if controller is None else controller
+    ctrl = make_controller(model, s, "cvxpy") if controller is None else controller
     ref = ctrl._reference(reference)
     step = ctrl.step(x, u_prev, ref)
+    others = {}
+    if compare_backends:
+        for name in available_backends():
+            if name != "cvxpy":
+                others[name] = make_controller(model, s, name).step(x, u_prev, ref)
     pred = step.prediction if step.prediction is not None else ctrl.predict(x, u_prev)
     data = qp_matrices(s, pred, u_prev, ref)
     hard = qp_matrices(s.replace(soft_output=False), pred, u_prev, ref)
@@ -197,7 +234,7 @@ def plane_solution(model, settings: MPCSettings, x, u_prev, reference, controlle
         slack = A @ step.dU - b
         active = [lab for lab, v in zip(constraint_labels(s), slack) if v > -1e-7]
     return PlaneSolution(s, pred, data, A, b, constraint_labels(s), z_unc, step, z_chk, name,
-                         active, z_hard is not None)
+                         active, z_hard is not None, others)
 
 
 def default_plane_settings(Hp=5, **changes):
@@ -276,9 +313,12 @@ class QPPlaneDashboard(Dashboard):
         chk = ("—" if sol.dU_check is None else
                f"({sol.dU_check[0]:.4f}, {sol.dU_check[1]:.4f})")
         agree = "" if np.isnan(sol.agreement) else f"; max difference {sol.agreement:.1e}"
+        other = "".join(f"<br>backend {n}: status {r.status}, max |ΔU difference| to cvxpy "
+                        f"{sol.backend_difference(n):.1e}" for n, r in sol.others.items())
         return (f"cvxpy status <b>{st.status}</b>: {got}; u(k) = {st.u:.4f}; largest slack "
                 f"{st.slack:.3g}.<br>Check by {sol.check_name}: {chk}{agree}. "
-                f"Hard QP feasible: {sol.hard_feasible}. Active: {', '.join(sol.active) or 'none'}.")
+                f"Hard QP feasible: {sol.hard_feasible}. Active: {', '.join(sol.active) or 'none'}."
+                f"{other}")
 
     def _view(self, sol):
         pts = [sol.dU_unconstrained, sol.step.dU]
