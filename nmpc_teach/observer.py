@@ -1,10 +1,402 @@
-"""Section III: the Newton observer (eq. 12-13). To be written (issue 3)."""
+"""Section III: the Newton observer of Moraal and Grizzle (eq. 12-13).
 
-__all__ = ["NewtonObserver"]
+The observer keeps the last ``N`` measured outputs and the ``N − 1`` inputs between
+them. With ``x0 = x(k−N+1)`` the unknown, eq. (12) stacks
+
+.. math:: Y_N = [y(k−N+1), …, y(k)]' = H(x0, U_{N−1})
+          = [h(x0),\\; h(F(x0, u_0)),\\; …,\\; h(F(…F(x0, u_0)…, u_{N−2}))]',
+
+where ``F`` is one step of the model and ``u_j = u(k−N+1+j)``. Eq. (13) solves
+``Y_N − H(x0) = 0`` by Newton steps
+
+.. math:: x0^{i+1} = x0^i + [∂H/∂x(x0^i)]^{+} (Y_N − H(x0^i)),
+
+with the inverse for ``N = m`` and the pseudo-inverse for ``N > m`` (both computed here
+as one least-squares solve, which also survives a singular Jacobian). The estimate of the
+current state is then ``x̂(k) = F(…F(x̂0, u_0)…, u_{N−2})``: the model run forward
+over the window. (The paper writes this with ``F^{-1}`` because its ``F^{x,u}(j)`` is
+defined as the map from time ``j + 1`` back to ``j``; the operation is the forward run.)
+
+The Jacobian of ``H`` is built by the chain rule,
+``∂H_j/∂x0 = Dh(x_j) Φ_j`` with ``Φ_0 = I`` and ``Φ_{j+1} = A_j Φ_j``, where
+``A_j = ∂F/∂x (x_j, u_j)`` comes from :meth:`nmpc_teach.Model.jacobian` (analytic when
+the model was given its Jacobian, central finite differences otherwise) and ``Dh`` is
+``C`` for the default output ``y = C x`` (an ``output_jacobian`` callable or central
+finite differences for a general ``y = h(x)``). ``jacobian="finite-difference"`` instead
+differentiates the whole ``H`` by central differences, for comparison.
+
+Start-up: ``update`` returns ``None`` until ``N`` outputs are stored, that is for the
+first ``N − 1`` calls; :func:`nmpc_teach.simulate` then holds the input
+``u(k) = u(k−1)`` (status ``"observer-startup"``). The input passed with the very first
+output, ``u(−1)``, precedes the window and is not used.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from .models import Model, _as_scalar, as_state
+
+__all__ = ["NewtonObserver", "ObserverRecord", "run_observer", "observability_jacobian"]
+
+JACOBIANS = ("chain", "finite-difference")
+
+
+@dataclass(frozen=True)
+class ObserverRecord:
+    """What one :meth:`NewtonObserver.update` after start-up did.
+
+    Attributes
+    ----------
+    residual : float
+        ``‖Y_N − H(x̂0)‖_2`` at the returned estimate (after the last Newton step).
+    residuals : tuple of float
+        The residual before each Newton step and after the last one
+        (length ``iterations_done + 1``): the convergence per iteration.
+    condition : float
+        The 2-norm condition number of ``∂H/∂x`` used in the last Newton step
+        (``inf`` when it is singular).
+    rank : int
+        Its numerical rank (``m`` when full).
+    status : str
+        ``"ok"``; ``"converged"`` when the residual fell below ``tol`` before the last
+        iteration; ``"singular"`` when a Jacobian was rank deficient (the step was then
+        the minimum-norm least-squares step); ``"diverged"`` when a step produced a
+        non-finite state (the last finite iterate is kept).
+    iterations : int
+        Newton steps taken.
+    """
+
+    residual: float
+    residuals: tuple
+    condition: float
+    rank: int
+    status: str
+    iterations: int
+
+
+def _as_guess(value, m):
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim == 0:
+        arr = np.full(m, float(arr))
+    return as_state(arr, m, "initial_guess")
 
 
 class NewtonObserver:
-    """Placeholder until issue 3 lands."""
+    """The Newton observer of Section III (eq. 12-13).
 
-    def __init__(self, *args, **kwargs):
-        raise NotImplementedError("NewtonObserver is not written yet (issue 3)")
+    Parameters
+    ----------
+    model : Model
+        The model whose step ``F`` defines ``H`` in eq. (12).
+    N : int, optional
+        The number of stored outputs (window length). Default: the smallest ``N`` with
+        ``N p ≥ m`` (``N = m`` for one output, the paper's choice). ``N p > m`` makes the
+        Newton step a least-squares (pseudo-inverse) step.
+    iterations : int
+        Newton steps per update (the paper: 2).
+    initial_guess : float or array_like (m,)
+        The Newton start ``x̂^1(k−N+1)`` (the paper: 0.1 for every state, every update).
+    warm_start : bool
+        False (the paper): start every update from ``initial_guess``. True: start from
+        the previous update's estimate of ``x(k−N+1)`` (its window run one step on).
+    output : callable, optional
+        A general output map ``h(x) -> float or array (p,)``. Default: ``y = model.C x``.
+    output_jacobian : callable, optional
+        ``Dh(x) -> array (p, m)``; default ``C`` for the linear output, else central
+        finite differences of ``output``.
+    jacobian : {"chain", "finite-difference"}
+        How ``∂H/∂x`` is computed: the chain rule through ``model.jacobian`` (analytic
+        when the model has one), or central differences of the whole ``H``.
+    tol : float
+        Stop iterating once the residual is below ``tol`` (0: always take
+        ``iterations`` steps, as the paper does).
+    rcond : float, optional
+        Relative singular-value cut-off of the least-squares step (numpy's default when
+        None); singular values below ``rcond · σ_max`` count as zero.
+    fd_step : float
+        Relative step of the finite differences.
+
+    Attributes
+    ----------
+    history : list of ObserverRecord
+        One record per update after start-up.
+    trajectory : ndarray (N, m) or None
+        The latest estimates of ``x(k−N+1) … x(k)``.
+
+    Examples
+    --------
+    >>> import numpy as np, nmpc_teach as nt
+    >>> model = nt.LinearModel([[1.0, 0.1], [0.0, 1.0]], [0.0, 0.1], [1.0, 0.0])
+    >>> obs = nt.NewtonObserver(model, iterations=1)
+    >>> x = np.array([1.0, -2.0])
+    >>> obs.update(model.output(x), 0.0) is None          # start-up: one output stored
+    True
+    >>> x = model.step(x, 0.5)
+    >>> np.allclose(obs.update(model.output(x), 0.5), x)  # linear: one step is exact
+    True
+    """
+
+    def __init__(self, model: Model, N=None, iterations=2, initial_guess=0.1, warm_start=False,
+                 output=None, output_jacobian=None, jacobian="chain", tol=0.0, rcond=None,
+                 fd_step=1e-6):
+        if not isinstance(model, Model):
+            raise ValueError(f"model must be an nmpc_teach.Model, got {type(model).__name__}")
+        self.model = model
+        m = model.m
+        if output is not None and not callable(output):
+            raise ValueError(f"output must be a callable h(x), got {output!r}")
+        if output_jacobian is not None and not callable(output_jacobian):
+            raise ValueError(f"output_jacobian must be a callable Dh(x), got {output_jacobian!r}")
+        self._h = output
+        self._dh = output_jacobian
+        if not (np.isfinite(fd_step) and fd_step > 0):
+            raise ValueError(f"fd_step must be a positive number, got {fd_step!r}")
+        self.fd_step = float(fd_step)
+        self.p = int(np.asarray(self.h(np.zeros(m)), dtype=float).size)
+        if N is None:
+            N = -(-m // self.p)
+        if isinstance(N, bool) or not float(N).is_integer() or int(N) < 1:
+            raise ValueError(f"N must be a positive integer, got {N!r}")
+        N = int(N)
+        if N * self.p < m:
+            raise ValueError(f"N={N} windows give {N * self.p} equations for m={m} unknowns; "
+                             f"N must be at least {-(-m // self.p)}")
+        self.N = N
+        if isinstance(iterations, bool) or not float(iterations).is_integer() or int(iterations) < 0:
+            raise ValueError(f"iterations must be a non-negative integer, got {iterations!r}")
+        self.iterations = int(iterations)
+        self.initial_guess = _as_guess(initial_guess, m)
+        self.warm_start = bool(warm_start)
+        if jacobian not in JACOBIANS:
+            raise ValueError(f"jacobian must be one of {JACOBIANS}, got {jacobian!r}")
+        self.jacobian_method = jacobian
+        if not (np.isfinite(tol) and tol >= 0):
+            raise ValueError(f"tol must be ≥ 0, got {tol!r}")
+        self.tol = float(tol)
+        if rcond is not None and not (np.isfinite(rcond) and rcond >= 0):
+            raise ValueError(f"rcond must be None or ≥ 0, got {rcond!r}")
+        self.rcond = rcond
+        self.reset()
+
+    # -- state of the observer ------------------------------------------------------------
+    def reset(self):
+        """Forget every stored output, input, estimate and record."""
+        self._ys = deque(maxlen=self.N)
+        self._us = deque(maxlen=max(self.N - 1, 0))
+        self.history = []
+        self.trajectory = None
+
+    @property
+    def ready(self):
+        """True once ``N`` outputs are stored."""
+        return len(self._ys) == self.N
+
+    @property
+    def residuals(self):
+        """Residual per update, as an array."""
+        return np.array([r.residual for r in self.history])
+
+    @property
+    def conditions(self):
+        """Jacobian condition number per update, as an array."""
+        return np.array([r.condition for r in self.history])
+
+    @property
+    def statuses(self):
+        """Status per update, as an array of str."""
+        return np.array([r.status for r in self.history], dtype=object)
+
+    # -- eq. (12) ---------------------------------------------------------------------------
+    def h(self, x):
+        """The output map ``h(x)`` as an array of length ``p``."""
+        if self._h is None:
+            return np.array([self.model.C @ np.asarray(x, dtype=float)])
+        return np.asarray(self._h(np.asarray(x, dtype=float)), dtype=float).reshape(-1)
+
+    def dh(self, x):
+        """``∂h/∂x`` at ``x`` (``p x m``): ``C``, the given ``output_jacobian``, or central
+        finite differences."""
+        m = self.model.m
+        if self._h is None:
+            return self.model.C.reshape(1, m)
+        if self._dh is not None:
+            return np.asarray(self._dh(np.asarray(x, dtype=float)), dtype=float).reshape(self.p, m)
+        x = np.asarray(x, dtype=float)
+        D = np.empty((self.p, m))
+        for j in range(m):
+            e = np.zeros(m)
+            e[j] = self.fd_step * max(1.0, abs(x[j]))
+            D[:, j] = (self.h(x + e) - self.h(x - e)) / (2 * e[j])
+        return D
+
+    def window(self, x0, inputs):
+        """Run the model over the window: the states ``x(k−N+1) … x(k)`` (``N x m``)."""
+        xs = np.empty((len(inputs) + 1, self.model.m))
+        xs[0] = x0
+        for j, u in enumerate(inputs):
+            xs[j + 1] = self.model.step(xs[j], u)
+        return xs
+
+    def H(self, x0, inputs):
+        """``H(x0, U_{N−1})`` of eq. (12): the stacked outputs along the window."""
+        return np.concatenate([self.h(x) for x in self.window(x0, inputs)])
+
+    def jacobian_H(self, x0, inputs):
+        """``∂H/∂x0`` (``N p x m``), by the chain rule or by finite differences."""
+        m = self.model.m
+        x0 = np.asarray(x0, dtype=float)
+        if self.jacobian_method == "finite-difference":
+            J = np.empty((len(inputs) * self.p + self.p, m))
+            for j in range(m):
+                e = np.zeros(m)
+                e[j] = self.fd_step * max(1.0, abs(x0[j]))
+                J[:, j] = (self.H(x0 + e, inputs) - self.H(x0 - e, inputs)) / (2 * e[j])
+            return J
+        rows = []
+        Phi = np.eye(m)
+        x = x0.copy()
+        for j in range(len(inputs) + 1):
+            rows.append(self.dh(x) @ Phi)
+            if j < len(inputs):
+                A, _ = self.model.jacobian(x, inputs[j])
+                Phi = A @ Phi
+                x = self.model.step(x, inputs[j])
+        return np.vstack(rows)
+
+    # -- eq. (13) ---------------------------------------------------------------------------
+    def solve(self, Y, inputs, guess):
+        """Newton's method (13) on ``Y − H(x0, inputs) = 0`` from ``guess``.
+
+        Parameters
+        ----------
+        Y : array_like (N p,)
+            The stacked outputs ``Y_N``.
+        inputs : array_like (N − 1,)
+            ``u(k−N+1) … u(k−1)``.
+        guess : array_like (m,)
+            The start ``x̂^1(k−N+1)``.
+
+        Returns
+        -------
+        x0 : ndarray (m,)
+            The estimate of ``x(k−N+1)``.
+        record : ObserverRecord
+        """
+        m = self.model.m
+        Y = np.asarray(Y, dtype=float).reshape(-1)
+        inputs = [float(u) for u in np.asarray(inputs, dtype=float).reshape(-1)]
+        x = as_state(guess, m, "guess").copy()
+        r = Y - self.H(x, inputs)
+        residuals = [float(np.linalg.norm(r))]
+        status, cond, rank, done = "ok", float("nan"), m, 0
+        for _ in range(self.iterations):
+            if self.tol > 0 and residuals[-1] < self.tol:
+                status = "converged"
+                break
+            J = self.jacobian_H(x, inputs)
+            if not np.all(np.isfinite(J)):
+                status = "diverged"
+                break
+            step, _, rk, sv = np.linalg.lstsq(J, r, rcond=self.rcond)
+            rank = int(rk)
+            cond = float(sv[0] / sv[-1]) if sv[-1] > 0 else float("inf")
+            if rank < m:
+                status = "singular"
+            x_new = x + step
+            r_new = Y - self.H(x_new, inputs) if np.all(np.isfinite(x_new)) else None
+            if r_new is None or not np.all(np.isfinite(r_new)):
+                status = "diverged"
+                break
+            x, r = x_new, r_new
+            residuals.append(float(np.linalg.norm(r)))
+            done += 1
+        rec = ObserverRecord(residuals[-1], tuple(residuals), cond, rank, status, done)
+        return x, rec
+
+    def update(self, y, u_prev):
+        """One sample: store ``y(k)`` and ``u(k−1)``; estimate ``x̂(k)``.
+
+        Parameters
+        ----------
+        y : float or array_like (p,)
+            The newest measured output ``y(k)``.
+        u_prev : float
+            The input ``u(k−1)`` applied since the previous sample (ignored on the first
+            call, which has no earlier output).
+
+        Returns
+        -------
+        ndarray (m,) or None
+            ``x̂(k)``, or None during the first ``N − 1`` calls (start-up).
+        """
+        yv = np.asarray(y, dtype=float).reshape(-1)
+        if yv.size != self.p or not np.all(np.isfinite(yv)):
+            raise ValueError(f"y must be {self.p} finite number(s), got {y!r}")
+        u_prev = _as_scalar(u_prev, "u_prev")
+        if self._ys and self.N > 1:
+            self._us.append(u_prev)
+        self._ys.append(yv)
+        if not self.ready:
+            return None
+        inputs = list(self._us)
+        if self.warm_start and self.trajectory is not None:
+            prev = self.trajectory
+            guess = prev[1] if len(prev) > 1 else self.model.step(prev[0], u_prev)
+        else:
+            guess = self.initial_guess
+        x0, rec = self.solve(np.concatenate(self._ys), inputs, guess)
+        self.history.append(rec)
+        self.trajectory = self.window(x0, inputs)
+        return self.trajectory[-1].copy()
+
+    def __repr__(self):
+        return (f"NewtonObserver(model={self.model.name!r}, N={self.N}, iterations={self.iterations}, "
+                f"warm_start={self.warm_start})")
+
+
+def run_observer(observer, outputs, inputs):
+    """Feed a recorded run to an observer; return its estimates.
+
+    Parameters
+    ----------
+    observer : NewtonObserver
+        It is :meth:`~NewtonObserver.reset` first.
+    outputs : array_like (steps,) or (steps, p)
+        ``y(0) … y(steps−1)``.
+    inputs : array_like (steps,)
+        ``u(0) … u(steps−1)``; ``u(k−1)`` is passed with ``y(k)`` (and 0 with ``y(0)``).
+
+    Returns
+    -------
+    ndarray (steps, m)
+        ``x̂(k)``, NaN during start-up.
+    """
+    ys = np.asarray(outputs, dtype=float)
+    us = np.asarray(inputs, dtype=float).reshape(-1)
+    if len(ys) != len(us):
+        raise ValueError(f"outputs and inputs must have the same length, got {len(ys)} and {len(us)}")
+    observer.reset()
+    est = np.full((len(us), observer.model.m), np.nan)
+    for k in range(len(us)):
+        xh = observer.update(ys[k], us[k - 1] if k > 0 else 0.0)
+        if xh is not None:
+            est[k] = xh
+    return est
+
+
+def observability_jacobian(model, x, inputs, N=None):
+    """``∂H/∂x`` of eq. (12) at ``x = x(k−N+1)`` for the given window inputs.
+
+    A convenience for the notebooks (its condition number tells how hard the observer's
+    Newton step is). ``inputs`` has ``N − 1`` entries; ``N`` defaults to ``len(inputs)+1``.
+    """
+    inputs = np.asarray(inputs, dtype=float).reshape(-1)
+    N = len(inputs) + 1 if N is None else int(N)
+    if N != len(inputs) + 1:
+        raise ValueError(f"inputs must have N-1={N - 1} entries, got {len(inputs)}")
+    obs = NewtonObserver(model, N=N)
+    return obs.jacobian_H(as_state(x, model.m, "x"), list(inputs))
