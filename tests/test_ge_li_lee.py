@@ -122,3 +122,19 @@ def test_reproduce_fast(tmp_path):
     assert "rms_after" in gll.format_table(m)
     with pytest.raises(ValueError, match="start"):
         reproduce_fig4_fig5(None, steps=100, start=100)
+
+
+def test_x1_escape_drive_is_a_fold():
+    c_star = gll.x1_escape_drive()
+    assert 0.1 < c_star < 0.25
+    f1 = lambda x: 1.4 * x ** 2 / (1 + x ** 2) * 4 * math.sin(x)
+
+    def iterate(c, n=3000):
+        x = 0.0
+        for _ in range(n):
+            x = f1(x) + c
+        return x
+
+    assert abs(iterate(c_star - 0.005)) < 0.3         # the small fixed point survives
+    assert abs(iterate(c_star + 0.005)) > 1.0          # it has gone: x1 escapes
+    assert gll.x1_escape_drive(blend=0.0) == float("inf")   # model (15) has no fold

@@ -27,7 +27,7 @@ from ..models import StrictFeedbackModel, as_state, _as_scalar
 __all__ = ["ge_li_lee_model", "ge_li_lee_plant", "GeLiLeePlant", "ge_li_lee_reference",
            "ge_li_lee_settings", "GE_LI_LEE_X0", "CASES", "innovation_ratio", "run_example2",
            "run_metrics", "compare_correction", "mismatch_study", "STUDY_PLANTS",
-           "horizon_study", "plot_case", "format_table", "reproduce_fig4_fig5"]
+           "horizon_study", "x1_escape_drive", "plot_case", "format_table", "reproduce_fig4_fig5"]
 
 #: x(0) of Example 2.
 GE_LI_LEE_X0 = (0.1, 0.1)
@@ -368,6 +368,37 @@ def horizon_study(plant=None, case="unconstrained", Hhs=(1, 2, 5, 20), steps=150
             res, corr = run_example2(plant, case, True, steps, start, Hh, bias_only)
             rows.append({"Hh": int(Hh), "bias_only": bias_only, **run_metrics(res, corr, start, case)})
     return rows
+
+
+def x1_escape_drive(sin_factor=4.0, blend=1.0, x_max=3.0, n=30001):
+    """The largest constant drive ``c`` for which the plant's internal state keeps its
+    small fixed point.
+
+    Row 1 of the plant is ``x1+ = f̂1(x1) M1(x1) + c`` with the drive
+    ``c = 0.3 x2 − a cos(ωk) cos(x1)`` from the output. A fixed point near 0 solves
+    ``x1 − f̂1 M1 = c``; the left side rises to a first local maximum and then falls, so
+    above that maximum the fixed point has disappeared (a fold) and ``x1`` leaves for
+    the large oscillations of ``f̂1 · sin_factor · sin x1`` (up to ±5.6 as printed).
+
+    Parameters
+    ----------
+    sin_factor, blend : float
+        As in :class:`GeLiLeePlant`.
+    x_max : float
+        The search range ``0 ≤ x1 ≤ x_max``.
+    n : int
+        Grid points.
+
+    Returns
+    -------
+    float
+        The critical drive; ``inf`` when ``x1 − f̂1 M1`` rises over the whole range.
+    """
+    x = np.linspace(0.0, float(x_max), int(n))
+    m1 = 1.0 + blend * (sin_factor * np.sin(x) - 1.0)
+    g = x - 1.4 * x ** 2 / (1.0 + x ** 2) * m1
+    falling = np.flatnonzero(np.diff(g) < 0)
+    return float(g[falling[0]]) if falling.size else float("inf")
 
 
 # -- figures --------------------------------------------------------------------------------
