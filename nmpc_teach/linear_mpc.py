@@ -44,9 +44,16 @@ python-control's rough edges, handled here
   and still returns the last iterate in ``res.inputs``. We catch that warning, read
   ``res.success``, check the returned plan against the constraints ourselves, and on any
   failure hold the input (``Δu = 0``) and record the status: garbage is never applied.
-* **The SLSQP tolerance**: ``ftol`` is an absolute tolerance on the cost, so we divide the
-  cost by a scale (the cost of holding the input, plus one) to make it relative; the
-  returned ΔU agrees with the exact QP to about ``sqrt(ftol)`` (see the tests).
+* **A single time point crashes** ``input_output_response`` (IndexError), so ``Hp = 1`` is
+  refused with a ValueError.
+* **The SLSQP tolerance**: python-control hands the problem to ``scipy.optimize.minimize``
+  (SLSQP, gradients by finite differences), whose ``ftol`` is an *absolute* tolerance on the
+  cost as written. We pass ``ftol`` through (default ``1e-10``, scipy's is ``1e-6``); on the
+  linear test plants the moves then agree with our exact QP to about ``2e-5`` (``5e-6`` at
+  ``1e-12``, ``0.15`` at ``1e-6``; see ``tests/test_linear_mpc.py``). Making ``ftol``
+  relative by scaling the cost (``scale_cost=True``) looks tidier but is worse: when the
+  achievable decrease is a tiny fraction of the cost (Example 1 at the paper's ``Hp = 3``)
+  SLSQP stops at its first iterate and reports success.
 """
 
 from __future__ import annotations
@@ -63,9 +70,11 @@ from scipy.optimize import LinearConstraint
 from .controller import StepResult
 from .models import Model, _as_scalar, as_state
 from .settings import MPCSettings
+from .controller import NMPC as NMPCType
 
 __all__ = ["Linearization", "linearize", "velocity_form", "MoveBlocking", "LinearMPC",
-           "naive_output_constraint_solve", "compare_controllers", "FAILED_WARNING"]
+           "naive_output_constraint_solve", "operating_point",
+           "Timed", "example1_comparison", "example2_comparison", "format_table", "compare_controllers", "FAILED_WARNING"]
 
 FAILED_WARNING = "unable to solve optimal control problem"
 
@@ -165,6 +174,46 @@ def linearize(model: Model, x_op=None, u_op=0.0):
     return Linearization(A, B, C, c, x_op, u_op, sys)
 
 
+def operating_point(model: Model, y_op, x_guess=None, u_guess=0.0):
+    """The equilibrium ``x = step(x, u)`` with output ``C x = y_op``, found by Newton (scipy).
+
+    Parameters
+    ----------
+    model : Model
+    y_op : float
+        The output to hold.
+    x_guess : array_like (m,), optional
+        Start of the search (default: ``y_op`` times ``C`` — the output set, the rest 0);
+        models with several equilibria (Example 2) return the one found from it.
+    u_guess : float
+
+    Returns
+    -------
+    x_op : ndarray (m,)
+    u_op : float
+
+    Raises
+    ------
+    ValueError
+        When no equilibrium is found near the guess.
+    """
+    from scipy.optimize import fsolve
+
+    y_op = _as_scalar(y_op, "y_op")
+    m = model.m
+    x0 = y_op * model.C / max(float(model.C @ model.C), 1e-300) if x_guess is None \
+        else as_state(x_guess, m, "x_guess")
+
+    def residual(v):
+        x, u = v[:m], v[m]
+        return np.append(model.step(x, u) - x, model.output(x) - y_op)
+
+    sol, info, ok, msg = fsolve(residual, np.append(x0, float(u_guess)), full_output=True, xtol=1e-12)
+    if ok != 1 or np.max(np.abs(residual(sol))) > 1e-8:
+        raise ValueError(f"no equilibrium with output y_op={y_op!r} found from x_guess={x0!r}: {msg}")
+    return sol[:m], float(sol[m])
+
+
 # -- 2. velocity form ------------------------------------------------------------------
 def velocity_form(lin: Linearization, name="velocity"):
     """The velocity form of a linearisation, with a clock, as a ``NonlinearIOSystem``.
@@ -239,7 +288,7 @@ class LinearMPC:
     model : Model
         The model to linearise (see :func:`linearize`).
     settings : MPCSettings
-        The same settings as :class:`nmpc_teach.NMPC`: ``Hp``, ``Hu``, ``Q``, ``R`` (both
+        The same settings as :class:`nmpc_teach.NMPC`: ``Hp ≥ 2``, ``Hu``, ``Q``, ``R`` (both
         diagonal), range constraints, ``apply_moves``, ``on_infeasible``. ``soft_output``
         is not supported (ValueError); ``method`` and ``solver`` are ignored.
     x_op : array_like (m,), optional
@@ -270,9 +319,12 @@ class LinearMPC:
     """
 
     def __init__(self, model: Model, settings: MPCSettings, x_op=None, u_op=0.0, ftol=1e-10,
-                 maxiter=200, warm_start=True, constraint_tol=1e-6, scale_cost=True):
+                 maxiter=200, warm_start=True, constraint_tol=1e-6, scale_cost=False):
         if not isinstance(settings, MPCSettings):
             raise ValueError(f"settings must be an MPCSettings, got {type(settings).__name__}")
+        if settings.Hp < 2:
+            raise ValueError(f"LinearMPC needs Hp ≥ 2 (python-control's simulation over a single time "
+                             f"point fails with an IndexError), got Hp={settings.Hp}")
         if settings.soft_output:
             raise ValueError("LinearMPC supports hard output constraints only (soft_output=True given)")
         if not (np.isfinite(ftol) and ftol > 0):
@@ -495,6 +547,43 @@ def naive_output_constraint_solve(model: Model, settings: MPCSettings, x, u_prev
     return bool(res.success)
 
 
+class Timed:
+    """Wrap a controller and time its ``step`` calls (the loop's plant and bookkeeping excluded).
+
+    Attributes
+    ----------
+    times : list of float
+        Wall time of each ``step`` call, in seconds.
+    """
+
+    def __init__(self, controller):
+        self.controller = controller
+        self.times = []
+
+    @property
+    def Hp(self):
+        return self.controller.Hp
+
+    @property
+    def model(self):
+        return self.controller.model
+
+    def reset(self):
+        self.times = []
+        if hasattr(self.controller, "reset"):
+            self.controller.reset()
+
+    def step(self, x, u_prev, reference, model=None):
+        t0 = time.perf_counter()
+        out = self.controller.step(x, u_prev, reference, model=model)
+        self.times.append(time.perf_counter() - t0)
+        return out
+
+    @property
+    def ms_per_step(self):
+        return 1e3 * float(np.mean(self.times)) if self.times else float("nan")
+
+
 def compare_controllers(plant, controllers, reference, steps, x0, u0=0.0, y_min=None, y_max=None,
                         u_min=None, u_max=None, start=0):
     """Run each controller on the same plant and tabulate the numbers of notebook 07.
@@ -515,27 +604,104 @@ def compare_controllers(plant, controllers, reference, steps, x0, u0=0.0, y_min=
     Returns
     -------
     rows : list of dict
-        Per controller: ``name``, ``rms_error``, ``max_error``, ``y_violation``,
-        ``u_violation``, ``steps_not_ok``, ``ms_per_step`` (wall time of the whole loop
-        divided by ``steps``, measured in this run).
+        Per controller: ``name``, ``rms_error``, ``max_error`` (over ``start ...``),
+        ``y_violation``, ``u_violation`` (largest, over the whole run; NaN without bounds),
+        ``steps_not_ok``,
+        ``ms_per_step`` (mean wall time of the controller's ``step``, measured in this run).
     results : dict of str to SimulationResult
     """
     from .simulation import simulate
     rows, results = [], {}
     for name, ctrl in controllers.items():
-        if hasattr(ctrl, "reset"):
-            ctrl.reset()
-        t0 = time.perf_counter()
-        res = simulate(plant, ctrl, reference, steps, x0, u0)
-        dt = (time.perf_counter() - t0) / steps
+        timed = Timed(ctrl)
+        timed.reset()
+        res = simulate(plant, timed, reference, steps, x0, u0)
         results[name] = res
         rows.append({
             "name": name,
             "rms_error": res.rms_error(start),
             "max_error": res.max_error(start),
-            "y_violation": res.violation(y_min, y_max, "y"),
-            "u_violation": res.violation(u_min, u_max, "u"),
+            "y_violation": (res.violation(y_min, y_max, "y")
+                            if y_min is not None or y_max is not None else float("nan")),
+            "u_violation": (res.violation(u_min, u_max, "u")
+                            if u_min is not None or u_max is not None else float("nan")),
             "steps_not_ok": int(np.sum(~res.ok)),
-            "ms_per_step": 1e3 * dt,
+            "ms_per_step": timed.ms_per_step,
         })
     return rows, results
+
+
+def _controllers(model, settings, x_op, u_op, ftol):
+    return {
+        "NMPC (ours)": NMPCType(model, settings),
+        "linear @ origin": LinearMPC(model, settings, ftol=ftol),
+        "linear @ op. point": LinearMPC(model, settings, x_op=x_op, u_op=u_op, ftol=ftol),
+    }
+
+
+def example1_comparison(steps, theta0=2.0, amplitude=4.0, Hp=20, Hu=2, Q=1000.0, R=100.0, ftol=1e-10):
+    """Example 1 at large angles: NMPC against the linear MPC at the origin and at ``theta0``.
+
+    The robot (14) (``ts = 0.01``) is the plant and the prediction model (full-state
+    feedback), so the only difference between the controllers is the linearisation. It
+    starts at rest at the link angle ``theta0`` (held by its gravity torque,
+    :func:`~nmpc_teach.examples.robot_equilibrium`) and tracks ``theta0`` plus the paper's
+    filtered square wave of ``amplitude`` (plateaus at ``theta0 ± amplitude/8``).
+
+    ``Hp = 20`` replaces the paper's ``Hp = 3``: at ``Hp = 3`` the input reaches the link only
+    through ``ts³ c5 c10`` and the unconstrained loop's spectral radius is 0.99997 (see
+    :func:`~nmpc_teach.examples.closed_loop_spectral_radius`), so nobody tracks anything in a
+    short run. The weights are the paper's.
+
+    Returns
+    -------
+    rows, results : see :func:`compare_controllers`
+    """
+    from .examples import flexible_joint_robot, robot_equilibrium, robot_reference, robot_settings
+    model = flexible_joint_robot(0.01)
+    settings = robot_settings(Hp=Hp, Hu=Hu, Q=Q, R=R)
+    x_op, u_op = robot_equilibrium(theta0)
+    ref = float(theta0) + robot_reference(steps, 0.01, amplitude=amplitude, extra=Hp + 1)
+    return compare_controllers(model, _controllers(model, settings, x_op, u_op, ftol), ref, steps,
+                               x_op, u_op)
+
+
+def example2_comparison(steps, case="output", y_op=0.5, amplitude=1.0, Hp=3, Hu=2, ftol=1e-10,
+                        plant=None):
+    """Example 2: NMPC against the linear MPC at the origin and at the equilibrium ``y = y_op``.
+
+    The model (15) is the plant (unless ``plant`` is given) and the prediction model, with
+    the paper's settings of ``case`` (:func:`~nmpc_teach.examples.ge_li_lee_settings`), the
+    reference ``amplitude · y_d(k)`` and ``x(0) = (0.1, 0.1)``.
+
+    Returns
+    -------
+    rows, results : see :func:`compare_controllers`
+    """
+    from .examples import GE_LI_LEE_X0, ge_li_lee_model, ge_li_lee_reference, ge_li_lee_settings
+    model = ge_li_lee_model()
+    settings = ge_li_lee_settings(case, Hp=Hp, Hu=Hu)
+    x_op, u_op = operating_point(model, y_op, x_guess=[0.0, y_op])
+    amp = float(amplitude)
+    return compare_controllers(model if plant is None else plant,
+                               _controllers(model, settings, x_op, u_op, ftol),
+                               lambda k: amp * ge_li_lee_reference(k), steps, GE_LI_LEE_X0,
+                               y_min=settings.y_min, y_max=settings.y_max,
+                               u_min=settings.u_min, u_max=settings.u_max)
+
+
+def format_table(rows_by_example):
+    """The comparison as a fixed-width text table: ``{example: rows}`` -> str."""
+    head = (f"{'example':<26s}{'controller':<20s}{'rms err':>9s}{'max err':>9s}{'y viol':>9s}"
+            f"{'u viol':>8s}{'failed':>7s}{'ms/step':>9s}")
+    lines = [head, "-" * len(head)]
+
+    def viol(v, w, d):
+        return f"{'-':>{w}s}" if not np.isfinite(v) else f"{v:{w}.{d}f}"
+
+    for ex, rows in rows_by_example.items():
+        for r in rows:
+            lines.append(f"{ex:<26s}{r['name']:<20s}{r['rms_error']:9.4f}{r['max_error']:9.4f}"
+                         f"{viol(r['y_violation'], 9, 4)}{viol(r['u_violation'], 8, 3)}"
+                         f"{r['steps_not_ok']:7d}{r['ms_per_step']:9.2f}")
+    return "\n".join(lines)

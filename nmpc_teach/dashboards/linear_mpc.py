@@ -1,0 +1,119 @@
+"""Notebook 07's dashboard: the paper's NMPC and python-control's linear MPC side by side.
+
+:class:`LinearMPCDashboard` runs both controllers on Example 2's model (15) over a short
+window (python-control's SLSQP costs milliseconds a step, so the window is short enough for
+the callback to stay well under a second): the plant starts at rest at the reference's value
+at step ``k0`` and tracks ``amplitude · y_d(k)`` from there. Sliders: the linearisation
+point ``y_op`` of the linear MPC, the reference amplitude, the window start, the horizons,
+and the output bounds of Fig. 5a on or off.
+"""
+
+from __future__ import annotations
+
+import time
+
+import ipywidgets as widgets
+import numpy as np
+
+from ..controller import NMPC
+from ..linear_mpc import LinearMPC, Timed, operating_point
+from ..simulation import simulate
+from . import Dashboard, int_slider, slider
+
+__all__ = ["LinearMPCDashboard", "run_window", "WINDOW"]
+
+#: Steps per dashboard run.
+WINDOW = 25
+
+
+def run_window(y_op=0.5, amplitude=1.0, k0=30, Hp=3, Hu=2, bounds=True, steps=WINDOW, ftol=1e-10):
+    """Both controllers on Example 2's model over ``steps`` samples from step ``k0``.
+
+    Parameters
+    ----------
+    y_op : float
+        The output of the equilibrium at which the linear MPC is linearised.
+    amplitude : float
+        The reference is ``amplitude · y_d(k)`` of Example 2.
+    k0 : int
+        First step; the plant starts at the equilibrium with ``y = r(k0)``.
+    Hp, Hu : int
+        Horizons (``Hu`` is clipped to ``Hp``).
+    bounds : bool
+        Add Fig. 5a's output bounds ``−0.1 ≤ y ≤ 0.5``.
+    steps : int
+    ftol : float
+        python-control's SLSQP tolerance.
+
+    Returns
+    -------
+    dict
+        ``"nmpc"``, ``"linear"`` (SimulationResult), ``"ms"`` (ms per step of each, same
+        run), ``"settings"``, ``"k"`` (the steps), ``"x_op"``, ``"u_op"``.
+    """
+    from ..examples import ge_li_lee_model, ge_li_lee_reference, ge_li_lee_settings
+
+    model = ge_li_lee_model()
+    Hu = min(int(Hu), int(Hp))
+    settings = ge_li_lee_settings("output" if bounds else "unconstrained", Hp=int(Hp), Hu=Hu)
+    k0, amp = int(k0), float(amplitude)
+
+    def ref(j):
+        return amp * ge_li_lee_reference(k0 + j)
+
+    x0, u0 = operating_point(model, ref(0), x_guess=[0.0, ref(0)])
+    x_op, u_op = operating_point(model, y_op, x_guess=[0.0, y_op])
+    out = {"settings": settings, "k": k0 + np.arange(steps), "x_op": x_op, "u_op": u_op, "ms": {}}
+    for key, ctrl in (("nmpc", NMPC(model, settings)),
+                      ("linear", LinearMPC(model, settings, x_op=x_op, u_op=u_op, ftol=ftol))):
+        timed = Timed(ctrl)
+        out[key] = simulate(model, timed, ref, steps, x0, u0)
+        out["ms"][key] = timed.ms_per_step
+    return out
+
+
+class LinearMPCDashboard(Dashboard):
+    """Output and input of both controllers over a short window of Example 2."""
+
+    def __init__(self, steps=WINDOW):
+        self.steps = int(steps)
+        controls = {
+            "y_op": slider(0.5, -0.5, 1.0, 0.05, "linearise at y_op"),
+            "amplitude": slider(1.0, 0.2, 1.5, 0.1, "reference amplitude"),
+            "k0": int_slider(30, 0, 700, "window start k0", step=10),
+            "Hp": int_slider(3, 2, 5, "Hp"),
+            "Hu": int_slider(2, 1, 3, "Hu (≤ Hp)"),
+            "bounds": widgets.Checkbox(value=True, description="output bounds −0.1 ≤ y ≤ 0.5"),
+        }
+        super().__init__(controls, nrows=2, ncols=1, figsize=(9, 5.5), sharex=True)
+
+    def draw(self, y_op, amplitude, k0, Hp, Hu, bounds):
+        t0 = time.perf_counter()
+        run = run_window(y_op, amplitude, k0, Hp, Hu, bounds, steps=self.steps)
+        s, k = run["settings"], run["k"]
+        a, b = run["nmpc"], run["linear"]
+        ax_y, ax_u = self.axes
+        ax_y.plot(k, a.r, "k:", label="reference")
+        ax_y.plot(k, a.y, "C0-", label="NMPC (ours)")
+        ax_y.plot(k, b.y, "C3--", label=f"linear MPC @ y={y_op:.2f} (python-control)")
+        for lim in (s.y_min, s.y_max):
+            if lim is not None:
+                ax_y.axhline(lim, color="0.5", lw=0.8)
+        bad = ~b.ok
+        if bad.any():
+            ax_y.plot(k[bad], b.y[bad], "rx", label="python-control failed (input held)")
+        ax_y.set_ylabel("y")
+        ax_y.legend(fontsize=8, loc="best")
+        ax_u.step(k, a.u, "C0-", where="post", label="NMPC")
+        ax_u.step(k, b.u, "C3--", where="post", label="linear MPC")
+        ax_u.set_ylabel("u")
+        ax_u.set_xlabel("k")
+        lo, hi = s.y_min, s.y_max
+        rows = []
+        for name, res, key in (("NMPC (ours)", a, "nmpc"), ("linear MPC", b, "linear")):
+            v = res.violation(lo, hi, "y", start=1) if bounds else float("nan")
+            rows.append(f"{name}: rms error {res.rms_error():.4f}, y violation "
+                        f"{'-' if not bounds else f'{v:.4f}'}, failed steps {int((~res.ok).sum())}, "
+                        f"{run['ms'][key]:.2f} ms/step")
+        rows.append(f"(violations from k0+1 on: y(k0) is the initial state; Hu used: {s.Hu}; redraw took {time.perf_counter() - t0:.2f} s)")
+        return "<br>".join(rows)
