@@ -34,7 +34,8 @@ __all__ = ["RobotParameters", "ROBOT_TABLE_I", "robot_constants", "flexible_join
            "robot_settings", "robot_input_coefficient", "run_example1", "DivergenceGuard",
            "reproduce_fig2_fig3", "draw_fig2", "draw_fig3", "GRAVITY",
            "linearized_robot", "transmission_zeros", "unconstrained_gain", "closed_loop_matrix",
-           "closed_loop_spectral_radius", "robot_equilibrium"]
+           "closed_loop_spectral_radius", "robot_equilibrium",
+           "smallest_stable_horizon", "example1_metrics"]
 
 GRAVITY = 9.81
 
@@ -382,12 +383,22 @@ class DivergenceGuard:
         return xn
 
 
-def _metrics(res, start=0):
+def example1_metrics(res, start=0):
+    """The numbers reported for one Example 1 run (a dict of floats).
+
+    ``rms_error``, ``max_error`` (of ``y − r``), ``u_min``, ``u_max``, ``du_max_abs``,
+    ``du_total_variation`` (``Σ|Δu|``, the input effort), ``diverged_at`` (−1 when the run
+    did not diverge), ``x1_abs_max`` and the largest estimation error per state
+    (``est_err_x1_max`` …; NaN without an observer).
+    """
     m = res.metrics(start=start)
     est = res.x_hat - res.x[:-1]
     good = np.all(np.isfinite(est), axis=1)
     out = {k: float(v) for k, v in m.items()}
-    out["x1_abs_max"] = float(np.abs(res.x[:, 0]).max())
+    out["du_total_variation"] = float(np.sum(np.abs(res.du[start:])))
+    d = getattr(res, "diverged_at", None)
+    out["diverged_at"] = float(-1 if d is None else d)
+    out["x1_abs_max"] = float(np.nanmax(np.abs(res.x[:, 0])))
     for i in range(4):
         out[f"est_err_x{i + 1}_max"] = float(np.abs(est[good, i]).max()) if good.any() else float("nan")
     return out
@@ -416,7 +427,10 @@ def reproduce_fig2_fig3(out_dir=None, fast=False, settings=None, plant="model", 
         ``{"metrics": {name: float}, "paths": [str, ...]}``: the output-feedback run's
         tracking metrics (``rms_error``, ``max_error``, ``u_min``, ``u_max``, ``du_max_abs``,
         estimation-error maxima, ...), those of the full-state run under ``"state_feedback_*"``
-        keys, ``"input_coefficient"`` (``∂y(k+3)/∂u(k)``), and the written files.
+        keys, ``"input_coefficient"`` (``∂y(k+3)/∂u(k)``), ``"zero"`` (the sampled model's
+        zero), ``"paper_spectral_radius"`` (of the linearised unconstrained loop, worst of
+        x1 = 0 and 1.25), ``"found_Hp"`` (:func:`smallest_stable_horizon` at the same R) and
+        that run's metrics under ``"found_*"``; and the written files.
     """
     from pathlib import Path
 
@@ -425,10 +439,18 @@ def reproduce_fig2_fig3(out_dir=None, fast=False, settings=None, plant="model", 
     res = run_example1(steps, settings=settings, observer=True, plant=plant)
     full = run_example1(steps, settings=settings, observer=False, plant=plant)
     metrics = {"steps": float(steps), "Hp": float(settings.Hp), "Hu": float(settings.Hu)}
-    metrics.update(_metrics(res))
-    metrics.update({f"state_feedback_{k}": v for k, v in _metrics(full).items()
+    metrics.update(example1_metrics(res))
+    metrics.update({f"state_feedback_{k}": v for k, v in example1_metrics(full).items()
                     if not k.startswith("est_")})
     metrics["input_coefficient"] = float(robot_input_coefficient(0.01))
+    metrics["zero"] = float(np.real(transmission_zeros(linearized_robot(0.0))[0]))
+    metrics["paper_spectral_radius"] = max(closed_loop_spectral_radius(
+        settings.Hp, settings.Hu, settings.Q, settings.R, a) for a in (0.0, 1.25))
+    Hp_found, _ = smallest_stable_horizon(R=settings.R, Q=settings.Q, Hu=settings.Hu)
+    if Hp_found is not None:
+        found = run_example1(steps, settings=settings.replace(Hp=Hp_found), observer=True, plant=plant)
+        metrics["found_Hp"] = float(Hp_found)
+        metrics.update({f"found_{k}": v for k, v in example1_metrics(found).items()})
     metrics["reference_abs_max"] = float(np.abs(res.r).max())
     paths = []
     if out_dir is not None:
@@ -440,6 +462,7 @@ def reproduce_fig2_fig3(out_dir=None, fast=False, settings=None, plant="model", 
         fig = Figure(figsize=(8, 7), layout="constrained")
         FigureCanvasAgg(fig)
         draw_fig2(fig.subplots(3, 1, sharex=True), res, full)
+        fig.suptitle(f"Example 1, Hp={settings.Hp}, Hu={settings.Hu}, Q={settings.Q}, R={settings.R}")
         p2 = out / "fig2_example1.png"
         fig.savefig(p2, dpi=dpi)
         fig = Figure(figsize=(8, 7), layout="constrained")
@@ -498,9 +521,10 @@ def transmission_zeros(model):
     """Finite zeros of ``C (zI − A)^{-1} B`` of a LinearModel (Rosenbrock pencil).
 
     For the robot at ``ts = 0.01`` there is one, far outside the unit circle (near −44):
-    the Euler-sampled relative-degree-3 system has a strongly non-minimum-phase zero,
-    ``≈ −ts c4 / c5``, set by the ratio of the stiff (``c4``) to the damping (``c5``)
-    path from the motor to the link.
+    the Euler-sampled model has a strongly non-minimum-phase zero, close to
+    ``1 − ts c4 / c5``, set by the ratio of the stiff (``c4``) to the damping (``c5``)
+    path from the motor to the link (the continuous plant has no finite zero through
+    ``c4`` alone; the damping path adds one, and sampling moves it).
     """
     from scipy.linalg import eigvals
 
@@ -562,3 +586,30 @@ def robot_equilibrium(x1, params: RobotParameters = ROBOT_TABLE_I):
     x3 = -(c["c1"] * x1 + c["c2"] * np.sin(x1)) / c["c4"]
     u = -(c["c6"] * x1 + c["c8"] * x3) / c["c10"]
     return np.array([x1, 0.0, x3, 0.0]), float(u)
+
+
+def smallest_stable_horizon(R=100.0, Q=1000.0, Hu=2, Hp_max=40, angles=(0.0, 0.6, 1.25), ts=0.01,
+                            rho_max=0.99):
+    """The smallest ``Hp`` whose linearised unconstrained loop is stable, and fast enough,
+    at every angle.
+
+    A search by measurement: for ``Hp = max(Hu, 3) … Hp_max`` compute
+    :func:`closed_loop_spectral_radius` at each link angle in ``angles`` and return the
+    first ``Hp`` with every radius at most ``rho_max``, with the radii of every Hp tried.
+    ``rho_max = 0.99`` asks the slowest mode to decay with a time constant of at most
+    ``ts / (1 − ρ) = 1 s`` (a radius of 0.99999 is "stable" but takes minutes).
+
+    Returns
+    -------
+    Hp : int or None
+        None when no ``Hp ≤ Hp_max`` is stable.
+    radii : dict
+        ``{Hp: worst radius}`` for each Hp tried.
+    """
+    radii = {}
+    for Hp in range(max(Hu, 3), int(Hp_max) + 1):
+        rho = max(closed_loop_spectral_radius(Hp, Hu, Q, R, a, ts) for a in angles)
+        radii[Hp] = rho
+        if rho <= rho_max:
+            return Hp, radii
+    return None, radii
