@@ -14,6 +14,7 @@ import pytest
 
 import nmpc_teach as nt
 from nmpc_teach.linear_mpc import (FAILED_WARNING, LinearMPC, MoveBlocking, compare_controllers,
+                                   operating_point,
                                    linearize, naive_output_constraint_solve, velocity_form)
 
 AGREE_TOL = 1e-4     # |ΔU_pc − ΔU_ours| / max(1, |ΔU_ours|), see the module docstring
@@ -265,3 +266,47 @@ def test_compare_controllers_reports_the_table_columns():
     for r in rows:
         assert r["ms_per_step"] > 0 and r["u_violation"] <= 1e-6 and r["steps_not_ok"] == 0
     np.testing.assert_allclose(results["ours"].u, results["python-control"].u, atol=1e-3)
+
+
+# -- operating points and the example comparisons ------------------------------------------
+def test_operating_point_is_an_equilibrium_with_the_output():
+    model = pendulum()
+    x, u = operating_point(model, 0.7)
+    np.testing.assert_allclose(model.step(x, u), x, atol=1e-10)
+    assert model.output(x) == pytest.approx(0.7)
+    with pytest.raises(ValueError, match="no equilibrium"):
+        operating_point(nt.Model([0.1], [[1.0]], [0.0], [1.0]), 0.3)   # x+ = x + 0.1: none
+
+
+def test_hp_one_is_refused():
+    with pytest.raises(ValueError, match="Hp ≥ 2"):
+        LinearMPC(DOUBLE_INT, nt.MPCSettings(Hp=1, Hu=1))
+
+
+def test_relative_ftol_stops_at_the_first_iterate_on_a_badly_scaled_problem():
+    """Why ``scale_cost`` is off: Example 1 at the paper's Hp=3 asks for Δu ≈ 3e-5; with the
+    cost scaled to 1 the achievable decrease is below ftol and SLSQP 'succeeds' at Δu = 0."""
+    ex = pytest.importorskip("nmpc_teach.examples")
+    model = ex.flexible_joint_robot(0.01)
+    s = ex.robot_settings()
+    x, r = np.zeros(4), np.ones(3)
+    exact = nt.NMPC(model, s).step(x, 0.0, r).dU
+    scaled = LinearMPC(model, s, ftol=1e-10, scale_cost=True).step(x, 0.0, r)
+    plain = LinearMPC(model, s, ftol=1e-10).step(x, 0.0, r)
+    assert scaled.ok and abs(scaled.dU[0]) < 1e-3 * abs(exact[0])
+    np.testing.assert_allclose(plain.dU, exact, rtol=1e-3, atol=1e-9)
+
+
+def test_example_comparisons_run_and_the_linearisation_matters():
+    pytest.importorskip("nmpc_teach.examples")
+    from nmpc_teach.linear_mpc import example1_comparison, example2_comparison, format_table
+    r1, res1 = example1_comparison(30, theta0=2.0)
+    r2, _ = example2_comparison(30, case="output")
+    by = {r["name"]: r for r in r1}
+    # at 2 rad the model linearised at the origin mispredicts gravity: it loses the link at once
+    assert by["linear @ origin"]["rms_error"] > 10 * by["linear @ op. point"]["rms_error"]
+    assert by["NMPC (ours)"]["steps_not_ok"] == 0
+    assert np.isnan(by["NMPC (ours)"]["y_violation"])          # Example 1 has no bounds
+    assert all(np.isfinite(r["y_violation"]) for r in r2)
+    text = format_table({"Ex.1": r1, "Ex.2": r2})
+    assert text.count("\n") == 2 + len(r1) + len(r2) - 1 and "ms/step" in text
