@@ -268,7 +268,30 @@ class NewtonObserver:
         return np.vstack(rows)
 
     # -- eq. (13) ---------------------------------------------------------------------------
-    def solve(self, Y, inputs, guess):
+    def _evaluate(self, x0, inputs, with_jacobian):
+        """One pass over the window: ``(H(x0), states, ∂H/∂x0 or None)``."""
+        if with_jacobian and self.jacobian_method == "finite-difference":
+            xs = self.window(x0, inputs)
+            return (np.concatenate([self.h(x) for x in xs]), xs, self.jacobian_H(x0, inputs))
+        m = self.model.m
+        n = len(inputs) + 1
+        xs = np.empty((n, m))
+        xs[0] = x0
+        Hv = np.empty(n * self.p)
+        rows = [] if with_jacobian else None
+        Phi = np.eye(m)
+        for j in range(n):
+            Hv[j * self.p:(j + 1) * self.p] = self.h(xs[j])
+            if with_jacobian:
+                rows.append(self.dh(xs[j]) @ Phi)
+            if j < n - 1:
+                if with_jacobian:
+                    A, _ = self.model.jacobian(xs[j], inputs[j])
+                    Phi = A @ Phi
+                xs[j + 1] = self.model.step(xs[j], inputs[j])
+        return Hv, xs, (np.vstack(rows) if with_jacobian else None)
+
+    def solve(self, Y, inputs, guess, return_states=False):
         """Newton's method (13) on ``Y − H(x0, inputs) = 0`` from ``guess``.
 
         Parameters
@@ -279,25 +302,28 @@ class NewtonObserver:
             ``u(k−N+1) … u(k−1)``.
         guess : array_like (m,)
             The start ``x̂^1(k−N+1)``.
+        return_states : bool
+            Also return the window's states ``x̂(k−N+1) … x̂(k)`` (N x m).
 
         Returns
         -------
         x0 : ndarray (m,)
             The estimate of ``x(k−N+1)``.
         record : ObserverRecord
+        states : ndarray (N, m), only with ``return_states``
         """
         m = self.model.m
         Y = np.asarray(Y, dtype=float).reshape(-1)
         inputs = [float(u) for u in np.asarray(inputs, dtype=float).reshape(-1)]
         x = as_state(guess, m, "guess").copy()
-        r = Y - self.H(x, inputs)
+        Hv, xs, J = self._evaluate(x, inputs, self.iterations > 0)
+        r = Y - Hv
         residuals = [float(np.linalg.norm(r))]
         status, cond, rank, done = "ok", float("nan"), m, 0
-        for _ in range(self.iterations):
+        for it in range(self.iterations):
             if self.tol > 0 and residuals[-1] < self.tol:
                 status = "converged"
                 break
-            J = self.jacobian_H(x, inputs)
             if not np.all(np.isfinite(J)):
                 status = "diverged"
                 break
@@ -307,15 +333,19 @@ class NewtonObserver:
             if rank < m:
                 status = "singular"
             x_new = x + step
-            r_new = Y - self.H(x_new, inputs) if np.all(np.isfinite(x_new)) else None
-            if r_new is None or not np.all(np.isfinite(r_new)):
+            if not np.all(np.isfinite(x_new)):
                 status = "diverged"
                 break
-            x, r = x_new, r_new
+            with np.errstate(over="ignore", invalid="ignore"):
+                Hn, xs_new, J_new = self._evaluate(x_new, inputs, it < self.iterations - 1)
+            if not (np.all(np.isfinite(Hn)) and np.all(np.isfinite(xs_new))):
+                status = "diverged"
+                break
+            x, r, xs, J = x_new, Y - Hn, xs_new, J_new
             residuals.append(float(np.linalg.norm(r)))
             done += 1
         rec = ObserverRecord(residuals[-1], tuple(residuals), cond, rank, status, done)
-        return x, rec
+        return (x, rec, xs) if return_states else (x, rec)
 
     def update(self, y, u_prev):
         """One sample: store ``y(k)`` and ``u(k−1)``; estimate ``x̂(k)``.
@@ -348,10 +378,10 @@ class NewtonObserver:
             guess = prev[1] if len(prev) > 1 else self.model.step(prev[0], u_prev)
         else:
             guess = self.initial_guess
-        x0, rec = self.solve(np.concatenate(self._ys), inputs, guess)
+        x0, rec, states = self.solve(np.concatenate(self._ys), inputs, guess, return_states=True)
         self.history.append(rec)
-        self.trajectory = self.window(x0, inputs)
-        return self.trajectory[-1].copy()
+        self.trajectory = states
+        return states[-1].copy()
 
     def __repr__(self):
         return (f"NewtonObserver(model={self.model.name!r}, N={self.N}, iterations={self.iterations}, "
