@@ -114,29 +114,17 @@ def example2_model():
         x_1(k+1) &= \\frac{1.4 x_1^2}{1 + x_1^2} + 0.3 x_2, \\\\
         x_2(k+1) &= \\frac{x_1}{1 + x_1^2 + x_2^2} + u, \\qquad y = x_2.
 
-    In strict-feedback form ``f_1 = 1.4x_1²/(1+x_1²)``, ``g_1 = 0.3``,
-    ``f_2 = x_1/(1+x_1²+x_2²)``, ``g_2 = 1``. Because ``f_2`` depends on ``x_2``, which
-    ``u(k)`` reaches in one step, ``x(k+2)`` is not affine in ``u(k)``.
+    The one definition lives in :func:`nmpc_teach.examples.ge_li_lee_model`; this returns
+    it. Because ``f_2`` depends on ``x_2``, which ``u(k)`` reaches in one step, ``x(k+2)``
+    is not affine in ``u(k)``: the paper's third class, exact at ``Hp = 1`` only.
 
     Returns
     -------
     StrictFeedbackModel
     """
-    def f(x):
-        x1, x2 = x
-        return np.array([1.4 * x1 ** 2 / (1 + x1 ** 2), x1 / (1 + x1 ** 2 + x2 ** 2)])
+    from .examples.ge_li_lee import ge_li_lee_model
 
-    def g(x):
-        return np.array([0.3, 1.0])
-
-    def jac(x, u):
-        x1, x2 = x
-        d = 1 + x1 ** 2 + x2 ** 2
-        A = np.array([[2.8 * x1 / (1 + x1 ** 2) ** 2, 0.3],
-                      [(1 + x2 ** 2 - x1 ** 2) / d ** 2, -2 * x1 * x2 / d ** 2]])
-        return A, np.array([0.0, 1.0])
-
-    return StrictFeedbackModel(f, g, [0.0, 1.0], jacobian=jac, name="model (15)")
+    return ge_li_lee_model()
 
 
 TEACHING_SYSTEMS = {

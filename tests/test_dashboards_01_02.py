@@ -217,3 +217,24 @@ def test_plot_closed_loop_draws_bounds():
     assert len(fig.axes) == 3
     assert res.violation(s.u_min, s.u_max, "u") < 1e-7
     assert res.violation(s.du_min, s.du_max, "du") < 1e-7
+
+
+def test_plane_solution_compares_every_backend():
+    from nmpc_teach.dashboards.qp_plane import available_backends, make_controller
+    m = systems.double_integrator(0.5)
+    for kw in ({}, {"y_min": 0.5}, {"y_min": 0.5, "soft_output": True}):
+        sol = plane_solution(m, default_plane_settings(**kw), [0, 0], 0.0, 1.0)
+        assert set(sol.others) == set(available_backends()) - {"cvxpy"}
+        for name in sol.others:
+            assert sol.others[name].status == sol.step.status
+            assert sol.backend_difference(name) < 1e-6
+    with pytest.raises(ValueError, match="backend"):
+        make_controller(m, default_plane_settings(), "no such backend")
+
+
+def test_scale_study_orders_of_the_error():
+    """Beyond the exact horizon: the paper's error is first order in ΔU, the linearized second."""
+    from nmpc_teach.dashboards.predictor import scale_study
+    st = scale_study(systems.example2_model(), [0.5, 0.5], 0.2, 2, 2, scales=(0.02, 0.01))
+    np.testing.assert_allclose(st["paper"][0] / st["paper"][1], 2.0, rtol=0.1)
+    np.testing.assert_allclose(st["linearized"][0] / st["linearized"][1], 4.0, rtol=0.1)

@@ -29,7 +29,7 @@ from . import Dashboard, int_slider, slider
 from .predictor import fixed_layout
 
 __all__ = ["constraint_labels", "feasible_polygon", "PlaneSolution", "plane_solution",
-           "solve_daqp", "QPPlaneDashboard", "available_backends", "make_controller", "plot_closed_loop", "default_plane_settings"]
+           "solve_daqp", "QPPlaneDashboard", "available_backends", "make_controller", "plot_closed_loop", "default_plane_settings", "figure_image"]
 
 
 def _side_labels(n, lo, hi, fmt):
@@ -418,3 +418,14 @@ def plot_closed_loop(result, settings: MPCSettings, title=""):
     if title:
         axs[0].set_title(title, fontsize=10)
     return fig
+
+
+def figure_image(fig, dpi=90):
+    """A matplotlib figure as an ``IPython.display.Image`` (PNG), whatever the backend."""
+    import io
+
+    from IPython.display import Image
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    return Image(data=buf.getvalue(), format="png")
