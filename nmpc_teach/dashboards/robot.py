@@ -1,0 +1,60 @@
+"""Notebook 05's dashboard: Example 1 (the flexible-joint robot) with sliders for the MPC.
+
+The callback runs a short window of Example 1 (the first rise of the reference) with the
+slider's ``Hp, Hu, Q, R`` and output or full-state feedback, and prints the measured
+tracking numbers and the linearised loop's spectral radius.
+"""
+
+from __future__ import annotations
+
+import ipywidgets as widgets
+import numpy as np
+
+from ..examples.robot import (closed_loop_spectral_radius, example1_metrics, robot_settings,
+                              run_example1)
+from . import Dashboard, int_slider, slider
+
+__all__ = ["RobotDashboard"]
+
+
+class RobotDashboard(Dashboard):
+    """Sliders: ``Hp``, ``Hu``, ``log10 Q``, ``log10 R``, observer on/off.
+
+    Parameters
+    ----------
+    steps : int
+        Length of the run per callback (300 = the first 3 s, the first rise).
+    """
+
+    def __init__(self, steps=300):
+        self.steps = int(steps)
+        controls = {
+            "Hp": int_slider(3, 3, 20, "Hp"),
+            "Hu": int_slider(2, 1, 3, "Hu"),
+            "log_Q": slider(3.0, 0.0, 4.0, 0.5, "log10 Q"),
+            "log_R": slider(2.0, -4.0, 3.0, 0.5, "log10 R"),
+            "observer": widgets.Checkbox(value=True, description="observer (else full state)"),
+        }
+        super().__init__(controls, nrows=2, ncols=1, figsize=(9, 5), sharex=True)
+
+    def draw(self, Hp, Hu, log_Q, log_R, observer):
+        Hp, Hu = int(Hp), min(int(Hu), int(Hp))
+        Q, R = 10.0 ** log_Q, 10.0 ** log_R
+        res = run_example1(self.steps, settings=robot_settings(Hp=Hp, Hu=Hu, Q=Q, R=R),
+                           observer=bool(observer))
+        m = example1_metrics(res)
+        rho = max(closed_loop_spectral_radius(Hp, Hu, Q, R, a) for a in (0.0, 1.25))
+        a, b = self.axes
+        a.plot(res.t, res.r, "k--", lw=1, label="r")
+        a.plot(res.t, res.y, lw=1.2, label="y")
+        a.set_ylabel("θ_l [rad]")
+        a.legend(loc="upper left", fontsize=8)
+        a.set_title(f"Hp={Hp}, Hu={Hu}, Q={Q:.3g}, R={R:.3g}, "
+                    f"{'observer' if observer else 'full-state'} feedback")
+        b.plot(res.t, res.u, lw=1)
+        b.set_ylabel("u [N m]")
+        b.set_xlabel("t [s]")
+        div = "" if res.diverged_at is None else f" DIVERGED at step {res.diverged_at};"
+        return (f"{div} RMS error {m['rms_error']:.3g}, max error {m['max_error']:.3g}, "
+                f"u in [{m['u_min']:.3g}, {m['u_max']:.3g}], max |Δu| {m['du_max_abs']:.3g}; "
+                f"linearised loop's spectral radius {rho:.5f}")
