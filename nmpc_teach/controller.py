@@ -27,7 +27,7 @@ import numpy as np
 
 from .fastqp import FastQP
 from .models import Model, _as_scalar, as_state
-from .predictor import Prediction, predict
+from .predictor import Prediction, predict, propagate
 from .settings import MPCSettings
 
 __all__ = ["NMPC", "StepResult", "psd_factor", "BACKENDS"]
@@ -204,7 +204,7 @@ class NMPC:
         r = r.reshape(-1)
         if r.shape != (Hp,):
             raise ValueError(f"reference must have Hp={Hp} entries r(k+1)...r(k+Hp), got shape {r.shape}")
-        if not np.all(np.isfinite(r)):
+        if not np.isfinite(r).all():
             raise ValueError(f"reference must be finite, got {r!r}")
         return r
 
@@ -273,7 +273,7 @@ class NMPC:
         if self._plan:
             du = self._plan.pop(0)
             return StepResult(u_prev + du, du, np.array([du]), np.full(s.Hp, np.nan), "plan", True)
-        pred = self.predict(x, u_prev, mdl)
+        pred = propagate(mdl, x, u_prev, s.Hp, s.Hu, s.method)    # x, u_prev checked above
         dU, eps, status = self._solve(pred, u_prev, r)
         if dU is None:
             if s.on_infeasible == "raise":
@@ -281,7 +281,7 @@ class NMPC:
             dU = np.zeros(s.Hu)
             return StepResult(u_prev, 0.0, dU, pred.outputs(dU), status, False, 0.0, float("nan"), pred)
         self._plan = [float(v) for v in dU[1:s.apply_moves]]
-        y_pred = pred.outputs(dU)
+        y_pred = pred.CPsi + pred.COmega @ dU                      # eq. (6)
         e = y_pred - r
         cost = float(e @ self._Qm @ e + dU @ self._Rm @ dU)
         slack = 0.0

@@ -122,9 +122,16 @@ def predict(model: Model, x, u_prev, Hp, Hu, method="paper"):
     Hp, Hu = check_horizons(Hp, Hu)
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    return propagate(model, as_state(x, model.m, "x"), _as_scalar(u_prev, "u_prev"), Hp, Hu, method)
+
+
+def propagate(model: Model, xbar, u_prev, Hp, Hu, method="paper"):
+    """:func:`predict` without checking its arguments (for callers that already did).
+
+    ``xbar`` must be a float array of shape (m,), ``u_prev`` a float, ``1 ≤ Hu ≤ Hp`` ints
+    and ``method`` one of ``METHODS``.
+    """
     m = model.m
-    xbar = as_state(x, m, "x")
-    u_prev = _as_scalar(u_prev, "u_prev")
     # Row j of the input map T (eq. 3-4) has ones in columns 0 ... min(j, Hu-1), so
     # S(j+1) = A_j S(j) + B_j T[j] adds B_j to those columns of A_j S(j).
     Psi = np.empty((Hp, m))

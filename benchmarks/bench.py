@@ -1,0 +1,369 @@
+"""Benchmark: one controller step and whole closed loops, three ways, in one run.
+
+Run from the repository root::
+
+    python benchmarks/bench.py            # everything (about a minute)
+    python benchmarks/bench.py --quick    # fewer samples and steps
+
+It prints, measured in this run on this machine:
+
+1. For the same QP (eq. 7 with the bounds 8-10) at Hu = 2 / Hp = 3 and Hu = 10 / Hp = 30,
+   on one linear plant: the median time of one controller step and of one closed-loop run
+   for
+
+   * ``cvxpy``: :class:`nmpc_teach.NMPC` with ``backend="cvxpy"`` (the DPP problem
+     re-solved each step by Clarabel);
+   * ``fast``: :class:`nmpc_teach.NMPC` with ``backend="daqp"`` (the default: the same QP
+     as explicit matrices handed to DAQP, :mod:`nmpc_teach.fastqp`);
+   * ``python-control``: :class:`nmpc_teach.linear_mpc.LinearMPC`, python-control's
+     ``OptimalControlProblem.compute_trajectory`` in velocity form (state ``[x; u(k-1)]``,
+     input Δu). The plant is linear, so its linearisation is exact and all three solve the
+     same QP.
+
+   the ratios (fast vs python-control, fast vs cvxpy) and the largest ΔU difference
+   between the paths over the same sampled states.
+2. Example 1 (flexible-joint robot, 60 s at ts = 0.01 = 6000 steps, Newton observer) and
+   Example 2 (Ge-Li-Lee, 1500 steps, past-information correction from k = 500): the whole
+   closed loop with each backend, the share of the time spent in the observer / the
+   correction / the controller, and the largest difference in u between the backends.
+   (python-control is not run here: it predicts with one fixed linearisation, so it is a
+   different controller on these nonlinear plants and cannot use the corrected model.)
+
+Timings are medians of repeated runs; other processes on the machine move them, the
+ratios much less. Sections whose building blocks are not written yet are skipped with a
+note.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+import warnings
+
+import numpy as np
+
+import nmpc_teach as nt
+
+TARGETS = {
+    "step_vs_python_control": 50.0,   # fast step at least 50x faster than python-control's
+    "step_vs_cvxpy": 10.0,            # ... and 10x faster than cvxpy-per-step
+    "example1_s": 1.5,                # Example 1, 60 s with observer, whole run
+    "example2_s": 0.5,                # Example 2, 1500 steps with correction, whole run
+}
+
+
+# -- helpers ----------------------------------------------------------------------------
+def median_time(fn, repeats):
+    """Median wall time of ``fn()`` over ``repeats`` calls (seconds)."""
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+class Timed:
+    """Wrap a loop block (observer / correction / controller) and add up its call time."""
+
+    def __init__(self, inner, method):
+        self._inner, self._method, self.seconds, self.calls = inner, method, 0.0, 0
+        self._fn = getattr(inner, method)
+
+    def __getattr__(self, name):
+        if name == self._method:
+            return self._call
+        return getattr(self._inner, name)
+
+    def _call(self, *args, **kwargs):
+        t0 = time.perf_counter()
+        out = self._fn(*args, **kwargs)
+        self.seconds += time.perf_counter() - t0
+        self.calls += 1
+        return out
+
+
+def fmt_t(seconds):
+    if seconds != seconds:   # NaN
+        return "—"
+    if seconds < 1e-3:
+        return f"{seconds * 1e6:8.1f} µs"
+    if seconds < 1.0:
+        return f"{seconds * 1e3:8.2f} ms"
+    return f"{seconds:8.3f} s "
+
+
+def ratio(a, b):
+    return a / b if b > 0 else float("nan")
+
+
+def verdict(ok):
+    return "meets target" if ok else "MISSES target"
+
+
+# -- 1. the same QP three ways ----------------------------------------------------------
+def bench_plant():
+    """A stable 3-state linear plant (fixed numbers), output y = x1."""
+    A = np.array([[1.0, 0.1, 0.0], [-0.05, 0.95, 0.1], [0.0, -0.1, 0.9]])
+    B = np.array([0.0, 0.0, 0.1])
+    C = np.array([1.0, 0.0, 0.0])
+    return nt.LinearModel(A, B, C, name="bench plant")
+
+
+def bench_settings(Hp, Hu):
+    # diagonal weights and hard bounds: what python-control's LinearMPC supports
+    return nt.MPCSettings(Hp=Hp, Hu=Hu, Q=10.0, R=0.1, u_min=-2.0, u_max=2.0, du_min=-0.3,
+                          du_max=0.3, y_min=-1.2, y_max=1.05)
+
+
+def bench_reference(steps, Hp):
+    k = np.arange(steps + Hp + 1)
+    return np.where((k // 60) % 2 == 0, 1.0, -1.0)   # square wave: bounds become active
+
+
+def make_controllers(model, settings, with_pc):
+    ctrls = {"cvxpy": lambda: nt.NMPC(model, settings, backend="cvxpy"),
+             "fast": lambda: nt.NMPC(model, settings, backend="daqp")}
+    if with_pc:
+        from nmpc_teach.linear_mpc import LinearMPC
+        ctrls["python-control"] = lambda: LinearMPC(model, settings)
+    return ctrls
+
+
+def sample_states(model, settings, steps):
+    """States, inputs and reference windows along a closed loop of the fast path."""
+    ref = bench_reference(steps, settings.Hp)
+    res = nt.simulate(model, nt.NMPC(model, settings), ref, steps, np.zeros(model.m))
+    u_prev = np.concatenate([[0.0], res.u[:-1]])
+    wins = [nt.simulation.reference_window(ref, k, settings.Hp) for k in range(steps)]
+    return list(zip(res.x[:-1], u_prev, wins)), ref
+
+
+def bench_qp(Hp, Hu, args):
+    model, settings = bench_plant(), bench_settings(Hp, Hu)
+    n_samples = 30 if args.quick else 100
+    loop_steps = 60 if args.quick else 200
+    samples, ref = sample_states(model, settings, n_samples)
+    ctrls = make_controllers(model, settings, not args.no_python_control)
+    step_t, plans, loop_t = {}, {}, {}
+    for name, make in ctrls.items():
+        ctrl = make()
+        ctrl.step(*samples[0])                      # first solve: cvxpy compiles here
+        times, dUs = [], []
+        reps = 1 if name == "python-control" else 5
+        slow_pc = name == "python-control" and Hp > 3     # about a second a step
+        for x, u_prev, r in (samples[:20] if slow_pc else samples):
+            best = float("inf")
+            for _ in range(reps):                   # best of a few per state, then median
+                t0 = time.perf_counter()
+                res = ctrl.step(x, u_prev, r)
+                best = min(best, time.perf_counter() - t0)
+            times.append(best)
+            dUs.append(np.asarray(res.dU, float) if res.ok else None)
+        step_t[name], plans[name] = statistics.median(times), dUs
+        loop_reps = 1 if name == "python-control" else (2 if name == "cvxpy" else 5)
+        steps = 20 if slow_pc else loop_steps
+        t = median_time(lambda: nt.simulate(model, make(), ref, steps, np.zeros(model.m)), loop_reps)
+        loop_t[name] = (t, steps)
+
+    def max_diff(a, b):
+        d = [float(np.abs(p - q).max()) for p, q in zip(plans[a], plans[b])
+             if p is not None and q is not None]
+        both_failed = sum(p is None and q is None for p, q in zip(plans[a], plans[b]))
+        one_failed = sum((p is None) != (q is None) for p, q in zip(plans[a], plans[b]))
+        return (max(d) if d else float("nan")), both_failed, one_failed
+
+    print(f"\n== Same QP, Hu = {Hu}, Hp = {Hp} (linear 3-state plant, bounds on u, Δu, y; "
+          f"{len(samples)} sampled states{', python-control on the first 20' if Hp > 3 else ''}) ==")
+    print(f"{'path':>16} {'median step':>14} {'closed loop':>14} {'loop steps':>11}")
+    for name in ctrls:
+        t, steps = loop_t[name]
+        print(f"{name:>16} {fmt_t(step_t[name]):>14} {fmt_t(t):>14} {steps:>11d}")
+    out = {"Hp": Hp, "Hu": Hu, "step": step_t, "loop": loop_t}
+    r_cv = ratio(step_t["cvxpy"], step_t["fast"])
+    print(f"  step: fast is {r_cv:6.1f}x faster than cvxpy   "
+          f"[target ≥ {TARGETS['step_vs_cvxpy']:.0f}x at Hu=2/Hp=3]")
+    out["ratio_cvxpy"] = r_cv
+    if "python-control" in ctrls:
+        r_pc = ratio(step_t["python-control"], step_t["fast"])
+        print(f"  step: fast is {r_pc:6.1f}x faster than python-control   "
+              f"[target ≥ {TARGETS['step_vs_python_control']:.0f}x at Hu=2/Hp=3]")
+        print(f"  step: cvxpy is {ratio(step_t['python-control'], step_t['cvxpy']):6.1f}x faster "
+              f"than python-control")
+        out["ratio_pc"] = r_pc
+        lp = ratio(loop_t["python-control"][0] / loop_t["python-control"][1],
+                   loop_t["fast"][0] / loop_t["fast"][1])
+        print(f"  loop (per step): fast is {lp:6.1f}x faster than python-control, "
+              f"{ratio(loop_t['cvxpy'][0], loop_t['fast'][0]):6.1f}x faster than cvxpy")
+    d, bf, of = max_diff("fast", "cvxpy")
+    print(f"  largest |ΔU_fast − ΔU_cvxpy|          = {d:.2e}  (both failed: {bf}, only one: {of})")
+    out["du_cvxpy"] = d
+    if "python-control" in ctrls:
+        d2, bf2, of2 = max_diff("fast", "python-control")
+        print(f"  largest |ΔU_fast − ΔU_python-control| = {d2:.2e}  (both failed: {bf2}, only one: "
+              f"{of2}; SLSQP with finite-difference gradients)")
+        out["du_pc"] = d2
+    return out
+
+
+# -- 2. the examples --------------------------------------------------------------------
+def _skip(section, exc):
+    print(f"\n== {section} ==\n  skipped: {type(exc).__name__}: {exc}")
+
+
+def run_loop(build, backend):
+    """Run one closed loop built by ``build(backend)``; return (seconds, result, timers)."""
+    kwargs, timers = build(backend)
+    t0 = time.perf_counter()
+    res = nt.simulate(**kwargs)
+    return time.perf_counter() - t0, res, timers
+
+
+def report_example(section, build, target, args, note):
+    reps = 1 if args.quick else 3
+    results = {}
+    for backend in ("daqp", "cvxpy"):
+        n = reps if backend == "daqp" else 1
+        runs = [run_loop(build, backend) for _ in range(n)]
+        runs.sort(key=lambda r: r[0])
+        results[backend] = runs[len(runs) // 2]
+    steps = results["daqp"][1].u.size
+    print(f"\n== {section} ({steps} steps{note}) ==")
+    print(f"{'backend':>10} {'whole run':>12} {'per step':>12}   time inside the blocks")
+    for backend, (t, res, timers) in results.items():
+        share = "  ".join(f"{k} {fmt_t(v.seconds / max(v.calls, 1)).strip()}/call ({100 * v.seconds / t:4.1f}%)"
+                          for k, v in timers.items())
+        print(f"{backend:>10} {fmt_t(t):>12} {fmt_t(t / steps):>12}   {share}")
+    t_fast, t_cv = results["daqp"][0], results["cvxpy"][0]
+    res_f = results["daqp"][1]
+    u_f, u_c = res_f.u, results["cvxpy"][1].u
+    fin = np.isfinite(u_f) & np.isfinite(u_c)
+    print(f"  fast is {ratio(t_cv, t_fast):5.1f}x faster than cvxpy over the whole run; "
+          f"steps not ok: fast {int((~res_f.ok).sum())}, cvxpy {int((~results['cvxpy'][1].ok).sum())}")
+    d, n = replay_difference(build, res_f)
+    print(f"  same inputs (x̂, u(k−1), model, Υ of {n} steps of the fast run, replayed): "
+          f"largest |ΔU_fast − ΔU_cvxpy| = {d:.2e}")
+    print(f"  closed loops: largest |u_fast − u_cvxpy| = {float(np.abs(u_f[fin] - u_c[fin]).max()):.2e} "
+          f"(max |u| = {float(np.abs(u_f[fin]).max()):.3g}; the loops drift apart where the plant "
+          f"amplifies rounding-level differences)")
+    if args.quick:
+        print(f"  (quick mode: shortened run; the target of {target} s is for the full run)")
+    else:
+        print(f"  target: whole run under {target} s — {verdict(t_fast < target)} ({t_fast:.3f} s)")
+    return {"fast_s": t_fast, "cvxpy_s": t_cv, "steps": steps}
+
+
+def replay_difference(build, res, max_steps=300):
+    """Largest ΔU difference of the two backends on the same inputs, along ``res``."""
+    kwargs, timers = build("daqp")
+    ctrl = timers["controller"]._inner
+    Hp = ctrl.Hp
+    fast = nt.NMPC(ctrl.model, ctrl.settings, backend="daqp")
+    slow = nt.NMPC(ctrl.model, ctrl.settings, backend="cvxpy")
+    ks = [k for k in range(res.u.size) if np.all(np.isfinite(res.x_hat[k]))]
+    ks = ks[:: max(1, len(ks) // max_steps)]
+    worst = 0.0
+    for k in ks:
+        u_prev = res.u[k - 1] if k > 0 else 0.0
+        r = nt.simulation.reference_window(kwargs["reference"], k, Hp)
+        kw = {} if res.models[k] is None else {"model": res.models[k]}
+        a = fast.step(res.x_hat[k], u_prev, r, **kw)
+        b = slow.step(res.x_hat[k], u_prev, r, **kw)
+        if a.ok != b.ok:
+            return float("inf"), len(ks)
+        if a.ok:
+            worst = max(worst, float(np.abs(a.dU - b.dU).max()))
+    return worst, len(ks)
+
+
+def example1_builder(steps):
+    from nmpc_teach.examples import robot
+
+    model = robot.flexible_joint_robot(0.01)
+    settings = (robot.robot_settings() if hasattr(robot, "robot_settings")
+                else nt.MPCSettings(Hp=3, Hu=2, Q=1000.0, R=100.0))
+    ref = robot.robot_reference(steps, 0.01, extra=settings.Hp + 1)
+    nt.NewtonObserver(model, iterations=2, initial_guess=0.1)   # raises while a stub
+
+    def build(backend):
+        obs = Timed(nt.NewtonObserver(model, iterations=2, initial_guess=0.1), "update")
+        mpc = Timed(nt.NMPC(model, settings, backend=backend), "step")
+        return (dict(plant=model, controller=mpc, reference=ref, steps=steps, x0=np.zeros(4),
+                     observer=obs, output=model.output, ts=0.01),
+                {"observer": obs, "controller": mpc})
+    return build
+
+
+def example2_builder(steps):
+    from nmpc_teach.examples import ge_li_lee as gl
+
+    model = gl.ge_li_lee_model()
+    settings = (gl.ge_li_lee_settings("unconstrained") if hasattr(gl, "ge_li_lee_settings")
+                else nt.MPCSettings(Hp=3, Hu=2, Q=1.0, R=0.1))
+    ref = gl.ge_li_lee_reference
+    x0 = getattr(gl, "GE_LI_LEE_X0", (0.1, 0.1))
+    nt.PastInformationCorrection(model, Hh=1, start=500)          # raises while a stub
+
+    def build(backend):
+        corr = Timed(nt.PastInformationCorrection(model, Hh=1, start=min(500, steps // 3)), "update")
+        mpc = Timed(nt.NMPC(model, settings, backend=backend), "step")
+        return (dict(plant=gl.ge_li_lee_plant(), controller=mpc, reference=ref, steps=steps,
+                     x0=x0, correction=corr),
+                {"correction": corr, "controller": mpc})
+    return build
+
+
+def bench_examples(args):
+    out = {}
+    steps1 = 1500 if args.quick else 6000
+    try:
+        build = example1_builder(steps1)
+    except (ImportError, AttributeError, NotImplementedError, TypeError) as exc:
+        _skip("Example 1 (60 s, observer)", exc)
+    else:
+        out["example1"] = report_example("Example 1: flexible-joint robot, Newton observer", build,
+                                         TARGETS["example1_s"], args, ", ts = 0.01 s")
+    steps2 = 500 if args.quick else 1500
+    try:
+        build = example2_builder(steps2)
+    except (ImportError, AttributeError, NotImplementedError, TypeError) as exc:
+        _skip("Example 2 (1500 steps, correction)", exc)
+    else:
+        out["example2"] = report_example("Example 2: Ge-Li-Lee, past-information correction", build,
+                                         TARGETS["example2_s"], args,
+                                         f", correction from k = {min(500, steps2 // 3)}")
+    return out
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--quick", action="store_true", help="fewer samples and shorter runs")
+    p.add_argument("--no-python-control", action="store_true", help="skip python-control's MPC")
+    p.add_argument("--only", choices=("qp", "examples"), help="run one part only")
+    args = p.parse_args(argv)
+    import cvxpy
+    import daqp  # noqa: F401
+    import control
+    print(f"nmpc_teach {nt.__version__}, cvxpy {cvxpy.__version__}, control {control.__version__}, "
+          f"numpy {np.__version__}, python {sys.version.split()[0]}")
+    warnings.simplefilter("ignore", category=UserWarning)   # python-control's failed-solve warning
+    summary = {}
+    if args.only in (None, "qp"):
+        summary["qp"] = [bench_qp(3, 2, args), bench_qp(30, 10, args)]
+        small = summary["qp"][0]
+        print("\n== Targets at Hu = 2, Hp = 3 ==")
+        print(f"  fast vs cvxpy:          {small['ratio_cvxpy']:6.1f}x  "
+              f"({verdict(small['ratio_cvxpy'] >= TARGETS['step_vs_cvxpy'])}, ≥ {TARGETS['step_vs_cvxpy']:.0f}x)")
+        if "ratio_pc" in small:
+            print(f"  fast vs python-control: {small['ratio_pc']:6.1f}x  "
+                  f"({verdict(small['ratio_pc'] >= TARGETS['step_vs_python_control'])}, "
+                  f"≥ {TARGETS['step_vs_python_control']:.0f}x)")
+    if args.only in (None, "examples"):
+        summary.update(bench_examples(args))
+    return summary
+
+
+if __name__ == "__main__":
+    main()
