@@ -74,7 +74,7 @@ from .controller import NMPC as NMPCType
 
 __all__ = ["Linearization", "linearize", "velocity_form", "MoveBlocking", "LinearMPC",
            "naive_output_constraint_solve", "operating_point",
-           "Timed", "example1_comparison", "example2_comparison", "format_table", "compare_controllers", "FAILED_WARNING"]
+           "Timed", "move_agreement", "example1_comparison", "example2_comparison", "format_table", "compare_controllers", "FAILED_WARNING"]
 
 FAILED_WARNING = "unable to solve optimal control problem"
 
@@ -545,6 +545,44 @@ def naive_output_constraint_solve(model: Model, settings: MPCSettings, x, u_prev
         warnings.filterwarnings("ignore", message=FAILED_WARNING)
         res = ocp.compute_trajectory(np.append(as_state(x, m), float(u_prev)), print_summary=False)
     return bool(res.success)
+
+
+def move_agreement(model, settings, ftol=1e-10, n=8, seed=0, scale=0.5):
+    """Worst ``|ΔU_python-control − ΔU_ours|`` over ``n`` random points, and the time per solve.
+
+    Both controllers see the same states ``x ~ N(0, scale²)``, inputs ``u(k−1)`` and
+    references; points where either reports a failure count only if the other disagrees
+    (then the result is ``inf``). Each python-control solve starts cold (``ΔU = 0``).
+
+    Returns
+    -------
+    worst : float
+        ``max |ΔU_pc − ΔU_ours| / max(1, |ΔU_ours|)`` over the solved points.
+    ms_pc, ms_ours : float
+        Mean wall time of one ``step`` of each, in ms, measured here.
+    solved : int
+        Points solved by both.
+    """
+    ours = NMPCType(model, settings)
+    pc = LinearMPC(model, settings, ftol=ftol, warm_start=False)
+    rng = np.random.default_rng(seed)
+    worst, t_pc, t_ours, solved = 0.0, 0.0, 0.0, 0
+    for _ in range(int(n)):
+        x = rng.normal(size=model.m) * scale
+        up = float(rng.normal() * scale)
+        r = rng.normal(size=settings.Hp)
+        t0 = time.perf_counter()
+        a = ours.step(x, up, r)
+        t1 = time.perf_counter()
+        b = pc.step(x, up, r)
+        t2 = time.perf_counter()
+        t_ours, t_pc = t_ours + t1 - t0, t_pc + t2 - t1
+        if a.ok != b.ok:
+            worst = float("inf")
+        elif a.ok:
+            solved += 1
+            worst = max(worst, float(np.max(np.abs(a.dU - b.dU)) / max(1.0, np.max(np.abs(a.dU)))))
+    return worst, 1e3 * t_pc / n, 1e3 * t_ours / n, solved
 
 
 class Timed:
