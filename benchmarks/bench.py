@@ -113,9 +113,14 @@ def bench_plant():
 
 
 def bench_settings(Hp, Hu):
-    # diagonal weights and hard bounds: what python-control's LinearMPC supports
+    """Diagonal weights and hard bounds (what python-control's LinearMPC supports).
+
+    The output bound is ±1.2 at Hp = 30; at Hp = 3 it is ±3, because a 3-step horizon
+    cannot brake this plant in time: with ±1.2 most steps would be infeasible (input held).
+    """
+    y_lim = 3.0 if Hp <= 3 else 1.2
     return nt.MPCSettings(Hp=Hp, Hu=Hu, Q=10.0, R=0.1, u_min=-2.0, u_max=2.0, du_min=-0.3,
-                          du_max=0.3, y_min=-1.2, y_max=1.05)
+                          du_max=0.3, y_min=-y_lim, y_max=y_lim)
 
 
 def bench_reference(steps, Hp):
@@ -177,6 +182,11 @@ def bench_qp(Hp, Hu, args):
 
     print(f"\n== Same QP, Hu = {Hu}, Hp = {Hp} (linear 3-state plant, bounds on u, Δu, y; "
           f"{len(samples)} sampled states{', python-control on the first 20' if Hp > 3 else ''}) ==")
+    act = sum(p is not None and (bool(np.any(np.abs(np.abs(p) - 0.3) < 1e-7))
+                                 or bool(np.any(np.abs(np.abs(u0 + np.cumsum(p)) - 2.0) < 1e-7)))
+              for p, (_, u0, _) in zip(plans["fast"], samples))
+    print(f"  fast path: {sum(p is None for p in plans['fast'])} infeasible sampled steps, "
+          f"{act} with a bound on u or Δu active")
     print(f"{'path':>16} {'median step':>14} {'closed loop':>14} {'loop steps':>11}")
     for name in ctrls:
         t, steps = loop_t[name]
@@ -198,8 +208,23 @@ def bench_qp(Hp, Hu, args):
         print(f"  loop (per step): fast is {lp:6.1f}x faster than python-control, "
               f"{ratio(loop_t['cvxpy'][0], loop_t['fast'][0]):6.1f}x faster than cvxpy")
     d, bf, of = max_diff("fast", "cvxpy")
-    print(f"  largest |ΔU_fast − ΔU_cvxpy|          = {d:.2e}  (both failed: {bf}, only one: {of})")
+    print(f"  largest |ΔU_fast − ΔU_cvxpy|          = {d:.2e}  (both failed: {bf}, only one: {of}; "
+          f"Clarabel's default tolerances)")
     out["du_cvxpy"] = d
+    # the same cvxpy problem with an active-set solver inside cvxpy, and the cost gap
+    act = nt.NMPC(model, settings.replace(solver="DAQP"), backend="cvxpy",
+                  solver_options={"primal_tol": 1e-10})
+    ipm, fast = nt.NMPC(model, settings, backend="cvxpy"), nt.NMPC(model, settings)
+    d_act, gap = 0.0, 0.0
+    for x, u_prev, r in samples:
+        a, b, c = fast.step(x, u_prev, r), act.step(x, u_prev, r), ipm.step(x, u_prev, r)
+        if a.ok and b.ok and c.ok:
+            d_act = max(d_act, float(np.abs(a.dU - b.dU).max()))
+            gap = max(gap, (a.cost - c.cost) / (1.0 + abs(c.cost)))
+    print(f"  largest |ΔU_fast − ΔU_cvxpy(DAQP)|    = {d_act:.2e}  (the cvxpy problem solved by an "
+          f"active-set solver; where Clarabel differs more, a bound is weakly active and its "
+          f"cost is not lower: largest relative cost excess of the fast path = {gap:.1e})")
+    out["du_cvxpy_daqp"] = d_act
     if "python-control" in ctrls:
         d2, bf2, of2 = max_diff("fast", "python-control")
         print(f"  largest |ΔU_fast − ΔU_python-control| = {d2:.2e}  (both failed: {bf2}, only one: "
