@@ -50,7 +50,8 @@ python-control's rough edges, handled here
   (SLSQP, gradients by finite differences), whose ``ftol`` is an *absolute* tolerance on the
   cost as written. We pass ``ftol`` through (default ``1e-10``, scipy's is ``1e-6``); on the
   linear test plants the moves then agree with our exact QP to about ``2e-5`` (``5e-6`` at
-  ``1e-12``, ``0.15`` at ``1e-6``; see ``tests/test_linear_mpc.py``). Making ``ftol``
+  ``1e-12``, ``3e-2`` at ``1e-6``, relative to ``max(1, |ΔU|)``; see
+  ``tests/test_linear_mpc.py``). Making ``ftol``
   relative by scaling the cost (``scale_cost=True``) looks tidier but is worse: when the
   achievable decrease is a tiny fraction of the cost (Example 1 at the paper's ``Hp = 3``)
   SLSQP stops at its first iterate and reports success.

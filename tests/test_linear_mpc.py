@@ -1,10 +1,10 @@
 """python-control's linear MPC (nmpc_teach.linear_mpc) against our QP (nmpc_teach.NMPC).
 
 On a linear plant both solve the same problem (7)-(11), so they must give the same ΔU up
-to the tolerance python-control's SLSQP reaches. Measured with ``ftol=1e-12`` (scaled cost,
-finite-difference gradients) over the cases below: the worst ``|ΔU_pc − ΔU_ours|`` is 8e-6
-(relative to ``max(1, |ΔU|)``; 8e-5 with ftol=1e-10, 5e-2 with 1e-8); ``AGREE_TOL`` leaves a
-factor of 12.
+to the tolerance python-control's SLSQP reaches. Measured with ``ftol=1e-12`` (plain cost,
+finite-difference gradients) over the cases below: the worst ``|ΔU_pc − ΔU_ours|`` is 5e-6
+(relative to ``max(1, |ΔU|)``; 2e-5 with ftol=1e-10, 1.5e-4 with 1e-8, 3e-2 with scipy's default
+1e-6); ``AGREE_TOL`` = 1e-4 leaves a factor of 20.
 """
 
 import warnings
