@@ -13,7 +13,7 @@ Predictor: ``predict``, ``Prediction``, ``prediction_error``, ``nonaffinity``.
 QP: ``MPCSettings``, ``NMPC``, ``StepResult``; the explicit matrices in ``nmpc_teach.qp``.
 Closed loop: ``simulate``, ``SimulationResult``, ``fast_mode``.
 Section III: ``NewtonObserver``. Section IV: ``PastInformationCorrection``.
-Examples of Section V: ``nmpc_teach.examples``. Linear MPC with python-control:
+Examples of Section V: ``nmpc_teach.examples``; small teaching systems: ``nmpc_teach.systems``. Linear MPC with python-control:
 ``nmpc_teach.linear_mpc``.
 """
 
@@ -24,7 +24,7 @@ from .controller import NMPC, StepResult
 from .simulation import SimulationResult, fast_mode, simulate
 from .observer import NewtonObserver
 from .correction import PastInformationCorrection
-from . import qp, examples, linear_mpc, dashboards
+from . import qp, examples, linear_mpc, dashboards, systems
 
 __version__ = "0.1.0"
 
@@ -34,5 +34,5 @@ __all__ = [
     "MPCSettings", "NMPC", "StepResult",
     "simulate", "SimulationResult", "fast_mode",
     "NewtonObserver", "PastInformationCorrection",
-    "qp", "examples", "linear_mpc", "dashboards",
+    "qp", "examples", "linear_mpc", "dashboards", "systems",
 ]

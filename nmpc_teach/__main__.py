@@ -1,0 +1,110 @@
+"""Command line: ``python -m nmpc_teach figures --out DIR [--fast] [--json]``.
+
+Writes every paper figure the collection reproduces (Fig. 2-5) and our additions (each
+notebook's dashboard at its default settings) as PNG files, and prints one table of the
+metrics the notebooks report, so an instructor can check the collection without opening a
+notebook. ``--json`` prints the same numbers as JSON instead of the table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+# (name, dotted path of a function taking out_dir=, fast=, and returning
+#  {"metrics": {...}, "paths": [...]})
+REPRODUCTIONS = [
+    ("example1_fig2_fig3", "nmpc_teach.examples.robot:reproduce_fig2_fig3"),
+    ("example2_fig4_fig5", "nmpc_teach.examples.ge_li_lee:reproduce_fig4_fig5"),
+]
+
+# (file stem, dotted path of a Dashboard class constructible without arguments)
+DASHBOARDS = [
+    ("nb01_predictor", "nmpc_teach.dashboards.predictor:PredictorDashboard"),
+    ("nb02_qp_plane", "nmpc_teach.dashboards.qp_plane:QPPlaneDashboard"),
+    ("nb03_observer", "nmpc_teach.dashboards.observer:ObserverDashboard"),
+    ("nb04_correction", "nmpc_teach.dashboards.correction:CorrectionDashboard"),
+    ("nb05_robot", "nmpc_teach.dashboards.robot:RobotDashboard"),
+    ("nb06_example2", "nmpc_teach.dashboards.example2:Example2Dashboard"),
+    ("nb07_linear_mpc", "nmpc_teach.dashboards.linear_mpc:LinearMPCDashboard"),
+]
+
+
+def _load(dotted):
+    import importlib
+    mod, _, name = dotted.partition(":")
+    return getattr(importlib.import_module(mod), name)
+
+
+def _quiet(fn, *args, **kwargs):
+    """Call fn with its own prints sent to stderr (stdout stays the table or the JSON)."""
+    import contextlib
+    with contextlib.redirect_stdout(sys.stderr):
+        return fn(*args, **kwargs)
+
+
+def figures(out, fast=False):
+    """Write all figures to ``out``; return ``(metrics by reproduction, written paths)``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    metrics, paths = {}, []
+    for name, dotted in REPRODUCTIONS:
+        result = _quiet(_load(dotted), out_dir=out, fast=fast)
+        metrics[name] = _flatten(result["metrics"])
+        paths += [str(p) for p in result["paths"]]
+    for stem, dotted in DASHBOARDS:
+        dash = _load(dotted)()
+        _quiet(dash.update)
+        path = out / f"{stem}.png"
+        dash.fig.savefig(path, dpi=100)
+        paths.append(str(path))
+    return metrics, paths
+
+
+def _flatten(d, prefix=""):
+    """``{"a": {"b": 1}}`` -> ``{"a.b": 1.0}`` (numbers only)."""
+    flat = {}
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict):
+            flat.update(_flatten(v, key + "."))
+        else:
+            flat[key] = float(v)
+    return flat
+
+
+def _table(metrics):
+    lines = []
+    for group, values in metrics.items():
+        lines.append(group)
+        for k, v in values.items():
+            shown = f"{v:.6g}" if math.isfinite(v) else str(v)
+            lines.append(f"  {k:<44s} {shown:>14s}")
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="python -m nmpc_teach",
+                                     description="Reproduce the paper's figures headless.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    fig = sub.add_parser("figures", help="write Fig. 2-5 and the notebooks' figures as PNG, print metrics")
+    fig.add_argument("--out", required=True, help="folder for the PNG files (created if missing)")
+    fig.add_argument("--fast", action="store_true", help="short runs (the CI variant)")
+    fig.add_argument("--json", action="store_true", help="print the metrics as JSON")
+    args = parser.parse_args(argv)
+    metrics, paths = figures(args.out, fast=args.fast)
+    if args.json:
+        print(json.dumps({"metrics": metrics, "paths": paths}, indent=2))
+    else:
+        print(_table(metrics))
+        print("\nwrote:")
+        for p in paths:
+            print("  " + p)
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,45 @@
+"""``python -m nmpc_teach figures``: the headless reproduction an instructor runs."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("figures")
+    proc = subprocess.run([sys.executable, "-m", "nmpc_teach", "figures", "--out", str(out), "--fast", "--json"],
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return out, json.loads(proc.stdout)
+
+
+def test_writes_every_paper_figure_and_the_notebook_figures(run):
+    out, data = run
+    names = {p.split("/")[-1] for p in data["paths"]}
+    for fig in ("fig2_example1.png", "fig3_example1.png", "fig4.png", "fig5a.png", "fig5b.png"):
+        assert fig in names
+    assert sum(n.startswith("nb0") for n in names) == 7
+    for p in data["paths"]:
+        with open(p, "rb") as fh:
+            assert fh.read(8) == b"\x89PNG\r\n\x1a\n"
+
+
+def test_metrics_are_the_ones_the_notebooks_report(run):
+    _, data = run
+    ex1, ex2 = data["metrics"]["example1_fig2_fig3"], data["metrics"]["example2_fig4_fig5"]
+    assert {"rms_error", "max_error", "u_min", "u_max", "input_coefficient"} <= set(ex1)
+    assert "unconstrained.with.rms_after" in ex2 and "output.without.y_violation_after" in ex2
+    assert all(isinstance(v, float) for v in ex1.values())
+
+
+def test_table_output_and_bad_arguments(tmp_path):
+    from nmpc_teach.__main__ import _table, main
+    text = _table({"group": {"a": 1.5, "b": float("nan")}})
+    assert "group" in text and "1.5" in text and "nan" in text
+    with pytest.raises(SystemExit):
+        main(["figures"])          # --out is required
+    with pytest.raises(SystemExit):
+        main(["nonsense"])
