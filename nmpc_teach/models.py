@@ -24,7 +24,7 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["Model", "LinearModel", "StrictFeedbackModel", "as_state"]
+__all__ = ["Model", "LinearModel", "StrictFeedbackModel", "CorrectedModel", "as_state"]
 
 
 def as_state(x, m, name="x"):
@@ -190,18 +190,7 @@ class Model:
         """
         df = as_state(delta_f, self.m, "delta_f")
         dg = as_state(delta_g, self.m, "delta_g")
-        dG = np.diag(dg[:-1], 1) if self.m > 1 else np.zeros((1, 1))
-        db = np.zeros(self.m)
-        db[-1] = dg[-1]
-        base = self
-        jac = None
-        if self._jacobian is not None:
-            def jac(x, u):
-                A, B = base.jacobian(x, u)
-                return A + dG, B + db
-        return Model(lambda x: base.f(x) + df, lambda x: base.G(x) + dG,
-                     lambda x: base.b(x) + db, self.C, m=self.m, jacobian=jac,
-                     name=f"{self.name} (corrected)")
+        return CorrectedModel(self, df, dg)
 
     def __repr__(self):
         return f"{type(self).__name__}(name={self.name!r}, m={self.m})"
@@ -213,6 +202,69 @@ def _const(value):
     return fn
 
 
+class CorrectedModel(Model):
+    """The model returned by :meth:`Model.corrected`: ``base`` with Section IV's offsets.
+
+    ``f(x) = base.f(x) + Δf``, ``G(x) = base.G(x) + ΔG`` with ``ΔG = diag(Δg_1 … Δg_{m−1}, 1)``
+    and ``b(x) = base.b(x) + Δb`` with ``Δb = Δg_m e_m`` (Assumption 1). The Jacobian is
+    ``base``'s analytic one plus ``(ΔG, Δb)`` when ``base`` has one, else central finite
+    differences of the corrected step.
+
+    It is one light object per correction (the correction of :func:`nmpc_teach.simulate`
+    builds one every step): the constructor only stores the offsets, and :meth:`step` and
+    :meth:`coefficients` evaluate ``base``'s coefficients once per call.
+
+    Parameters
+    ----------
+    base : Model
+        The nominal model (unchanged).
+    delta_f, delta_g : ndarray, shape (m,)
+        ``Δf`` and ``Δg``, already checked (use :meth:`Model.corrected` for checked input).
+    """
+
+    def __init__(self, base, delta_f, delta_g):
+        m = base.m
+        self.base = base
+        self.m = m
+        self.C = base.C
+        self.name = f"{base.name} (corrected)"
+        self.delta_f = delta_f
+        self.delta_g = delta_g
+        self._dG = np.diag(delta_g[:-1], 1) if m > 1 else np.zeros((1, 1))
+        db = np.zeros(m)
+        db[-1] = delta_g[-1]
+        self._db = db
+        self._f, self._G, self._b = self.f, self.G, self.b
+        self._jacobian = self._corrected_jacobian if base._jacobian is not None else None
+
+    def f(self, x):
+        """``base.f(x) + Δf``."""
+        return self.base.f(x) + self.delta_f
+
+    def G(self, x):
+        """``base.G(x) + ΔG``."""
+        return self.base.G(x) + self._dG
+
+    def b(self, x):
+        """``base.b(x) + Δb``."""
+        return self.base.b(x) + self._db
+
+    def coefficients(self, x):
+        """``(f(x), G(x), b(x))`` from one evaluation of ``base``'s coefficients."""
+        f, G, b = self.base.coefficients(x)
+        return f + self.delta_f, G + self._dG, b + self._db
+
+    def step(self, x, u):
+        """One step of the corrected model (see :meth:`Model.step`)."""
+        x = np.asarray(x, dtype=float)
+        f, G, b = self.coefficients(x)
+        return f + G @ x + b * float(u)
+
+    def _corrected_jacobian(self, x, u):
+        A, B = self.base.jacobian(x, u)
+        return A + self._dG, B + self._db
+
+
 class LinearModel(Model):
     """A linear model ``x(k+1) = A x + B u``, ``y = C x`` (the paper's first class).
 
@@ -222,6 +274,12 @@ class LinearModel(Model):
     B : array_like, shape (m,) or (m, 1)
     C : array_like, shape (m,) or (1, m)
     name : str, optional
+
+    Notes
+    -----
+    The matrices are taken as fixed: :func:`nmpc_teach.predict` caches Ω of a linear
+    model per horizon and checks against a private copy that ``A`` and ``B`` did not
+    change in place.
     """
 
     def __init__(self, A, B, C, name="linear"):
@@ -240,8 +298,13 @@ class LinearModel(Model):
                 raise ValueError(f"{nm} must be finite, got {v!r}")
         self.A, self.B = A, B
         zero = np.zeros(m)
+        self._zero = zero
         super().__init__(_const(zero), _const(A), _const(B), C, m=m,
                          jacobian=lambda x, u: (A, B), name=name)
+
+    def coefficients(self, x):
+        """``(0, A, B)`` (the same arrays every call)."""
+        return self._zero, self._G(x), self._b(x)
 
 
 class StrictFeedbackModel(Model):
@@ -265,6 +328,11 @@ class StrictFeedbackModel(Model):
     jacobian : callable, optional
         Exact Jacobians of the step, see :class:`Model`.
     name : str, optional
+
+    Notes
+    -----
+    :meth:`step` and :meth:`coefficients` call ``g`` once per state (``G`` and ``b`` both
+    come from it).
     """
 
     def __init__(self, f, g, C, linear=None, jacobian=None, name="strict-feedback"):
@@ -277,10 +345,10 @@ class StrictFeedbackModel(Model):
         self._fs, self._gs = f, g
         em = np.zeros(m)
         em[-1] = 1.0
+        self._em = em
 
         def G(x):
-            gv = np.asarray(g(x), dtype=float).reshape(m)
-            return L + np.diag(gv[:-1], 1)
+            return self._G_of(np.asarray(g(x), dtype=float).reshape(m))
 
         def b(x):
             return np.asarray(g(x), dtype=float).reshape(m)[-1] * em
@@ -290,3 +358,21 @@ class StrictFeedbackModel(Model):
     def g(self, x):
         """The channel coefficients ``g_1(x) ... g_m(x)``."""
         return np.asarray(self._gs(x), dtype=float).reshape(self.m)
+
+    def _G_of(self, gv):
+        """``L + diag(g_1 … g_{m−1}, 1)`` for the channel coefficients ``gv``."""
+        G = self.linear + 0.0          # a new array (and L's -0.0 read as +0.0, as L + diag)
+        if self.m > 1:
+            G.reshape(-1)[1::self.m + 1] += gv[:-1]
+        return G
+
+    def coefficients(self, x):
+        """Return ``(f(x), G(x), b(x))`` at one state, with one call of ``g``."""
+        gv = self.g(x)
+        return self.f(x), self._G_of(gv), gv[-1] * self._em
+
+    def step(self, x, u):
+        """One step of the model, with one call of ``g`` (see :meth:`Model.step`)."""
+        x = np.asarray(x, dtype=float)
+        gv = self.g(x)
+        return self.f(x) + self._G_of(gv) @ x + (gv[-1] * self._em) * float(u)

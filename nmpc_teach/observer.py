@@ -33,6 +33,7 @@ output, ``u(−1)``, precedes the window and is not used.
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import dataclass
 
@@ -180,6 +181,7 @@ class NewtonObserver:
         if rcond is not None and not (np.isfinite(rcond) and rcond >= 0):
             raise ValueError(f"rcond must be None or ≥ 0, got {rcond!r}")
         self.rcond = rcond
+        self._eye = np.eye(m)
         self.reset()
 
     # -- state of the observer ------------------------------------------------------------
@@ -270,6 +272,8 @@ class NewtonObserver:
     # -- eq. (13) ---------------------------------------------------------------------------
     def _evaluate(self, x0, inputs, with_jacobian):
         """One pass over the window: ``(H(x0), states, ∂H/∂x0 or None)``."""
+        if self._h is None and self.jacobian_method == "chain":
+            return self._evaluate_linear_output(x0, inputs, with_jacobian)
         if with_jacobian and self.jacobian_method == "finite-difference":
             xs = self.window(x0, inputs)
             return (np.concatenate([self.h(x) for x in xs]), xs, self.jacobian_H(x0, inputs))
@@ -290,6 +294,33 @@ class NewtonObserver:
                     Phi = A @ Phi
                 xs[j + 1] = self.model.step(xs[j], inputs[j])
         return Hv, xs, (np.vstack(rows) if with_jacobian else None)
+
+    def _evaluate_linear_output(self, x0, inputs, with_jacobian):
+        """:meth:`_evaluate` for ``y = C x`` and the chain rule, vectorised over the window.
+
+        The states ``x_j`` and the sensitivities ``Φ_j = ∂x_j/∂x0`` are propagated first;
+        then ``H = [C x_j]_j`` and ``∂H/∂x0 = [C Φ_j]_j`` are two products.
+        """
+        model = self.model
+        m = model.m
+        n = len(inputs) + 1
+        xs = np.empty((n, m))
+        xs[0] = x0
+        step = model.step
+        if not with_jacobian:
+            for j, u in enumerate(inputs):
+                xs[j + 1] = step(xs[j], u)
+            return xs @ model.C, xs, None
+        jacobian = model.jacobian
+        Phis = np.empty((n, m, m))
+        Phis[0] = self._eye
+        for j, u in enumerate(inputs):
+            x = xs[j]
+            A, _ = jacobian(x, u)
+            np.matmul(A, Phis[j], out=Phis[j + 1])
+            xs[j + 1] = step(x, u)
+        C = model.C
+        return xs @ C, xs, C @ Phis
 
     def solve(self, Y, inputs, guess, return_states=False):
         """Newton's method (13) on ``Y − H(x0, inputs) = 0`` from ``guess``.
@@ -312,19 +343,28 @@ class NewtonObserver:
         record : ObserverRecord
         states : ndarray (N, m), only with ``return_states``
         """
-        m = self.model.m
         Y = np.asarray(Y, dtype=float).reshape(-1)
         inputs = [float(u) for u in np.asarray(inputs, dtype=float).reshape(-1)]
-        x = as_state(guess, m, "guess").copy()
-        Hv, xs, J = self._evaluate(x, inputs, self.iterations > 0)
+        x, rec, xs = self._newton(Y, inputs, as_state(guess, self.model.m, "guess").copy())
+        return (x, rec, xs) if return_states else (x, rec)
+
+    def _newton(self, Y, inputs, x):
+        """:meth:`solve` on checked arguments: ``Y`` a float array, ``inputs`` a list of
+        floats, ``x`` a float array (m,) the start (it is not modified).
+
+        Returns ``(x0, record, states)``.
+        """
+        m = self.model.m
+        iterations = self.iterations
+        Hv, xs, J = self._evaluate(x, inputs, iterations > 0)
         r = Y - Hv
-        residuals = [float(np.linalg.norm(r))]
+        residuals = [math.sqrt(r.dot(r))]          # ‖r‖_2, as numpy.linalg.norm computes it
         status, cond, rank, done = "ok", float("nan"), m, 0
-        for it in range(self.iterations):
+        for it in range(iterations):
             if self.tol > 0 and residuals[-1] < self.tol:
                 status = "converged"
                 break
-            if not np.all(np.isfinite(J)):
+            if not np.isfinite(J).all():
                 status = "diverged"
                 break
             step, _, rk, sv = np.linalg.lstsq(J, r, rcond=self.rcond)
@@ -333,19 +373,18 @@ class NewtonObserver:
             if rank < m:
                 status = "singular"
             x_new = x + step
-            if not np.all(np.isfinite(x_new)):
+            if not np.isfinite(x_new).all():
                 status = "diverged"
                 break
             with np.errstate(over="ignore", invalid="ignore"):
-                Hn, xs_new, J_new = self._evaluate(x_new, inputs, it < self.iterations - 1)
-            if not (np.all(np.isfinite(Hn)) and np.all(np.isfinite(xs_new))):
+                Hn, xs_new, J_new = self._evaluate(x_new, inputs, it < iterations - 1)
+            if not (np.isfinite(Hn).all() and np.isfinite(xs_new).all()):
                 status = "diverged"
                 break
             x, r, xs, J = x_new, Y - Hn, xs_new, J_new
-            residuals.append(float(np.linalg.norm(r)))
+            residuals.append(math.sqrt(r.dot(r)))
             done += 1
-        rec = ObserverRecord(residuals[-1], tuple(residuals), cond, rank, status, done)
-        return (x, rec, xs) if return_states else (x, rec)
+        return x, ObserverRecord(residuals[-1], tuple(residuals), cond, rank, status, done), xs
 
     def update(self, y, u_prev):
         """One sample: store ``y(k)`` and ``u(k−1)``; estimate ``x̂(k)``.
@@ -364,7 +403,7 @@ class NewtonObserver:
             ``x̂(k)``, or None during the first ``N − 1`` calls (start-up).
         """
         yv = np.asarray(y, dtype=float).reshape(-1)
-        if yv.size != self.p or not np.all(np.isfinite(yv)):
+        if yv.size != self.p or not np.isfinite(yv).all():
             raise ValueError(f"y must be {self.p} finite number(s), got {y!r}")
         u_prev = _as_scalar(u_prev, "u_prev")
         if self._ys and self.N > 1:
@@ -378,7 +417,8 @@ class NewtonObserver:
             guess = prev[1] if len(prev) > 1 else self.model.step(prev[0], u_prev)
         else:
             guess = self.initial_guess
-        x0, rec, states = self.solve(np.concatenate(self._ys), inputs, guess, return_states=True)
+        x0, rec, states = self._newton(np.concatenate(self._ys), inputs,
+                                       np.array(guess, dtype=float))
         self.history.append(rec)
         self.trajectory = states
         return states[-1].copy()

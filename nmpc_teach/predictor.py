@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .models import Model, _as_scalar, as_state
+from .models import LinearModel, Model, _as_scalar, as_state
 
 __all__ = ["Prediction", "predict", "input_map", "prediction_error", "nonaffinity",
            "simulate_inputs"]
@@ -130,30 +130,75 @@ def propagate(model: Model, xbar, u_prev, Hp, Hu, method="paper"):
 
     ``xbar`` must be a float array of shape (m,), ``u_prev`` a float, ``1 ≤ Hu ≤ Hp`` ints
     and ``method`` one of ``METHODS``.
+
+    For a :class:`~nmpc_teach.LinearModel` Ω does not depend on the state; it is computed
+    once per ``(Hp, Hu)`` and reused (read-only) while ``A`` and ``B`` are unchanged.
     """
+    if type(model) is LinearModel:
+        return _propagate_linear(model, xbar, u_prev, Hp, Hu, method)
     m = model.m
     # Row j of the input map T (eq. 3-4) has ones in columns 0 ... min(j, Hu-1), so
-    # S(j+1) = A_j S(j) + B_j T[j] adds B_j to those columns of A_j S(j).
+    # S(j+1) = A_j S(j) + B_j T[j] adds B_j to those columns of A_j S(j); S(0) = 0.
     Psi = np.empty((Hp, m))
     Omega = np.empty((Hp, m, Hu))
-    S = np.zeros((m, Hu))
     paper = method == "paper"
+    coefficients, jacobian, step = model.coefficients, model.jacobian, model.step
     for j in range(Hp):
         if paper:
-            f, A, B = model.coefficients(xbar)
+            f, A, B = coefficients(xbar)
             xnext = f + A @ xbar + B * u_prev
         else:
-            A, B = model.jacobian(xbar, u_prev)
-            xnext = model.step(xbar, u_prev)
-        S = A @ S
+            A, B = jacobian(xbar, u_prev)
+            xnext = step(xbar, u_prev)
+        S = Omega[j]
+        if j == 0:
+            S.fill(0.0)
+        else:
+            np.matmul(A, Omega[j - 1], out=S)
         S[:, :min(j, Hu - 1) + 1] += B[:, None]
         Psi[j] = xnext
-        Omega[j] = S
         xbar = xnext
     C = model.C
     # C acts on each block row: CΨ = [C x(k+1); ...], CΩ = [C S(1); ...] (eq. 6)
     return Prediction(Psi.reshape(Hp * m), Omega.reshape(Hp * m, Hu), Psi @ C, C @ Omega,
                       Hp, Hu, m, method)
+
+
+def _linear_sensitivity(model, Hp, Hu):
+    """Ω and CΩ of a linear model (state independent), cached on the model, read-only."""
+    cache = model.__dict__.setdefault("_omega_cache", {})
+    A, B = model._G(None), model._b(None)
+    key = (Hp, Hu)
+    hit = cache.get(key)
+    if hit is not None and np.array_equal(hit[2], A) and np.array_equal(hit[3], B):
+        return hit[0], hit[1]
+    m = model.m
+    Omega = np.empty((Hp, m, Hu))
+    for j in range(Hp):
+        S = Omega[j]
+        if j == 0:
+            S.fill(0.0)
+        else:
+            np.matmul(A, Omega[j - 1], out=S)
+        S[:, :min(j, Hu - 1) + 1] += B[:, None]
+    COmega = model.C @ Omega
+    Omega = Omega.reshape(Hp * m, Hu)
+    Omega.flags.writeable = False
+    COmega.flags.writeable = False
+    cache[key] = (Omega, COmega, A.copy(), B.copy())
+    return Omega, COmega
+
+
+def _propagate_linear(model, xbar, u_prev, Hp, Hu, method):
+    """:func:`propagate` for a :class:`LinearModel`: Ψ by the recursion, Ω from the cache."""
+    Omega, COmega = _linear_sensitivity(model, Hp, Hu)
+    f, A, B = model.coefficients(xbar)
+    Bu = B * u_prev
+    Psi = np.empty((Hp, model.m))
+    for j in range(Hp):
+        xbar = f + A @ xbar + Bu
+        Psi[j] = xbar
+    return Prediction(Psi.reshape(-1), Omega, Psi @ model.C, COmega, Hp, Hu, model.m, method)
 
 
 def simulate_inputs(model: Model, x, u_prev, dU, Hp):
