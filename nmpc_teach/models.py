@@ -119,6 +119,11 @@ class Model:
         """Return ``(f(x), G(x), b(x))`` at one state."""
         return self.f(x), self.G(x), self.b(x)
 
+    def _coefficients(self, x):
+        """:meth:`coefficients` for internal callers that do not modify the arrays (a
+        subclass may return cached, read-only ones)."""
+        return self.coefficients(x)
+
     # -- simulation ---------------------------------------------------------------------
     def step(self, x, u):
         """One step of the model: ``x(k+1) = f(x) + G(x) x + b(x) u``.
@@ -251,7 +256,7 @@ class CorrectedModel(Model):
 
     def coefficients(self, x):
         """``(f(x), G(x), b(x))`` from one evaluation of ``base``'s coefficients."""
-        f, G, b = self.base.coefficients(x)
+        f, G, b = self.base._coefficients(x)
         return f + self.delta_f, G + self._dG, b + self._db
 
     def step(self, x, u):
@@ -346,6 +351,7 @@ class StrictFeedbackModel(Model):
         em = np.zeros(m)
         em[-1] = 1.0
         self._em = em
+        self._G_key, self._G_last = None, None
 
         def G(x):
             return self._G_of(np.asarray(g(x), dtype=float).reshape(m))
@@ -366,13 +372,26 @@ class StrictFeedbackModel(Model):
             G.reshape(-1)[1::self.m + 1] += gv[:-1]
         return G
 
+    def _G_cached(self, gv):
+        """``_G_of(gv)``, reused while ``gv`` is bitwise the same (read-only; private use)."""
+        key = gv.tobytes()
+        if key != self._G_key:
+            G = self._G_of(gv)
+            G.flags.writeable = False
+            self._G_key, self._G_last = key, G
+        return self._G_last
+
     def coefficients(self, x):
         """Return ``(f(x), G(x), b(x))`` at one state, with one call of ``g``."""
         gv = self.g(x)
         return self.f(x), self._G_of(gv), gv[-1] * self._em
 
+    def _coefficients(self, x):
+        gv = self.g(x)
+        return self.f(x), self._G_cached(gv), gv[-1] * self._em
+
     def step(self, x, u):
         """One step of the model, with one call of ``g`` (see :meth:`Model.step`)."""
         x = np.asarray(x, dtype=float)
         gv = self.g(x)
-        return self.f(x) + self._G_of(gv) @ x + (gv[-1] * self._em) * float(u)
+        return self.f(x) + self._G_cached(gv) @ x + (gv[-1] * self._em) * float(u)

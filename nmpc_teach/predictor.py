@@ -142,7 +142,7 @@ def propagate(model: Model, xbar, u_prev, Hp, Hu, method="paper"):
     Psi = np.empty((Hp, m))
     Omega = np.empty((Hp, m, Hu))
     paper = method == "paper"
-    coefficients, jacobian, step = model.coefficients, model.jacobian, model.step
+    coefficients, jacobian, step = model._coefficients, model.jacobian, model.step
     for j in range(Hp):
         if paper:
             f, A, B = coefficients(xbar)

@@ -207,6 +207,22 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
             raise ValueError("reference must be a non-empty array of finite numbers")
     rng = np.random.default_rng(seed)
     Hp = controller.Hp
+    if callable(reference):
+        def window(k):
+            return reference_window(reference, k, Hp)
+
+        def now(k):
+            return _reference_now(reference, k)
+    else:
+        # the same values as reference_window / _reference_now, from one padded array
+        last = ref_arr.size - 1
+        padded = ref_arr[np.minimum(np.arange(steps + Hp + 1), last)]
+
+        def window(k):
+            return padded[k + 1:k + Hp + 1].copy()
+
+        def now(k):
+            return float(padded[k])
 
     X = np.empty((steps + 1, m))
     Xh = np.full((steps, m), np.nan)
@@ -229,13 +245,13 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
             mdl = correction.update(xh, u_prev, k) if correction is not None else None
             models[k] = mdl
             kw = {} if mdl is None else {"model": mdl}
-            res = controller.step(xh, u_prev, reference_window(reference, k, Hp), **kw)
+            res = controller.step(xh, u_prev, window(k), **kw)
             u, du, st, good = float(res.u), float(res.du), str(res.status), bool(res.ok)
             sl = float(getattr(res, "slack", 0.0))
-        Y[k], U[k], dU[k], R[k], S[k] = y, u, du, _reference_now(reference, k), sl
+        Y[k], U[k], dU[k], R[k], S[k] = y, u, du, now(k), sl
         status[k], ok[k] = st, good
         x = np.asarray(plant(x, u, k), dtype=float).reshape(m)
-        if not np.all(np.isfinite(x)):
+        if not np.isfinite(x).all():
             raise FloatingPointError(f"the plant state became non-finite at step {k}: {x!r} (u={u!r})")
         X[k + 1] = x
         u_prev = u
