@@ -58,7 +58,7 @@ from collections import deque
 
 import numpy as np
 
-from .models import Model, _as_scalar, as_state
+from .models import CorrectedModel, Model, StrictFeedbackModel, _as_scalar, as_state
 
 __all__ = ["PastInformationCorrection", "channel_coefficients", "fit_row", "fit_rows"]
 
@@ -80,6 +80,13 @@ def channel_coefficients(model, x):
     -------
     ndarray, shape (m,)
     """
+    if type(model) is StrictFeedbackModel:
+        # the superdiagonal of L + diag(g_1 … g_{m−1}, 1) and g_m e_m, from one call of g
+        gv = model.g(x)
+        out = np.empty(model.m)
+        out[:-1] = model.linear.diagonal(1) + gv[:-1]
+        out[-1] = gv[-1]
+        return out
     G, b = model.G(x), model.b(x)
     return np.append(np.diag(G, 1), b[-1])
 
@@ -107,9 +114,16 @@ def fit_row(a, c, bias_only=False, rcond=None):
     c = np.asarray(c, dtype=float).reshape(-1)
     if a.size == 0 or a.shape != c.shape:
         raise ValueError(f"a and c must be non-empty and of equal length, got {a.shape} and {c.shape}")
+    return _fit_row(a, c, bias_only, rcond)
+
+
+def _fit_row(a, c, bias_only, rcond):
+    """:func:`fit_row` on checked arguments (float arrays of equal, non-zero length)."""
     if bias_only:
         return float(a.mean()), 0.0
-    B = np.column_stack([np.ones_like(c), c])
+    B = np.empty((c.size, 2))
+    B[:, 0] = 1.0
+    B[:, 1] = c
     X = np.linalg.lstsq(B, a, rcond=rcond)[0]
     return float(X[0]), float(X[1])
 
@@ -121,6 +135,15 @@ def fit_rows(A, C, bias_only=False, rcond=None):
     m = A.shape[1]
     out = np.array([fit_row(A[:, i], C[:, i], bias_only, rcond) for i in range(m)])
     return out[:, 0].copy(), out[:, 1].copy()
+
+
+def _fit_rows(A, C, bias_only, rcond):
+    """:func:`fit_rows` on checked float arrays of shape ``(n, m)``."""
+    m = A.shape[1]
+    df, dg = np.empty(m), np.empty(m)
+    for i in range(m):
+        df[i], dg[i] = _fit_row(A[:, i], C[:, i], bias_only, rcond)
+    return df, dg
 
 
 class PastInformationCorrection:
@@ -252,7 +275,7 @@ class PastInformationCorrection:
         if not self._A:
             return None
         A, Cc = self.A, self.B_channel
-        df, dg = fit_rows(A, Cc, self.bias_only, self.rcond)
+        df, dg = _fit_rows(A, Cc, self.bias_only, self.rcond)
         guarded = []
         lo = -np.inf if self.gain_floor is None else self.gain_floor
         hi = np.inf if self.gain_ceiling is None else self.gain_ceiling
@@ -302,9 +325,17 @@ class PastInformationCorrection:
             if est is not None:
                 df, dg, guarded = est
                 entry.update(df=df, dg=dg, active=True, guarded=guarded)
-                out = self.model.corrected(df, dg)
+                out = self._corrected(df, dg)
         self.history.append(entry)
         return out
+
+    def _corrected(self, df, dg):
+        """``model.corrected(df, dg)`` without re-checking arrays this class computed."""
+        model = self.model
+        if (type(model).corrected is Model.corrected and np.isfinite(df).all()
+                and np.isfinite(dg).all()):
+            return CorrectedModel(model, df, dg)
+        return model.corrected(df, dg)     # checks (and raises on non-finite values)
 
     # -- the record --------------------------------------------------------------------
     def _stack(self, key):

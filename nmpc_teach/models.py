@@ -175,7 +175,10 @@ class Model:
     def channel(self, x, u):
         """The channel of each row, ``[x_2, ..., x_m, u]`` (Section IV, matrix ``B_i``)."""
         x = np.asarray(x, dtype=float)
-        return np.append(x[1:], float(u))
+        c = np.empty(self.m)
+        c[:-1] = x[1:]
+        c[-1] = float(u)
+        return c
 
     def corrected(self, delta_f, delta_g):
         """Return the model with Section IV's corrections applied.
