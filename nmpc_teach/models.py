@@ -354,7 +354,7 @@ class StrictFeedbackModel(Model):
         em = np.zeros(m)
         em[-1] = 1.0
         self._em = em
-        self._G_key, self._G_last = None, None
+        self._Gb_key, self._Gb_last = None, None
 
         def G(x):
             return self._G_of(np.asarray(g(x), dtype=float).reshape(m))
@@ -370,19 +370,21 @@ class StrictFeedbackModel(Model):
 
     def _G_of(self, gv):
         """``L + diag(g_1 … g_{m−1}, 1)`` for the channel coefficients ``gv``."""
-        G = self.linear + 0.0          # a new array (and L's -0.0 read as +0.0, as L + diag)
+        G = self.linear + 0.0              # a new array, each entry L_ij + 0.0 as in L + diag
         if self.m > 1:
-            G.reshape(-1)[1::self.m + 1] += gv[:-1]
+            G.reshape(-1)[1::self.m + 1] = self.linear.diagonal(1) + gv[:-1]
         return G
 
-    def _G_cached(self, gv):
-        """``_G_of(gv)``, reused while ``gv`` is bitwise the same (read-only; private use)."""
+    def _Gb_cached(self, gv):
+        """``(G, b)`` for the channel coefficients ``gv``, reused while ``gv`` is bitwise
+        the same (read-only arrays; for internal callers that do not modify them)."""
         key = gv.tobytes()
-        if key != self._G_key:
-            G = self._G_of(gv)
+        if key != self._Gb_key:
+            G, b = self._G_of(gv), gv[-1] * self._em
             G.flags.writeable = False
-            self._G_key, self._G_last = key, G
-        return self._G_last
+            b.flags.writeable = False
+            self._Gb_key, self._Gb_last = key, (G, b)
+        return self._Gb_last
 
     def coefficients(self, x):
         """Return ``(f(x), G(x), b(x))`` at one state, with one call of ``g``."""
@@ -390,11 +392,11 @@ class StrictFeedbackModel(Model):
         return self.f(x), self._G_of(gv), gv[-1] * self._em
 
     def _coefficients(self, x):
-        gv = self.g(x)
-        return self.f(x), self._G_cached(gv), gv[-1] * self._em
+        G, b = self._Gb_cached(self.g(x))
+        return self.f(x), G, b
 
     def step(self, x, u):
         """One step of the model, with one call of ``g`` (see :meth:`Model.step`)."""
         x = np.asarray(x, dtype=float)
-        gv = self.g(x)
-        return self.f(x) + self._G_cached(gv) @ x + (gv[-1] * self._em) * float(u)
+        G, b = self._Gb_cached(self.g(x))
+        return self.f(x) + G @ x + b * float(u)

@@ -151,10 +151,7 @@ def propagate(model: Model, xbar, u_prev, Hp, Hu, method="paper"):
             A, B = jacobian(xbar, u_prev)
             xnext = step(xbar, u_prev)
         S = Omega[j]
-        if j == 0:
-            S.fill(0.0)
-        else:
-            np.matmul(A, Omega[j - 1], out=S)
+        np.matmul(A, Omega[j - 1] if j else np.zeros((m, Hu)), out=S)    # S(0) = 0
         S[:, :min(j, Hu - 1) + 1] += B[:, None]
         Psi[j] = xnext
         xbar = xnext
@@ -176,10 +173,7 @@ def _linear_sensitivity(model, Hp, Hu):
     Omega = np.empty((Hp, m, Hu))
     for j in range(Hp):
         S = Omega[j]
-        if j == 0:
-            S.fill(0.0)
-        else:
-            np.matmul(A, Omega[j - 1], out=S)
+        np.matmul(A, Omega[j - 1] if j else np.zeros((m, Hu)), out=S)    # S(0) = 0
         S[:, :min(j, Hu - 1) + 1] += B[:, None]
     COmega = model.C @ Omega
     Omega = Omega.reshape(Hp * m, Hu)
