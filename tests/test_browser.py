@@ -86,26 +86,39 @@ def _run_all_and_move_slider(browser, lab, name, shots):
         "() => { const t = document.querySelector('.jp-StatusBar-Widget, #jp-main-statusbar');"
         " return t && /Python 3.*Idle|Idle/.test(t.innerText) && /Python 3/.test(t.innerText); }",
         timeout=120_000)
-    page.click("text=Run", timeout=30_000)
-    page.click("text=Run All Cells", timeout=30_000)
+    page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click(timeout=30_000)
+    page.locator(".lm-Menu-itemLabel", has_text="Run All Cells").first.click(timeout=30_000)
     # the dashboard: a slider and its rendered figure
-    handle = page.locator(".jupyter-widgets .noUi-handle, .widget-slider .slider-container .noUi-handle").first
-    handle.wait_for(state="visible", timeout=240_000)
-    img = page.locator(".jupyter-widgets img, .widget-image").first
-    img.wait_for(state="visible", timeout=120_000)
+    page.locator(".jupyter-widgets .noUi-handle").first.wait_for(state="visible", timeout=240_000)
     page.wait_for_function(
         "() => document.querySelector('.jp-StatusBar-Widget, #jp-main-statusbar').innerText.includes('Idle')",
         timeout=240_000)
+    # mark the first slider that can still move right, and the image and text of its dashboard
+    found = page.evaluate("""() => {
+        for (const h of document.querySelectorAll('.jupyter-widgets .noUi-handle')) {
+            if (Number(h.getAttribute('aria-valuenow')) >= Number(h.getAttribute('aria-valuemax'))) continue;
+            let box = h.closest('.widget-vbox');
+            while (box && !box.querySelector('img')) box = box.parentElement.closest('.widget-vbox');
+            if (!box) continue;
+            h.setAttribute('data-test', 'slider');
+            box.querySelector('img').setAttribute('data-test', 'figure');
+            const html = box.querySelector('.widget-html-content');
+            if (html) html.setAttribute('data-test', 'numbers');
+            return true;
+        }
+        return false; }""")
+    assert found, "no dashboard slider that can move right"
+    handle, img = page.locator("[data-test=slider]"), page.locator("img[data-test=figure]")
+    html = page.locator("[data-test=numbers]")
     page.screenshot(path=str(shots / f"{name}-before.png"), full_page=False)
     before_src = img.get_attribute("src")
-    html = page.locator(".jupyter-widgets.widget-html .widget-html-content").first
     before_text = html.inner_text() if html.count() else ""
     handle.scroll_into_view_if_needed()
     handle.focus()
     handle.press("ArrowRight")
     page.wait_for_function(
-        "([sel, old]) => { const i = document.querySelector(sel); return i && i.src !== old; }",
-        arg=[".jupyter-widgets img, .widget-image", before_src], timeout=60_000)
+        "(old) => { const i = document.querySelector('img[data-test=figure]'); return i && i.src !== old; }",
+        arg=before_src, timeout=60_000)
     after_text = html.inner_text() if html.count() else ""
     page.screenshot(path=str(shots / f"{name}-after.png"), full_page=False)
     errors = page.locator(".jp-OutputArea-output[data-mime-type='application/vnd.jupyter.stderr']")
