@@ -158,3 +158,70 @@ def test_bad_arguments_raise(kw):
 def test_bad_model_raises():
     with pytest.raises(ValueError, match="model"):
         PastInformationCorrection("not a model")
+
+
+# -- the corrected model and the fast paths (issue 7) ---------------------------------------
+def coupled_model(jacobian=True):
+    """Strict-feedback with a linear coupling on the superdiagonal (L[0, 1] ≠ 0)."""
+    L = np.array([[0.9, 0.25], [0.1, 0.8]])
+
+    def jac(x, u):
+        return (L + np.array([[0.5 * np.cos(x[0]), 0.4 + 0.1 * np.cos(x[0])],
+                              [0.2 * x[1], 0.2 * x[0]]])
+                + np.array([[-0.1 * np.sin(x[0]) * x[1], 0.0], [0.4 * x[0] * u, 0.0]]),
+                np.array([0.0, 1.0 + 0.2 * x[0] ** 2]))
+    base = chain_model()
+    return nt.StrictFeedbackModel(base._fs, base._gs, [0.0, 1.0], linear=L,
+                                  jacobian=jac if jacobian else None, name="coupled")
+
+
+@pytest.mark.parametrize("jacobian", [True, False])
+def test_corrected_model_is_the_definition_of_assumption_1(jacobian):
+    model = coupled_model(jacobian)
+    df, dg = np.array([0.1, -0.2]), np.array([0.05, 0.3])
+    corr = model.corrected(df, dg)
+    twice = corr.corrected(dg, df)
+    rng = np.random.default_rng(5)
+    for _ in range(10):
+        x, u = rng.normal(size=2), float(rng.normal())
+        f = model.f(x) + df
+        G = model.G(x) + np.diag(dg[:-1], 1)
+        b = model.b(x) + np.array([0.0, dg[-1]])
+        for got, want in zip(corr.coefficients(x), (f, G, b)):
+            np.testing.assert_array_equal(got, want)
+        np.testing.assert_array_equal(corr.f(x), f)
+        np.testing.assert_array_equal(corr.G(x), G)
+        np.testing.assert_array_equal(corr.b(x), b)
+        np.testing.assert_array_equal(corr.step(x, u), f + G @ x + b * u)
+        np.testing.assert_array_equal(twice.step(x, u), (f + dg) + (G + np.diag(df[:-1], 1)) @ x
+                                      + (b + np.array([0.0, df[-1]])) * u)
+        A, B = corr.jacobian(x, u)
+        A0, B0 = model.jacobian(x, u)
+        np.testing.assert_allclose(A, A0 + np.diag(dg[:-1], 1), atol=1e-8)
+        np.testing.assert_allclose(B, B0 + np.array([0.0, dg[-1]]), atol=1e-8)
+    assert (corr._jacobian is None) == (not jacobian)
+    np.testing.assert_array_equal(model.step([0.3, 0.1], 0.2), coupled_model(jacobian).step([0.3, 0.1], 0.2))
+
+
+def test_channel_coefficients_include_the_linear_coupling():
+    model = coupled_model()
+    x = np.array([0.7, -0.4])
+    want = np.append(np.diag(model.G(x), 1), model.b(x)[-1])
+    np.testing.assert_array_equal(channel_coefficients(model, x), want)
+    assert want[0] == pytest.approx(0.25 + 0.4 + 0.1 * np.cos(0.7))
+
+
+def test_update_returns_a_new_model_each_step():
+    model = chain_model()
+    corr = PastInformationCorrection(model, Hh=1, start=0, gain_floor=None, gain_ceiling=None)
+    x, outs = np.array([0.3, -0.2]), []
+    for k, u in enumerate([0.5, -0.2, 0.1, 0.4]):
+        outs.append(corr.update(x, u, k))
+        x = model.step(x, u) + np.array([0.05 * k, -0.02])
+    live = [o for o in outs if o is not None]
+    assert len(live) == 3 and len({id(o) for o in live}) == 3
+    for o, df, dg in zip(live, corr.delta_f[1:], corr.delta_g[1:]):
+        np.testing.assert_array_equal(o.delta_f, df)    # earlier models keep their offsets
+        np.testing.assert_array_equal(o.delta_g, dg)
+    with pytest.raises(ValueError, match="delta_f"):
+        corr._corrected(np.array([np.nan, 0.0]), np.zeros(2))

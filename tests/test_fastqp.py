@@ -253,3 +253,33 @@ def test_apply_moves_plan_is_the_same_on_both_backends():
             for b in ("cvxpy", "daqp")]
     assert list(runs[1].status).count("plan") == 8
     np.testing.assert_allclose(runs[1].u, runs[0].u, atol=1e-6)
+
+
+# -- the predictor's cached Ω of a linear model (issue 7) ------------------------------------
+@pytest.mark.parametrize("Hp,Hu", [(1, 1), (3, 2), (30, 10)])
+def test_linear_prediction_cache_is_exact_and_follows_in_place_changes(Hp, Hu):
+    A = np.array([[1.0, 0.1, 0.0], [-0.05, 0.95, 0.1], [0.0, -0.1, 0.9]])
+    model = nt.LinearModel(A.copy(), [0.0, 0.0, 0.1], [1.0, 0.0, 0.0])
+    T = nt.input_map(Hp, Hu)
+
+    def reference(x, u):
+        S, Om, Ps = np.zeros((3, Hu)), [], []
+        for j in range(Hp):
+            S = model.A @ S + np.outer(model.B, T[j])
+            x = model.A @ x + model.B * u
+            Om.append(S), Ps.append(x)
+        return np.concatenate(Ps), np.vstack(Om)
+
+    rng = np.random.default_rng(2)
+    for change in range(3):
+        for _ in range(3):
+            x, u = rng.normal(size=3), float(rng.normal())
+            pred = nt.predict(model, x, u, Hp, Hu)
+            Psi, Om = reference(x, u)
+            np.testing.assert_allclose(pred.Psi, Psi, rtol=1e-12, atol=1e-12)
+            np.testing.assert_allclose(pred.Omega, Om, rtol=1e-12, atol=1e-12)
+            np.testing.assert_allclose(pred.COmega, Om.reshape(Hp, 3, Hu)[:, 0, :], atol=1e-12)
+            with pytest.raises(ValueError):
+                pred.Omega[0, 0] = 1.0                 # the cached Ω is shared: read-only
+        model.A[1, 0] -= 0.05                          # in place: the cache must notice
+        model.B[2] += 0.02

@@ -229,3 +229,37 @@ def test_in_closed_loop_with_simulate():
     res = nt.simulate(model, mpc, np.full(300, 0.5), 200, np.zeros(4), observer=obs)
     assert list(res.status[:3]) == ["observer-startup"] * 3
     np.testing.assert_allclose(res.x_hat[3:], res.x[3:-1], atol=1e-8)
+
+
+# -- the fast window pass (issue 7) ---------------------------------------------------------
+@pytest.mark.parametrize("make,kw", [(flexible_joint_robot, {}), (nonlinear_sf, {}),
+                                     (nonlinear_sf, {"N": 5, "iterations": 3}),
+                                     (nonlinear_sf, {"warm_start": True, "iterations": 1})])
+def test_fast_pass_for_y_equals_cx_matches_the_generic_pass(make, kw):
+    """y = C x with the chain rule takes a vectorised pass; the same observer with the
+    output map given explicitly takes the generic, row-by-row pass. Same numbers."""
+    model, xs, ys, u = (robot_run(200) if make is flexible_joint_robot else sf_run(200))
+    fast = nt.NewtonObserver(model, **kw)
+    generic = nt.NewtonObserver(model, output=lambda x: model.C @ x,
+                                output_jacobian=lambda x: model.C.reshape(1, -1), **kw)
+    a, b = run_observer(fast, ys, u), run_observer(generic, ys, u)
+    np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(fast.residuals, generic.residuals, rtol=1e-9, atol=1e-14)
+    assert list(fast.statuses) == list(generic.statuses)
+    assert [r.rank for r in fast.history] == [r.rank for r in generic.history]
+
+
+def test_strict_feedback_step_follows_a_state_dependent_g():
+    """The model caches G(x), b(x) per value of g(x): the step must still follow g when
+    it changes, and the arrays coefficients() returns stay the caller's own."""
+    model = nonlinear_sf()
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        x, u = rng.normal(size=3), float(rng.normal())
+        f, G, b = model.coefficients(x)
+        gv = model.g(x)
+        np.testing.assert_array_equal(G, model.linear + np.diag(gv[:-1], 1))
+        np.testing.assert_array_equal(b, gv[-1] * np.eye(3)[-1])
+        np.testing.assert_array_equal(model.step(x, u), f + G @ x + b * u)
+        G[:] = 0.0                                     # the caller may change its copy
+        np.testing.assert_array_equal(model.step(x, u), f + model.G(x) @ x + b * u)
