@@ -16,10 +16,8 @@ needed.
 from __future__ import annotations
 
 import io
-import itertools
 
 import ipywidgets as widgets
-import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
@@ -55,7 +53,15 @@ class Dashboard:
 
     Subclasses implement ``draw(**values) -> str``: clear and redraw ``self.axes``,
     return a short HTML/text summary of the computed numbers.
+
+    A dashboard whose sliders run a short window of a long simulation sets
+    ``full_run``, a dict of attribute values for the full length (for example
+    ``{"steps": 1500}``), and reads those attributes, and ``self.progress``, in ``draw``.
+    Its widget then has a button that runs the full length once, with a progress bar
+    (:meth:`run_full`); the sliders keep working on the short window.
     """
+
+    full_run = None
 
     def __init__(self, controls, nrows=1, ncols=1, figsize=(9, 4), dpi=90, **subplot_kw):
         self.controls = dict(controls)
@@ -66,7 +72,7 @@ class Dashboard:
         self.image = widgets.Image(format="png")
         self.text = widgets.HTML()
         self.summary = ""
-        self._wired = False
+        self.progress = False
         self._box = None
 
     # -- to be written by subclasses ---------------------------------------------------
@@ -99,6 +105,40 @@ class Dashboard:
     def _on_change(self, change):
         self.update()
 
+    def run_full(self, progress=False):
+        """Redraw once at full length (the attributes of ``full_run``), then return to the
+        short window. ``progress`` shows a tqdm progress bar. Returns the summary text."""
+        if not self.full_run:
+            raise ValueError(f"{type(self).__name__} has no full-length run")
+        saved = {name: getattr(self, name) for name in self.full_run}
+        try:
+            for name, value in self.full_run.items():
+                setattr(self, name, value)
+            self.progress = bool(progress)
+            return self.update()
+        finally:
+            for name, value in saved.items():
+                setattr(self, name, value)
+            self.progress = False
+
+    def _full_run_widgets(self):
+        out = widgets.Output()
+        steps = self.full_run.get("steps")
+        button = widgets.Button(description=f"run the full {steps} steps" if steps else "full run",
+                                layout=widgets.Layout(width="auto"))
+
+        def on_click(_):
+            button.disabled = True
+            try:
+                with out:
+                    out.clear_output()
+                    self.run_full(progress=True)
+            finally:
+                button.disabled = False
+
+        button.on_click(on_click)
+        return [widgets.HBox([button, out])]
+
     def widget(self):
         """The dashboard as one widget; the first draw happens here, outside any callback."""
         if self._box is None:
@@ -106,6 +146,8 @@ class Dashboard:
             for w in self.controls.values():
                 w.observe(self._on_change, names="value")
             rows = [widgets.HBox(list(c)) for c in _chunks(list(self.controls.values()), 3)]
+            if self.full_run:
+                rows += self._full_run_widgets()
             self._box = widgets.VBox(rows + [self.image, self.text])
         return self._box
 

@@ -26,9 +26,12 @@ class Example2Dashboard(Dashboard):
         Length of each run (a short window; two runs per redraw).
     start : int
         The switch-on step of the correction.
+    full_steps, full_start : int
+        The run of the widget's full-run button (the paper's 1500 steps, from k = 500).
     """
 
-    def __init__(self, steps=400, start=200):
+    def __init__(self, steps=400, start=200, full_steps=1500, full_start=500):
+        self.full_run = {"steps": int(full_steps), "start": int(full_start)}
         if not 0 < int(start) < int(steps):
             raise ValueError(f"start must satisfy 0 < start < steps, got start={start}, steps={steps}")
         self.steps, self.start = int(steps), int(start)
@@ -47,12 +50,12 @@ class Example2Dashboard(Dashboard):
         super().__init__(controls, nrows=2, ncols=1, figsize=(8, 5.5), sharex=True)
 
     def baseline(self, plant, case):
-        """The run without correction (it depends on the plant and the case only: cached)."""
-        key = (plant, case)
+        """The run without correction (it depends on the plant, the case and the window only: cached)."""
+        key = (plant, case, self.steps, self.start)
         if key not in self._baseline:
             if len(self._baseline) > 32:
                 self._baseline.clear()
-            res, corr = run_example2(plant, case, False, self.steps, self.start)
+            res, corr = run_example2(plant, case, False, self.steps, self.start, progress=self.progress)
             self._baseline[key] = (res, run_metrics(res, corr, self.start, case))
         return self._baseline[key]
 
@@ -61,7 +64,8 @@ class Example2Dashboard(Dashboard):
         plant = ge_li_lee_plant(sin_factor, product_factor, amplitude, frequency, blend)
         wo, mwo = self.baseline(plant, case)
         if correct:
-            wi, cwi = run_example2(plant, case, True, self.steps, self.start, Hh, bias_only)
+            wi, cwi = run_example2(plant, case, True, self.steps, self.start, Hh, bias_only,
+                                   progress=self.progress)
             mwi = run_metrics(wi, cwi, self.start, case)
         else:
             wi, mwi = wo, mwo

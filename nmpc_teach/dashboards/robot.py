@@ -24,9 +24,12 @@ class RobotDashboard(Dashboard):
     ----------
     steps : int
         Length of the run per callback (300 = the first 3 s, the first rise).
+    full_steps : int
+        Length of the run of the widget's full-run button (6000 = the paper's 60 s).
     """
 
-    def __init__(self, steps=300):
+    def __init__(self, steps=300, full_steps=6000):
+        self.full_run = {"steps": int(full_steps)}
         self.steps = int(steps)
         controls = {
             "Hp": int_slider(3, 3, 20, "Hp"),
@@ -41,7 +44,7 @@ class RobotDashboard(Dashboard):
         Hp, Hu = int(Hp), min(int(Hu), int(Hp))
         Q, R = 10.0 ** log_Q, 10.0 ** log_R
         res = run_example1(self.steps, settings=robot_settings(Hp=Hp, Hu=Hu, Q=Q, R=R),
-                           observer=bool(observer))
+                           observer=bool(observer), progress=self.progress)
         m = example1_metrics(res)
         rho = max(closed_loop_spectral_radius(Hp, Hu, Q, R, a) for a in (0.0, 1.25))
         a, b = self.axes

@@ -207,7 +207,7 @@ def innovation_ratio(residuals, row=-1):
 
 
 def run_example2(plant=None, case="unconstrained", correct=True, steps=1500, start=500, Hh=1,
-                 bias_only=False, soft_output=False, x0=GE_LI_LEE_X0, **correction_kw):
+                 bias_only=False, soft_output=False, x0=GE_LI_LEE_X0, progress=False, **correction_kw):
     """One closed-loop run of Example 2 (measured states).
 
     Parameters
@@ -226,6 +226,8 @@ def run_example2(plant=None, case="unconstrained", correct=True, steps=1500, sta
         per-step status recorded.
     x0 : array_like
         Initial state.
+    progress : bool
+        Show a progress bar (see :func:`~nmpc_teach.simulate`).
     **correction_kw
         Further arguments of :class:`~nmpc_teach.PastInformationCorrection`.
 
@@ -242,7 +244,7 @@ def run_example2(plant=None, case="unconstrained", correct=True, steps=1500, sta
     mpc = NMPC(model, ge_li_lee_settings(case, soft_output=soft_output))
     corr = PastInformationCorrection(model, Hh=Hh, start=start if correct else steps + 1,
                                      bias_only=bias_only, **correction_kw)
-    res = simulate(plant, mpc, ge_li_lee_reference, steps, x0, correction=corr)
+    res = simulate(plant, mpc, ge_li_lee_reference, steps, x0, correction=corr, progress=progress)
     return res, corr
 
 
