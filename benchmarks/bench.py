@@ -28,6 +28,10 @@ It prints, measured in this run on this machine:
    correction / the controller, and the largest difference in u between the backends.
    (python-control is not run here: it predicts with one fixed linearisation, so it is a
    different controller on these nonlinear plants and cannot use the corrected model.)
+3. Each per-step block alone on fixed data (``--only blocks``): the observer update, the
+   predictor, the QP solve and the whole controller step of Example 1, the correction
+   update of Example 2, and the predictor of the linear plant at Hp = 3 and 30, so that
+   one sees whether the Python blocks or the QP dominate a step.
 
 Timings are medians of repeated runs; other processes on the machine move them, the
 ratios much less. Sections whose building blocks are not written yet are skipped with a
@@ -362,11 +366,69 @@ def bench_examples(args):
     return out
 
 
+# -- 3. the per-step Python blocks -----------------------------------------------------------
+def best_time(fn, number, repeats=5):
+    """Best of ``repeats`` of the mean time of ``number`` calls of ``fn()`` (seconds)."""
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(number):
+            fn()
+        best = min(best, (time.perf_counter() - t0) / number)
+    return best
+
+
+def bench_blocks(args):
+    """Each block of one closed-loop step alone, on fixed data: is the QP the largest?"""
+    from nmpc_teach.examples import ge_li_lee as gl
+    from nmpc_teach.examples import robot
+    from nmpc_teach.predictor import propagate
+
+    number = 200 if args.quick else 1000
+    rows = []
+    robot_model = robot.flexible_joint_robot(0.01)
+    x_r = np.array([0.3, 0.1, 1.6, 0.05])
+    obs = nt.NewtonObserver(robot_model, iterations=2, initial_guess=0.1)
+    xk, u = x_r.copy(), 0.02
+    for _ in range(obs.N):
+        obs.update(robot_model.output(xk), u)
+        xk = robot_model.step(xk, u)
+    y_next = robot_model.output(xk)
+    rows.append(("Example 1: observer.update (N = 4, 2 Newton steps)",
+                 best_time(lambda: obs.update(y_next, u), number)))
+    s1 = robot.robot_settings()
+    rows.append(("Example 1: predictor (robot, Hp = 3, Hu = 2)",
+                 best_time(lambda: propagate(robot_model, x_r, u, s1.Hp, s1.Hu, s1.method), number)))
+    mpc = nt.NMPC(robot_model, s1)
+    pred = propagate(robot_model, x_r, u, s1.Hp, s1.Hu, s1.method)
+    ref = np.full(s1.Hp, 0.5)
+    if getattr(mpc, "fast", None) is not None:
+        rows.append(("Example 1: QP alone (FastQP.solve)",
+                     best_time(lambda: mpc.fast.solve(pred, u, ref), number)))
+    rows.append(("Example 1: whole controller step", best_time(lambda: (mpc.reset(), mpc.step(x_r, u, ref)), number)))
+    gm = gl.ge_li_lee_model()
+    corr = nt.PastInformationCorrection(gm, Hh=1, start=0)
+    x_g = np.array([0.2, -0.1])
+    corr.update(x_g, 0.1, 0)
+    x_g2 = gm.step(x_g, 0.1) + np.array([0.01, -0.02])
+    k = iter(range(1, 10 ** 9))
+    rows.append(("Example 2: correction.update (Hh = 1)",
+                 best_time(lambda: corr.update(x_g2, 0.1, next(k)), number)))
+    lin = bench_plant()
+    for Hp, Hu in ((3, 2), (30, 10)):
+        rows.append((f"linear plant: predictor (Hp = {Hp}, Hu = {Hu})",
+                     best_time(lambda: propagate(lin, np.array([0.1, -0.2, 0.3]), 0.1, Hp, Hu), number)))
+    print("\n== Per-step blocks alone (best of 5 means, fixed data) ==")
+    for name, t in rows:
+        print(f"  {name:<52} {fmt_t(t)}")
+    return dict(rows)
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--quick", action="store_true", help="fewer samples and shorter runs")
     p.add_argument("--no-python-control", action="store_true", help="skip python-control's MPC")
-    p.add_argument("--only", choices=("qp", "examples"), help="run one part only")
+    p.add_argument("--only", choices=("qp", "examples", "blocks"), help="run one part only")
     args = p.parse_args(argv)
     import cvxpy
     import daqp  # noqa: F401
@@ -387,6 +449,8 @@ def main(argv=None):
                   f"≥ {TARGETS['step_vs_python_control']:.0f}x)")
     if args.only in (None, "examples"):
         summary.update(bench_examples(args))
+    if args.only in (None, "blocks"):
+        summary["blocks"] = bench_blocks(args)
     return summary
 
 

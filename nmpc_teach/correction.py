@@ -58,7 +58,7 @@ from collections import deque
 
 import numpy as np
 
-from .models import CorrectedModel, Model, StrictFeedbackModel, _as_scalar, as_state
+from .models import CorrectedModel, Model, StrictFeedbackModel, _as_scalar, _all_finite, as_state
 
 __all__ = ["PastInformationCorrection", "channel_coefficients", "fit_row", "fit_rows"]
 
@@ -332,8 +332,7 @@ class PastInformationCorrection:
     def _corrected(self, df, dg):
         """``model.corrected(df, dg)`` without re-checking arrays this class computed."""
         model = self.model
-        if (type(model).corrected is Model.corrected and np.isfinite(df).all()
-                and np.isfinite(dg).all()):
+        if type(model).corrected is Model.corrected and _all_finite(df) and _all_finite(dg):
             return CorrectedModel(model, df, dg)
         return model.corrected(df, dg)     # checks (and raises on non-finite values)
 

@@ -19,12 +19,24 @@ for ``i < m`` and ``u`` for ``i = m``. Section IV corrects ``f_i`` and ``g_i``;
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
 __all__ = ["Model", "LinearModel", "StrictFeedbackModel", "CorrectedModel", "as_state"]
+
+
+def _all_finite(a):
+    """True when every entry of the float array ``a`` is finite (neither inf nor NaN).
+
+    The same answer as ``np.isfinite(a).all()``; for the short vectors of a step it asks
+    :func:`math.isfinite` per entry, which costs less than numpy's reduction machinery.
+    """
+    if a.size <= 64:
+        return all(map(math.isfinite, a.ravel().tolist()))
+    return bool(np.isfinite(a).all())
 
 
 def as_state(x, m, name="x"):
@@ -49,7 +61,7 @@ def as_state(x, m, name="x"):
         arr = arr.reshape(1)
     if arr.shape != (m,):
         raise ValueError(f"{name} must have shape ({m},), got shape {arr.shape}: {x!r}")
-    if not np.all(np.isfinite(arr)):
+    if not _all_finite(arr):
         raise ValueError(f"{name} must be finite, got {arr!r}")
     return arr
 
@@ -59,7 +71,7 @@ def _as_scalar(u, name="u"):
     if arr.size != 1:
         raise ValueError(f"{name} must be a scalar (SISO), got shape {arr.shape}: {u!r}")
     val = float(arr.reshape(()))
-    if not np.isfinite(val):
+    if not math.isfinite(val):
         raise ValueError(f"{name} must be finite, got {val!r}")
     return val
 

@@ -39,7 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .models import Model, _as_scalar, as_state
+from .models import Model, _as_scalar, _all_finite, as_state
 
 __all__ = ["NewtonObserver", "ObserverRecord", "run_observer", "observability_jacobian"]
 
@@ -364,7 +364,7 @@ class NewtonObserver:
             if self.tol > 0 and residuals[-1] < self.tol:
                 status = "converged"
                 break
-            if not np.isfinite(J).all():
+            if not _all_finite(J):
                 status = "diverged"
                 break
             step, _, rk, sv = np.linalg.lstsq(J, r, rcond=self.rcond)
@@ -373,12 +373,12 @@ class NewtonObserver:
             if rank < m:
                 status = "singular"
             x_new = x + step
-            if not np.isfinite(x_new).all():
+            if not _all_finite(x_new):
                 status = "diverged"
                 break
             with np.errstate(over="ignore", invalid="ignore"):
                 Hn, xs_new, J_new = self._evaluate(x_new, inputs, it < iterations - 1)
-            if not (np.isfinite(Hn).all() and np.isfinite(xs_new).all()):
+            if not (_all_finite(Hn) and _all_finite(xs_new)):
                 status = "diverged"
                 break
             x, r, xs, J = x_new, Y - Hn, xs_new, J_new
@@ -403,7 +403,7 @@ class NewtonObserver:
             ``x̂(k)``, or None during the first ``N − 1`` calls (start-up).
         """
         yv = np.asarray(y, dtype=float).reshape(-1)
-        if yv.size != self.p or not np.isfinite(yv).all():
+        if yv.size != self.p or not _all_finite(yv):
             raise ValueError(f"y must be {self.p} finite number(s), got {y!r}")
         u_prev = _as_scalar(u_prev, "u_prev")
         if self._ys and self.N > 1:

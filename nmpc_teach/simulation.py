@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .models import Model, _as_scalar, as_state
+from .models import Model, _as_scalar, _all_finite, as_state
 
 __all__ = ["simulate", "SimulationResult", "fast_mode", "reference_window"]
 
@@ -251,7 +251,7 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
         Y[k], U[k], dU[k], R[k], S[k] = y, u, du, now(k), sl
         status[k], ok[k] = st, good
         x = np.asarray(plant(x, u, k), dtype=float).reshape(m)
-        if not np.isfinite(x).all():
+        if not _all_finite(x):
             raise FloatingPointError(f"the plant state became non-finite at step {k}: {x!r} (u={u!r})")
         X[k + 1] = x
         u_prev = u
