@@ -366,7 +366,7 @@ class StrictFeedbackModel(Model):
         em = np.zeros(m)
         em[-1] = 1.0
         self._em = em
-        self._Gb_key, self._Gb_last = None, None
+        self._Gb = (None, None, None)
 
         def G(x):
             return self._G_of(np.asarray(g(x), dtype=float).reshape(m))
@@ -391,12 +391,13 @@ class StrictFeedbackModel(Model):
         """``(G, b)`` for the channel coefficients ``gv``, reused while ``gv`` is bitwise
         the same (read-only arrays; for internal callers that do not modify them)."""
         key = gv.tobytes()
-        if key != self._Gb_key:
+        last_key, G, b = self._Gb            # one attribute: read and replaced atomically
+        if key != last_key:
             G, b = self._G_of(gv), gv[-1] * self._em
             G.flags.writeable = False
             b.flags.writeable = False
-            self._Gb_key, self._Gb_last = key, (G, b)
-        return self._Gb_last
+            self._Gb = (key, G, b)
+        return G, b
 
     def coefficients(self, x):
         """Return ``(f(x), G(x), b(x))`` at one state, with one call of ``g``."""
