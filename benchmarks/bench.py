@@ -405,7 +405,8 @@ def bench_blocks(args):
     if getattr(mpc, "fast", None) is not None:
         rows.append(("Example 1: QP alone (FastQP.solve)",
                      best_time(lambda: mpc.fast.solve(pred, u, ref), number)))
-    rows.append(("Example 1: whole controller step", best_time(lambda: (mpc.reset(), mpc.step(x_r, u, ref)), number)))
+    rows.append(("Example 1: whole controller step",
+                 best_time(lambda: (mpc.reset(), mpc.step(x_r, u, ref)), number)))
     gm = gl.ge_li_lee_model()
     corr = nt.PastInformationCorrection(gm, Hh=1, start=0)
     x_g = np.array([0.2, -0.1])
