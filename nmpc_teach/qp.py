@@ -26,7 +26,7 @@ from itertools import combinations
 import numpy as np
 
 from .predictor import Prediction, input_map
-from .settings import MPCSettings, weight_matrix
+from .settings import MPCSettings
 
 __all__ = ["RangeMatrices", "range_matrices", "stacked_constraints", "qp_matrices",
            "QPData", "solve_qp_enumeration", "qp_cost"]
@@ -67,6 +67,7 @@ def range_matrices(settings: MPCSettings):
     Parameters
     ----------
     settings : MPCSettings
+        Supplies the horizons and the bounds of (8)-(10).
 
     Returns
     -------
@@ -87,6 +88,7 @@ def stacked_constraints(settings: MPCSettings, prediction: Prediction, u_prev):
     Parameters
     ----------
     settings : MPCSettings
+        Horizons and bounds.
     prediction : Prediction
         Supplies ``CΨ`` and ``CΩ`` (eq. 6).
     u_prev : float
@@ -137,8 +139,11 @@ def qp_matrices(settings: MPCSettings, prediction: Prediction, u_prev, reference
     Parameters
     ----------
     settings : MPCSettings
+        Horizons, weights ``Q``, ``R``, bounds and the soft-output options.
     prediction : Prediction
+        ``CΨ`` and ``CΩ`` of eq. (6).
     u_prev : float
+        ``u(k−1)``.
     reference : array_like, shape (Hp,)
         Υ = r(k+1) ... r(k+Hp).
 
@@ -175,7 +180,19 @@ def qp_matrices(settings: MPCSettings, prediction: Prediction, u_prev, reference
 
 
 def qp_cost(data: QPData, z):
-    """The value ``½z'Pz + q'z + const`` (equals V(k) of eq. 7 plus the slack penalty)."""
+    """The value ``½z'Pz + q'z + const`` (equals V(k) of eq. 7 plus the slack penalty).
+
+    Parameters
+    ----------
+    data : QPData
+        The QP of :func:`qp_matrices`.
+    z : array_like, shape (n_du + n_slack,)
+        ``[ΔU; ε]``.
+
+    Returns
+    -------
+    float
+    """
     z = np.asarray(z, dtype=float)
     return float(0.5 * z @ data.P @ z + data.q @ z + data.const)
 
@@ -191,12 +208,17 @@ def solve_qp_enumeration(P, q, A, b, tol=1e-9, max_active=None):
     Parameters
     ----------
     P : ndarray (n, n)
+        The Hessian, symmetric positive definite.
     q : ndarray (n,)
+        The linear term.
     A : ndarray (r, n)
+        The inequality rows.
     b : ndarray (r,)
+        Their right-hand sides.
     tol : float
         Feasibility and multiplier tolerance.
     max_active : int, optional
+        The largest active set tried (default: ``n``).
 
     Returns
     -------
@@ -209,7 +231,6 @@ def solve_qp_enumeration(P, q, A, b, tol=1e-9, max_active=None):
     A, b = np.asarray(A, float).reshape(-1, q.size), np.asarray(b, float)
     n, r = q.size, b.size
     scale = 1.0 + np.abs(b).max(initial=0.0)
-    best = (None, ())
     for k in range(0, min(r, n if max_active is None else max_active) + 1):
         for W in combinations(range(r), k):
             W = list(W)
@@ -223,4 +244,4 @@ def solve_qp_enumeration(P, q, A, b, tol=1e-9, max_active=None):
             z, lam = sol[:n], sol[n:]
             if np.all(A @ z <= b + tol * scale) and np.all(lam >= -tol * (1 + np.abs(lam).max(initial=0))):
                 return z, tuple(W)
-    return best
+    return None, ()
