@@ -12,6 +12,7 @@ receding-horizon run of :func:`~nmpc_teach.simulate` with its bounds.
 
 from __future__ import annotations
 
+import io
 from dataclasses import dataclass
 
 import ipywidgets as widgets
@@ -19,8 +20,9 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .. import controller as _controller
-from ..controller import NMPC, StepResult
+from ..controller import BACKENDS, NMPC, StepResult
+from ..fastqp import DAQP_PRIMAL_TOL
+from ..fastqp import solve_daqp as _solve_daqp
 from ..predictor import Prediction
 from ..qp import QPData, qp_matrices, solve_qp_enumeration, stacked_constraints
 from ..settings import MPCSettings
@@ -29,7 +31,8 @@ from . import Dashboard, int_slider, slider
 from .predictor import fixed_layout
 
 __all__ = ["constraint_labels", "feasible_polygon", "PlaneSolution", "plane_solution",
-           "solve_daqp", "QPPlaneDashboard", "available_backends", "make_controller", "plot_closed_loop", "default_plane_settings", "figure_image"]
+           "solve_daqp", "QPPlaneDashboard", "available_backends", "make_controller",
+           "plot_closed_loop", "default_plane_settings", "figure_image"]
 
 
 def _side_labels(n, lo, hi, fmt):
@@ -94,35 +97,51 @@ def feasible_polygon(A, b, box):
     return np.array(poly).reshape(-1, 2)
 
 
-def solve_daqp(data: QPData, primal_tol=1e-9):
+def solve_daqp(data: QPData, primal_tol=DAQP_PRIMAL_TOL):
     """Solve the explicit QP ``min ½z'Pz + q'z, Az ≤ b`` with DAQP (an active-set solver).
 
-    Returns the minimiser, or None when DAQP reports anything but success. The primal
-    tolerance is tightened from DAQP's default (1e-6, see the design notes).
-    """
-    import daqp
+    A thin wrapper of :func:`nmpc_teach.fastqp.solve_daqp` (which also checks the point
+    against the constraints) for a :class:`~nmpc_teach.qp.QPData`.
 
-    A = np.ascontiguousarray(data.A, dtype=float)
-    bu = np.ascontiguousarray(data.b, dtype=float)
-    bl = np.full(bu.size, -1e30)
-    sense = np.zeros(bu.size, dtype=np.int32)
-    z, _, flag, _ = daqp.solve(np.ascontiguousarray(data.P, dtype=float),
-                               np.ascontiguousarray(data.q, dtype=float), A, bu, bl, sense,
-                               primal_tol=primal_tol)
-    return np.asarray(z, dtype=float) if flag == 1 else None
+    Parameters
+    ----------
+    data : QPData
+        The QP of :func:`~nmpc_teach.qp.qp_matrices`.
+    primal_tol : float
+        DAQP's primal tolerance, tightened from its default 1e-6 (see the design notes).
+
+    Returns
+    -------
+    ndarray or None
+        The minimiser, or None unless DAQP reports success.
+    """
+    z, _ = _solve_daqp(data.P, data.q, data.A, data.b, primal_tol=primal_tol)
+    return z
 
 
 def available_backends():
-    """The QP backends of :class:`~nmpc_teach.NMPC` (``("cvxpy",)`` before there were more)."""
-    return tuple(getattr(_controller, "BACKENDS", ("cvxpy",)))
+    """The QP backends of :class:`~nmpc_teach.NMPC` (:data:`nmpc_teach.controller.BACKENDS`)."""
+    return BACKENDS
 
 
 def make_controller(model, settings, backend="cvxpy"):
-    """``NMPC(model, settings)`` solved by ``backend`` (one of :func:`available_backends`)."""
-    if backend not in available_backends():
-        raise ValueError(f"backend must be one of {available_backends()}, got {backend!r}")
-    if available_backends() == ("cvxpy",):
-        return NMPC(model, settings)
+    """``NMPC(model, settings)`` solved by ``backend`` (one of :func:`available_backends`).
+
+    Parameters
+    ----------
+    model : Model
+        The prediction model.
+    settings : MPCSettings
+        The controller's settings.
+    backend : str
+        One of :func:`available_backends`.
+
+    Returns
+    -------
+    NMPC
+    """
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
     return NMPC(model, settings, backend=backend)
 
 
@@ -421,9 +440,19 @@ def plot_closed_loop(result, settings: MPCSettings, title=""):
 
 
 def figure_image(fig, dpi=90):
-    """A matplotlib figure as an ``IPython.display.Image`` (PNG), whatever the backend."""
-    import io
+    """A matplotlib figure as an ``IPython.display.Image`` (PNG), whatever the backend.
 
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    dpi : int
+        Resolution of the PNG.
+
+    Returns
+    -------
+    IPython.display.Image
+    """
     from IPython.display import Image
 
     buf = io.BytesIO()
