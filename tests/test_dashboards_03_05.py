@@ -1,7 +1,5 @@
 """Every slider callback of notebooks 03 and 05, at the ends of every control's range."""
 
-import time
-
 import numpy as np
 import pytest
 
@@ -20,11 +18,13 @@ def test_every_callback_at_the_extremes(make):
 
 
 @pytest.mark.parametrize("make", [ObserverDashboard, RobotDashboard])
-def test_default_callback_is_fast(make):
+def test_default_callback_runs_the_short_window_only(make):
+    """What keeps the callback short is its window: it simulates ``dash.steps`` samples,
+    not a full-length run (speed itself is measured by benchmarks/bench.py, not here)."""
     dash = make()
-    t = time.perf_counter()
+    assert dash.steps <= 300
     dash.update()
-    assert time.perf_counter() - t < 1.5      # well under 1 s on an idle machine
+    assert dash.axes[0].lines[0].get_xdata().size == dash.steps
 
 
 def test_observer_study_reports_paper_setting_on_robot():
