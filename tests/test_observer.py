@@ -4,23 +4,16 @@ import numpy as np
 import pytest
 
 import nmpc_teach as nt
-from nmpc_teach.examples import flexible_joint_robot, robot_equilibrium
+from nmpc_teach.examples import flexible_joint_robot
+from nmpc_teach.dashboards.observer import open_loop_run, small_strict_feedback
 from nmpc_teach.observer import ObserverRecord, observability_jacobian, run_observer
 
 
 def nonlinear_sf():
     """A second strict-feedback system (Section III's form, f_i and g_i of all states),
     with nonlinearities in the states that the first outputs do not fix, so that Newton
-    needs more than two steps."""
-    def f(x):
-        return np.array([0.9 * x[0] + 0.15 * np.sin(x[1]),
-                         0.8 * x[1] - 0.1 * np.sin(x[0]) * x[2] ** 2 / (1 + x[2] ** 2),
-                         0.7 * x[2] + 0.1 * np.tanh(x[0])])
-
-    def g(x):
-        return np.array([0.3 + 0.1 * np.cos(x[0]), 0.4 + 0.1 * np.sin(x[2]) ** 2, 0.5])
-
-    return nt.StrictFeedbackModel(f, g, [1.0, 0.0, 0.0], name="test strict-feedback")
+    needs more than two steps (the system of notebook 03's dashboard)."""
+    return small_strict_feedback()
 
 
 def record(model, x0, inputs):
@@ -33,21 +26,13 @@ def record(model, x0, inputs):
 
 def robot_run(steps=600):
     """The robot swinging around ±1.2 rad: open loop from the equilibrium at 1.2 rad
-    with a slowly varying torque."""
-    model = flexible_joint_robot()
-    x0, u0 = robot_equilibrium(1.2)
-    k = np.arange(steps)
-    u = u0 + 0.3 * np.sin(2 * np.pi * 0.5 * k * 0.01)
-    xs, ys = record(model, x0, u)
-    return model, xs, ys, u
+    with a slowly varying torque. Returns ``(model, xs, ys, u)``."""
+    return open_loop_run("robot", steps)
 
 
 def sf_run(steps=300):
-    model = nonlinear_sf()
-    k = np.arange(steps)
-    u = 0.5 * np.sin(0.07 * k) + 0.25 * np.cos(0.023 * k)
-    xs, ys = record(model, [1.0, -0.5, 1.0], u)
-    return model, xs, ys, u
+    """:func:`nonlinear_sf` in open loop from ``[1, −0.5, 1]``. Returns ``(model, xs, ys, u)``."""
+    return open_loop_run("small", steps)
 
 
 def max_error(obs, xs, ys, u):
