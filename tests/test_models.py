@@ -31,6 +31,7 @@ def test_linear_model_matches_A_B():
     np.testing.assert_allclose(model.step(x, 3.0), A @ x + np.array([0.0, 3.0]))
     Aj, Bj = model.jacobian(x, 3.0)
     np.testing.assert_allclose(Aj, A)
+    np.testing.assert_allclose(Bj, [0.0, 1.0])
 
 
 def _five_point(fun, x, h=1e-3):
@@ -63,11 +64,12 @@ def test_finite_difference_jacobian_matches_five_point_stencil(make):
 def test_corrected_adds_delta_f_and_delta_g_on_the_channel():
     model = form2_nonlinear_in_xm1()
     df, dg = np.array([0.1, -0.2, 0.3]), np.array([0.01, 0.02, -0.5])
-    corr = model.corrected(df, dg)
     x, u = np.array([0.4, -0.1, 0.7]), 0.8
-    expected = model.step(x, u) + df + dg * model.channel(x, u)
+    before = model.step(x, u)
+    corr = model.corrected(df, dg)
+    expected = before + df + dg * model.channel(x, u)
     np.testing.assert_allclose(corr.step(x, u), expected, rtol=1e-14)
-    np.testing.assert_allclose(model.step(x, u), corr.step(x, u) - df - dg * model.channel(x, u))
+    np.testing.assert_array_equal(model.step(x, u), before)      # the base model is unchanged
 
 
 @pytest.mark.parametrize("kwargs, match", [

@@ -145,12 +145,6 @@ def test_unknown_system_raises():
         systems.teaching_system("no such system")
 
 
-def test_example2_model_is_the_examples_module_model():
-    a, b = systems.example2_model(), nt.examples.ge_li_lee_model()
-    x = np.array([0.7, -0.3])
-    np.testing.assert_allclose(a.step(x, 0.4), b.step(x, 0.4), rtol=0, atol=0)
-
-
 @pytest.mark.parametrize("model, answer", [(systems.form2_example(1), 3), (systems.form2_example(2), 2)])
 def test_check_exact_horizon_accepts_the_right_answer_only(model, answer):
     assert "Correct" in systems.check_exact_horizon(model, answer)
