@@ -352,21 +352,26 @@ class StrictFeedbackModel(Model):
     Notes
     -----
     :meth:`step` and :meth:`coefficients` call ``g`` once per state (``G`` and ``b`` both
-    come from it).
+    come from it). ``linear`` is stored as a read-only copy: :meth:`step` reuses ``G``
+    while ``g(x)`` is bitwise unchanged, so ``L`` must not change in place (assigning a
+    new array to ``model.linear`` is seen).
     """
 
     def __init__(self, f, g, C, linear=None, jacobian=None, name="strict-feedback"):
         C = np.asarray(C, dtype=float).reshape(-1)
         m = C.size
-        L = np.zeros((m, m)) if linear is None else np.asarray(linear, dtype=float)
+        L = np.zeros((m, m)) if linear is None else np.array(linear, dtype=float)   # a copy
         if L.shape != (m, m):
             raise ValueError(f"linear must have shape ({m}, {m}), got {L.shape}")
+        if not np.all(np.isfinite(L)):
+            raise ValueError(f"linear must be finite, got {L!r}")
+        L.flags.writeable = False          # G is cached on g(x) alone: L must not change
         self.linear = L
         self._fs, self._gs = f, g
         em = np.zeros(m)
         em[-1] = 1.0
         self._em = em
-        self._Gb = (None, None, None)
+        self._Gb = (None, None, None, None)
 
         def G(x):
             return self._G_of(np.asarray(g(x), dtype=float).reshape(m))
@@ -389,14 +394,15 @@ class StrictFeedbackModel(Model):
 
     def _Gb_cached(self, gv):
         """``(G, b)`` for the channel coefficients ``gv``, reused while ``gv`` is bitwise
-        the same (read-only arrays; for internal callers that do not modify them)."""
+        the same and ``linear`` is the same (read-only) array (read-only arrays; for
+        internal callers that do not modify them)."""
         key = gv.tobytes()
-        last_key, G, b = self._Gb            # one attribute: read and replaced atomically
-        if key != last_key:
+        last_key, last_L, G, b = self._Gb    # one attribute: read and replaced atomically
+        if key != last_key or last_L is not self.linear:
             G, b = self._G_of(gv), gv[-1] * self._em
             G.flags.writeable = False
             b.flags.writeable = False
-            self._Gb = (key, G, b)
+            self._Gb = (key, self.linear, G, b)
         return G, b
 
     def coefficients(self, x):

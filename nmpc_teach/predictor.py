@@ -162,12 +162,15 @@ def propagate(model: Model, xbar, u_prev, Hp, Hu, method="paper"):
 
 
 def _linear_sensitivity(model, Hp, Hu):
-    """Ω and CΩ of a linear model (state independent), cached on the model, read-only."""
+    """Ω and CΩ of a linear model (state independent), cached on the model per
+    ``(Hp, Hu)``, read-only, and recomputed when ``A``, ``B`` or ``C`` differ from the
+    copies stored with them (in-place changes included)."""
     cache = model.__dict__.setdefault("_omega_cache", {})
-    A, B = model._G(None), model._b(None)
+    A, B, C = model._G(None), model._b(None), model.C
     key = (Hp, Hu)
     hit = cache.get(key)
-    if hit is not None and np.array_equal(hit[2], A) and np.array_equal(hit[3], B):
+    if (hit is not None and np.array_equal(hit[2], A) and np.array_equal(hit[3], B)
+            and np.array_equal(hit[4], C)):
         return hit[0], hit[1]
     m = model.m
     Omega = np.empty((Hp, m, Hu))
@@ -175,11 +178,11 @@ def _linear_sensitivity(model, Hp, Hu):
         S = Omega[j]
         np.matmul(A, Omega[j - 1] if j else np.zeros((m, Hu)), out=S)    # S(0) = 0
         S[:, :min(j, Hu - 1) + 1] += B[:, None]
-    COmega = model.C @ Omega
+    COmega = C @ Omega
     Omega = Omega.reshape(Hp * m, Hu)
     Omega.flags.writeable = False
     COmega.flags.writeable = False
-    cache[key] = (Omega, COmega, A.copy(), B.copy())
+    cache[key] = (Omega, COmega, A.copy(), B.copy(), C.copy())
     return Omega, COmega
 
 

@@ -86,3 +86,27 @@ def test_linear_model_rejects_bad_shapes(kwargs, match):
 def test_corrected_rejects_wrong_length():
     with pytest.raises(ValueError, match="delta_f"):
         model15().corrected([0.1], [0.0, 0.0])
+
+
+def test_strict_feedback_linear_is_a_read_only_copy_and_reassignment_is_seen():
+    """StrictFeedbackModel reuses G while g(x) is unchanged: L must not change behind it."""
+    L = np.array([[0.9, 0.0], [0.1, 0.8]])
+    model = nt.StrictFeedbackModel(lambda x: np.zeros(2), lambda x: np.array([0.3, 1.0]),
+                                   [0.0, 1.0], linear=L)
+    x = np.array([0.5, -0.2])
+    first = model.step(x, 0.1)
+    L[1, 0] = 5.0                                   # the caller's array: not the model's
+    np.testing.assert_array_equal(model.step(x, 0.1), first)
+    with pytest.raises(ValueError):
+        model.linear[0, 0] = 1.0                    # read-only
+    model.linear = np.array([[0.9, 0.0], [0.2, 0.8]])
+    np.testing.assert_allclose(model.step(x, 0.1), first + [0.0, 0.1 * 0.5], rtol=1e-14)
+
+
+def test_linear_omega_cache_follows_an_in_place_change_of_C():
+    model = nt.LinearModel([[1.0, 0.1], [0.0, 1.0]], [0.005, 0.1], [1.0, 0.0])
+    p1 = nt.predict(model, [0.0, 0.0], 0.0, 4, 2)
+    model.C[:] = [0.0, 1.0]
+    p2 = nt.predict(model, [0.0, 0.0], 0.0, 4, 2)
+    np.testing.assert_allclose(p2.COmega, p2.Omega.reshape(4, 2, 2)[:, 1, :])
+    assert not np.allclose(p1.COmega, p2.COmega)
