@@ -129,12 +129,30 @@ def _fit_row(a, c, bias_only, rcond):
 
 
 def fit_rows(A, C, bias_only=False, rcond=None):
-    """:func:`fit_row` for every row: ``A, C`` of shape ``(n, m)`` → ``(Δf, Δg)`` each ``(m,)``."""
+    """:func:`fit_row` for every row ``i`` of the model at once.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, m)
+        Column ``i`` is the residual vector ``A_i`` of row ``i``.
+    C : array_like, shape (n, m)
+        Column ``i`` is the channel vector (second column of ``B_i``).
+    bias_only : bool
+        Fit ``Δf`` alone (``Δg = 0``).
+    rcond : float, optional
+        Passed to :func:`numpy.linalg.lstsq`.
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        ``Δf`` and ``Δg``, each of shape ``(m,)``.
+    """
     A = np.atleast_2d(np.asarray(A, dtype=float))
     C = np.atleast_2d(np.asarray(C, dtype=float))
-    m = A.shape[1]
-    out = np.array([fit_row(A[:, i], C[:, i], bias_only, rcond) for i in range(m)])
-    return out[:, 0].copy(), out[:, 1].copy()
+    if A.ndim != 2 or A.size == 0 or A.shape != C.shape:
+        raise ValueError(f"A and C must be non-empty (n, m) arrays of the same shape, "
+                         f"got {A.shape} and {C.shape}")
+    return _fit_rows(A, C, bias_only, rcond)
 
 
 def _fit_rows(A, C, bias_only, rcond):

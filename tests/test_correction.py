@@ -225,3 +225,10 @@ def test_update_returns_a_new_model_each_step():
         np.testing.assert_array_equal(o.delta_g, dg)
     with pytest.raises(ValueError, match="delta_f"):
         corr._corrected(np.array([np.nan, 0.0]), np.zeros(2))
+
+
+def test_fit_rows_rejects_mismatched_shapes():
+    with pytest.raises(ValueError, match="same shape"):
+        fit_rows([[0.1, 0.2]], [[1.0]])
+    with pytest.raises(ValueError, match="same shape"):
+        fit_rows(np.zeros((0, 2)), np.zeros((0, 2)))
