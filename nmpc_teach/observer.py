@@ -248,9 +248,22 @@ class NewtonObserver:
         return np.concatenate([self.h(x) for x in self.window(x0, inputs)])
 
     def jacobian_H(self, x0, inputs):
-        """``∂H/∂x0`` (``N p x m``), by the chain rule or by finite differences."""
+        """``∂H/∂x0`` (``N p x m``), by the chain rule or by finite differences.
+
+        Parameters
+        ----------
+        x0 : array_like (m,)
+            The state ``x(k−N+1)`` at the start of the window.
+        inputs : sequence of float
+            ``u(k−N+1) … u(k−1)``.
+
+        Returns
+        -------
+        ndarray (len(inputs)+1)·p x m
+        """
         m = self.model.m
         x0 = np.asarray(x0, dtype=float)
+        inputs = [float(u) for u in inputs]
         if self.jacobian_method == "finite-difference":
             J = np.empty((len(inputs) * self.p + self.p, m))
             for j in range(m):
@@ -258,16 +271,7 @@ class NewtonObserver:
                 e[j] = self.fd_step * max(1.0, abs(x0[j]))
                 J[:, j] = (self.H(x0 + e, inputs) - self.H(x0 - e, inputs)) / (2 * e[j])
             return J
-        rows = []
-        Phi = np.eye(m)
-        x = x0.copy()
-        for j in range(len(inputs) + 1):
-            rows.append(self.dh(x) @ Phi)
-            if j < len(inputs):
-                A, _ = self.model.jacobian(x, inputs[j])
-                Phi = A @ Phi
-                x = self.model.step(x, inputs[j])
-        return np.vstack(rows)
+        return self._evaluate(x0, inputs, True)[2]       # the chain rule, as Newton uses it
 
     # -- eq. (13) ---------------------------------------------------------------------------
     def _evaluate(self, x0, inputs, with_jacobian):
@@ -345,6 +349,11 @@ class NewtonObserver:
         """
         Y = np.asarray(Y, dtype=float).reshape(-1)
         inputs = [float(u) for u in np.asarray(inputs, dtype=float).reshape(-1)]
+        n = (len(inputs) + 1) * self.p
+        if Y.size != n or not _all_finite(Y):
+            raise ValueError(f"Y must hold (len(inputs)+1)·p = {n} finite outputs, got {Y.size}: {Y!r}")
+        if not all(map(math.isfinite, inputs)):
+            raise ValueError(f"inputs must be finite, got {inputs!r}")
         x, rec, xs = self._newton(Y, inputs, as_state(guess, self.model.m, "guess").copy())
         return (x, rec, xs) if return_states else (x, rec)
 

@@ -248,3 +248,12 @@ def test_strict_feedback_step_follows_a_state_dependent_g():
         np.testing.assert_array_equal(model.step(x, u), f + G @ x + b * u)
         G[:] = 0.0                                     # the caller may change its copy
         np.testing.assert_array_equal(model.step(x, u), f + model.G(x) @ x + b * u)
+
+
+@pytest.mark.parametrize("Y, inputs", [([0.1, 0.2, 0.3], [0.0, 0.0, 0.0]),      # one output short
+                                       ([0.1, 0.2, np.nan, 0.4], [0.0, 0.0, 0.0]),
+                                       ([0.1, 0.2, 0.3, 0.4], [0.0, np.inf, 0.0])])
+def test_solve_rejects_a_bad_window(Y, inputs):
+    obs = nt.NewtonObserver(flexible_joint_robot())
+    with pytest.raises(ValueError, match="Y must|inputs must"):
+        obs.solve(Y, inputs, np.zeros(4))
