@@ -56,7 +56,7 @@ class Example2Dashboard(Dashboard):
             if len(self._baseline) > 32:
                 self._baseline.clear()
             res, corr = run_example2(plant, case, False, self.steps, self.start, progress=self.progress)
-            self._baseline[key] = (res, run_metrics(res, corr, self.start, case))
+            self._baseline[key] = (res, run_metrics(res, corr, self.start))
         return self._baseline[key]
 
     def draw(self, blend, sin_factor, product_factor, amplitude, frequency, Hh, bias_only, case,
@@ -66,7 +66,7 @@ class Example2Dashboard(Dashboard):
         if correct:
             wi, cwi = run_example2(plant, case, True, self.steps, self.start, Hh, bias_only,
                                    progress=self.progress)
-            mwi = run_metrics(wi, cwi, self.start, case)
+            mwi = run_metrics(wi, cwi, self.start)
         else:
             wi, mwi = wo, mwo
         plot_case(self.axes, {"without": wo, "with": wi}, case, self.start)

@@ -248,8 +248,17 @@ def run_example2(plant=None, case="unconstrained", correct=True, steps=1500, sta
     return res, corr
 
 
-def run_metrics(res, corr, start=500, case="unconstrained"):
-    """The numbers of the table of notebook 06 for one run.
+def run_metrics(res, corr, start=500):
+    """The numbers of the table of notebook 06 for one run (the same keys for every case).
+
+    Parameters
+    ----------
+    res : SimulationResult
+        The run.
+    corr : PastInformationCorrection
+        The correction object of the run (its residuals and guard count).
+    start : int
+        The switch-on step that splits "before" from "after".
 
     Returns
     -------
@@ -300,7 +309,7 @@ def compare_correction(plant=None, case="unconstrained", steps=1500, start=500, 
     for label, correct in (("without", False), ("with", True)):
         res, corr = run_example2(plant, case, correct, steps, start, Hh, bias_only, soft_output,
                                  **correction_kw)
-        out[label] = run_metrics(res, corr, start, case)
+        out[label] = run_metrics(res, corr, start)
         out["runs"][label] = (res, corr)
     return out
 
@@ -368,7 +377,7 @@ def horizon_study(plant=None, case="unconstrained", Hhs=(1, 2, 5, 20), steps=150
     for Hh in Hhs:
         for bias_only in (False, True):
             res, corr = run_example2(plant, case, True, steps, start, Hh, bias_only)
-            rows.append({"Hh": int(Hh), "bias_only": bias_only, **run_metrics(res, corr, start, case)})
+            rows.append({"Hh": int(Hh), "bias_only": bias_only, **run_metrics(res, corr, start)})
     return rows
 
 
@@ -433,11 +442,11 @@ def plot_case(axes, runs, case, start=500):
         bottom.plot(k, wo.u, color="tab:red", lw=0.9, alpha=0.8, label="no correction")
         bottom.plot(k, wi.u, color="tab:blue", lw=0.9, label="corrected")
         bottom.set_ylabel("u")
-    for name, ax, sig in (("y", top, "y"), ("u", bottom, "u")):
-        b = CASES.get(case, {})
+    bounds = CASES.get(case, {})
+    for ax, sig in ((top, "y"), (bottom, "u")):
         for key in (f"{sig}_min", f"{sig}_max"):
-            if key in b and not (case == "unconstrained"):
-                ax.axhline(b[key], color="gray", ls="--", lw=0.8)
+            if key in bounds:
+                ax.axhline(bounds[key], color="gray", ls="--", lw=0.8)
     for ax in axes:
         ax.axvline(start, color="green", ls="-.", lw=0.8)
         ax.grid(alpha=0.3)
