@@ -68,14 +68,16 @@ import numpy as np
 from control.flatsys import BasisFamily
 from scipy.optimize import LinearConstraint
 
+from .controller import NMPC as NMPCType
 from .controller import StepResult
 from .models import Model, _as_scalar, as_state
+from .predictor import input_map
 from .settings import MPCSettings
-from .controller import NMPC as NMPCType
 
 __all__ = ["Linearization", "linearize", "velocity_form", "MoveBlocking", "LinearMPC",
-           "naive_output_constraint_solve", "operating_point",
-           "Timed", "move_agreement", "example1_comparison", "example2_comparison", "format_table", "compare_controllers", "FAILED_WARNING"]
+           "naive_output_constraint_solve", "operating_point", "Timed", "move_agreement",
+           "example1_comparison", "example2_comparison", "format_table", "compare_controllers",
+           "FAILED_WARNING"]
 
 FAILED_WARNING = "unable to solve optimal control problem"
 
@@ -297,7 +299,8 @@ class LinearMPC:
     u_op : float
         Linearisation input.
     ftol : float
-        SLSQP's ``ftol`` on the scaled cost (see the module notes).
+        SLSQP's ``ftol``, an absolute tolerance on the cost (relative with
+        ``scale_cost=True``; see the module notes).
     maxiter : int
         SLSQP's iteration limit.
     warm_start : bool
@@ -403,9 +406,7 @@ class LinearMPC:
     # -- prediction and checks -------------------------------------------------------------
     def predict_outputs(self, x, u_prev, dU):
         """``y(k+1) ... y(k+Hp)`` of the linearised model for a plan ``dU`` (Hu)."""
-        T = np.tril(np.ones((self.Hp, self.Hu)))
-        T[self.Hu:, :] = 1.0
-        U = float(u_prev) + T @ np.asarray(dU, float)
+        U = float(u_prev) + input_map(self.Hp, self.Hu) @ np.asarray(dU, float)   # eq. (3)-(4)
         xs, ys = np.asarray(x, float), np.empty(self.Hp)
         for j in range(self.Hp):
             xs = self.lin.step(xs, U[j])

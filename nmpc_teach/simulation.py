@@ -33,14 +33,28 @@ __all__ = ["simulate", "SimulationResult", "fast_mode", "reference_window"]
 def fast_mode():
     """True when ``NMPC_TEACH_FAST`` is set to a true value (CI's short runs).
 
-    The test suite sets it (see ``tests/conftest.py``); set ``NMPC_TEACH_FAST=0`` for the
-    full-length runs.
+    The test suite sets it (see the root ``conftest.py``); set ``NMPC_TEACH_FAST=0`` for
+    the full-length runs.
     """
     return os.environ.get("NMPC_TEACH_FAST", "0").strip().lower() not in ("", "0", "false", "no")
 
 
 def reference_window(reference, k, Hp):
-    """``r(k+1) ... r(k+Hp)`` from a callable ``r(k)`` or an array (held at its last value)."""
+    """``r(k+1) ... r(k+Hp)`` from a callable ``r(k)`` or an array (held at its last value).
+
+    Parameters
+    ----------
+    reference : callable or array_like
+        ``r(k)`` as a function of the step, or its samples.
+    k : int
+        The current step.
+    Hp : int
+        The prediction horizon.
+
+    Returns
+    -------
+    ndarray (Hp,)
+    """
     if callable(reference):
         return np.array([float(reference(k + j)) for j in range(1, Hp + 1)])
     r = np.asarray(reference, dtype=float).reshape(-1)
