@@ -32,6 +32,7 @@ It prints, measured in this run on this machine:
    predictor, the QP solve and the whole controller step of Example 1, the correction
    update of Example 2, and the predictor of the linear plant at Hp = 3 and 30, so that
    one sees whether the Python blocks or the QP dominate a step.
+4. Each notebook's slider callback at its default settings (``--only dashboards``).
 
 Timings are medians of repeated runs; other processes on the machine move them, the
 ratios much less. Sections whose building blocks are not written yet are skipped with a
@@ -425,11 +426,34 @@ def bench_blocks(args):
     return dict(rows)
 
 
+def bench_dashboards(args):
+    """Each notebook's slider callback at its default settings (median of repeated redraws)."""
+    import time
+
+    from nmpc_teach.__main__ import DASHBOARDS, _load
+
+    repeats = 3 if args.quick else 7
+    rows = []
+    for stem, dotted in DASHBOARDS:
+        dash = _load(dotted)()
+        dash.update()                       # the first draw, outside the timing
+        times = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            dash.update()
+            times.append(time.perf_counter() - t0)
+        rows.append((stem, float(np.median(times))))
+    print("\n== Slider callbacks at their defaults (median redraw; target: well under 1 s) ==")
+    for name, t in rows:
+        print(f"  {name:<52} {fmt_t(t)}")
+    return dict(rows)
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--quick", action="store_true", help="fewer samples and shorter runs")
     p.add_argument("--no-python-control", action="store_true", help="skip python-control's MPC")
-    p.add_argument("--only", choices=("qp", "examples", "blocks"), help="run one part only")
+    p.add_argument("--only", choices=("qp", "examples", "blocks", "dashboards"), help="run one part only")
     args = p.parse_args(argv)
     import cvxpy
     import daqp  # noqa: F401
@@ -452,6 +476,8 @@ def main(argv=None):
         summary.update(bench_examples(args))
     if args.only in (None, "blocks"):
         summary["blocks"] = bench_blocks(args)
+    if args.only in (None, "dashboards"):
+        summary["dashboards"] = bench_dashboards(args)
     return summary
 
 

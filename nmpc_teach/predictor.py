@@ -45,6 +45,17 @@ def input_map(Hp, Hu):
     """The ``Hp x Hu`` matrix ``T`` with ``U = u(k-1) 1 + T ΔU`` (eq. 3-4).
 
     Row ``j`` (input ``u(k+j)``) has ones in columns ``0 ... min(j, Hu-1)``.
+
+    Parameters
+    ----------
+    Hp : int
+        Prediction horizon (rows).
+    Hu : int
+        Control horizon (columns), ``1 ≤ Hu ≤ Hp``.
+
+    Returns
+    -------
+    ndarray, shape (Hp, Hu)
     """
     Hp, Hu = check_horizons(Hp, Hu)
     T = np.zeros((Hp, Hu))
@@ -201,7 +212,23 @@ def _propagate_linear(model, xbar, u_prev, Hp, Hu, method):
 def simulate_inputs(model: Model, x, u_prev, dU, Hp):
     """Simulate the model over ``Hp`` steps with the inputs (3)-(4) built from ``ΔU``.
 
-    Returns the states ``x(k+1) ... x(k+Hp)`` as an array ``(Hp, m)``.
+    Parameters
+    ----------
+    model : Model
+        The model to simulate (with its own nonlinear step, no prediction).
+    x : array_like, shape (m,)
+        The state ``x(k)``.
+    u_prev : float
+        ``u(k−1)``.
+    dU : array_like, shape (Hu,)
+        The input moves ΔU; ``Hu = len(dU)``.
+    Hp : int
+        Number of steps.
+
+    Returns
+    -------
+    ndarray, shape (Hp, m)
+        The states ``x(k+1) ... x(k+Hp)``.
     """
     dU = np.asarray(dU, dtype=float).reshape(-1)
     U = float(u_prev) + input_map(Hp, dU.size) @ dU
@@ -259,12 +286,19 @@ def nonaffinity(model, x, u_prev, Hp, Hu, scale=1.0, samples=20, seed=0):
     Parameters
     ----------
     model : Model
+        The model whose true trajectory is measured.
     x : array_like, shape (m,)
+        The state ``x(k)``.
     u_prev : float
+        ``u(k−1)``.
     Hp, Hu : int
+        Prediction and control horizons.
     scale : float
+        ΔU is drawn uniformly from ``[-scale, scale]^Hu``.
     samples : int
+        Number of random pairs.
     seed : int
+        Seed of the random generator.
 
     Returns
     -------

@@ -140,3 +140,9 @@ def test_x1_escape_drive_is_a_fold():
     assert largest_late(c_star - 0.005) < 0.3          # the small fixed point survives
     assert largest_late(c_star + 0.02) > 1.0           # it has gone: x1 escapes
     assert gll.x1_escape_drive(blend=0.0) == float("inf")   # model (15) has no fold
+
+
+def test_plant_factory_refuses_a_non_bool_product_factor():
+    from nmpc_teach.examples import ge_li_lee_plant
+    with pytest.raises(ValueError, match="product_factor must be a bool, got 'yes'"):
+        ge_li_lee_plant(product_factor="yes")

@@ -132,7 +132,7 @@ class GeLiLeePlant:
 def ge_li_lee_plant(sin_factor=4.0, product_factor=True, amplitude=0.1, frequency=0.05,
                     blend=1.0):
     """The "actual plant" of Example 2 (defaults: as printed). See :class:`GeLiLeePlant`."""
-    return GeLiLeePlant(float(sin_factor), bool(product_factor), float(amplitude),
+    return GeLiLeePlant(float(sin_factor), product_factor, float(amplitude),
                         float(frequency), float(blend))
 
 
