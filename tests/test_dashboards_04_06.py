@@ -40,3 +40,11 @@ def test_example2_dashboard_rejects_bad_window():
 def test_unknown_control_raises():
     with pytest.raises(ValueError, match="unknown"):
         CorrectionDashboard(steps=40).update(nope=1)
+
+
+def test_known_mismatch_run_takes_a_constant_reference():
+    from nmpc_teach.dashboards.correction import known_mismatch_run
+    with_, _ = known_mismatch_run(Hh=1, start=20, steps=80, reference=0.3)
+    without, _ = known_mismatch_run(Hh=1, start=20, steps=80, reference=0.3, correct=False)
+    np.testing.assert_allclose(with_.r, 0.3)
+    assert with_.rms_error(21) < 0.5 * without.rms_error(21)

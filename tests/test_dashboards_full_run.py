@@ -40,3 +40,12 @@ def test_dashboard_without_full_run_has_no_button_and_refuses():
     assert _buttons(dash.widget()) == []
     with pytest.raises(ValueError, match="no full-length run"):
         dash.run_full()
+
+
+def test_update_returns_plain_text_and_the_widget_shows_html():
+    from nmpc_teach.dashboards import plain_text
+    assert plain_text("<b>a</b> &lt; b<br>c<br/>d") == "a < b\nc\nd"
+    dash = Example2Dashboard(steps=120, start=60)
+    text = dash.update()
+    assert "<br>" not in text and "\n" in text
+    assert "<br>" in dash.text.value

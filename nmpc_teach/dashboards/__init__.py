@@ -15,13 +15,15 @@ needed.
 
 from __future__ import annotations
 
+import html
 import io
+import re
 
 import ipywidgets as widgets
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-__all__ = ["Dashboard", "control_extremes", "slider", "int_slider"]
+__all__ = ["Dashboard", "control_extremes", "slider", "int_slider", "plain_text"]
 
 
 def slider(value, min, max, step, description, readout_format=".3g"):
@@ -87,7 +89,8 @@ class Dashboard:
     def update(self, **values):
         """Redraw for the given control values (missing ones: the controls' values).
 
-        Returns the summary text. Unknown names raise ``ValueError``.
+        Returns the summary as plain text (the widget shows it as HTML, ``self.summary``).
+        Unknown names raise ``ValueError``.
         """
         unknown = set(values) - set(self.controls)
         if unknown:
@@ -100,7 +103,7 @@ class Dashboard:
         self.fig.savefig(buf, format="png", dpi=self.dpi)
         self.image.value = buf.getvalue()
         self.text.value = self.summary
-        return self.summary
+        return plain_text(self.summary)
 
     def _on_change(self, change):
         self.update()
@@ -154,6 +157,12 @@ class Dashboard:
     def _ipython_display_(self):
         from IPython.display import display
         display(self.widget())
+
+
+def plain_text(markup):
+    """The text of a small HTML summary: ``<br>`` as a new line, other tags dropped."""
+    text = re.sub(r"<br\s*/?>", "\n", markup, flags=re.I)
+    return html.unescape(re.sub(r"<[^>]+>", "", text))
 
 
 def _chunks(seq, n):

@@ -34,8 +34,28 @@ def known_mismatch_plant(df2=0.1, dg2=-0.3, df1=0.05, dg1=0.0):
 
 
 def known_mismatch_run(df2=0.1, dg2=-0.3, Hh=2, start=20, bias_only=False, steps=120,
-                       correct=True, x0=(0.1, 0.1)):
+                       correct=True, x0=(0.1, 0.1), reference=None):
     """Closed loop on :func:`known_mismatch_plant` with (or without) the correction.
+
+    Parameters
+    ----------
+    df2, dg2 : float
+        The plant's true constant ``Δf_2`` and ``Δg_2`` (see :func:`known_mismatch_plant`).
+    Hh : int
+        Past-information horizon.
+    start : int
+        The step from which the correction is used.
+    bias_only : bool
+        Fit ``Δf`` only (``Δg = 0``).
+    steps : int
+        Length of the run.
+    correct : bool
+        Use the correction (else the nominal model throughout).
+    x0 : array_like
+        Initial state.
+    reference : callable, array_like or float, optional
+        ``r(k)`` (see :func:`~nmpc_teach.simulate`); a float is a constant reference.
+        Default: :func:`demo_reference`.
 
     Returns
     -------
@@ -48,7 +68,11 @@ def known_mismatch_run(df2=0.1, dg2=-0.3, Hh=2, start=20, bias_only=False, steps
     mpc = NMPC(model, ge_li_lee_settings("unconstrained"))
     corr = PastInformationCorrection(model, Hh=Hh, start=start if correct else steps + 1,
                                      bias_only=bias_only)
-    res = simulate(plant, mpc, demo_reference, steps, x0, correction=corr)
+    if reference is None:
+        reference = demo_reference
+    elif np.ndim(reference) == 0 and not callable(reference):
+        reference = np.full(steps + mpc.Hp, float(reference))
+    res = simulate(plant, mpc, reference, steps, x0, correction=corr)
     return res, corr
 
 
