@@ -77,7 +77,7 @@ from .settings import MPCSettings
 __all__ = ["Linearization", "linearize", "velocity_form", "MoveBlocking", "LinearMPC",
            "naive_output_constraint_solve", "operating_point", "Timed", "move_agreement",
            "example1_comparison", "example2_comparison", "format_table", "compare_controllers",
-           "FAILED_WARNING"]
+           "FAILED_WARNING", "draw_comparison"]
 
 FAILED_WARNING = "unable to solve optimal control problem"
 
@@ -745,3 +745,34 @@ def format_table(rows_by_example):
                          f"{viol(r['y_violation'], 9, 4)}{viol(r['u_violation'], 8, 3)}"
                          f"{r['steps_not_ok']:7d}{r['ms_per_step']:9.2f}")
     return "\n".join(lines)
+
+
+_STYLES = {"NMPC (ours)": "C0-", "linear @ origin": "C3--", "linear @ op. point": "C2-."}
+
+
+def draw_comparison(axes, panels):
+    """Notebook 07's figure: outputs (top row) and inputs (bottom row) of each controller.
+
+    Parameters
+    ----------
+    axes : ndarray of matplotlib Axes, shape (2, n)
+        One column per panel.
+    panels : list of (runs, title, bounds)
+        ``runs`` maps a controller's name to its :class:`~nmpc_teach.SimulationResult`
+        (as returned by :func:`example1_comparison` / :func:`example2_comparison`);
+        ``bounds`` is ``None`` or the output bounds ``(y_min, y_max)`` to draw.
+    """
+    for col, (runs, title, bounds) in enumerate(panels):
+        top, bottom = axes[0, col], axes[1, col]
+        top.plot(next(iter(runs.values())).r, "k:", label="reference")
+        for name, res in runs.items():
+            style = _STYLES.get(name, "-")
+            top.plot(res.y, style, label=name)
+            bottom.step(np.arange(res.u.size), res.u, style, where="post", label=name)
+        for b in bounds or ():
+            top.axhline(b, color="0.5", lw=0.8)
+        top.set_title(title)
+        top.set_ylabel("y")
+        bottom.set_ylabel("u")
+        bottom.set_xlabel("k")
+    axes[0, 0].legend(fontsize=8)

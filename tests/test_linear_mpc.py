@@ -310,3 +310,16 @@ def test_example_comparisons_run_and_the_linearisation_matters():
     assert all(np.isfinite(r["y_violation"]) for r in r2)
     text = format_table({"Ex.1": r1, "Ex.2": r2})
     assert text.count("\n") == 2 + len(r1) + len(r2) - 1 and "ms/step" in text
+
+
+def test_draw_comparison_draws_each_controller_and_the_bounds():
+    from matplotlib.figure import Figure
+
+    from nmpc_teach import linear_mpc as lm
+    model = nt.LinearModel([[1.0, 0.1], [0.0, 1.0]], [0.005, 0.1], [1.0, 0.0])
+    run = nt.simulate(model, nt.NMPC(model, nt.MPCSettings(Hp=5, Hu=2)), np.ones(30), 20, [0.0, 0.0])
+    runs = {"NMPC (ours)": run, "linear @ origin": run}
+    axes = Figure().subplots(2, 2)
+    lm.draw_comparison(axes, [(runs, "a", None), (runs, "b", (-0.1, 0.5))])
+    assert len(axes[0, 0].lines) == 3 and len(axes[0, 1].lines) == 5   # reference, 2 runs (+ 2 bounds)
+    assert len(axes[1, 0].lines) == 2 and axes[0, 1].get_title() == "b"
