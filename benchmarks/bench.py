@@ -35,8 +35,7 @@ It prints, measured in this run on this machine:
 4. Each notebook's slider callback at its default settings (``--only dashboards``).
 
 Timings are medians of repeated runs; other processes on the machine move them, the
-ratios much less. Sections whose building blocks are not written yet are skipped with a
-note.
+ratios much less.
 """
 
 from __future__ import annotations
@@ -239,10 +238,6 @@ def bench_qp(Hp, Hu, args):
 
 
 # -- 2. the examples --------------------------------------------------------------------
-def _skip(section, exc):
-    print(f"\n== {section} ==\n  skipped: {type(exc).__name__}: {exc}")
-
-
 def run_loop(build, backend):
     """Run one closed loop built by ``build(backend)``; return (seconds, result, timers)."""
     kwargs, timers = build(backend)
@@ -348,22 +343,12 @@ def example2_builder(steps):
 def bench_examples(args):
     out = {}
     steps1 = 1500 if args.quick else 6000
-    try:
-        build = example1_builder(steps1)
-    except (ImportError, AttributeError, NotImplementedError, TypeError) as exc:
-        _skip("Example 1 (60 s, observer)", exc)
-    else:
-        out["example1"] = report_example("Example 1: flexible-joint robot, Newton observer", build,
-                                         TARGETS["example1_s"], args, ", ts = 0.01 s")
+    out["example1"] = report_example("Example 1: flexible-joint robot, Newton observer",
+                                     example1_builder(steps1), TARGETS["example1_s"], args, ", ts = 0.01 s")
     steps2 = 500 if args.quick else 1500
-    try:
-        build = example2_builder(steps2)
-    except (ImportError, AttributeError, NotImplementedError, TypeError) as exc:
-        _skip("Example 2 (1500 steps, correction)", exc)
-    else:
-        out["example2"] = report_example("Example 2: Ge-Li-Lee, past-information correction", build,
-                                         TARGETS["example2_s"], args,
-                                         f", correction from k = {min(500, steps2 // 3)}")
+    out["example2"] = report_example("Example 2: Ge-Li-Lee, past-information correction",
+                                     example2_builder(steps2), TARGETS["example2_s"], args,
+                                     f", correction from k = {min(500, steps2 // 3)}")
     return out
 
 
