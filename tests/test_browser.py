@@ -77,25 +77,32 @@ def browser(tmp_path_factory):
         b.close()
 
 
+PANEL = ".jp-NotebookPanel:not(.lm-mod-hidden)"  # the notebook tab in front
+
+# JupyterLab (>= 4.2) renders cells with `content-visibility: auto`: after "Run All" the view
+# scrolls to the last cell and a dashboard further up is in the DOM but not rendered, so a
+# student (and this test) scrolls back to it before touching the slider.
+_IDLE = f"""() => {{
+    const t = document.querySelector('.jp-StatusBar-Widget, #jp-main-statusbar');
+    const busy = Array.from(document.querySelectorAll('{PANEL} .jp-InputPrompt'))
+        .some(p => p.innerText.includes('*'));
+    return t && /Python 3/.test(t.innerText) && t.innerText.includes('Idle') && !busy; }}"""
+
+
 def _run_all_and_move_slider(browser, lab, name, shots):
     page = browser.new_page(viewport={"width": 1400, "height": 1000})
     page.set_default_timeout(120_000)
-    page.goto(f"{lab}/lab/tree/{name}?token={TOKEN}")
-    # wait until a kernel exists and is idle (the toolbar says idle before a kernel exists)
-    page.wait_for_function(
-        "() => { const t = document.querySelector('.jp-StatusBar-Widget, #jp-main-statusbar');"
-        " return t && /Python 3.*Idle|Idle/.test(t.innerText) && /Python 3/.test(t.innerText); }",
-        timeout=120_000)
+    # a workspace of its own, so that no tab restored from an earlier test stands in front
+    page.goto(f"{lab}/lab/workspaces/{Path(name).stem}/tree/{name}?token={TOKEN}&reset")
+    page.wait_for_function(_IDLE, timeout=120_000)  # a kernel exists and is idle
     page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click(timeout=30_000)
     page.locator(".lm-Menu-itemLabel", has_text="Run All Cells").first.click(timeout=30_000)
-    # the dashboard: a slider and its rendered figure
-    page.locator(".jupyter-widgets .noUi-handle").first.wait_for(state="visible", timeout=240_000)
-    page.wait_for_function(
-        "() => document.querySelector('.jp-StatusBar-Widget, #jp-main-statusbar').innerText.includes('Idle')",
-        timeout=240_000)
+    # the dashboard exists, then every cell has run
+    page.locator(f"{PANEL} .jupyter-widgets .noUi-handle").first.wait_for(state="attached", timeout=240_000)
+    page.wait_for_function(_IDLE, timeout=240_000)
     # mark the first slider that can still move right, and the image and text of its dashboard
-    found = page.evaluate("""() => {
-        for (const h of document.querySelectorAll('.jupyter-widgets .noUi-handle')) {
+    found = page.evaluate(f"""() => {{
+        for (const h of document.querySelectorAll('{PANEL} .jupyter-widgets .noUi-handle')) {{
             if (Number(h.getAttribute('aria-valuenow')) >= Number(h.getAttribute('aria-valuemax'))) continue;
             let box = h.closest('.widget-vbox');
             while (box && !box.querySelector('img')) box = box.parentElement.closest('.widget-vbox');
@@ -104,16 +111,18 @@ def _run_all_and_move_slider(browser, lab, name, shots):
             box.querySelector('img').setAttribute('data-test', 'figure');
             const html = box.querySelector('.widget-html-content');
             if (html) html.setAttribute('data-test', 'numbers');
+            h.scrollIntoView({{block: 'center'}});
             return true;
-        }
-        return false; }""")
+        }}
+        return false; }}""")
     assert found, "no dashboard slider that can move right"
     handle, img = page.locator("[data-test=slider]"), page.locator("img[data-test=figure]")
     html = page.locator("[data-test=numbers]")
+    handle.wait_for(state="visible", timeout=30_000)
+    img.wait_for(state="visible", timeout=30_000)
     page.screenshot(path=str(shots / f"{name}-before.png"), full_page=False)
     before_src = img.get_attribute("src")
     before_text = html.inner_text() if html.count() else ""
-    handle.scroll_into_view_if_needed()
     handle.focus()
     handle.press("ArrowRight")
     page.wait_for_function(
@@ -121,7 +130,7 @@ def _run_all_and_move_slider(browser, lab, name, shots):
         arg=before_src, timeout=60_000)
     after_text = html.inner_text() if html.count() else ""
     page.screenshot(path=str(shots / f"{name}-after.png"), full_page=False)
-    errors = page.locator(".jp-OutputArea-output[data-mime-type='application/vnd.jupyter.stderr']")
+    errors = page.locator(f"{PANEL} .jp-OutputArea-output[data-mime-type='application/vnd.jupyter.stderr']")
     err_text = "\n".join(errors.all_inner_texts())
     page.close()
     return before_text, after_text, err_text
