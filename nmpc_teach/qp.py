@@ -36,8 +36,17 @@ __all__ = ["RangeMatrices", "range_matrices", "stacked_constraints", "qp_matrice
 class RangeMatrices:
     """The paper's constraint matrices for range constraints (Section II).
 
-    ``E`` acts on ``[ΔU; 1]`` (``n_e x (Hu+1)``), ``F`` on ``[U; 1]`` (``n_f x (Hu+1)``),
-    ``G`` on ``[Y; 1]`` (``n_g x (Hp+1)``). Sides with no bound have no rows.
+    Sides with no bound have no rows; each element's lower-bound row comes before its
+    upper-bound row, as printed in the paper.
+
+    Attributes
+    ----------
+    E : ndarray, shape (n_e, Hu + 1)
+        ``E = [E, e]`` of (10), acting on ``[ΔU; 1]``: ``E [ΔU; 1] ≤ 0``.
+    F : ndarray, shape (n_f, Hu + 1)
+        ``F = [F_1 ... F_Hu, f]`` of (8), acting on ``[U; 1]``: ``F [U; 1] ≤ 0``.
+    G : ndarray, shape (n_g, Hp + 1)
+        ``G = [Φ, g]`` of (9), acting on ``[Y; 1]``: ``G [Y; 1] ≤ 0``.
     """
 
     E: np.ndarray
@@ -72,6 +81,7 @@ def range_matrices(settings: MPCSettings):
     Returns
     -------
     RangeMatrices
+        ``E`` (10), ``F`` (8) and ``G`` (9); a side with no bound has no rows.
     """
     s = settings
     return RangeMatrices(E=_range_rows(s.Hu, s.du_min, s.du_max),
@@ -97,7 +107,9 @@ def stacked_constraints(settings: MPCSettings, prediction: Prediction, u_prev):
     Returns
     -------
     A : ndarray, shape (n, Hu)
+        The rows ``[𝓕; ΦCΩ; E]``: input (8), output (9), then rate (10) constraints.
     b : ndarray, shape (n,)
+        Their right-hand sides.
     """
     M = range_matrices(settings)
     Hu = settings.Hu
@@ -120,8 +132,24 @@ class QPData:
     """``min ½ z'Pz + q'z`` s.t. ``A z ≤ b``, with ``z = [ΔU; ε]`` (ε only when soft).
 
     ``P = 2H`` and ``q = 2c`` on the ΔU block, so the minimiser is that of eq. (7).
-    ``n_du`` is Hu; ``n_slack`` is Hp when the output constraints are soft, else 0.
-    ``const`` is the constant dropped from eq. (7), so ``½z'Pz + q'z + const = V(k)``.
+
+    Attributes
+    ----------
+    P : ndarray, shape (n, n)
+        The Hessian, ``n = n_du + n_slack``; its ΔU block is ``2H = 2(Ω'C'QCΩ + R)``.
+    q : ndarray, shape (n,)
+        The linear term; ``2c = 2Ω'C'Q(CΨ − Υ)`` on the ΔU block, the L1 slack penalty
+        on the slack block.
+    A : ndarray, shape (r, n)
+        The rows of the stacked inequality (11) (plus ``−ε ≤ 0`` when soft).
+    b : ndarray, shape (r,)
+        Their right-hand sides.
+    n_du : int
+        The number of moves, ``Hu``.
+    n_slack : int
+        ``Hp`` when the output constraints are soft, else 0.
+    const : float
+        The constant dropped from eq. (7), so ``½z'Pz + q'z + const = V(k)``.
     """
 
     P: np.ndarray
@@ -150,6 +178,8 @@ def qp_matrices(settings: MPCSettings, prediction: Prediction, u_prev, reference
     Returns
     -------
     QPData
+        ``P``, ``q``, ``A``, ``b`` of the QP in ``z = [ΔU; ε]`` (slacks ε only with
+        ``settings.soft_output`` and output bounds).
     """
     s = settings
     Q, R = s.Qm, s.Rm
@@ -192,6 +222,7 @@ def qp_cost(data: QPData, z):
     Returns
     -------
     float
+        The cost at ``z``.
     """
     z = np.asarray(z, dtype=float)
     return float(0.5 * z @ data.P @ z + data.q @ z + data.const)

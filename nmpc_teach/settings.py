@@ -26,6 +26,11 @@ def weight_matrix(W, n, name):
     name : str
         Used in error messages.
 
+    Returns
+    -------
+    ndarray, shape (n, n)
+        The weight matrix (``Q`` of eq. 7 for ``n = Hp``, ``R`` for ``n = Hu``).
+
     Raises
     ------
     ValueError
@@ -167,11 +172,28 @@ class MPCSettings:
 
     @property
     def has_output_bounds(self):
+        """Whether any output bound of (9) is set (``y_min`` or ``y_max`` not None)."""
         return self.y_min is not None or self.y_max is not None
 
     def replace(self, **changes):
-        """A copy with some fields changed (validated again)."""
+        """A copy with some fields changed (validated again).
+
+        Parameters
+        ----------
+        **changes
+            Field names of :class:`MPCSettings` and their new values.
+
+        Returns
+        -------
+        MPCSettings
+        """
         return replace(self, **changes)
 
     def as_dict(self):
+        """The fields as a plain ``dict`` (name -> value, as validated).
+
+        Returns
+        -------
+        dict
+        """
         return {f.name: getattr(self, f.name) for f in fields(self)}
