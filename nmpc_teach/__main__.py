@@ -47,7 +47,23 @@ def _quiet(fn, *args, **kwargs):
 
 
 def figures(out, fast=False):
-    """Write all figures to ``out``; return ``(metrics by reproduction, written paths)``."""
+    """Write all figures to ``out``; return ``(metrics by reproduction, written paths)``.
+
+    Parameters
+    ----------
+    out : str or path
+        Folder for the PNG files (created if missing).
+    fast : bool
+        Short runs with the same code paths (the CI variant).
+
+    Returns
+    -------
+    metrics : dict of str to dict of str to float
+        Per reproduction (Example 1: Fig. 2-3, Example 2: Fig. 4-5), its metrics with
+        nested keys flattened to ``"a.b"``.
+    paths : list of str
+        The files written: the paper's figures, then one PNG per notebook dashboard.
+    """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     metrics, paths = {}, []
@@ -87,6 +103,18 @@ def _table(metrics):
 
 
 def main(argv=None):
+    """The command line entry point, ``python -m nmpc_teach figures --out DIR [--fast] [--json]``.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+    """
     parser = argparse.ArgumentParser(prog="python -m nmpc_teach",
                                      description="Reproduce the paper's figures headless.")
     sub = parser.add_subparsers(dest="command", required=True)

@@ -136,7 +136,18 @@ TEACHING_SYSTEMS = {
 
 
 def teaching_system(name):
-    """One of :data:`TEACHING_SYSTEMS` by name (a fresh model)."""
+    """One of :data:`TEACHING_SYSTEMS` by name (a fresh model).
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`TEACHING_SYSTEMS`.
+
+    Returns
+    -------
+    Model
+        A new model; ``ValueError`` for an unknown name.
+    """
     if name not in TEACHING_SYSTEMS:
         raise ValueError(f"unknown system {name!r}; known: {sorted(TEACHING_SYSTEMS)}")
     return TEACHING_SYSTEMS[name]()
@@ -158,7 +169,18 @@ class Eq1Terms:
     G: np.ndarray
 
     def states(self, U):
-        """``x(k+j) = F_{·,j} + Σ_p G_{·,j,p} u(k+p)`` for an input sequence ``U`` (Hp)."""
+        """``x(k+j) = F_{·,j} + Σ_p G_{·,j,p} u(k+p)`` of eq. (1) for an input sequence.
+
+        Parameters
+        ----------
+        U : array_like, shape (Hp,)
+            The inputs ``u(k) ... u(k+Hp−1)``.
+
+        Returns
+        -------
+        ndarray, shape (Hp, m)
+            Row ``j−1`` is ``x(k+j)``.
+        """
         U = np.asarray(U, dtype=float).reshape(self.G.shape[2])
         return self.F + self.G @ U
 
@@ -174,14 +196,20 @@ def eq1_terms(model, x, u_prev, Hp, method="paper"):
     Parameters
     ----------
     model : Model
+        The prediction model.
     x : array_like, shape (m,)
+        The state ``x(k)`` at which the terms are read.
     u_prev : float
+        ``u(k−1)``.
     Hp : int
+        Prediction horizon (also the control horizon here, ``Hu = Hp``).
     method : {"paper", "linearized"}
+        The predictor, see :func:`nmpc_teach.predict`.
 
     Returns
     -------
     Eq1Terms
+        ``F`` and ``G`` of eq. (1) as the predictor sees them.
     """
     pred = predict(model, x, u_prev, Hp, Hp, method)
     m = model.m
@@ -201,6 +229,11 @@ def exact_horizon(errors, tol=1e-9):
         :func:`nmpc_teach.nonaffinity`.
     tol : float
         The tolerance counted as exact.
+
+    Returns
+    -------
+    int
+        The number of leading steps with an error at most ``tol``.
     """
     e = np.asarray(errors, dtype=float).reshape(-1)
     bad = np.nonzero(e > tol)[0]
@@ -212,6 +245,21 @@ def check_exact_horizon(model, answer, x=None, u_prev=0.2, Hp=8, Hu=2, scale=1.0
 
     Measures :func:`nmpc_teach.nonaffinity` (no predictor involved) at ``x`` (default
     ``0.5`` in every entry) and compares its :func:`exact_horizon` with ``answer``.
+
+    Parameters
+    ----------
+    model : Model
+        The system of the exercise.
+    answer : int
+        The student's horizon: the largest ``j`` with ``x(k+j)`` affine in the inputs.
+    x : array_like, shape (m,), optional
+        The state at which the trajectory is measured (default ``0.5`` everywhere).
+    u_prev : float
+        ``u(k−1)``.
+    Hp, Hu : int
+        Horizons over which the non-affinity is measured (eq. 3-4).
+    scale : float
+        ΔU is drawn from ``[-scale, scale]^Hu``.
 
     Returns
     -------
