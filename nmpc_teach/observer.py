@@ -38,6 +38,7 @@ from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import lapack
 
 from .models import Model, _as_scalar, _all_finite, as_state
 
@@ -77,6 +78,41 @@ class ObserverRecord:
     rank: int
     status: str
     iterations: int
+
+
+_GELSD_WORK = {}
+
+
+def _lstsq(J, r, rcond):
+    """The minimum-norm least-squares solution of ``J s = r`` and ``J``'s singular values.
+
+    The same LAPACK routine (``dgelsd``, SVD based) as :func:`numpy.linalg.lstsq`, with
+    the same default cut-off (``eps · max(J.shape)``), called directly with a workspace
+    size cached per shape: numpy's wrapper costs more than the 4 x 4 solve itself.
+
+    Returns
+    -------
+    step : ndarray (n,)
+    rank : int
+    sv : ndarray (min(J.shape),)
+        The singular values, largest first.
+    """
+    M, n = J.shape
+    if rcond is None:
+        rcond = np.finfo(float).eps * max(M, n)
+    work = _GELSD_WORK.get((M, n))
+    if work is None:
+        lwork, iwork, info = lapack.dgelsd_lwork(M, n, 1, float(rcond))
+        work = _GELSD_WORK[(M, n)] = (int(lwork), int(iwork)) if info == 0 else ()
+    if not work:                                      # pragma: no cover - LAPACK refused
+        step, _, rank, sv = np.linalg.lstsq(J, r, rcond=rcond)
+        return step, int(rank), sv
+    rhs = r if M >= n else np.concatenate([r, np.zeros(n - M)])
+    x, sv, rank, info = lapack.dgelsd(J, rhs, work[0], work[1], float(rcond))
+    if info != 0:                                     # the SVD did not converge
+        step, _, rank, sv = np.linalg.lstsq(J, r, rcond=rcond)
+        return step, int(rank), sv
+    return x[:n], int(rank), sv
 
 
 def _as_guess(value, m):
@@ -376,8 +412,7 @@ class NewtonObserver:
             if not _all_finite(J):
                 status = "diverged"
                 break
-            step, _, rk, sv = np.linalg.lstsq(J, r, rcond=self.rcond)
-            rank = int(rk)
+            step, rank, sv = _lstsq(J, r, self.rcond)
             cond = float(sv[0] / sv[-1]) if sv[-1] > 0 else float("inf")
             if rank < m:
                 status = "singular"
