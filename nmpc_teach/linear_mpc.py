@@ -90,13 +90,18 @@ class Linearization:
     Attributes
     ----------
     A : ndarray (m, m)
+        The state matrix, ``∂step/∂x`` at the operating point.
     B : ndarray (m,)
+        The input vector, ``∂step/∂u`` at the operating point.
     C : ndarray (m,)
+        The output row, ``y = C x``.
     c : ndarray (m,)
         The affine term ``step(x_op, u_op) − A x_op − B u_op`` (zero at an equilibrium of a
         linear model's origin).
     x_op : ndarray (m,)
+        The operating state.
     u_op : float
+        The operating input.
     sys : control.StateSpace
         The deviation model returned by ``control.linearize`` (discrete time, ``dt=True``).
     """
@@ -111,10 +116,24 @@ class Linearization:
 
     @property
     def m(self):
+        """The number of states."""
         return self.A.shape[0]
 
     def step(self, x, u):
-        """One step of the linearised model."""
+        """One step of the linearised model, ``A x + B u + c``.
+
+        Parameters
+        ----------
+        x : array_like (m,)
+            The state ``x(k)``.
+        u : float
+            The input ``u(k)``.
+
+        Returns
+        -------
+        ndarray (m,)
+            ``x(k+1)`` of the linearisation.
+        """
         return self.A @ np.asarray(x, float) + self.B * float(u) + self.c
 
     def as_model(self, name=None):
@@ -122,6 +141,16 @@ class Linearization:
 
         Running our own ``NMPC`` on it separates the two causes of a difference to the
         NMPC on the nonlinear model: the linear model, and the solver.
+
+        Parameters
+        ----------
+        name : str, optional
+            The model's name (default: names the operating state).
+
+        Returns
+        -------
+        Model
+            With the constant Jacobian ``(A, B)``.
         """
         A, B, c = self.A, self.B, self.c
         return Model(lambda x: c, lambda x: A, lambda x: B, self.C, m=self.m,
@@ -130,7 +159,20 @@ class Linearization:
 
 
 def as_iosystem(model: Model, name="plant"):
-    """A :class:`Model` as a discrete-time ``control.NonlinearIOSystem`` (``dt=True``)."""
+    """A :class:`Model` as a discrete-time ``control.NonlinearIOSystem`` (``dt=True``).
+
+    Parameters
+    ----------
+    model : Model
+        The model; its ``step`` is the update, ``output`` the output (one input, one
+        output).
+    name : str
+        The system's name in python-control.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+    """
     if not isinstance(model, Model):
         raise ValueError(f"model must be an nmpc_teach.Model, got {type(model).__name__}")
 
@@ -150,6 +192,7 @@ def linearize(model: Model, x_op=None, u_op=0.0):
     Parameters
     ----------
     model : Model
+        The model to linearise.
     x_op : array_like (m,), optional
         The operating state (default: the origin).
     u_op : float
@@ -183,17 +226,21 @@ def operating_point(model: Model, y_op, x_guess=None, u_guess=0.0):
     Parameters
     ----------
     model : Model
+        The model whose equilibrium is sought.
     y_op : float
         The output to hold.
     x_guess : array_like (m,), optional
         Start of the search (default: ``y_op`` times ``C`` — the output set, the rest 0);
         models with several equilibria (Example 2) return the one found from it.
     u_guess : float
+        Start of the search for the input.
 
     Returns
     -------
     x_op : ndarray (m,)
+        The equilibrium state.
     u_op : float
+        The input that holds it.
 
     Raises
     ------
@@ -225,6 +272,13 @@ def velocity_form(lin: Linearization, name="velocity"):
 
         u  = u(k−1) + Δu
         x+ = A x + B u + c,    u(k−1)+ = u,    i+ = i + 1.
+
+    Parameters
+    ----------
+    lin : Linearization
+        The model ``x(k+1) = A x + B u + c``, ``y = C x`` (:func:`linearize`).
+    name : str
+        The system's name in python-control.
 
     Returns
     -------
@@ -264,12 +318,34 @@ class MoveBlocking(BasisFamily):
 
     With this basis python-control's unknowns are ``Δu(k) ... Δu(k+Hu−1)`` and the input
     is ``Δu = 0`` at ``i ≥ Hu``: the paper's control horizon, eq. (4).
+
+    Parameters
+    ----------
+    Hu : int
+        The control horizon: the number of basis functions (free moves).
     """
 
     def __init__(self, Hu):
         super().__init__(int(Hu))
 
     def eval_deriv(self, i, k, t, var=None):
+        """The ``k``-th derivative of ``φ_i`` at time point ``t``: ``[t = i]`` for k = 0, else 0.
+
+        Parameters
+        ----------
+        i : int
+            The basis function (the move ``Δu(k+i)``).
+        k : int
+            The derivative order (python-control's ``BasisFamily`` protocol).
+        t : float
+            The time point (an integer here, ``dt=True``).
+        var : int, optional
+            The variable (unused: one input).
+
+        Returns
+        -------
+        float
+        """
         if k != 0:
             return 0.0
         return 1.0 if int(round(float(t))) == int(i) else 0.0
@@ -315,7 +391,9 @@ class LinearMPC:
     Attributes
     ----------
     lin : Linearization
+        The model the controller predicts with.
     ocp : control.optimal.OptimalControlProblem
+        The problem over the time points ``0 ... Hp−1``, built once.
     last : control.optimal.OptimalControlResult or None
         The last solve's result (``.success``, ``.message``, ``.nit``, ``.nfev``).
     solve_times : list of float
@@ -356,10 +434,12 @@ class LinearMPC:
 
     @property
     def Hp(self):
+        """The prediction horizon of the settings."""
         return self.settings.Hp
 
     @property
     def Hu(self):
+        """The control horizon of the settings."""
         return self.settings.Hu
 
     def reset(self):
@@ -405,7 +485,21 @@ class LinearMPC:
 
     # -- prediction and checks -------------------------------------------------------------
     def predict_outputs(self, x, u_prev, dU):
-        """``y(k+1) ... y(k+Hp)`` of the linearised model for a plan ``dU`` (Hu)."""
+        """``y(k+1) ... y(k+Hp)`` of the linearised model for a plan, as in eq. (6).
+
+        Parameters
+        ----------
+        x : array_like (m,)
+            The state ``x(k)``.
+        u_prev : float
+            ``u(k−1)``.
+        dU : array_like (Hu,)
+            The moves ``Δu(k) ... Δu(k+Hu−1)``; inputs are held after ``Hu`` (eq. 3-4).
+
+        Returns
+        -------
+        ndarray (Hp,)
+        """
         U = float(u_prev) + input_map(self.Hp, self.Hu) @ np.asarray(dU, float)   # eq. (3)-(4)
         xs, ys = np.asarray(x, float), np.empty(self.Hp)
         for j in range(self.Hp):
@@ -414,7 +508,22 @@ class LinearMPC:
         return ys
 
     def violation(self, x, u_prev, dU):
-        """Largest violation of the range constraints (8)-(10) by a plan, predicted."""
+        """Largest violation of the range constraints (8)-(10) by a plan, predicted.
+
+        Parameters
+        ----------
+        x : array_like (m,)
+            The state ``x(k)``.
+        u_prev : float
+            ``u(k−1)``.
+        dU : array_like (Hu,)
+            The plan.
+
+        Returns
+        -------
+        float
+            ``max(0, worst bound excess)`` over ``U``, ``ΔU`` and the predicted ``Y``.
+        """
         s = self.settings
         dU = np.asarray(dU, float)
         U = float(u_prev) + np.cumsum(dU)
@@ -428,14 +537,49 @@ class LinearMPC:
         return worst
 
     def cost(self, x, u_prev, reference, dU):
-        """V(k) of eq. (7) for a plan, with the linearised model."""
+        """V(k) of eq. (7) for a plan, with the linearised model.
+
+        Parameters
+        ----------
+        x : array_like (m,)
+            The state ``x(k)``.
+        u_prev : float
+            ``u(k−1)``.
+        reference : array_like (Hp,)
+            Υ = ``r(k+1) ... r(k+Hp)``.
+        dU : array_like (Hu,)
+            The plan.
+
+        Returns
+        -------
+        float
+        """
         dU = np.asarray(dU, float)
         e = self.predict_outputs(x, u_prev, dU) - np.asarray(reference, float)
         return float(e @ (self.q * e) + dU @ (self.rho[:self.Hu] * dU))
 
     # -- one solve -----------------------------------------------------------------------
     def solve(self, x, u_prev, reference):
-        """Solve the OCP once. Returns ``(dU or None, status)``; never raises on failure."""
+        """Solve the OCP once with SLSQP; never raises on failure.
+
+        Parameters
+        ----------
+        x : ndarray (m,)
+            The state ``x(k)``.
+        u_prev : float
+            ``u(k−1)``.
+        reference : ndarray (Hp,)
+            ``r(k+1) ... r(k+Hp)``.
+
+        Returns
+        -------
+        dU : ndarray (Hu,) or None
+            The plan, or None when SLSQP failed, returned non-finite values or a plan
+            violating the range constraints by more than ``constraint_tol``.
+        status : str
+            ``"optimal"``, ``"failed: <SLSQP message>"``, ``"failed: non-finite plan"`` or
+            ``"constraint-violation"``.
+        """
         m = self.lin.m
         z0 = np.concatenate([x, [u_prev, 0.0]])
         self._ref = reference
@@ -517,7 +661,26 @@ def naive_output_constraint_solve(model: Model, settings: MPCSettings, x, u_prev
     output ``y = C x``), puts ``output_range_constraint`` on it, and solves once from ``x``.
     Because python-control evaluates trajectory constraints at the first time point too,
     a current output outside ``[y_min, y_max]`` makes the problem infeasible whatever the
-    input. Returns ``res.success`` (the warning is caught).
+    input.
+
+    Parameters
+    ----------
+    model : Model
+        Linearised at the origin.
+    settings : MPCSettings
+        ``Hp``, the first diagonal entries of ``Q`` and ``R`` (used at every step) and the
+        output bounds.
+    x : array_like (m,)
+        The state from which the problem is solved once.
+    u_prev : float
+        ``u(k−1)``.
+    reference : float or array_like
+        The reference; its mean is held over the horizon.
+
+    Returns
+    -------
+    bool
+        ``res.success`` of python-control (the failure warning is caught).
     """
     lin = linearize(model)
     A, B, C, c, m = lin.A, lin.B, lin.C, lin.c, lin.m
@@ -556,6 +719,21 @@ def move_agreement(model, settings, ftol=1e-10, n=8, seed=0, scale=0.5):
     references; points where either reports a failure count only if the other disagrees
     (then the result is ``inf``). Each python-control solve starts cold (``ΔU = 0``).
 
+    Parameters
+    ----------
+    model : Model
+        A model (linear for an agreement test of the two QPs).
+    settings : MPCSettings
+        The settings of both controllers (see :class:`LinearMPC` for the restrictions).
+    ftol : float
+        SLSQP's ``ftol``.
+    n : int
+        The number of random points.
+    seed : int
+        Seed of the random points.
+    scale : float
+        Standard deviation of the random states and inputs.
+
     Returns
     -------
     worst : float
@@ -590,6 +768,11 @@ def move_agreement(model, settings, ftol=1e-10, n=8, seed=0, scale=0.5):
 class Timed:
     """Wrap a controller and time its ``step`` calls (the loop's plant and bookkeeping excluded).
 
+    Parameters
+    ----------
+    controller : NMPC or LinearMPC
+        Any object with ``step(x, u_prev, reference, model=None)``, ``Hp`` and ``model``.
+
     Attributes
     ----------
     times : list of float
@@ -602,18 +785,39 @@ class Timed:
 
     @property
     def Hp(self):
+        """The wrapped controller's prediction horizon."""
         return self.controller.Hp
 
     @property
     def model(self):
+        """The wrapped controller's prediction model."""
         return self.controller.model
 
     def reset(self):
+        """Forget the times, and reset the wrapped controller if it can be."""
         self.times = []
         if hasattr(self.controller, "reset"):
             self.controller.reset()
 
     def step(self, x, u_prev, reference, model=None):
+        """The wrapped controller's ``step``, timed.
+
+        Parameters
+        ----------
+        x : array_like (m,)
+            The state (or estimate) ``x(k)``.
+        u_prev : float
+            ``u(k−1)``.
+        reference : float or array_like (Hp,)
+            ``r(k+1) ... r(k+Hp)``.
+        model : Model, optional
+            A corrected model (Section IV), passed on.
+
+        Returns
+        -------
+        StepResult
+            What the wrapped controller returned.
+        """
         t0 = time.perf_counter()
         out = self.controller.step(x, u_prev, reference, model=model)
         self.times.append(time.perf_counter() - t0)
@@ -621,6 +825,7 @@ class Timed:
 
     @property
     def ms_per_step(self):
+        """Mean wall time of one ``step`` call, in ms (NaN before the first call)."""
         return 1e3 * float(np.mean(self.times)) if self.times else float("nan")
 
 
@@ -631,11 +836,17 @@ def compare_controllers(plant, controllers, reference, steps, x0, u0=0.0, y_min=
     Parameters
     ----------
     plant : Model or callable
+        The plant, ``plant(x, u, k)`` or a model (see :func:`nmpc_teach.simulate`).
     controllers : dict of str to controller
+        Name -> a controller with the ``step`` protocol (``NMPC``, ``LinearMPC``).
     reference : callable or array_like
+        ``r(k)`` (see :func:`nmpc_teach.simulate`).
     steps : int
+        Length of each run.
     x0 : array_like
+        Initial state.
     u0 : float
+        Initial input ``u(−1)``.
     y_min, y_max, u_min, u_max : float or None
         The bounds whose violation is reported.
     start : int
@@ -693,6 +904,21 @@ def example1_comparison(steps, theta0=2.0, amplitude=4.0, Hp=20, Hu=2, Q=1000.0,
     :func:`~nmpc_teach.examples.closed_loop_spectral_radius`), so nobody tracks anything in a
     short run. The weights are the paper's.
 
+    Parameters
+    ----------
+    steps : int
+        Length of each run (``ts = 0.01``: 100 steps a second).
+    theta0 : float
+        The link angle of the rest state and of the linear MPC's operating point, rad.
+    amplitude : float
+        The square wave's amplitude (plateaus at ``theta0 ± amplitude/8``).
+    Hp, Hu : int
+        Horizons.
+    Q, R : float
+        The weights of eq. (7) (scalars times the identity).
+    ftol : float
+        python-control's SLSQP tolerance.
+
     Returns
     -------
     rows, results : see :func:`compare_controllers`
@@ -714,6 +940,24 @@ def example2_comparison(steps, case="output", y_op=0.5, amplitude=1.0, Hp=3, Hu=
     the paper's settings of ``case`` (:func:`~nmpc_teach.examples.ge_li_lee_settings`), the
     reference ``amplitude · y_d(k)`` and ``x(0) = (0.1, 0.1)``.
 
+    Parameters
+    ----------
+    steps : int
+        Length of each run.
+    case : {"unconstrained", "output", "input"}
+        Fig. 4, Fig. 5a or Fig. 5b's bounds.
+    y_op : float
+        The output of the equilibrium at which the second linear MPC is linearised.
+    amplitude : float
+        The reference is ``amplitude · y_d(k)``.
+    Hp, Hu : int
+        Horizons.
+    ftol : float
+        python-control's SLSQP tolerance.
+    plant : callable, optional
+        Another plant (e.g. :func:`~nmpc_teach.examples.ge_li_lee_plant`); default the
+        model (15) itself.
+
     Returns
     -------
     rows, results : see :func:`compare_controllers`
@@ -731,7 +975,18 @@ def example2_comparison(steps, case="output", y_op=0.5, amplitude=1.0, Hp=3, Hu=
 
 
 def format_table(rows_by_example):
-    """The comparison as a fixed-width text table: ``{example: rows}`` -> str."""
+    """The comparison as a fixed-width text table.
+
+    Parameters
+    ----------
+    rows_by_example : dict of str to list of dict
+        Example name -> the ``rows`` of :func:`compare_controllers`.
+
+    Returns
+    -------
+    str
+        One line per example and controller.
+    """
     head = (f"{'example':<26s}{'controller':<20s}{'rms err':>9s}{'max err':>9s}{'y viol':>9s}"
             f"{'u viol':>8s}{'failed':>7s}{'ms/step':>9s}")
     lines = [head, "-" * len(head)]
