@@ -56,6 +56,11 @@ def ge_li_lee_model():
 
     ``f̂_1 = 1.4 x_1²/(1+x_1²)``, ``ĝ_1 = 0.3`` (channel ``x_2``),
     ``f̂_2 = x_1/(1+x_1²+x_2²)``, ``ĝ_2 = 1`` (channel ``u``), ``y = x_2``.
+
+    Returns
+    -------
+    StrictFeedbackModel
+        With the analytic Jacobian of (15).
     """
     return StrictFeedbackModel(_f_hat, _g_hat, [0.0, 1.0], jacobian=_jacobian,
                                name="Ge-Li-Lee model (15)")
@@ -104,18 +109,56 @@ class GeLiLeePlant:
             raise ValueError(f"product_factor must be a bool, got {self.product_factor!r}")
 
     def multipliers(self, x):
-        """The multiplicative factors ``(M1, M2)`` at the state ``x``."""
+        """The multiplicative factors ``(M1, M2)`` at the state ``x``.
+
+        Parameters
+        ----------
+        x : array_like, shape (2,)
+            The state ``x(k)``.
+
+        Returns
+        -------
+        M1, M2 : float
+            The factors of ``f̂1`` and ``f̂2`` (see the class docstring).
+        """
         x1, x2 = as_state(x, 2, "x")
         m1 = 1.0 + self.blend * (self.sin_factor * np.sin(x1) - 1.0)
         m2 = 1.0 + self.blend * (x1 * x2 - 1.0) if self.product_factor else 1.0
         return m1, m2
 
     def disturbance(self, x, k):
-        """The additive term ``a cos(ω k) cos(x1)`` (subtracted in row 1, added in row 2)."""
+        """The additive term ``a cos(ω k) cos(x1)`` (subtracted in row 1, added in row 2).
+
+        Parameters
+        ----------
+        x : array_like, shape (2,)
+            The state ``x(k)``.
+        k : int or float
+            The time step.
+
+        Returns
+        -------
+        float
+        """
         x1 = as_state(x, 2, "x")[0]
         return self.amplitude * np.cos(self.frequency * k) * np.cos(x1)
 
     def __call__(self, x, u, k):
+        """One step of the actual plant, ``x(k+1)``.
+
+        Parameters
+        ----------
+        x : array_like, shape (2,)
+            The state ``x(k)``.
+        u : float
+            The input ``u(k)``.
+        k : int
+            The time step (the additive terms vary with ``cos(ω k)``).
+
+        Returns
+        -------
+        ndarray, shape (2,)
+        """
         x = as_state(x, 2, "x")
         u = _as_scalar(u, "u")
         f1, f2 = _f_hat(x)
@@ -125,19 +168,64 @@ class GeLiLeePlant:
 
     def mismatch(self, x, u, k):
         """``plant(x, u, k) − model.step(x, u)``: the true ``Δf`` of Assumption 1
-        (here ``Δg = 0``: the plant's channel coefficients equal the model's)."""
+        (here ``Δg = 0``: the plant's channel coefficients equal the model's).
+
+        Parameters
+        ----------
+        x : array_like, shape (2,)
+            The state ``x(k)``.
+        u : float
+            The input ``u(k)``.
+        k : int
+            The time step.
+
+        Returns
+        -------
+        ndarray, shape (2,)
+            The difference to the model (15).
+        """
         return self(x, u, k) - ge_li_lee_model().step(x, u)
 
 
 def ge_li_lee_plant(sin_factor=4.0, product_factor=True, amplitude=0.1, frequency=0.05,
                     blend=1.0):
-    """The "actual plant" of Example 2 (defaults: as printed). See :class:`GeLiLeePlant`."""
+    """The "actual plant" of Example 2 (defaults: as printed). See :class:`GeLiLeePlant`.
+
+    Parameters
+    ----------
+    sin_factor : float
+        The factor in front of ``sin(x1(k))`` (printed: 4).
+    product_factor : bool
+        Multiply ``f̂2`` by ``x1(k) x2(k)`` as printed (a bool; ValueError otherwise).
+    amplitude : float
+        The amplitude of the ``cos(0.05k) cos(x1)`` terms (printed: 0.1).
+    frequency : float
+        Their frequency, rad/step (printed: 0.05).
+    blend : float
+        1: the printed multiplicative mismatch; 0: additive terms only.
+
+    Returns
+    -------
+    GeLiLeePlant
+        Callable as ``plant(x, u, k) -> x(k+1)``.
+    """
     return GeLiLeePlant(float(sin_factor), product_factor, float(amplitude),
                         float(frequency), float(blend))
 
 
 def ge_li_lee_reference(k):
-    """The reference of Example 2, ``y_d(k) = 0.5 sin(k/120) + 0.5 sin(k/60)``."""
+    """The reference of Example 2, ``y_d(k) = 0.5 sin(k/120) + 0.5 sin(k/60)``.
+
+    Parameters
+    ----------
+    k : int, float or array_like
+        The time step(s).
+
+    Returns
+    -------
+    float or ndarray
+        ``y_d(k)``, of the shape of ``k``.
+    """
     return 0.5 * np.sin(k / 120.0) + 0.5 * np.sin(k / 60.0)
 
 
@@ -192,7 +280,7 @@ def innovation_ratio(residuals, row=-1):
     residuals : array_like, shape (n, m)
         Residuals ``x(k) − model.step(x(k−1), u(k−1))`` (NaN rows are dropped).
     row : int
-        The row.
+        The state row (default ``-1``: ``x_2``, the output).
 
     Returns
     -------
@@ -220,7 +308,15 @@ def run_example2(plant=None, case="unconstrained", correct=True, steps=1500, sta
         Use Section IV's correction from step ``start`` on. Without it a correction
         object is still attached with ``start`` beyond the run, so that the model
         residuals are recorded while the nominal model (15) is used throughout.
-    steps, start, Hh, bias_only : see :class:`~nmpc_teach.PastInformationCorrection`
+    steps : int
+        Length of the run.
+    start : int
+        The step from which the correction is used (Example 2: 500).
+    Hh : int
+        The past-information horizon of Section IV (see
+        :class:`~nmpc_teach.PastInformationCorrection`).
+    bias_only : bool
+        Fit ``Δf`` only (``Δg = 0``).
     soft_output : bool
         Soft output bounds (case "output"); default hard, as in the paper, with the
         per-step status recorded.
@@ -299,6 +395,19 @@ def compare_correction(plant=None, case="unconstrained", steps=1500, start=500, 
                        bias_only=False, soft_output=False, **correction_kw):
     """Run a case with and without the correction; return both metrics and runs.
 
+    Parameters
+    ----------
+    plant : callable, optional
+        The actual plant (default: the printed one).
+    case : {"unconstrained", "output", "input"}
+        Fig. 4, Fig. 5a, Fig. 5b.
+    steps, start, Hh : int
+        Run length, switch-on step and past horizon, as in :func:`run_example2`.
+    bias_only, soft_output : bool
+        As in :func:`run_example2`.
+    **correction_kw
+        Further arguments of :class:`~nmpc_teach.PastInformationCorrection`.
+
     Returns
     -------
     dict
@@ -338,7 +447,11 @@ def mismatch_study(plants=None, cases=("unconstrained", "output"), steps=1500, s
         label -> keyword arguments of :func:`ge_li_lee_plant` (default
         :data:`STUDY_PLANTS`).
     cases : sequence of str
-    steps, start, Hh, bias_only : as in :func:`run_example2`
+        The cases run for each plant (keys of :data:`CASES`).
+    steps, start, Hh : int
+        Run length, switch-on step and past horizon, as in :func:`run_example2`.
+    bias_only : bool
+        As in :func:`run_example2`.
 
     Returns
     -------
@@ -366,6 +479,17 @@ def mismatch_study(plants=None, cases=("unconstrained", "output"), steps=1500, s
 
 def horizon_study(plant=None, case="unconstrained", Hhs=(1, 2, 5, 20), steps=1500, start=500):
     """Hh = 1 against larger Hh, each with and without the bias-only variant.
+
+    Parameters
+    ----------
+    plant : callable, optional
+        The actual plant (default: the printed one).
+    case : {"unconstrained", "output", "input"}
+        Fig. 4, Fig. 5a, Fig. 5b.
+    Hhs : sequence of int
+        The past-information horizons ``H_h`` of Section IV to compare.
+    steps, start : int
+        Run length and switch-on step, as in :func:`run_example2`.
 
     Returns
     -------
@@ -425,6 +549,7 @@ def plot_case(axes, runs, case, start=500):
     runs : dict
         ``{"without": SimulationResult, "with": SimulationResult}``.
     case : str
+        A key of :data:`CASES`: its bounds are drawn as dashed lines.
     start : int
         The step at which the correction is switched on (a vertical line).
     """
@@ -463,7 +588,19 @@ TITLES = {"unconstrained": "Fig. 4: unconstrained",
 
 
 def format_table(metrics):
-    """The metrics of :func:`reproduce_fig4_fig5` as a plain-text table."""
+    """The metrics of :func:`reproduce_fig4_fig5` as a plain-text table.
+
+    Parameters
+    ----------
+    metrics : dict
+        ``{case: {"without": metrics, "with": metrics}}`` with the metrics of
+        :func:`run_metrics`.
+
+    Returns
+    -------
+    str
+        One line per case and run.
+    """
     cols = ["rms_before", "rms_after", "max_before", "max_after", "y_violation_before",
             "y_violation_after", "u_min", "u_max", "steps_not_ok", "guarded", "x1_max_abs"]
     head = f"{'case':14s}{'run':9s}" + "".join(f"{c:>19s}" for c in cols)
@@ -494,7 +631,10 @@ def reproduce_fig4_fig5(out_dir=None, fast=False, plant=None, Hh=1, bias_only=Fa
         Short runs (300 steps, correction from 100) with the same code paths.
     plant : callable, optional
         Another actual plant (default: as printed).
-    Hh, bias_only : see :class:`~nmpc_teach.PastInformationCorrection`
+    Hh : int
+        The past-information horizon of Section IV (paper: 1).
+    bias_only : bool
+        Fit ``Δf`` only (``Δg = 0``).
     soft_output : bool
         Soft output bounds in the Fig. 5a case. Default: hard, as printed; steps whose
         QP is infeasible hold the input and are counted in ``steps_not_ok``.
