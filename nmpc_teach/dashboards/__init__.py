@@ -27,14 +27,48 @@ __all__ = ["Dashboard", "control_extremes", "slider", "int_slider", "plain_text"
 
 
 def slider(value, min, max, step, description, readout_format=".3g"):
-    """A FloatSlider with ``continuous_update=False`` (simulations run on release)."""
+    """A FloatSlider with ``continuous_update=False`` (simulations run on release).
+
+    Parameters
+    ----------
+    value : float
+        The initial value.
+    min, max : float
+        The ends of the range.
+    step : float
+        The slider's step.
+    description : str
+        The label shown next to the slider.
+    readout_format : str
+        The format of the shown value.
+
+    Returns
+    -------
+    ipywidgets.FloatSlider
+    """
     return widgets.FloatSlider(value=value, min=min, max=max, step=step, description=description,
                                continuous_update=False, readout_format=readout_format,
                                style={"description_width": "initial"})
 
 
 def int_slider(value, min, max, description, step=1):
-    """An IntSlider with ``continuous_update=False``."""
+    """An IntSlider with ``continuous_update=False``.
+
+    Parameters
+    ----------
+    value : int
+        The initial value.
+    min, max : int
+        The ends of the range.
+    description : str
+        The label shown next to the slider.
+    step : int
+        The slider's step.
+
+    Returns
+    -------
+    ipywidgets.IntSlider
+    """
     return widgets.IntSlider(value=value, min=min, max=max, step=step, description=description,
                              continuous_update=False, style={"description_width": "initial"})
 
@@ -52,6 +86,8 @@ class Dashboard:
         Figure size in inches.
     dpi : int
         Resolution of the rendered PNG.
+    **subplot_kw
+        Passed to ``Figure.subplots`` (e.g. ``sharex=True``, ``gridspec_kw``).
 
     Subclasses implement ``draw(**values) -> str``: clear and redraw ``self.axes``,
     return a short HTML/text summary of the computed numbers.
@@ -79,18 +115,47 @@ class Dashboard:
 
     # -- to be written by subclasses ---------------------------------------------------
     def draw(self, **values):  # pragma: no cover - abstract
+        """Redraw ``self.axes`` (already cleared) for the given control values.
+
+        Implemented by each subclass; called by :meth:`update`.
+
+        Parameters
+        ----------
+        **values
+            One keyword per control: its name in ``self.controls`` and its value.
+
+        Returns
+        -------
+        str
+            A short HTML/text summary of the numbers computed for the figure.
+        """
         raise NotImplementedError
 
     # -- the callback ------------------------------------------------------------------
     def values(self):
-        """The controls' current values."""
+        """The controls' current values.
+
+        Returns
+        -------
+        dict of str to object
+            Control name -> its widget's ``value``.
+        """
         return {name: w.value for name, w in self.controls.items()}
 
     def update(self, **values):
         """Redraw for the given control values (missing ones: the controls' values).
 
-        Returns the summary as plain text (the widget shows it as HTML, ``self.summary``).
-        Unknown names raise ``ValueError``.
+        The slider callback. Unknown names raise ``ValueError``.
+
+        Parameters
+        ----------
+        **values
+            Control name -> value; names not given take the control's current value.
+
+        Returns
+        -------
+        str
+            The summary as plain text (the widget shows it as HTML, ``self.summary``).
         """
         unknown = set(values) - set(self.controls)
         if unknown:
@@ -110,7 +175,18 @@ class Dashboard:
 
     def run_full(self, progress=False):
         """Redraw once at full length (the attributes of ``full_run``), then return to the
-        short window. ``progress`` shows a tqdm progress bar. Returns the summary text."""
+        short window.
+
+        Parameters
+        ----------
+        progress : bool
+            Show a tqdm progress bar.
+
+        Returns
+        -------
+        str
+            The summary as plain text (as :meth:`update`).
+        """
         if not self.full_run:
             raise ValueError(f"{type(self).__name__} has no full-length run")
         saved = {name: getattr(self, name) for name in self.full_run}
@@ -143,7 +219,14 @@ class Dashboard:
         return [widgets.HBox([button, out])]
 
     def widget(self):
-        """The dashboard as one widget; the first draw happens here, outside any callback."""
+        """The dashboard as one widget; the first draw happens here, outside any callback.
+
+        Returns
+        -------
+        ipywidgets.VBox
+            The controls (three a row), the full-run button if any, the figure and the
+            summary; built once and reused.
+        """
         if self._box is None:
             self.update()
             for w in self.controls.values():
@@ -160,7 +243,18 @@ class Dashboard:
 
 
 def plain_text(markup):
-    """The text of a small HTML summary: ``<br>`` as a new line, other tags dropped."""
+    """The text of a small HTML summary: ``<br>`` as a new line, other tags dropped.
+
+    Parameters
+    ----------
+    markup : str
+        The HTML of a dashboard's summary.
+
+    Returns
+    -------
+    str
+        The text, HTML entities unescaped.
+    """
     text = re.sub(r"<br\s*/?>", "\n", markup, flags=re.I)
     return html.unescape(re.sub(r"<[^>]+>", "", text))
 
@@ -185,6 +279,17 @@ def control_extremes(dashboard):
     their defaults, and all controls at their low ends and at their high ends together.
 
     Used by the tests to call every slider callback at the ends of its range.
+
+    Parameters
+    ----------
+    dashboard : Dashboard
+        The dashboard whose ``controls`` are varied: a slider's ends are its ``min`` and
+        ``max``, a dropdown's every option, a checkbox's ``False`` and ``True``.
+
+    Yields
+    ------
+    dict of str to object
+        Control values for :meth:`Dashboard.update`.
     """
     defaults = dashboard.values()
     ends = {name: _ends(w) for name, w in dashboard.controls.items()}
