@@ -24,12 +24,39 @@ __all__ = ["known_mismatch_plant", "known_mismatch_run", "demo_reference", "Corr
 
 def demo_reference(k):
     """The demo's reference: ``0.4 sin(k/8) + 0.2 sin(k/3)`` (it moves the input enough
-    for ``H_h ≥ 2`` to tell ``Δf`` from ``Δg``)."""
+    for ``H_h ≥ 2`` to tell ``Δf`` from ``Δg``).
+
+    Parameters
+    ----------
+    k : int, float or array_like
+        The time step(s).
+
+    Returns
+    -------
+    float or ndarray
+        ``r(k)``, of the shape of ``k``.
+    """
     return 0.4 * np.sin(k / 8.0) + 0.2 * np.sin(k / 3.0)
 
 
 def known_mismatch_plant(df2=0.1, dg2=-0.3, df1=0.05, dg1=0.0):
-    """Model (15) with constant, known corrections: ``f_i = f̂_i + Δf_i``, ``g_i = ĝ_i + Δg_i``."""
+    """Model (15) with constant, known corrections: ``f_i = f̂_i + Δf_i``, ``g_i = ĝ_i + Δg_i``.
+
+    The mismatch of Assumption 1 with constant ``Δf``, ``Δg`` (built by
+    :meth:`~nmpc_teach.Model.corrected`), which Section IV's estimate must recover.
+
+    Parameters
+    ----------
+    df2, dg2 : float
+        ``Δf_2`` and ``Δg_2`` of the output row ``x_2``.
+    df1, dg1 : float
+        ``Δf_1`` and ``Δg_1`` of the row ``x_1``.
+
+    Returns
+    -------
+    Model
+        Usable as the plant of :func:`~nmpc_teach.simulate`.
+    """
     return ge_li_lee_model().corrected([df1, df2], [dg1, dg2])
 
 

@@ -50,7 +50,22 @@ class Example2Dashboard(Dashboard):
         super().__init__(controls, nrows=2, ncols=1, figsize=(8, 5.5), sharex=True)
 
     def baseline(self, plant, case):
-        """The run without correction (it depends on the plant, the case and the window only: cached)."""
+        """The run without correction (it depends on the plant, the case and the window only: cached).
+
+        Parameters
+        ----------
+        plant : GeLiLeePlant
+            The actual plant (hashable: the cache key).
+        case : {"unconstrained", "output", "input"}
+            Fig. 4, Fig. 5a, Fig. 5b.
+
+        Returns
+        -------
+        res : SimulationResult
+            The uncorrected run over ``self.steps``.
+        metrics : dict
+            Its :func:`~nmpc_teach.examples.run_metrics` with ``self.start``.
+        """
         key = (plant, case, self.steps, self.start)
         if key not in self._baseline:
             if len(self._baseline) > 32:

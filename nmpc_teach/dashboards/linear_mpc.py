@@ -42,6 +42,7 @@ def run_window(y_op=0.5, amplitude=1.0, k0=30, Hp=3, Hu=2, bounds=True, steps=WI
     bounds : bool
         Add Fig. 5a's output bounds ``−0.1 ≤ y ≤ 0.5``.
     steps : int
+        Length of the window.
     ftol : float
         python-control's SLSQP tolerance.
 
@@ -73,7 +74,16 @@ def run_window(y_op=0.5, amplitude=1.0, k0=30, Hp=3, Hu=2, bounds=True, steps=WI
 
 
 class LinearMPCDashboard(Dashboard):
-    """Output and input of both controllers over a short window of Example 2."""
+    """Output and input of both controllers over a short window of Example 2.
+
+    Sliders: the linearisation point ``y_op``, the reference amplitude, the window start
+    ``k0``, ``Hp``, ``Hu`` and Fig. 5a's output bounds on/off (see :func:`run_window`).
+
+    Parameters
+    ----------
+    steps : int
+        Length of the window each redraw runs (python-control costs ms a step).
+    """
 
     def __init__(self, steps=WINDOW):
         self.steps = int(steps)

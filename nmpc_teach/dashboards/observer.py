@@ -29,6 +29,10 @@ def small_strict_feedback():
     ``x1+ = 0.9 x1 + 0.15 sin x2 + (0.3 + 0.1 cos x1) x2``,
     ``x2+ = 0.8 x2 − 0.1 sin(x1) x3²/(1 + x3²) + (0.4 + 0.1 sin² x3) x3``,
     ``x3+ = 0.7 x3 + 0.1 tanh x1 + 0.5 u``.
+
+    Returns
+    -------
+    StrictFeedbackModel
     """
     def f(x):
         return np.array([0.9 * x[0] + 0.15 * np.sin(x[1]),
@@ -46,6 +50,26 @@ def open_loop_run(system="small", steps=200, ts=0.01):
 
     ``"small"``: from ``[1, −0.5, 1]`` with ``u = 0.5 sin(0.07k) + 0.25 cos(0.023k)``;
     ``"robot"``: from the rest state at 1.2 rad, torque ``u_eq + 0.3 sin(2π 0.5 t)``.
+
+    Parameters
+    ----------
+    system : {"small", "robot"}
+        :func:`small_strict_feedback` or the robot (14) of Example 1.
+    steps : int
+        Length of the run.
+    ts : float
+        The robot's sampling period, s (unused for ``"small"``).
+
+    Returns
+    -------
+    model : Model
+        The system.
+    states : ndarray, shape (steps, m)
+        ``x(0) ... x(steps−1)``.
+    outputs : ndarray, shape (steps,)
+        ``y(k) = C x(k)``.
+    inputs : ndarray, shape (steps,)
+        ``u(k)``.
     """
     if system not in SYSTEMS:
         raise ValueError(f"system must be one of {SYSTEMS}, got {system!r}")
@@ -68,11 +92,36 @@ def open_loop_run(system="small", steps=200, ts=0.01):
 
 def observer_study(system="small", iterations=2, N=None, noise=0.0, initial_guess=0.1,
                    warm_start=False, steps=200, seed=0, ts=0.01):
-    """Run the observer on a recorded run; return a dict of arrays and numbers.
+    """Run the Newton observer (12)-(13) on a recorded run; return arrays and numbers.
 
-    Keys: ``t`` (steps), ``error`` (steps x m, NaN in start-up), ``x`` (true states),
-    ``observer``, ``max_error`` (per state, after start-up), ``residuals`` (of the last
-    update, per iteration), ``condition`` (median over updates), ``statuses``.
+    Parameters
+    ----------
+    system : {"small", "robot"}
+        The recorded system (:func:`open_loop_run`).
+    iterations : int
+        Newton iterations per update (eq. 13).
+    N : int, optional
+        The window length of eq. (12) (default: the observer's, ``m``).
+    noise : float
+        Standard deviation of Gaussian noise added to the outputs (0: none).
+    initial_guess : float
+        The observer's initial estimate (in every entry).
+    warm_start : bool
+        Start each update's Newton iteration from the previous estimate propagated.
+    steps : int
+        Length of the run.
+    seed : int
+        Seed of the noise.
+    ts : float
+        The robot's sampling period, s.
+
+    Returns
+    -------
+    dict
+        ``t`` (steps), ``error`` (steps x m, NaN in start-up), ``x`` (true states),
+        ``observer`` (the :class:`~nmpc_teach.NewtonObserver`), ``max_error`` (per
+        state, after start-up), ``residuals`` (of the last update, per iteration),
+        ``condition`` (median over updates), ``statuses`` (the distinct statuses).
     """
     model, xs, ys, u = open_loop_run(system, steps, ts)
     rng = np.random.default_rng(seed)

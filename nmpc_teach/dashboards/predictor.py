@@ -51,8 +51,11 @@ def accuracy_table(model, x, u_prev, Hp, Hu, scale=1.0, samples=20, seed=0):
     Parameters
     ----------
     model : Model
+        The prediction model (and the simulated system).
     x : array_like (m,)
+        The state ``x(k)``.
     u_prev : float
+        ``u(k−1)``.
     Hp, Hu : int
         Horizons, ``1 ≤ Hu ≤ Hp``.
     scale : float
@@ -78,6 +81,21 @@ def scale_study(model, x, u_prev, Hp, Hu, scales=(0.01, 0.1, 1.0), samples=20, s
     the trajectory, so its error shrinks like the scale; the linearized Ω is, so its
     error shrinks like the scale squared (as does the non-affinity).
 
+    Parameters
+    ----------
+    model : Model
+        The prediction model (and the simulated system).
+    x : array_like (m,)
+        The state ``x(k)``.
+    u_prev : float
+        ``u(k−1)``.
+    Hp, Hu : int
+        Horizons, ``1 ≤ Hu ≤ Hp``.
+    scales : sequence of float
+        The ΔU scales (ΔU drawn from ``[-scale, scale]^Hu``).
+    samples, seed : int
+        Number of random ΔU per scale and the seed.
+
     Returns
     -------
     dict of str to ndarray
@@ -92,12 +110,36 @@ def scale_study(model, x, u_prev, Hp, Hu, scales=(0.01, 0.1, 1.0), samples=20, s
 
 
 def example_dU(Hu, scale):
-    """The ΔU drawn in the dashboard: ``scale · (1, −½, ¼, …)`` — a move and its unwinding."""
+    """The ΔU drawn in the dashboard: ``scale · (1, −½, ¼, …)`` — a move and its unwinding.
+
+    Parameters
+    ----------
+    Hu : int
+        The number of moves.
+    scale : float
+        The first move.
+
+    Returns
+    -------
+    ndarray (Hu,)
+    """
     return float(scale) * (-0.5) ** np.arange(int(Hu))
 
 
 def state_for(model, x1, x2):
-    """A state of ``model.m`` entries whose first two are ``x1, x2`` (the rest 0)."""
+    """A state of ``model.m`` entries whose first two are ``x1, x2`` (the rest 0).
+
+    Parameters
+    ----------
+    model : Model
+        Supplies the number of states ``m``.
+    x1, x2 : float
+        The first two entries (``x2`` is dropped when ``m = 1``).
+
+    Returns
+    -------
+    ndarray (m,)
+    """
     x = np.zeros(model.m)
     x[0] = x1
     if model.m > 1:
@@ -109,8 +151,17 @@ def fixed_layout(fig, axes, **pars):
     """Replace the figure's constrained layout by fixed subplot parameters.
 
     The constrained-layout pass roughly doubles the time of each redraw; a dashboard's
-    axes do not change, so fixed margins (``left``, ``right``, ``bottom``, ``top``,
-    ``wspace``, ``hspace`` as in ``Figure.subplots_adjust``) are enough.
+    axes do not change, so fixed margins are enough.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The dashboard's figure.
+    axes : sequence of matplotlib Axes
+        Its axes, placed again on the fixed grid.
+    **pars
+        ``left``, ``right``, ``bottom``, ``top``, ``wspace``, ``hspace`` as in
+        ``Figure.subplots_adjust``.
     """
     fig.set_layout_engine("none")
     fig.subplotpars.update(**pars)
@@ -125,6 +176,13 @@ class PredictorDashboard(Dashboard):
     state entries, ``u(k−1)`` and the method. Left: the simulated output for
     :func:`example_dU`, the prediction for the same ΔU and the nominal ``CΨ``. Right, on a
     log axis: :func:`accuracy_table` per step.
+
+    Parameters
+    ----------
+    system : str
+        The initial system, a key of :data:`~nmpc_teach.systems.TEACHING_SYSTEMS`.
+    samples : int
+        Random ΔU per accuracy measurement.
     """
 
     def __init__(self, system="form (2), nonlinear in x_{m-1}", samples=20):

@@ -51,6 +51,16 @@ def constraint_labels(settings: MPCSettings):
     The rows are (8) on ``u(k) ... u(k+Hu−1)``, then (9) on ``y(k+1) ... y(k+Hp)``, then
     (10) on ``Δu(k) ... Δu(k+Hu−1)``, each element's lower bound before its upper one
     (:func:`nmpc_teach.qp.stacked_constraints`).
+
+    Parameters
+    ----------
+    settings : MPCSettings
+        Horizons and bounds.
+
+    Returns
+    -------
+    list of str
+        E.g. ``"u(k+0) ≤ 1"``, ``"y(k+1) ≥ -1"``, ``"Δu(k+1) ≤ 0.8"``.
     """
     s = settings
     u = _side_labels(s.Hu, s.u_min, s.u_max, lambda i, op, v: f"u(k+{i}) {op} {v:g}")
@@ -65,8 +75,11 @@ def feasible_polygon(A, b, box):
     Parameters
     ----------
     A : ndarray (r, 2)
+        The inequality rows.
     b : ndarray (r,)
+        Their right-hand sides.
     box : tuple (xmin, xmax, ymin, ymax)
+        The clipping box.
 
     Returns
     -------
@@ -152,7 +165,9 @@ class PlaneSolution:
     Attributes
     ----------
     settings : MPCSettings
+        The settings solved for.
     prediction : Prediction
+        ``Ψ``, ``Ω`` of eq. (5)-(6) at the state.
     data : QPData
         The explicit QP (7) + (11) (with slacks when ``soft_output``).
     A, b : ndarray
@@ -166,6 +181,7 @@ class PlaneSolution:
     dU_check : ndarray or None
         The independent solution: enumeration of the hard QP, or DAQP on the soft one.
     check_name : str
+        How ``dU_check`` was computed.
     active : list of str
         The labels of the rows of (11) active at the cvxpy optimum (within 1e-7).
     hard_feasible : bool
@@ -190,7 +206,17 @@ class PlaneSolution:
 
     def backend_difference(self, name):
         """``max |ΔU_cvxpy − ΔU_name|`` for another backend (NaN if either failed, 0 if both
-        failed: then both held the input)."""
+        failed: then both held the input).
+
+        Parameters
+        ----------
+        name : str
+            A key of ``others`` (a backend of :func:`available_backends`).
+
+        Returns
+        -------
+        float
+        """
         other = self.others[name]
         if not self.step.ok and not other.ok:
             return 0.0
@@ -213,11 +239,15 @@ def plane_solution(model, settings: MPCSettings, x, u_prev, reference, controlle
     Parameters
     ----------
     model : Model
+        The prediction model.
     settings : MPCSettings
         Must have ``Hu = 2`` for the plane picture (any Hu works here).
     x : array_like (m,)
+        The state ``x(k)``.
     u_prev : float
+        ``u(k−1)``.
     reference : float or array_like (Hp,)
+        ``r(k+1) ... r(k+Hp)``; a float is held over the horizon.
     controller : NMPC, optional
         A controller built for these settings, solving with cvxpy (built here when
         omitted).
@@ -257,7 +287,19 @@ def plane_solution(model, settings: MPCSettings, x, u_prev, reference, controlle
 
 
 def default_plane_settings(Hp=5, **changes):
-    """The settings the dashboard starts from (Hu = 2; bounds on u, Δu and y)."""
+    """The settings the dashboard starts from (Hu = 2; bounds on u, Δu and y).
+
+    Parameters
+    ----------
+    Hp : int
+        Prediction horizon.
+    **changes
+        Any other field of :class:`~nmpc_teach.MPCSettings`, replacing the default.
+
+    Returns
+    -------
+    MPCSettings
+    """
     base = dict(Hp=Hp, Hu=2, Q=1.0, R=0.1, u_min=-1.0, u_max=1.0, du_min=-0.8, du_max=0.8,
                 y_min=-1.0, y_max=1.2)
     base.update(changes)
@@ -307,7 +349,25 @@ class QPPlaneDashboard(Dashboard):
         self.last = None
 
     def settings_for(self, u_max, du_max, y_min, y_max, Q, R, Hp, soft):
-        """The :class:`MPCSettings` of one control setting (a ValueError if y_min > y_max)."""
+        """The :class:`MPCSettings` of one control setting (a ValueError if y_min > y_max).
+
+        Parameters
+        ----------
+        u_max, du_max : float
+            Symmetric bounds ``|u| ≤ u_max`` (8) and ``|Δu| ≤ du_max`` (10).
+        y_min, y_max : float
+            Output bounds (9).
+        Q, R : float
+            The weights of eq. (7), times the identity.
+        Hp : int
+            Prediction horizon (``Hu = 2``).
+        soft : bool
+            Soft output constraints.
+
+        Returns
+        -------
+        MPCSettings
+        """
         return default_plane_settings(Hp=int(Hp), Q=Q, R=R, u_min=-u_max, u_max=u_max,
                                       du_min=-du_max, du_max=du_max, y_min=y_min, y_max=y_max,
                                       soft_output=bool(soft))
@@ -407,9 +467,11 @@ def plot_closed_loop(result, settings: MPCSettings, title=""):
     Parameters
     ----------
     result : SimulationResult
+        The run.
     settings : MPCSettings
         For the bounds drawn as dashed lines.
     title : str
+        The figure's title (none when empty).
 
     Returns
     -------
