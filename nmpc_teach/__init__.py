@@ -9,7 +9,7 @@ The closed loop, as data flows through it (see ``simulate``)::
 Public API
 ----------
 Models: ``Model``, ``LinearModel``, ``StrictFeedbackModel``.
-Predictor: ``predict``, ``Prediction``, ``prediction_error``, ``nonaffinity``.
+Predictor: ``predict``, ``Prediction``, ``input_map`` (eq. 3-4), ``prediction_error``, ``nonaffinity``.
 QP: ``MPCSettings``, ``NMPC``, ``StepResult``; the explicit matrices in ``nmpc_teach.qp``.
 Closed loop: ``simulate``, ``SimulationResult``, ``fast_mode``.
 Section III: ``NewtonObserver``. Section IV: ``PastInformationCorrection``.
