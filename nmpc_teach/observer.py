@@ -405,29 +405,30 @@ class NewtonObserver:
         r = Y - Hv
         residuals = [math.sqrt(r.dot(r))]          # ‖r‖_2, as numpy.linalg.norm computes it
         status, cond, rank, done = "ok", float("nan"), m, 0
-        for it in range(iterations):
-            if self.tol > 0 and residuals[-1] < self.tol:
-                status = "converged"
-                break
-            if not _all_finite(J):
-                status = "diverged"
-                break
-            step, rank, sv = _lstsq(J, r, self.rcond)
-            cond = float(sv[0] / sv[-1]) if sv[-1] > 0 else float("inf")
-            if rank < m:
-                status = "singular"
-            x_new = x + step
-            if not _all_finite(x_new):
-                status = "diverged"
-                break
-            with np.errstate(over="ignore", invalid="ignore"):
-                Hn, xs_new, J_new = self._evaluate(x_new, inputs, it < iterations - 1)
-            if not (_all_finite(Hn) and _all_finite(xs_new)):
-                status = "diverged"
-                break
-            x, r, xs, J = x_new, Y - Hn, xs_new, J_new
-            residuals.append(math.sqrt(r.dot(r)))
-            done += 1
+        if iterations:
+            with np.errstate(over="ignore", invalid="ignore"):    # a diverging step is recorded
+                for it in range(iterations):
+                    if self.tol > 0 and residuals[-1] < self.tol:
+                        status = "converged"
+                        break
+                    if not _all_finite(J):
+                        status = "diverged"
+                        break
+                    step, rank, sv = _lstsq(J, r, self.rcond)
+                    cond = float(sv[0] / sv[-1]) if sv[-1] > 0 else float("inf")
+                    if rank < m:
+                        status = "singular"
+                    x_new = x + step
+                    if not _all_finite(x_new):
+                        status = "diverged"
+                        break
+                    Hn, xs_new, J_new = self._evaluate(x_new, inputs, it < iterations - 1)
+                    if not (_all_finite(Hn) and _all_finite(xs_new)):
+                        status = "diverged"
+                        break
+                    x, r, xs, J = x_new, Y - Hn, xs_new, J_new
+                    residuals.append(math.sqrt(r.dot(r)))
+                    done += 1
         return x, ObserverRecord(residuals[-1], tuple(residuals), cond, rank, status, done), xs
 
     def update(self, y, u_prev):
