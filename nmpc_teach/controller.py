@@ -37,7 +37,30 @@ BACKENDS = ("daqp", "cvxpy")
 
 
 def psd_factor(W):
-    """A matrix ``L`` with ``L'L = W`` for a symmetric PSD ``W`` (via eigh)."""
+    """A matrix ``L`` with ``L'L = W`` for a symmetric PSD ``W`` (via eigh).
+
+    :class:`NMPC` writes the weighted norms of eq. (7) as ``‖L_Q e‖²`` and ``‖L_R ΔU‖²``
+    with ``L_Q = psd_factor(Q)`` and ``L_R = psd_factor(R)``, which keeps the problem DPP.
+
+    Parameters
+    ----------
+    W : ndarray (n, n)
+        Symmetric positive semidefinite (e.g. ``Q`` or ``R`` of eq. 7). Slightly
+        negative eigenvalues from rounding are clipped to zero.
+
+    Returns
+    -------
+    L : ndarray (n, n)
+        ``sqrt(Λ) V'`` for ``W = V Λ V'``, so that ``L'L = W``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> W = np.array([[2.0, 1.0], [1.0, 2.0]])
+    >>> L = psd_factor(W)
+    >>> bool(np.allclose(L.T @ L, W))
+    True
+    """
     w, V = np.linalg.eigh(W)
     return np.sqrt(np.clip(w, 0.0, None))[:, None] * V.T
 
@@ -142,10 +165,12 @@ class NMPC:
 
     @property
     def Hp(self):
+        """The prediction horizon ``Hp`` (``settings.Hp``): the length of Y in eq. (6)."""
         return self.settings.Hp
 
     @property
     def Hu(self):
+        """The control horizon ``Hu`` (``settings.Hu``): the length of ΔU in eqs. (3)-(5)."""
         return self.settings.Hu
 
     def reset(self):
@@ -192,7 +217,25 @@ class NMPC:
 
     # -- one step ----------------------------------------------------------------------
     def predict(self, x, u_prev, model=None):
-        """The prediction (5)-(6) at ``x(k)`` with this controller's horizons and method."""
+        """The prediction (5)-(6) at ``x(k)`` with this controller's horizons and method.
+
+        Parameters
+        ----------
+        x : array_like, shape (m,)
+            The state ``x(k)`` (``x̄_m(k)`` of eq. 1), measured or estimated.
+        u_prev : float
+            ``u(k−1)``, the input already applied (eq. 3).
+        model : Model, optional
+            Predict with this model instead of ``self.model`` (e.g. Section IV's
+            corrected model).
+
+        Returns
+        -------
+        Prediction
+            Ψ, Ω of eq. (5) and CΨ, CΩ of eq. (6), from
+            :func:`nmpc_teach.predict` with ``settings.Hp``, ``settings.Hu`` and
+            ``settings.method``.
+        """
         s = self.settings
         return predict(self.model if model is None else model, x, u_prev, s.Hp, s.Hu, s.method)
 
@@ -209,7 +252,30 @@ class NMPC:
         return r
 
     def solve(self, prediction: Prediction, u_prev, reference):
-        """Solve the QP for a given prediction. Returns ``(dU or None, slack, status)``."""
+        """Solve the QP (7) s.t. (8)-(10) for a given prediction, with this controller's backend.
+
+        Unlike :meth:`step`, this neither checks its arguments nor applies a move, a
+        plan or ``on_infeasible``.
+
+        Parameters
+        ----------
+        prediction : Prediction
+            ``CΨ`` and ``CΩ`` of eq. (6), e.g. from :meth:`predict`.
+        u_prev : float
+            ``u(k−1)``, which shifts the input constraint (8).
+        reference : ndarray (Hp,)
+            ``Υ = r(k+1) ... r(k+Hp)`` of eq. (7).
+
+        Returns
+        -------
+        dU : ndarray (Hu,) or None
+            The optimal ΔU; None when the QP was not solved.
+        slack : float
+            The largest output-constraint slack ε (0 with hard constraints or when not
+            solved).
+        status : str
+            ``"optimal"`` or the solver's status (cvxpy's strings).
+        """
         dU, eps, status = self._solve(prediction, u_prev, reference)
         if dU is None:
             return None, 0.0, status

@@ -66,6 +66,7 @@ def daqp_status(exitflag):
     Parameters
     ----------
     exitflag : int
+        DAQP's exit flag (1 optimal, -1 infeasible, -3 unbounded, ...).
 
     Returns
     -------
@@ -83,9 +84,13 @@ def constraint_violation(z, A, upper, lower=None, z_lower=None, z_upper=None):
     Parameters
     ----------
     z : ndarray (n,)
+        The point to check.
     A : ndarray (r, n)
+        The constraint rows.
     upper : ndarray (r,)
+        Upper bounds of ``A z``.
     lower, z_lower, z_upper : ndarray, optional
+        Lower bounds of ``A z`` (shape (r,)) and simple bounds on ``z`` (shape (n,)).
 
     Returns
     -------
@@ -131,8 +136,11 @@ def solve_daqp(P, q, A, upper, lower=None, primal_tol=DAQP_PRIMAL_TOL, feas_tol=
     P : ndarray (n, n)
         Symmetric positive (semi-)definite.
     q : ndarray (n,)
+        The linear term.
     A : ndarray (r, n)
+        The constraint rows.
     upper : ndarray (r,)
+        Upper bounds of ``A z``.
     lower : ndarray (r,), optional
         Default: no lower side.
     primal_tol : float
@@ -146,6 +154,8 @@ def solve_daqp(P, q, A, upper, lower=None, primal_tol=DAQP_PRIMAL_TOL, feas_tol=
     z : ndarray (n,) or None
         The minimiser, None unless the status is ``"optimal"``.
     status : str
+        cvxpy's status string (:func:`daqp_status`), or ``"solver_error: ..."`` when
+        DAQP says optimal but the point fails our feasibility check.
     """
     P = np.ascontiguousarray(P, dtype=float)
     q = np.ascontiguousarray(q, dtype=float).reshape(-1)
@@ -174,7 +184,25 @@ class FastQPData:
     ``lower ≤ A z ≤ upper``, with ``z = [ΔU; ε]``.
 
     ``bupper = [z_upper; upper]`` and ``blower = [z_lower; lower]`` are the vectors DAQP
-    takes (its first ``n`` entries are simple bounds).
+    takes (its first ``n`` entries are simple bounds). Built by :meth:`FastQP.data`.
+
+    Attributes
+    ----------
+    P : ndarray (n, n)
+        The Hessian: ``2(CΩ)'Q(CΩ) + 2R`` of eq. (7) in the ΔU block,
+        ``2 soft_quadratic I`` in the slack block.
+    f : ndarray (n,)
+        The linear term: ``2(CΩ)'Q(CΨ − Υ)`` of eq. (7), then ``soft_penalty`` per slack.
+    A : ndarray (r, n)
+        The general rows: the input rows of (8) (lower-triangular ones of eq. 3), then
+        the output rows ``CΩ`` of (9) (with ``±I`` on ε when soft).
+    bupper, blower : ndarray (n + r,)
+        Upper and lower bounds: the simple bounds on z (10) first, then those of the rows
+        of ``A`` (``±inf`` where there is no bound).
+    n_du : int
+        The number of ΔU entries (``Hu``).
+    n_slack : int
+        The number of slacks ε (``Hp`` with soft output constraints, else 0).
     """
 
     P: np.ndarray
@@ -187,22 +215,27 @@ class FastQPData:
 
     @property
     def n(self):
+        """The number of variables, ``n_du + n_slack`` (the length of z)."""
         return self.n_du + self.n_slack
 
     @property
     def upper(self):
+        """The upper bounds of the rows ``A z``, ``bupper[n:]``."""
         return self.bupper[self.n:]
 
     @property
     def lower(self):
+        """The lower bounds of the rows ``A z``, ``blower[n:]``."""
         return self.blower[self.n:]
 
     @property
     def z_upper(self):
+        """The simple upper bounds on z, ``bupper[:n]`` (Δu_max of (10), +inf on ε)."""
         return self.bupper[:self.n]
 
     @property
     def z_lower(self):
+        """The simple lower bounds on z, ``blower[:n]`` (Δu_min of (10), 0 on ε)."""
         return self.blower[:self.n]
 
 
@@ -234,6 +267,8 @@ class FastQP:
     Parameters
     ----------
     settings : MPCSettings
+        Horizons, weights and bounds; everything that does not change between steps is
+        built from them once.
     primal_tol : float
         DAQP's primal tolerance (default 1e-9: its own 1e-6 moves ΔU visibly).
     feas_tol : float
@@ -246,7 +281,7 @@ class FastQP:
     >>> model = nt.LinearModel([[1.0, 0.1], [0.0, 1.0]], [0.0, 0.1], [1.0, 0.0])
     >>> s = nt.MPCSettings(Hp=5, Hu=2, u_min=-1, u_max=1)
     >>> sol = FastQP(s).solve(nt.predict(model, [0.0, 0.0], 0.0, 5, 2), 0.0, np.ones(5))
-    >>> sol.status, abs(sol.dU[0]) <= 1
+    >>> sol.status, bool(abs(sol.dU[0]) <= 1)
     ('optimal', True)
     """
 
@@ -357,8 +392,11 @@ class FastQP:
         Parameters
         ----------
         prediction : Prediction
+            ``CΨ`` and ``CΩ`` of eq. (6).
         u_prev : float
+            ``u(k−1)``.
         reference : ndarray (Hp,)
+            Υ.
 
         Returns
         -------
