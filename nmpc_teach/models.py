@@ -51,6 +51,11 @@ def as_state(x, m, name="x"):
     name : str
         The name used in the error message.
 
+    Returns
+    -------
+    ndarray (m,)
+        ``x`` as floats (a scalar is accepted when ``m == 1``).
+
     Raises
     ------
     ValueError
@@ -116,19 +121,65 @@ class Model:
 
     # -- coefficients -----------------------------------------------------------------
     def f(self, x):
-        """The free term ``f(x)`` (length m)."""
+        """The free term ``f(x)`` (length m): the ``f_i`` of form (2).
+
+        Parameters
+        ----------
+        x : array_like, shape (m,)
+            The state ``x(k)``.
+
+        Returns
+        -------
+        ndarray (m,)
+        """
         return np.asarray(self._f(x), dtype=float).reshape(self.m)
 
     def G(self, x):
-        """The state coefficient ``G(x)`` (m x m)."""
+        """The state coefficient ``G(x)`` (m x m): ``g_1 … g_{m−1}`` of form (2) on the
+        superdiagonal, plus any linear coupling.
+
+        Parameters
+        ----------
+        x : array_like, shape (m,)
+            The state ``x(k)``.
+
+        Returns
+        -------
+        ndarray (m, m)
+        """
         return np.asarray(self._G(x), dtype=float).reshape(self.m, self.m)
 
     def b(self, x):
-        """The input coefficient ``b(x)`` (length m)."""
+        """The input coefficient ``b(x)`` (length m): ``g_m e_m`` for form (2).
+
+        Parameters
+        ----------
+        x : array_like, shape (m,)
+            The state ``x(k)``.
+
+        Returns
+        -------
+        ndarray (m,)
+        """
         return np.asarray(self._b(x), dtype=float).reshape(self.m)
 
     def coefficients(self, x):
-        """Return ``(f(x), G(x), b(x))`` at one state."""
+        """Return ``(f(x), G(x), b(x))`` at one state.
+
+        Parameters
+        ----------
+        x : array_like, shape (m,)
+            The state ``x(k)``.
+
+        Returns
+        -------
+        f : ndarray (m,)
+            The free term.
+        G : ndarray (m, m)
+            The state coefficient.
+        b : ndarray (m,)
+            The input coefficient.
+        """
         return self.f(x), self.G(x), self.b(x)
 
     def _coefficients(self, x):
@@ -156,18 +207,57 @@ class Model:
         return self.f(x) + self.G(x) @ x + self.b(x) * float(u)
 
     def output(self, x):
-        """The output ``y = C x`` (a float)."""
+        """The output ``y = C x`` (``y(k) = C_y x(k)`` of Sections II and IV).
+
+        Parameters
+        ----------
+        x : array_like, shape (m,)
+            The state.
+
+        Returns
+        -------
+        float
+        """
         return float(self.C @ np.asarray(x, dtype=float))
 
     def __call__(self, x, u, k=None):
-        """Plant protocol of :func:`nmpc_teach.simulate`: ``plant(x, u, k) -> x_next``."""
+        """Plant protocol of :func:`nmpc_teach.simulate`: ``plant(x, u, k) -> x_next``.
+
+        Parameters
+        ----------
+        x : array_like, shape (m,)
+            The state ``x(k)``.
+        u : float
+            The input ``u(k)``.
+        k : int, optional
+            The time step; ignored (the model is time-invariant).
+
+        Returns
+        -------
+        ndarray (m,)
+            ``x(k+1)``, as :meth:`step`.
+        """
         return self.step(x, u)
 
     def jacobian(self, x, u):
         """Jacobians of :meth:`step`: ``(dx+/dx (m x m), dx+/du (m,))``.
 
         Uses the analytic ``jacobian`` given to the constructor, else central finite
-        differences.
+        differences (step ``1e-6 · max(1, |argument|)``).
+
+        Parameters
+        ----------
+        x : array_like, shape (m,)
+            The state ``x(k)``.
+        u : float
+            The input ``u(k)``.
+
+        Returns
+        -------
+        A : ndarray (m, m)
+            ``∂x(k+1)/∂x(k)``.
+        B : ndarray (m,)
+            ``∂x(k+1)/∂u(k)``.
         """
         x = np.asarray(x, dtype=float)
         if self._jacobian is not None:
@@ -185,7 +275,23 @@ class Model:
 
     # -- Section IV ---------------------------------------------------------------------
     def channel(self, x, u):
-        """The channel of each row, ``[x_2, ..., x_m, u]`` (Section IV, matrix ``B_i``)."""
+        """The channel of each row, ``[x_2, ..., x_m, u]`` (Section IV, matrix ``B_i``).
+
+        Row ``i`` of form (2) multiplies its coefficient ``g_i`` by ``x_{i+1}`` (by ``u``
+        for ``i = m``); these are the second column of Section IV's ``B_i``.
+
+        Parameters
+        ----------
+        x : array_like, shape (m,)
+            The state ``x(k)``.
+        u : float
+            The input ``u(k)``.
+
+        Returns
+        -------
+        ndarray (m,)
+            ``[x_2(k), ..., x_m(k), u(k)]``.
+        """
         x = np.asarray(x, dtype=float)
         c = np.empty(self.m)
         c[:-1] = x[1:]
@@ -291,9 +397,13 @@ class LinearModel(Model):
     Parameters
     ----------
     A : array_like, shape (m, m)
+        The state matrix (the ``c_ij`` of Section II's linear systems).
     B : array_like, shape (m,) or (m, 1)
+        The input vector (the ``c_iu``).
     C : array_like, shape (m,) or (1, m)
+        The output row ``C_y``.
     name : str, optional
+        A label used in plots and messages.
 
     Notes
     -----
@@ -348,6 +458,7 @@ class StrictFeedbackModel(Model):
     jacobian : callable, optional
         Exact Jacobians of the step, see :class:`Model`.
     name : str, optional
+        A label used in plots and messages.
 
     Notes
     -----
@@ -382,7 +493,17 @@ class StrictFeedbackModel(Model):
         super().__init__(f, G, b, C, m=m, jacobian=jacobian, name=name)
 
     def g(self, x):
-        """The channel coefficients ``g_1(x) ... g_m(x)``."""
+        """The channel coefficients ``g_1(x) ... g_m(x)`` of form (2).
+
+        Parameters
+        ----------
+        x : array_like, shape (m,)
+            The state ``x(k)``.
+
+        Returns
+        -------
+        ndarray (m,)
+        """
         return np.asarray(self._gs(x), dtype=float).reshape(self.m)
 
     def _G_of(self, gv):
