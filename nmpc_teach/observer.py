@@ -250,14 +250,36 @@ class NewtonObserver:
 
     # -- eq. (12) ---------------------------------------------------------------------------
     def h(self, x):
-        """The output map ``h(x)`` as an array of length ``p``."""
+        """The output map ``h(x)`` of Section III as an array of length ``p``.
+
+        Parameters
+        ----------
+        x : array_like (m,)
+            A state.
+
+        Returns
+        -------
+        ndarray (p,)
+            ``[C x]`` for the default linear output, else ``output(x)``.
+        """
         if self._h is None:
             return np.array([self.model.C @ np.asarray(x, dtype=float)])
         return np.asarray(self._h(np.asarray(x, dtype=float)), dtype=float).reshape(-1)
 
     def dh(self, x):
         """``∂h/∂x`` at ``x`` (``p x m``): ``C``, the given ``output_jacobian``, or central
-        finite differences."""
+        finite differences.
+
+        Parameters
+        ----------
+        x : array_like (m,)
+            A state.
+
+        Returns
+        -------
+        ndarray (p, m)
+            The ``Dh(x_j)`` of the chain rule for ``∂H/∂x0`` (see the module docstring).
+        """
         m = self.model.m
         if self._h is None:
             return self.model.C.reshape(1, m)
@@ -272,7 +294,23 @@ class NewtonObserver:
         return D
 
     def window(self, x0, inputs):
-        """Run the model over the window: the states ``x(k−N+1) … x(k)`` (``N x m``)."""
+        """Run the model over the window: the states ``x(k−N+1) … x(k)`` (``N x m``).
+
+        This is the forward run that turns the Newton estimate of ``x(k−N+1)`` into
+        ``x̂(k)`` (the last equation of Section III).
+
+        Parameters
+        ----------
+        x0 : array_like (m,)
+            The state ``x(k−N+1)`` at the start of the window.
+        inputs : sequence of float
+            ``U_{N−1} = u(k−N+1) … u(k−1)``.
+
+        Returns
+        -------
+        ndarray (len(inputs)+1, m)
+            The states along the window, ``x0`` first.
+        """
         xs = np.empty((len(inputs) + 1, self.model.m))
         xs[0] = x0
         for j, u in enumerate(inputs):
@@ -280,7 +318,20 @@ class NewtonObserver:
         return xs
 
     def H(self, x0, inputs):
-        """``H(x0, U_{N−1})`` of eq. (12): the stacked outputs along the window."""
+        """``H(x0, U_{N−1})`` of eq. (12): the stacked outputs along the window.
+
+        Parameters
+        ----------
+        x0 : array_like (m,)
+            The state ``x(k−N+1)`` at the start of the window.
+        inputs : sequence of float
+            ``U_{N−1} = u(k−N+1) … u(k−1)``.
+
+        Returns
+        -------
+        ndarray ((len(inputs)+1)·p,)
+            ``[h(x(k−N+1)), …, h(x(k))]``, to be compared with ``Y_N``.
+        """
         return np.concatenate([self.h(x) for x in self.window(x0, inputs)])
 
     def jacobian_H(self, x0, inputs):
@@ -295,7 +346,8 @@ class NewtonObserver:
 
         Returns
         -------
-        ndarray (len(inputs)+1)·p x m
+        ndarray ((len(inputs)+1)·p, m)
+            The Jacobian inverted (pseudo-inverted) in eq. (13).
         """
         m = self.model.m
         x0 = np.asarray(x0, dtype=float)
@@ -381,7 +433,9 @@ class NewtonObserver:
         x0 : ndarray (m,)
             The estimate of ``x(k−N+1)``.
         record : ObserverRecord
+            Residuals, condition number, rank and status of the iteration.
         states : ndarray (N, m), only with ``return_states``
+            The model run over the window from ``x0``; the last row is ``x̂(k)``.
         """
         Y = np.asarray(Y, dtype=float).reshape(-1)
         inputs = [float(u) for u in np.asarray(inputs, dtype=float).reshape(-1)]
@@ -508,6 +562,29 @@ def observability_jacobian(model, x, inputs, N=None):
 
     A convenience for the notebooks (its condition number tells how hard the observer's
     Newton step is). ``inputs`` has ``N − 1`` entries; ``N`` defaults to ``len(inputs)+1``.
+    The Jacobian is the chain-rule one of :meth:`NewtonObserver.jacobian_H` with the
+    linear output ``y = C x``.
+
+    Parameters
+    ----------
+    model : Model
+        The model whose step defines ``H``.
+    x : array_like (m,)
+        The state ``x(k−N+1)`` at the start of the window.
+    inputs : array_like (N − 1,)
+        ``U_{N−1} = u(k−N+1) … u(k−1)``.
+    N : int, optional
+        The window length; must equal ``len(inputs) + 1`` when given.
+
+    Returns
+    -------
+    ndarray (N, m)
+        ``∂H/∂x`` of eq. (12), the matrix inverted in eq. (13).
+
+    Raises
+    ------
+    ValueError
+        When ``N`` does not match ``inputs``, or ``x`` has the wrong shape.
     """
     inputs = np.asarray(inputs, dtype=float).reshape(-1)
     N = len(inputs) + 1 if N is None else int(N)
