@@ -30,7 +30,24 @@ METHODS = ("paper", "linearized")
 
 
 def check_horizons(Hp, Hu):
-    """Validate the horizons ``1 ≤ Hu ≤ Hp``; return them as ints."""
+    """Validate the horizons ``1 ≤ Hu ≤ Hp``; return them as ints.
+
+    Parameters
+    ----------
+    Hp : int
+        The prediction horizon ``H_p`` (number of predicted steps, eq. 5-6).
+    Hu : int
+        The control horizon ``H_u`` (number of moves Δu, eq. 3).
+
+    Returns
+    -------
+    Hp, Hu : int
+
+    Raises
+    ------
+    ValueError
+        When either is not an integer, is below 1, or ``Hu > Hp``.
+    """
     for name, v in (("Hp", Hp), ("Hu", Hu)):
         if isinstance(v, bool) or not float(v).is_integer():
             raise ValueError(f"{name} must be an integer, got {v!r}")
@@ -56,6 +73,7 @@ def input_map(Hp, Hu):
     Returns
     -------
     ndarray, shape (Hp, Hu)
+        ``T``: lower-triangular ones of eq. (3), the last column repeated per eq. (4).
     """
     Hp, Hu = check_horizons(Hp, Hu)
     T = np.zeros((Hp, Hu))
@@ -79,7 +97,9 @@ class Prediction:
     COmega : ndarray, shape (Hp, Hu)
         ``CΩ`` of eq. (6).
     Hp, Hu, m : int
+        Prediction horizon, control horizon and state dimension.
     method : str
+        ``"paper"`` or ``"linearized"`` (see :func:`predict`).
     """
 
     Psi: np.ndarray
@@ -92,12 +112,34 @@ class Prediction:
     method: str
 
     def states(self, dU):
-        """Predicted states ``X = Ψ + Ω ΔU`` reshaped to ``(Hp, m)``."""
+        """Predicted states ``X = Ψ + Ω ΔU`` (eq. 5) reshaped to ``(Hp, m)``.
+
+        Parameters
+        ----------
+        dU : array_like, shape (Hu,)
+            The input moves ``ΔU = [Δu(k), ..., Δu(k+Hu−1)]``.
+
+        Returns
+        -------
+        ndarray, shape (Hp, m)
+            Row ``j`` is the predicted ``x(k+j+1)``.
+        """
         dU = np.asarray(dU, dtype=float).reshape(self.Hu)
         return (self.Psi + self.Omega @ dU).reshape(self.Hp, self.m)
 
     def outputs(self, dU):
-        """Predicted outputs ``Y = CΨ + CΩ ΔU`` (length Hp)."""
+        """Predicted outputs ``Y = CΨ + CΩ ΔU`` (eq. 6, length Hp).
+
+        Parameters
+        ----------
+        dU : array_like, shape (Hu,)
+            The input moves ΔU.
+
+        Returns
+        -------
+        ndarray, shape (Hp,)
+            ``y(k+1) ... y(k+Hp)``.
+        """
         dU = np.asarray(dU, dtype=float).reshape(self.Hu)
         return self.CPsi + self.COmega @ dU
 
@@ -122,6 +164,7 @@ def predict(model: Model, x, u_prev, Hp, Hu, method="paper"):
     Returns
     -------
     Prediction
+        Ψ, Ω (eq. 5) and CΨ, CΩ (eq. 6).
 
     Notes
     -----
@@ -144,6 +187,24 @@ def propagate(model: Model, xbar, u_prev, Hp, Hu, method="paper"):
 
     For a :class:`~nmpc_teach.LinearModel` Ω does not depend on the state; it is computed
     once per ``(Hp, Hu)`` and reused (read-only) while ``A`` and ``B`` are unchanged.
+
+    Parameters
+    ----------
+    model : Model
+        The prediction model.
+    xbar : ndarray, shape (m,)
+        The state ``x(k)`` (float array, already checked).
+    u_prev : float
+        The input ``u(k−1)``, at which the nominal trajectory Ψ holds every input.
+    Hp, Hu : int
+        Prediction and control horizons, ``1 ≤ Hu ≤ Hp``.
+    method : {"paper", "linearized"}
+        As in :func:`predict`.
+
+    Returns
+    -------
+    Prediction
+        Ψ, Ω (eq. 5) and CΨ, CΩ (eq. 6).
     """
     if type(model) is LinearModel:
         return _propagate_linear(model, xbar, u_prev, Hp, Hu, method)
@@ -247,13 +308,21 @@ def _random_dU(rng, n, Hu, scale):
 def prediction_error(model, x, u_prev, Hp, Hu, method="paper", scale=1.0, samples=20, seed=0):
     """Largest state error of the prediction against simulation, per horizon step.
 
+    The prediction of :func:`predict` (eq. 5) is compared with :func:`simulate_inputs`,
+    the model's own nonlinear step driven by the inputs (3)-(4), for random ΔU.
+
     Parameters
     ----------
     model : Model
+        The model, used both to predict and to simulate.
     x : array_like, shape (m,)
+        The state ``x(k)``.
     u_prev : float
+        ``u(k−1)``.
     Hp, Hu : int
+        Prediction and control horizons, ``1 ≤ Hu ≤ Hp``.
     method : {"paper", "linearized"}
+        The prediction method (see :func:`predict`).
     scale : float
         ΔU is drawn uniformly from ``[-scale, scale]^Hu``.
     samples : int
@@ -303,6 +372,7 @@ def nonaffinity(model, x, u_prev, Hp, Hu, scale=1.0, samples=20, seed=0):
     Returns
     -------
     ndarray, shape (Hp,)
+        The largest ``‖x_j(a) + x_j(b) − 2 x_j((a+b)/2)‖_inf`` for ``j = 1 ... Hp``.
     """
     Hp, Hu = check_horizons(Hp, Hu)
     rng = np.random.default_rng(seed)
