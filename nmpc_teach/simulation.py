@@ -54,6 +54,7 @@ def reference_window(reference, k, Hp):
     Returns
     -------
     ndarray (Hp,)
+        The reference Υ of eq. (7) at step ``k``.
     """
     if callable(reference):
         return np.array([float(reference(k + j)) for j in range(1, Hp + 1)])
@@ -123,12 +124,47 @@ class SimulationResult:
         return slice(start, stop)
 
     def rms_error(self, start=None, stop=None):
-        """RMS of ``y − r`` over steps ``start ... stop−1``."""
+        """RMS of ``y − r`` over steps ``start ... stop−1``.
+
+        Parameters
+        ----------
+        start : int, optional
+            First step of the window (default 0).
+        stop : int, optional
+            One past the last step of the window (default: the end of the run).
+
+        Returns
+        -------
+        float
+            ``sqrt(mean((y(k) − r(k))²))``.
+
+        Raises
+        ------
+        ValueError
+            Unless ``0 ≤ start < stop ≤ steps``.
+        """
         e = self.error[self._window(start, stop)]
         return float(np.sqrt(np.mean(e ** 2)))
 
     def max_error(self, start=None, stop=None):
-        """Largest ``|y − r|`` over steps ``start ... stop−1``."""
+        """Largest ``|y − r|`` over steps ``start ... stop−1``.
+
+        Parameters
+        ----------
+        start : int, optional
+            First step of the window (default 0).
+        stop : int, optional
+            One past the last step of the window (default: the end of the run).
+
+        Returns
+        -------
+        float
+
+        Raises
+        ------
+        ValueError
+            Unless ``0 ≤ start < stop ≤ steps``.
+        """
         return float(np.max(np.abs(self.error[self._window(start, stop)])))
 
     def violation(self, lo=None, hi=None, signal="y", start=None, stop=None):
@@ -137,8 +173,16 @@ class SimulationResult:
         Parameters
         ----------
         lo, hi : float or None
+            The bounds (None: no bound on that side), e.g. ``y_min, y_max`` of (9).
         signal : {"y", "u", "du"}
+            The recorded signal to check: output (9), input (8) or input rate (10).
         start, stop : int, optional
+            The window of steps ``start ... stop−1`` (default: the whole run).
+
+        Returns
+        -------
+        float
+            ``max(lo − signal, signal − hi)`` over the window, at least 0.
         """
         v = getattr(self, signal)[self._window(start, stop)]
         worst = 0.0
@@ -149,7 +193,24 @@ class SimulationResult:
         return worst
 
     def metrics(self, start=None, stop=None, y_min=None, y_max=None):
-        """A dict of the numbers the notebooks report over one window."""
+        """A dict of the numbers the notebooks report over one window.
+
+        Parameters
+        ----------
+        start : int, optional
+            First step of the window (default 0).
+        stop : int, optional
+            One past the last step of the window (default: the end of the run).
+        y_min, y_max : float, optional
+            Output bounds for ``"y_violation"`` (None: no bound on that side).
+
+        Returns
+        -------
+        dict
+            ``"rms_error"``, ``"max_error"`` (floats, of ``y − r``), ``"y_violation"``
+            (see :meth:`violation`), ``"u_min"``, ``"u_max"``, ``"du_max_abs"`` (floats)
+            and ``"steps_not_ok"`` (int: steps whose input did not come from a solved QP).
+        """
         w = self._window(start, stop)
         return {
             "rms_error": self.rms_error(start, stop),
@@ -201,6 +262,7 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
     Returns
     -------
     SimulationResult
+        Every signal of the run.
     """
     if isinstance(steps, bool) or int(steps) != steps or int(steps) < 1:
         raise ValueError(f"steps must be a positive integer, got {steps!r}")
