@@ -74,11 +74,14 @@ def channel_coefficients(model, x):
     Parameters
     ----------
     model : Model
+        The nominal model (``f̂``, ``ĝ`` of Section IV).
     x : array_like, shape (m,)
+        The state at which the coefficients are evaluated.
 
     Returns
     -------
     ndarray, shape (m,)
+        ``[G_12(x), G_23(x), ..., G_{m−1,m}(x), b_m(x)]``.
     """
     if type(model) is StrictFeedbackModel:
         # the superdiagonal of L + diag(g_1 … g_{m−1}, 1) and g_m e_m, from one call of g
