@@ -105,6 +105,11 @@ ROBOT_TABLE_I = RobotParameters()
 def robot_constants(params: RobotParameters = ROBOT_TABLE_I):
     """The grouped constants ``c1 … c10`` of eq. (14).
 
+    Parameters
+    ----------
+    params : RobotParameters
+        Table I (default :data:`ROBOT_TABLE_I`).
+
     Returns
     -------
     dict
@@ -189,6 +194,21 @@ def robot_input_coefficient(ts=0.01, params: RobotParameters = ROBOT_TABLE_I):
     ``u(k)`` reaches ``x4(k+1)`` (coefficient ``ts c10``), then ``x2(k+2)`` through the
     spring *damping* term ``c5 = d/(r J_l,eq)`` (``x3`` only gets it at ``k+2``), then
     ``x1(k+3) = y(k+3)`` through ``ts``. The stiff path via ``c4`` arrives one step later.
+    So ``y(k+1)`` and ``y(k+2)`` do not depend on ``u(k)`` at all. The same delay is why
+    (14) has the form (1) for ``Hp ≤ 3`` (Section V): ``u(k)`` first reaches ``x1``, the
+    argument of ``sin``, at ``k+3``, so it enters a nonlinear term only in ``x2(k+4)``.
+
+    Parameters
+    ----------
+    ts : float
+        Sampling period (the paper: 0.01 s).
+    params : RobotParameters
+        Table I (default :data:`ROBOT_TABLE_I`).
+
+    Returns
+    -------
+    float
+        ``ts³ c5 c10``.
     """
     ts = _check_ts(ts)
     c = robot_constants(params)
@@ -196,7 +216,19 @@ def robot_input_coefficient(ts=0.01, params: RobotParameters = ROBOT_TABLE_I):
 
 
 def robot_continuous_rhs(params: RobotParameters = ROBOT_TABLE_I):
-    """The continuous-time right-hand side ``ẋ = F(x, u)`` of Section V."""
+    """The continuous-time right-hand side ``ẋ = F(x, u)`` of Section V.
+
+    Parameters
+    ----------
+    params : RobotParameters
+        Table I (default :data:`ROBOT_TABLE_I`).
+
+    Returns
+    -------
+    callable
+        ``rhs(t, x, u) -> ndarray (4,)``, in the argument order of
+        :func:`scipy.integrate.solve_ivp` (``u`` passed through ``args``).
+    """
     c = robot_constants(params)
 
     def rhs(t, x, u):
@@ -215,6 +247,15 @@ def robot_plant(ts=0.01, params: RobotParameters = ROBOT_TABLE_I, rtol=1e-8, ato
 
     A more realistic "actual plant" than the Euler model (14). Uses
     :func:`scipy.integrate.solve_ivp` (RK45).
+
+    Parameters
+    ----------
+    ts : float
+        Sampling period: the length of each integration (the paper: 0.01 s).
+    params : RobotParameters
+        Table I (default :data:`ROBOT_TABLE_I`).
+    rtol, atol : float
+        Relative and absolute tolerances of ``solve_ivp``.
 
     Returns
     -------
@@ -241,6 +282,22 @@ def square_wave(steps, ts=0.01, amplitude=10.0, frequency=0.05):
 
     The level at step ``k`` is set by the integer count of half periods in ``k ts``
     (computed with a small tolerance, so ``k ts`` exactly on a switch switches).
+
+    Parameters
+    ----------
+    steps : int
+        Number of samples ``k = 0 … steps−1``.
+    ts : float
+        Sampling period.
+    amplitude : float
+        The level ``A`` (the paper: 10).
+    frequency : float
+        In Hz (the paper: 0.05, a 20 s period).
+
+    Returns
+    -------
+    ndarray (steps,)
+        ``±amplitude``.
     """
     ts = _check_ts(ts)
     if not (np.isfinite(frequency) and frequency > 0):
@@ -294,7 +351,25 @@ def robot_reference(steps=6000, ts=0.01, amplitude=10.0, frequency=0.05, extra=1
 
 
 def robot_settings(Hp=3, Hu=2, Q=1000.0, R=100.0, **kw):
-    """The paper's MPC settings of Example 1 (``Hp=3, Hu=2, Q=1000 I, R=100 I``, no bounds)."""
+    """The paper's MPC settings of Example 1 (``Hp=3, Hu=2, Q=1000 I, R=100 I``, no bounds).
+
+    Parameters
+    ----------
+    Hp : int
+        Prediction horizon (the paper: 3).
+    Hu : int
+        Control horizon (the paper: 2).
+    Q : float or array_like
+        Output weight of eq. (7) (a scalar means ``Q I``; the paper: 1000).
+    R : float or array_like
+        Input-rate weight of eq. (7) (the paper: 100).
+    **kw
+        Further :class:`~nmpc_teach.MPCSettings` fields (bounds, ``method``, ...).
+
+    Returns
+    -------
+    MPCSettings
+    """
     from ..settings import MPCSettings
 
     return MPCSettings(Hp=Hp, Hu=Hu, Q=Q, R=R, **kw)
@@ -310,21 +385,35 @@ def run_example1(steps=6000, ts=0.01, settings=None, observer=True, iterations=2
     steps : int
         Samples (6000 = the paper's 60 s at ts = 0.01).
     ts : float
+        Sampling period of the model (14) and of the plant.
     settings : MPCSettings, optional
         Default :func:`robot_settings` (the paper's).
     observer : bool
         True: output feedback through :class:`~nmpc_teach.NewtonObserver` (``N = 4``);
         False: full-state feedback.
-    iterations, initial_guess, warm_start :
-        The observer's options (the paper: 2, 0.1, False).
+    iterations : int
+        Newton steps per observer update (eq. 13; the paper: 2).
+    initial_guess : float or array_like (4,)
+        The observer's Newton start ``x̂^1(k−3)`` (the paper: 0.1).
+    warm_start : bool
+        Start each update from the previous estimate instead (the paper: False); see
+        :class:`~nmpc_teach.NewtonObserver`.
     plant : {"model", "continuous"}
         The actual plant: the Euler model (14) itself or :func:`robot_plant`.
     x0 : array_like (4,), optional
         The plant's initial state (default: rest, 0).
     noise_std : float
         Measurement noise.
+    progress : bool
+        Show a tqdm progress bar.
     divergence_limit : float
         See :class:`DivergenceGuard`; ``res.diverged_at`` is the step (or None).
+
+    Returns
+    -------
+    SimulationResult
+        With two extra attributes: ``observer`` (the :class:`~nmpc_teach.NewtonObserver`
+        or None) and ``diverged_at`` (int or None; every signal after it is NaN).
     """
     from ..controller import NMPC
     from ..observer import NewtonObserver
@@ -363,6 +452,18 @@ class DivergenceGuard:
     ``diverged_at`` is the first step whose next state crossed the limit (None if none);
     :func:`run_example1` blanks every signal after it (NaN), so metrics over the run are
     NaN and a diverged run cannot pass for a tracking one.
+
+    Parameters
+    ----------
+    plant : callable
+        The wrapped plant ``plant(x, u, k) -> x_next`` (a Model or a callable).
+    limit : float
+        The bound on ``‖x‖_inf`` and on ``|u|`` (positive).
+
+    Attributes
+    ----------
+    diverged_at : int or None
+        The step at which the limit was first crossed.
     """
 
     def __init__(self, plant, limit=1e3):
@@ -371,6 +472,23 @@ class DivergenceGuard:
         self.plant, self.limit, self.diverged_at = plant, float(limit), None
 
     def __call__(self, x, u, k=None):
+        """One step of the wrapped plant, or ``x`` itself once the limit was crossed.
+
+        Parameters
+        ----------
+        x : array_like (m,)
+            The state ``x(k)``.
+        u : float
+            The input ``u(k)``.
+        k : int, optional
+            The step (recorded in ``diverged_at``).
+
+        Returns
+        -------
+        ndarray (m,)
+            ``plant(x, u, k)``; ``x`` unchanged when ``u`` or that next state is not finite
+            or exceeds ``limit``, and at every step after that.
+        """
         if self.diverged_at is not None:
             return np.asarray(x, dtype=float)
         if not np.isfinite(u) or abs(u) > self.limit:
@@ -390,6 +508,18 @@ def example1_metrics(res, start=0):
     ``du_total_variation`` (``Σ|Δu|``, the input effort), ``diverged_at`` (−1 when the run
     did not diverge), ``x1_abs_max`` and the largest estimation error per state
     (``est_err_x1_max`` …; NaN without an observer).
+
+    Parameters
+    ----------
+    res : SimulationResult
+        A run of :func:`run_example1`.
+    start : int
+        The first step of the window (the metrics cover ``start`` to the end).
+
+    Returns
+    -------
+    dict
+        ``{name: float}`` as listed above.
     """
     m = res.metrics(start=start)
     est = res.x_hat - res.x[:-1]
@@ -417,7 +547,9 @@ def reproduce_fig2_fig3(out_dir=None, fast=False, settings=None, plant="model", 
     settings : MPCSettings, optional
         Default: the paper's (:func:`robot_settings`).
     plant : {"model", "continuous"}
+        The actual plant (see :func:`run_example1`).
     dpi : int
+        Resolution of the written PNG files.
     verbose : bool
         Print the metrics.
 
@@ -480,7 +612,17 @@ def reproduce_fig2_fig3(out_dir=None, fast=False, settings=None, plant="model", 
 
 
 def draw_fig2(axes, res, full=None):
-    """Fig. 2 on three axes: (a) output vs reference, (b) input, (c) input rate."""
+    """Fig. 2 on three axes: (a) output vs reference, (b) input, (c) input rate.
+
+    Parameters
+    ----------
+    axes : sequence of three matplotlib.axes.Axes
+        Drawn into, top to bottom.
+    res : SimulationResult
+        The output-feedback run (:func:`run_example1`).
+    full : SimulationResult, optional
+        A full-state-feedback run whose output is added to panel (a).
+    """
     a, b, c = axes
     a.plot(res.t, res.r, "k--", lw=1, label="reference r")
     a.plot(res.t, res.y, lw=1.2, label="y (observer feedback)")
@@ -499,7 +641,15 @@ def draw_fig2(axes, res, full=None):
 
 
 def draw_fig3(axes, res):
-    """Fig. 3 on four axes: the estimation errors ``x̂_i − x_i``."""
+    """Fig. 3 on four axes: the estimation errors ``x̂_i − x_i``.
+
+    Parameters
+    ----------
+    axes : sequence of four matplotlib.axes.Axes
+        One per state, top to bottom.
+    res : SimulationResult
+        An output-feedback run (``res.x_hat`` is NaN during the observer's start-up).
+    """
     est = res.x_hat - res.x[:-1]
     for i, ax in enumerate(axes):
         ax.plot(res.t, est[:, i], lw=1)
@@ -509,7 +659,22 @@ def draw_fig3(axes, res):
 
 
 def linearized_robot(x1=0.0, ts=0.01, params: RobotParameters = ROBOT_TABLE_I):
-    """The Jacobian of (14) at the rest state with link angle ``x1``, as a LinearModel."""
+    """The Jacobian of (14) at the rest state with link angle ``x1``, as a LinearModel.
+
+    Parameters
+    ----------
+    x1 : float
+        The link angle (rad); the other states and the input are 0.
+    ts : float
+        Sampling period.
+    params : RobotParameters
+        Table I (default :data:`ROBOT_TABLE_I`).
+
+    Returns
+    -------
+    LinearModel
+        ``A = ∂x(k+1)/∂x``, ``B = ∂x(k+1)/∂u`` at that point, output ``y = x1``.
+    """
     from ..models import LinearModel
 
     model = flexible_joint_robot(ts, params)
@@ -525,6 +690,17 @@ def transmission_zeros(model):
     ``1 − ts c4 / c5``, set by the ratio of the stiff (``c4``) to the damping (``c5``)
     path from the motor to the link (the continuous plant has no finite zero through
     ``c4`` alone; the damping path adds one, and sampling moves it).
+
+    Parameters
+    ----------
+    model : LinearModel
+        A SISO linear model (e.g. :func:`linearized_robot`).
+
+    Returns
+    -------
+    ndarray of complex
+        The finite generalised eigenvalues of the pencil ``([A, B; C, 0], [I, 0; 0, 0])``,
+        sorted.
     """
     from scipy.linalg import eigvals
 
@@ -540,8 +716,28 @@ def transmission_zeros(model):
 def unconstrained_gain(model, Hp, Hu, Q, R):
     """The unconstrained MPC law of eq. (7) for a LinearModel: ``Δu(k) = k_r'Υ − k_x'x − k_u u(k−1)``.
 
-    Returns ``(k_r, k_x, k_u)``. (With no active constraint the QP's solution is
-    ``ΔU = (Ω'C'QCΩ + R)^{-1} Ω'C'Q (Υ − CΨ)``, and ``CΨ`` is linear in ``x, u(k−1)``.)
+    With no active constraint the QP's solution is
+    ``ΔU = (Ω'C'QCΩ + R)^{-1} Ω'C'Q (Υ − CΨ)``, and ``CΨ`` is linear in ``x, u(k−1)``.
+
+    Parameters
+    ----------
+    model : LinearModel
+        The prediction model (for it, Ψ and Ω of eq. 5 are exact).
+    Hp, Hu : int
+        Prediction and control horizons.
+    Q : float or array_like
+        Output weight of eq. (7) (scalar, diagonal or ``Hp x Hp``).
+    R : float or array_like
+        Input-rate weight of eq. (7) (scalar, diagonal or ``Hu x Hu``).
+
+    Returns
+    -------
+    k_r : ndarray (Hp,)
+        The gain on the reference Υ (first row of the solution map).
+    k_x : ndarray (m,)
+        The gain on the state ``x(k)``.
+    k_u : float
+        The gain on ``u(k−1)``.
     """
     from ..predictor import predict
     from ..settings import weight_matrix
@@ -556,7 +752,25 @@ def unconstrained_gain(model, Hp, Hu, Q, R):
 
 
 def closed_loop_matrix(model, Hp, Hu, Q, R):
-    """The closed-loop matrix of ``[x; u(k−1)]`` under the unconstrained MPC of a LinearModel."""
+    """The closed-loop matrix of ``[x; u(k−1)]`` under the unconstrained MPC of a LinearModel.
+
+    With Υ = 0 and the law of :func:`unconstrained_gain`,
+    ``[x(k+1); u(k)] = A_cl [x(k); u(k−1)]``.
+
+    Parameters
+    ----------
+    model : LinearModel
+        Prediction model and plant.
+    Hp, Hu : int
+        Prediction and control horizons.
+    Q, R : float or array_like
+        The weights of eq. (7).
+
+    Returns
+    -------
+    ndarray (m+1, m+1)
+        ``A_cl``.
+    """
     _, kx, ku = unconstrained_gain(model, Hp, Hu, Q, R)
     m = model.m
     A, B = model.A, model.B
@@ -570,7 +784,24 @@ def closed_loop_matrix(model, Hp, Hu, Q, R):
 
 def closed_loop_spectral_radius(Hp, Hu=2, Q=1000.0, R=100.0, x1=0.0, ts=0.01):
     """Largest closed-loop eigenvalue modulus of the robot linearised at ``x1``
-    under the unconstrained MPC (7) (< 1: locally stable; near 1: slow)."""
+    under the unconstrained MPC (7) (< 1: locally stable; near 1: slow).
+
+    Parameters
+    ----------
+    Hp, Hu : int
+        Prediction and control horizons (the paper: 3, 2).
+    Q, R : float or array_like
+        The weights of eq. (7) (the paper: 1000, 100).
+    x1 : float
+        The link angle of the linearisation (:func:`linearized_robot`).
+    ts : float
+        Sampling period.
+
+    Returns
+    -------
+    float
+        The spectral radius of :func:`closed_loop_matrix`.
+    """
     A = closed_loop_matrix(linearized_robot(x1, ts), Hp, Hu, Q, R)
     return float(np.max(np.abs(np.linalg.eigvals(A))))
 
@@ -579,7 +810,21 @@ def robot_equilibrium(x1, params: RobotParameters = ROBOT_TABLE_I):
     """The rest state holding the link at angle ``x1`` and the torque that holds it.
 
     Setting ``ẋ = 0``: ``x2 = x4 = 0``, ``x3 = −(c1 x1 + c2 sin x1)/c4``,
-    ``u = −(c6 x1 + c8 x3)/c10``. Returns ``(x, u)``.
+    ``u = −(c6 x1 + c8 x3)/c10``.
+
+    Parameters
+    ----------
+    x1 : float
+        The link angle (rad).
+    params : RobotParameters
+        Table I (default :data:`ROBOT_TABLE_I`).
+
+    Returns
+    -------
+    x : ndarray (4,)
+        The rest state ``[x1, 0, x3, 0]``.
+    u : float
+        The holding torque.
     """
     c = robot_constants(params)
     x1 = float(x1)
@@ -598,6 +843,23 @@ def smallest_stable_horizon(R=100.0, Q=1000.0, Hu=2, Hp_max=40, angles=(0.0, 0.6
     first ``Hp`` with every radius at most ``rho_max``, with the radii of every Hp tried.
     ``rho_max = 0.99`` asks the slowest mode to decay with a time constant of at most
     ``ts / (1 − ρ) = 1 s`` (a radius of 0.99999 is "stable" but takes minutes).
+
+    Parameters
+    ----------
+    R : float or array_like
+        Input-rate weight of eq. (7).
+    Q : float or array_like
+        Output weight of eq. (7).
+    Hu : int
+        Control horizon.
+    Hp_max : int
+        The largest ``Hp`` tried.
+    angles : sequence of float
+        Link angles (rad) of the linearisations; the worst radius counts.
+    ts : float
+        Sampling period.
+    rho_max : float
+        The largest spectral radius accepted.
 
     Returns
     -------
