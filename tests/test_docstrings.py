@@ -20,7 +20,7 @@ Checks (numpydoc, python-control style):
   (e.g. a dashboard's ``draw``) is documented by the base class and needs a docstring
   only if it has none there.
 
-Module files being edited by the lead at the same time are skipped (``PENDING_LEAD_FILES``).
+No module is skipped.
 """
 
 from __future__ import annotations
@@ -35,12 +35,6 @@ from pathlib import Path
 import pytest
 
 import nmpc_teach
-
-#: Module files (relative to the package) skipped while the lead edits them.
-PENDING_LEAD_FILES = {
-    "observer.py", "models.py", "predictor.py", "controller.py", "fastqp.py",
-    "simulation.py", "correction.py", "examples/robot.py",
-}
 
 EXPORTING_MODULES = ("nmpc_teach", "nmpc_teach.examples", "nmpc_teach.dashboards",
                      "nmpc_teach.linear_mpc")
@@ -184,8 +178,6 @@ PUBLIC = public_objects()
 # -- the tests -------------------------------------------------------------------------------
 @pytest.mark.parametrize("ident, kind, obj, file", PUBLIC, ids=[p[0] for p in PUBLIC])
 def test_public_api_is_documented(ident, kind, obj, file):
-    if file in PENDING_LEAD_FILES:
-        pytest.skip(f"{file} is being documented by the lead (PENDING_LEAD_FILES)")
     found = check(kind, obj)
     assert not found, f"{ident} ({file}): " + "; ".join(found)
 
@@ -196,7 +188,10 @@ def test_collection_covers_the_api():
                  "nmpc_teach.settings.MPCSettings", "nmpc_teach.qp.qp_matrices",
                  "nmpc_teach.examples.ge_li_lee.GeLiLeePlant.__call__",
                  "nmpc_teach.dashboards.Dashboard.update", "nmpc_teach.controller.NMPC",
-                 "nmpc_teach.__main__.main", "nmpc_teach.systems.eq1_terms"):
+                 "nmpc_teach.__main__.main", "nmpc_teach.systems.eq1_terms",
+                 "nmpc_teach.examples.robot.DivergenceGuard.__call__",
+                 "nmpc_teach.dashboards.robot.RobotDashboard.draw",
+                 "nmpc_teach.fastqp.FastQPData.z_upper", "nmpc_teach.models.Model.jacobian"):
         assert want in idents
     assert not any(i.rsplit(".", 1)[-1].startswith("_") and not i.endswith("__call__")
                    for i in idents)
