@@ -146,3 +146,18 @@ def test_plant_factory_refuses_a_non_bool_product_factor():
     from nmpc_teach.examples import ge_li_lee_plant
     with pytest.raises(ValueError, match="product_factor must be a bool, got 'yes'"):
         ge_li_lee_plant(product_factor="yes")
+
+
+def test_after_window_starts_with_the_first_output_the_correction_can_change():
+    from nmpc_teach.examples.ge_li_lee import compare_correction
+
+    start = 100
+    c = compare_correction(ge_li_lee_plant(), "unconstrained", 200, start)
+    (without, _), (with_, _) = c["runs"]["without"], c["runs"]["with"]
+    # the correction acts first on u(start): y(start) is shared, y(start + 1) is not
+    assert without.y[start] == with_.y[start] and without.u[start] != with_.u[start]
+    assert without.y[start + 1] != with_.y[start + 1]
+    m = c["with"]
+    np.testing.assert_allclose(m["max_after"], np.max(np.abs(with_.error[start + 1:])))
+    np.testing.assert_allclose(m["max_before"], np.max(np.abs(with_.error[:start + 1])))
+    np.testing.assert_allclose(m["rms_after"], np.sqrt(np.mean(with_.error[start + 1:] ** 2)))

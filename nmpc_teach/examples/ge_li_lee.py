@@ -354,24 +354,26 @@ def run_metrics(res, corr, start=500):
     corr : PastInformationCorrection
         The correction object of the run (its residuals and guard count).
     start : int
-        The switch-on step that splits "before" from "after".
+        The switch-on step that splits "before" from "after". The correction first acts
+        on ``u(start)``, so the first output it can change is ``y(start + 1)``: "after"
+        is ``k > start``, "before" is ``k ≤ start``.
 
     Returns
     -------
     dict
         ``rms_before``, ``rms_after``, ``max_before``, ``max_after`` (tracking error over
-        ``k < start`` and ``k ≥ start``), ``y_violation_before/after`` (largest violation
+        ``k ≤ start`` and ``k > start``), ``y_violation_before/after`` (largest violation
         of ``−0.1 ≤ y ≤ 0.5``, reported for every case), ``u_min``, ``u_max``,
         ``steps_not_ok`` (QP not solved: input held), ``guarded`` (guard firings),
         ``x1_max_abs`` (the internal state), ``rho`` (:func:`innovation_ratio` of the
-        output row over the run), ``burst_fraction_after`` (share of steps ``k ≥ start``
+        output row over the run), ``burst_fraction_after`` (share of steps ``k > start``
         with ``|x1| > 1``: the internal state has left its small basin and wanders over
         the plant's ``±5.6 sin x1`` range), ``rms_after_calm`` (RMS error over the steps
-        ``k ≥ start`` with ``|x1| ≤ 1``; NaN if none), ``y_violation_steps_after``
-        (steps ``k ≥ start`` violating ``−0.1 ≤ y ≤ 0.5`` by more than 0.01).
+        ``k > start`` with ``|x1| ≤ 1``; NaN if none), ``y_violation_steps_after``
+        (steps ``k > start`` violating ``−0.1 ≤ y ≤ 0.5`` by more than 0.01).
     """
     n = res.y.size
-    s = min(max(int(start), 1), n - 1)
+    s = min(max(int(start) + 1, 1), n - 1)       # the first output the correction can change
     bounds = CASES["output"]
     calm = np.abs(res.x[s:n, 0]) <= 1.0
     err = res.error[s:n]
