@@ -161,3 +161,32 @@ def test_after_window_starts_with_the_first_output_the_correction_can_change():
     np.testing.assert_allclose(m["max_after"], np.max(np.abs(with_.error[start + 1:])))
     np.testing.assert_allclose(m["max_before"], np.max(np.abs(with_.error[:start + 1])))
     np.testing.assert_allclose(m["rms_after"], np.sqrt(np.mean(with_.error[start + 1:] ** 2)))
+
+
+def _metrics(rms=(0.6, 0.3), viol=(0.1, 0.9), u=((-0.5, 0.5), (-0.5, 0.5)), rms_in=(0.4, 0.2)):
+    def m(r, v, lo_hi):
+        return {"rms_after": r, "y_violation_after": v, "u_min": lo_hi[0], "u_max": lo_hi[1]}
+    return {"unconstrained": {"without": m(rms[0], 0, u[0]), "with": m(rms[1], 0, u[1])},
+            "output": {"without": m(0, viol[0], u[0]), "with": m(0, viol[1], u[1])},
+            "input": {"without": m(rms_in[0], 0, u[0]), "with": m(rms_in[1], 0, u[1])}}
+
+
+def test_paper_claims_verdicts_follow_the_numbers():
+    c = gll.paper_claims(_metrics())
+    assert [x.figure for x in c] == ["Fig. 4", "Fig. 5a", "Fig. 5b", "Fig. 5b"]
+    assert [x.holds for x in c] == [True, False, True, True] and [x.ours for x in c] == [False] * 3 + [True]
+    assert (c[0].without, c[0].with_) == (0.6, 0.3) and (c[1].without, c[1].with_) == (0.1, 0.9)
+    c = gll.paper_claims(_metrics(rms=(0.3, 0.6), viol=(0.9, 0.1), u=((-0.5, 0.5), (-0.2, 0.7)),
+                                  rms_in=(0.2, 0.4)))
+    assert [x.holds for x in c] == [False, True, False, False]
+    assert c[2].with_ == 0.7
+    text = gll.format_claims(c)
+    assert text.count("does NOT hold") == 2 and "NOT lower with correction" in text
+    assert "'tracking error is reduced significantly'" in text
+
+
+def test_paper_claims_refuses_missing_cases():
+    m = _metrics()
+    del m["output"]
+    with pytest.raises(ValueError, match="output"):
+        gll.paper_claims(m)

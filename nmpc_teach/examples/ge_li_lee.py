@@ -27,7 +27,8 @@ from ..models import StrictFeedbackModel, as_state, _as_scalar
 __all__ = ["ge_li_lee_model", "ge_li_lee_plant", "GeLiLeePlant", "ge_li_lee_reference",
            "ge_li_lee_settings", "GE_LI_LEE_X0", "CASES", "innovation_ratio", "run_example2",
            "run_metrics", "compare_correction", "mismatch_study", "STUDY_PLANTS",
-           "horizon_study", "x1_escape_drive", "plot_case", "format_table", "reproduce_fig4_fig5"]
+           "horizon_study", "x1_escape_drive", "plot_case", "format_table", "Claim", "paper_claims",
+           "format_claims", "reproduce_fig4_fig5"]
 
 #: x(0) of Example 2.
 GE_LI_LEE_X0 = (0.1, 0.1)
@@ -613,6 +614,110 @@ def format_table(metrics):
             vals = "".join(f"{m[c]:>19d}" if isinstance(m[c], (int, np.integer)) else f"{m[c]:>19.4f}"
                            for c in cols)
             lines.append(f"{case:14s}{label:9s}{vals}")
+    return "\n".join(lines)
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One claim of the paper about Example 2, checked against measured metrics.
+
+    Attributes
+    ----------
+    figure : str
+        Where the paper makes it ("Fig. 4", "Fig. 5a", "Fig. 5b").
+    words : str
+        What the paper says, quoted.
+    measure : str
+        What is compared, and how (what "holds" means here).
+    without, with_ : float
+        The measured value without and with the correction.
+    holds : bool
+        The verdict on the measured values.
+    ours : bool
+        True when the measure is our own reading rather than the paper's sentence.
+    """
+
+    figure: str
+    words: str
+    measure: str
+    without: float
+    with_: float
+    holds: bool
+    ours: bool = False
+
+
+def paper_claims(metrics, u_bound=0.5):
+    """The paper's claims about Fig. 4, 5a and 5b, each checked on measured metrics.
+
+    * Fig. 4, "tracking error is reduced significantly": the RMS tracking error after
+      the switch-on is lower with the correction.
+    * Fig. 5a, the correction "reduces the violation of the output constraint": the
+      largest violation of ``−0.1 ≤ y ≤ 0.5`` after the switch-on is lower with it.
+    * Fig. 5b, "model uncertainty does not affect the control input signal": a plot
+      cannot show that sentence; what can be measured is that the input stays within
+      ``±u_bound`` in both runs (the two values are the largest ``|u|``).
+    * Fig. 5b, our own measure: the RMS tracking error after the switch-on is lower
+      with the correction.
+
+    Parameters
+    ----------
+    metrics : dict
+        ``{"unconstrained" | "output" | "input": {"without": m, "with": m}}`` with the
+        metrics ``m`` of :func:`run_metrics` (as :func:`reproduce_fig4_fig5` returns).
+    u_bound : float
+        The input bound of the Fig. 5b case (paper: 0.5).
+
+    Returns
+    -------
+    list of Claim
+    """
+    missing = [c for c in CASES if c not in metrics]
+    if missing:
+        raise ValueError(f"metrics must hold the cases {list(CASES)}, missing {missing}")
+
+    def pair(case, key):
+        return float(metrics[case]["without"][key]), float(metrics[case]["with"][key])
+
+    out = []
+    w, c = pair("unconstrained", "rms_after")
+    out.append(Claim("Fig. 4", "tracking error is reduced significantly",
+                     "RMS error after the switch-on", w, c, c < w))
+    w, c = pair("output", "y_violation_after")
+    out.append(Claim("Fig. 5a", "reduces the violation of the output constraint",
+                     "largest violation of -0.1 <= y <= 0.5 after the switch-on",
+                     w, c, c < w))
+    amp = [max(abs(float(metrics["input"][run]["u_min"])), abs(float(metrics["input"][run]["u_max"])))
+           for run in ("without", "with")]
+    tol = 1e-9 * max(1.0, u_bound)
+    out.append(Claim("Fig. 5b", "model uncertainty does not affect the control input signal",
+                     f"largest |u| (holds: within {u_bound:g} in both runs)", amp[0], amp[1],
+                     max(amp) <= u_bound + tol))
+    w, c = pair("input", "rms_after")
+    out.append(Claim("Fig. 5b", "(our measure, not a claim of the paper)",
+                     "RMS error after the switch-on", w, c, c < w, ours=True))
+    return out
+
+
+def format_claims(claims):
+    """:func:`paper_claims` as plain text: per claim the paper's words, then the measure,
+    the values without → with correction and the verdict ("holds" means lower with the
+    correction, or for the input bound: respected in both runs).
+
+    Parameters
+    ----------
+    claims : list of Claim
+
+    Returns
+    -------
+    str
+    """
+    width = max(len(c.measure) for c in claims)
+    lines = []
+    for c in claims:
+        verdict = (("lower" if c.holds else "NOT lower") + " with correction") if c.ours else \
+            ("holds" if c.holds else "does NOT hold")
+        lines.append(f"{c.figure:8s}{c.words if c.ours else repr(c.words)}")
+        lines.append(f"{'':8s}{c.measure:<{width}s}  {c.without:7.3f} -> {c.with_:7.3f}   {verdict}")
     return "\n".join(lines)
 
 
