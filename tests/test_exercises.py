@@ -103,6 +103,10 @@ EXERCISES = [
     # 05 ex. 1: continuous plant, Hp = 16: RMS 4.3e-4 (1000 steps), 6.7e-4 (6000 steps).
     Exercise("05-example1-flexible-joint-robot.ipynb", "72a7cdbb", {"my_answer": "True"},
              ({"my_answer": "False"},), CHECK_TRUE, CHECK_FALSE, "05 ex. 1"),
+    # 05 ex. 2: the worst spectral radius over the angles 0 and 1.25 rad is smallest near R = 0.5 (0.9939 on
+    # the grid); R = 1 gives 0.9969 (more than 1e-3 above), R = 0.1 is unstable (> 1).
+    Exercise("05-example1-flexible-joint-robot.ipynb", "0926afe4", {"my_R": "0.5"},
+             ({"my_R": "1.0"}, {"my_R": "0.1"}), CHECK_TRUE, CHECK_FALSE, "05 ex. 2"),
     # 05 ex. 3: the exact entry by following u(k) through (14) linearised at 0 (the y(k+3) coefficient
     # ts^3 c5 c10 reaches y(k+4) three ways); the wrong one is the y(k+3) coefficient itself.
     Exercise("05-example1-flexible-joint-robot.ipynb", "2bb1deb4",
@@ -111,6 +115,10 @@ EXERCISES = [
              ({"my_coefficient": 'lambda c, ts: ts**3 * c["c5"] * c["c10"]'},),
              "main term right (within 10 %): True | exact (1e-9): True",
              "main term right (within 10 %): False", "05 ex. 3"),
+    # 06 ex. 1: with blend 0 the RMS ratio with/without follows rho = 2 sin(w/2) and crosses 1 near w = 0.97
+    # on the dashboard's window (200 steps from k = 100 fast, 400 from k = 200): 0.94 at 0.88, 1.09 at 1.08.
+    Exercise("06-example2-model-correction.ipynb", "7ad37c16", {"my_frequency": "1.0"},
+             ({"my_frequency": "0.5"}, {"my_frequency": "2.0"}), CHECK_TRUE, CHECK_FALSE, "06 ex. 1"),
     # 06 ex. 2: additive mismatch only: largest violation 0.100 -> 0.023 (300 steps), 0.100 -> 0.005 (1500).
     Exercise("06-example2-model-correction.ipynb", "2037b333", {"my_plant": "dict(blend=0.0)"},
              ({"my_plant": "dict()"},), "the Fig. 5a claim holds", "not for this plant", "06 ex. 2"),
