@@ -3,12 +3,14 @@
 Writes every paper figure the collection reproduces (Fig. 2-5) and our additions (each
 notebook's dashboard at its default settings) as PNG files, and prints one table of the
 metrics the notebooks report, so an instructor can check the collection without opening a
-notebook. ``--json`` prints the same numbers as JSON instead of the table.
+notebook, and the paper's Example 2 claims with their verdicts. ``--json`` prints the same
+numbers (and claims) as JSON instead of the table.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import sys
@@ -92,6 +94,35 @@ def _flatten(d, prefix=""):
     return flat
 
 
+def _unflatten(flat):
+    """``{"a.b": 1.0}`` -> ``{"a": {"b": 1.0}}`` (the inverse of :func:`_flatten`)."""
+    nested = {}
+    for key, v in flat.items():
+        *parents, leaf = key.split(".")
+        node = nested
+        for p in parents:
+            node = node.setdefault(p, {})
+        node[leaf] = v
+    return nested
+
+
+def claims(metrics):
+    """The paper's Example 2 claims checked on the metrics of :func:`figures`.
+
+    Parameters
+    ----------
+    metrics : dict
+        The first value :func:`figures` returns.
+
+    Returns
+    -------
+    list of nmpc_teach.examples.ge_li_lee.Claim
+        See :func:`nmpc_teach.examples.ge_li_lee.paper_claims`.
+    """
+    from .examples.ge_li_lee import paper_claims
+    return paper_claims(_unflatten(metrics["example2_fig4_fig5"]))
+
+
 def _table(metrics):
     lines = []
     for group, values in metrics.items():
@@ -124,10 +155,15 @@ def main(argv=None):
     fig.add_argument("--json", action="store_true", help="print the metrics as JSON")
     args = parser.parse_args(argv)
     metrics, paths = figures(args.out, fast=args.fast)
+    checked = claims(metrics)
     if args.json:
-        print(json.dumps({"metrics": metrics, "paths": paths}, indent=2))
+        print(json.dumps({"metrics": metrics, "claims": [dataclasses.asdict(c) for c in checked],
+                          "paths": paths}, indent=2))
     else:
+        from .examples.ge_li_lee import format_claims
         print(_table(metrics))
+        print("\nExample 2, the paper's claims:")
+        print(format_claims(checked))
         print("\nwrote:")
         for p in paths:
             print("  " + p)

@@ -43,3 +43,20 @@ def test_table_output_and_bad_arguments(tmp_path):
         main(["figures"])          # --out is required
     with pytest.raises(SystemExit):
         main(["nonsense"])
+
+
+def test_claims_are_printed_with_verdicts_that_follow_the_metrics(run):
+    _, data = run
+    ex2 = data["metrics"]["example2_fig4_fig5"]
+    figs = [c["figure"] for c in data["claims"]]
+    assert figs == ["Fig. 4", "Fig. 5a", "Fig. 5b", "Fig. 5b"]
+    fig4, fig5a = data["claims"][0], data["claims"][1]
+    assert fig4["without"] == ex2["unconstrained.without.rms_after"] and fig4["with_"] == ex2["unconstrained.with.rms_after"]
+    assert fig4["holds"] == (fig4["with_"] < fig4["without"])
+    assert fig5a["holds"] == (ex2["output.with.y_violation_after"] < ex2["output.without.y_violation_after"])
+
+
+def test_unflatten_inverts_flatten():
+    from nmpc_teach.__main__ import _flatten, _unflatten
+    d = {"a": {"b": 1.0, "c": {"d": 2.0}}, "e": 3.0}
+    assert _unflatten(_flatten(d)) == d
