@@ -155,6 +155,8 @@ class NMPC:
         self.model = model
         self.settings = settings
         self.backend = backend
+        if solver_options is not None and not isinstance(solver_options, dict):
+            raise ValueError(f"solver_options must be None or a dict, got {solver_options!r}")
         self.solver_options = dict(solver_options or {})
         if self.solver_options and backend != "cvxpy":
             raise ValueError(f"solver_options are for backend='cvxpy', got backend={backend!r}")
@@ -241,7 +243,11 @@ class NMPC:
 
     def _reference(self, reference):
         Hp = self.settings.Hp
-        r = np.asarray(reference, dtype=float)
+        try:
+            r = np.asarray(reference, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"reference must be a number or {Hp} numbers r(k+1)...r(k+Hp), "
+                             f"got {reference!r}") from None
         if r.ndim == 0:
             r = np.full(Hp, float(r))
         r = r.reshape(-1)
@@ -327,12 +333,19 @@ class NMPC:
         Raises
         ------
         ValueError
-            On a state, input or reference of the wrong shape or not finite.
+            On a state, input or reference of the wrong shape or not finite, or a
+            ``model`` that is not a Model with this controller's state dimension.
         RuntimeError
             When the QP fails and ``on_infeasible="raise"``.
         """
         s = self.settings
-        mdl = self.model if model is None else model
+        if model is None:
+            mdl = self.model
+        else:
+            if not isinstance(model, Model) or model.m != self.model.m:
+                raise ValueError(f"model must be an nmpc_teach.Model with m={self.model.m} states "
+                                 f"like the controller's, got {model!r}")
+            mdl = model
         x = as_state(x, mdl.m, "x")
         u_prev = _as_scalar(u_prev, "u_prev")
         r = self._reference(reference)

@@ -58,6 +58,7 @@ from collections import deque
 
 import numpy as np
 
+from ._checks import as_bool, as_int, as_real
 from .models import CorrectedModel, Model, StrictFeedbackModel, _as_scalar, _all_finite, as_state
 
 __all__ = ["PastInformationCorrection", "channel_coefficients", "fit_row", "fit_rows"]
@@ -117,6 +118,9 @@ def fit_row(a, c, bias_only=False, rcond=None):
     c = np.asarray(c, dtype=float).reshape(-1)
     if a.size == 0 or a.shape != c.shape:
         raise ValueError(f"a and c must be non-empty and of equal length, got {a.shape} and {c.shape}")
+    for name, v in (("a", a), ("c", c)):
+        if not _all_finite(v):
+            raise ValueError(f"{name} must be finite, got {v!r}")
     return _fit_row(a, c, bias_only, rcond)
 
 
@@ -155,6 +159,9 @@ def fit_rows(A, C, bias_only=False, rcond=None):
     if A.ndim != 2 or A.size == 0 or A.shape != C.shape:
         raise ValueError(f"A and C must be non-empty (n, m) arrays of the same shape, "
                          f"got {A.shape} and {C.shape}")
+    for name, v in (("A", A), ("C", C)):
+        if not _all_finite(v):
+            raise ValueError(f"{name} must be finite, got {v!r}")
     return _fit_rows(A, C, bias_only, rcond)
 
 
@@ -212,14 +219,15 @@ class PastInformationCorrection:
                  gain_ceiling=10.0, guard_policy="bias", rcond=None):
         if not isinstance(model, Model):
             raise ValueError(f"model must be an nmpc_teach.Model, got {type(model).__name__}")
-        if isinstance(Hh, bool) or not float(Hh).is_integer() or int(Hh) < 1:
-            raise ValueError(f"Hh must be an integer ≥ 1, got {Hh!r}")
-        if isinstance(start, bool) or not float(start).is_integer() or int(start) < 0:
-            raise ValueError(f"start must be an integer ≥ 0, got {start!r}")
-        if gain_floor is not None and not (0.0 < float(gain_floor) <= 1.0):
+        as_int(Hh, "Hh", minimum=1)
+        as_int(start, "start", minimum=0)
+        if gain_floor is not None and not (0.0 < as_real(gain_floor, "gain_floor") <= 1.0):
             raise ValueError(f"gain_floor must be in (0, 1] or None, got {gain_floor!r}")
-        if gain_ceiling is not None and not float(gain_ceiling) >= 1.0:
+        if gain_ceiling is not None and not as_real(gain_ceiling, "gain_ceiling", allow_inf=True) >= 1.0:
             raise ValueError(f"gain_ceiling must be ≥ 1 or None, got {gain_ceiling!r}")
+        if rcond is not None:
+            as_real(rcond, "rcond", minimum=0.0)
+        bias_only = as_bool(bias_only, "bias_only")
         if guard_policy not in GUARD_POLICIES:
             raise ValueError(f"guard_policy must be one of {GUARD_POLICIES}, got {guard_policy!r}")
         self.model = model
@@ -335,6 +343,8 @@ class PastInformationCorrection:
             ``model.corrected(Δf, Δg)`` from step ``start`` on (once a transition is
             stored); None before, meaning "use the nominal model".
         """
+        if type(k) is not int or k < 0:
+            k = as_int(k, "k", minimum=0)
         row = self.observe(x, u_prev)
         m = self.model.m
         entry = {"k": int(k), "df": np.full(m, np.nan), "dg": np.full(m, np.nan),

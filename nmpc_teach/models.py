@@ -113,9 +113,14 @@ class Model:
             raise ValueError(f"C must have length m={self.m}, got shape {self.C.shape}")
         if not np.all(np.isfinite(self.C)):
             raise ValueError(f"C must be finite, got {self.C!r}")
-        self._f = f if callable(f) else _const(np.asarray(f, float).reshape(self.m))
-        self._G = G if callable(G) else _const(np.asarray(G, float).reshape(self.m, self.m))
-        self._b = b if callable(b) else _const(np.asarray(b, float).reshape(self.m))
+        if self.m < 1:
+            raise ValueError(f"C must have at least one entry (m ≥ 1), got {C!r}")
+        self._f = f if callable(f) else _const(_constant(f, (self.m,), "f"))
+        self._G = G if callable(G) else _const(_constant(G, (self.m, self.m), "G"))
+        self._b = b if callable(b) else _const(_constant(b, (self.m,), "b"))
+        if jacobian is not None and not callable(jacobian):
+            raise ValueError(f"jacobian must be None or a callable jacobian(x, u) -> (A, B), "
+                             f"got {jacobian!r}")
         self._jacobian = jacobian
         self.name = name
 
@@ -203,7 +208,7 @@ class Model:
         numpy.ndarray, shape (m,)
             The next state ``x(k+1)``.
         """
-        x = np.asarray(x, dtype=float)
+        x = self._state(x)
         return self.f(x) + self.G(x) @ x + self.b(x) * float(u)
 
     def output(self, x):
@@ -218,7 +223,15 @@ class Model:
         -------
         float
         """
-        return float(self.C @ np.asarray(x, dtype=float))
+        return float(self.C @ self._state(x))
+
+    def _state(self, x):
+        """``x`` as a float array, checked to have shape ``(m,)`` (a cheap check for the
+        per-step methods; :func:`as_state` also checks finiteness)."""
+        arr = np.asarray(x, dtype=float)
+        if arr.shape != (self.m,):
+            raise ValueError(f"x must have shape ({self.m},), got shape {arr.shape}: {x!r}")
+        return arr
 
     def __call__(self, x, u, k=None):
         """Plant protocol of :func:`nmpc_teach.simulate`: ``plant(x, u, k) -> x_next``.
@@ -259,7 +272,7 @@ class Model:
         B : ndarray (m,)
             ``∂x(k+1)/∂u(k)``.
         """
-        x = np.asarray(x, dtype=float)
+        x = self._state(x)
         if self._jacobian is not None:
             A, B = self._jacobian(x, float(u))
             return np.asarray(A, float).reshape(self.m, self.m), np.asarray(B, float).reshape(self.m)
@@ -292,7 +305,7 @@ class Model:
         ndarray (m,)
             ``[x_2(k), ..., x_m(k), u(k)]``.
         """
-        x = np.asarray(x, dtype=float)
+        x = self._state(x)
         c = np.empty(self.m)
         c[:-1] = x[1:]
         c[-1] = float(u)
@@ -320,6 +333,19 @@ class Model:
 
     def __repr__(self):
         return f"{type(self).__name__}(name={self.name!r}, m={self.m})"
+
+
+def _constant(value, shape, name):
+    """A constant coefficient given as an array: of ``shape`` and finite, else ValueError."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a callable or an array of numbers, got {value!r}") from None
+    if arr.size != math.prod(shape):
+        raise ValueError(f"{name} must have shape {shape}, got shape {arr.shape}: {value!r}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return arr.reshape(shape)
 
 
 def _const(value):
@@ -382,7 +408,7 @@ class CorrectedModel(Model):
 
     def step(self, x, u):
         """One step of the corrected model (see :meth:`Model.step`)."""
-        x = np.asarray(x, dtype=float)
+        x = self._state(x)
         f, G, b = self.coefficients(x)
         return f + G @ x + b * float(u)
 
@@ -471,6 +497,11 @@ class StrictFeedbackModel(Model):
     def __init__(self, f, g, C, linear=None, jacobian=None, name="strict-feedback"):
         C = np.asarray(C, dtype=float).reshape(-1)
         m = C.size
+        if m < 1:
+            raise ValueError(f"C must have at least one entry (m ≥ 1), got {C!r}")
+        for nm, fn in (("f", f), ("g", g)):
+            if not callable(fn):
+                raise ValueError(f"{nm} must be a callable {nm}(x) -> array ({m},), got {fn!r}")
         L = np.zeros((m, m)) if linear is None else np.array(linear, dtype=float)   # a copy
         if L.shape != (m, m):
             raise ValueError(f"linear must have shape ({m}, {m}), got {L.shape}")
@@ -537,6 +568,6 @@ class StrictFeedbackModel(Model):
 
     def step(self, x, u):
         """One step of the model, with one call of ``g`` (see :meth:`Model.step`)."""
-        x = np.asarray(x, dtype=float)
+        x = self._state(x)
         G, b = self._Gb_cached(self.g(x))
         return self.f(x) + G @ x + b * float(u)

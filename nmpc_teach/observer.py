@@ -40,6 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import lapack
 
+from ._checks import as_bool, as_int, as_real
 from .models import Model, _as_scalar, _all_finite, as_state
 
 __all__ = ["NewtonObserver", "ObserverRecord", "run_observer", "observability_jacobian"]
@@ -190,32 +191,28 @@ class NewtonObserver:
             raise ValueError(f"output_jacobian must be a callable Dh(x), got {output_jacobian!r}")
         self._h = output
         self._dh = output_jacobian
-        if not (np.isfinite(fd_step) and fd_step > 0):
-            raise ValueError(f"fd_step must be a positive number, got {fd_step!r}")
-        self.fd_step = float(fd_step)
-        self.p = int(np.asarray(self.h(np.zeros(m)), dtype=float).size)
+        self.fd_step = as_real(fd_step, "fd_step", positive=True)
+        h0 = np.asarray(self.h(np.zeros(m)), dtype=float)
+        self.p = int(h0.size)
+        if self.p < 1 or not _all_finite(h0):
+            raise ValueError(f"output(x) must return one or more finite numbers; at x = 0 it "
+                             f"returned {h0!r}")
         if N is None:
             N = -(-m // self.p)
-        if isinstance(N, bool) or not float(N).is_integer() or int(N) < 1:
-            raise ValueError(f"N must be a positive integer, got {N!r}")
-        N = int(N)
+        N = as_int(N, "N", minimum=1)
         if N * self.p < m:
             raise ValueError(f"N={N} windows give {N * self.p} equations for m={m} unknowns; "
                              f"N must be at least {-(-m // self.p)}")
         self.N = N
-        if isinstance(iterations, bool) or not float(iterations).is_integer() or int(iterations) < 0:
-            raise ValueError(f"iterations must be a non-negative integer, got {iterations!r}")
-        self.iterations = int(iterations)
+        self.iterations = as_int(iterations, "iterations", minimum=0)
         self.initial_guess = _as_guess(initial_guess, m)
-        self.warm_start = bool(warm_start)
+        self.warm_start = as_bool(warm_start, "warm_start")
         if jacobian not in JACOBIANS:
             raise ValueError(f"jacobian must be one of {JACOBIANS}, got {jacobian!r}")
         self.jacobian_method = jacobian
-        if not (np.isfinite(tol) and tol >= 0):
-            raise ValueError(f"tol must be ≥ 0, got {tol!r}")
-        self.tol = float(tol)
-        if rcond is not None and not (np.isfinite(rcond) and rcond >= 0):
-            raise ValueError(f"rcond must be None or ≥ 0, got {rcond!r}")
+        self.tol = as_real(tol, "tol", minimum=0.0)
+        if rcond is not None:
+            as_real(rcond, "rcond", minimum=0.0)
         self.rcond = rcond
         self._eye = np.eye(m)
         self.reset()
@@ -501,7 +498,10 @@ class NewtonObserver:
         ndarray (m,) or None
             ``x̂(k)``, or None during the first ``N − 1`` calls (start-up).
         """
-        yv = np.asarray(y, dtype=float).reshape(-1)
+        try:
+            yv = np.asarray(y, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise ValueError(f"y must be {self.p} finite number(s), got {y!r}") from None
         if yv.size != self.p or not _all_finite(yv):
             raise ValueError(f"y must be {self.p} finite number(s), got {y!r}")
         u_prev = _as_scalar(u_prev, "u_prev")

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._checks import as_int, as_real
 from .models import LinearModel, Model, _as_scalar, as_state
 
 __all__ = ["Prediction", "predict", "input_map", "prediction_error", "nonaffinity",
@@ -46,13 +47,12 @@ def check_horizons(Hp, Hu):
     Raises
     ------
     ValueError
-        When either is not an integer, is below 1, or ``Hu > Hp``.
+        When either is not an integer (a string, None or a bool included: those raise
+        :class:`~nmpc_teach._checks.ArgumentTypeError`, also a ``TypeError``), is below 1,
+        or ``Hu > Hp``.
     """
     for name, v in (("Hp", Hp), ("Hu", Hu)):
-        if isinstance(v, bool) or not float(v).is_integer():
-            raise ValueError(f"{name} must be an integer, got {v!r}")
-        if int(v) < 1:
-            raise ValueError(f"{name} must be at least 1, got {v!r}")
+        as_int(v, name, minimum=1)
     if int(Hu) > int(Hp):
         raise ValueError(f"Hu must not exceed Hp, got Hu={Hu!r} > Hp={Hp!r}")
     return int(Hp), int(Hu)
@@ -124,7 +124,7 @@ class Prediction:
         ndarray, shape (Hp, m)
             Row ``j`` is the predicted ``x(k+j+1)``.
         """
-        dU = np.asarray(dU, dtype=float).reshape(self.Hu)
+        dU = as_state(dU, self.Hu, "dU")
         return (self.Psi + self.Omega @ dU).reshape(self.Hp, self.m)
 
     def outputs(self, dU):
@@ -140,7 +140,7 @@ class Prediction:
         ndarray, shape (Hp,)
             ``y(k+1) ... y(k+Hp)``.
         """
-        dU = np.asarray(dU, dtype=float).reshape(self.Hu)
+        dU = as_state(dU, self.Hu, "dU")
         return self.CPsi + self.COmega @ dU
 
 
@@ -173,10 +173,21 @@ def predict(model: Model, x, u_prev, Hp, Hu, method="paper"):
     reaches an argument of a nonlinear term. Use :func:`prediction_error` and
     :func:`nonaffinity` to measure where that is.
     """
+    _check_model(model)
     Hp, Hu = check_horizons(Hp, Hu)
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     return propagate(model, as_state(x, model.m, "x"), _as_scalar(u_prev, "u_prev"), Hp, Hu, method)
+
+
+def _check_model(model):
+    if not isinstance(model, Model):
+        raise ValueError(f"model must be an nmpc_teach.Model, got {type(model).__name__}: {model!r}")
+
+
+def _check_sampling(scale, samples):
+    as_real(scale, "scale", minimum=0.0)
+    return as_int(samples, "samples", minimum=1)
 
 
 def propagate(model: Model, xbar, u_prev, Hp, Hu, method="paper"):
@@ -335,6 +346,7 @@ def prediction_error(model, x, u_prev, Hp, Hu, method="paper", scale=1.0, sample
     ndarray, shape (Hp,)
         ``max over samples of ‖x_pred(k+j) − x_sim(k+j)‖_inf`` for ``j = 1 ... Hp``.
     """
+    samples = _check_sampling(scale, samples)
     pred = predict(model, x, u_prev, Hp, Hu, method)
     rng = np.random.default_rng(seed)
     err = np.zeros(pred.Hp)
@@ -374,7 +386,11 @@ def nonaffinity(model, x, u_prev, Hp, Hu, scale=1.0, samples=20, seed=0):
     ndarray, shape (Hp,)
         The largest ``‖x_j(a) + x_j(b) − 2 x_j((a+b)/2)‖_inf`` for ``j = 1 ... Hp``.
     """
+    _check_model(model)
     Hp, Hu = check_horizons(Hp, Hu)
+    samples = _check_sampling(scale, samples)
+    x = as_state(x, model.m, "x")
+    u_prev = _as_scalar(u_prev, "u_prev")
     rng = np.random.default_rng(seed)
     err = np.zeros(Hp)
     for a, b in zip(_random_dU(rng, samples, Hu, scale), _random_dU(rng, samples, Hu, scale)):

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
+from ._checks import ArgumentTypeError, as_bool, as_int, as_real
 from .predictor import METHODS, check_horizons
 
 __all__ = ["MPCSettings", "weight_matrix"]
@@ -37,7 +39,10 @@ def weight_matrix(W, n, name):
         On a wrong shape, non-finite entries, a non-symmetric matrix or a negative
         eigenvalue.
     """
-    arr = np.asarray(W, dtype=float)
+    try:
+        arr = np.asarray(W, dtype=float)
+    except (TypeError, ValueError):
+        raise ArgumentTypeError(f"{name} must be a number or an array of numbers, got {W!r}") from None
     if arr.ndim == 0:
         arr = float(arr) * np.eye(n)
     elif arr.ndim == 1:
@@ -61,6 +66,8 @@ def weight_matrix(W, n, name):
 def _bound(value, name):
     if value is None:
         return None
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise ArgumentTypeError(f"{name} must be a number or None, got {value!r}")
     v = float(value)
     if np.isnan(v):
         raise ValueError(f"{name} must be a number or None, got {value!r}")
@@ -144,10 +151,15 @@ class MPCSettings:
             raise ValueError(f"du_min={self.du_min!r} must be ≤ 0 (Δu = 0 must be allowed)")
         if self.du_max is not None and self.du_max < 0:
             raise ValueError(f"du_max={self.du_max!r} must be ≥ 0 (Δu = 0 must be allowed)")
-        if not (np.isfinite(self.soft_penalty) and self.soft_penalty > 0):
+        object.__setattr__(self, "soft_output", as_bool(self.soft_output, "soft_output"))
+        as_real(self.soft_penalty, "soft_penalty")
+        if not self.soft_penalty > 0:
             raise ValueError(f"soft_penalty must be a positive number, got {self.soft_penalty!r}")
-        if not (np.isfinite(self.soft_quadratic) and self.soft_quadratic >= 0):
+        as_real(self.soft_quadratic, "soft_quadratic")
+        if not self.soft_quadratic >= 0:
             raise ValueError(f"soft_quadratic must be ≥ 0, got {self.soft_quadratic!r}")
+        if not isinstance(self.apply_moves, numbers.Real):
+            raise ArgumentTypeError(f"apply_moves must be an integer in 1..Hu={Hu}, got {self.apply_moves!r}")
         if isinstance(self.apply_moves, bool) or int(self.apply_moves) != self.apply_moves \
                 or not 1 <= int(self.apply_moves) <= Hu:
             raise ValueError(f"apply_moves must be an integer in 1..Hu={Hu}, got {self.apply_moves!r}")

@@ -20,11 +20,14 @@ Block protocols (any object with these methods can be swapped in):
 
 from __future__ import annotations
 
+import math
+import numbers
 import os
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from ._checks import ArgumentTypeError, as_real
 from .models import Model, _as_scalar, _all_finite, as_state
 
 __all__ = ["simulate", "SimulationResult", "fast_mode", "reference_window"]
@@ -223,6 +226,19 @@ class SimulationResult:
         }
 
 
+def _check_dimensions(m, cmodel, observer, correction):
+    """The blocks of the loop must agree on the state dimension ``m``."""
+    cm = getattr(cmodel, "m", None)
+    om = getattr(getattr(observer, "model", None), "m", None)
+    rm = getattr(getattr(correction, "model", None), "m", None)
+    if observer is None and cm is not None and cm != m:
+        raise ValueError(f"controller.model has m={cm} states but the plant (x0) has {m}")
+    if om is not None and cm is not None and om != cm:
+        raise ValueError(f"observer.model has m={om} states but controller.model has {cm}")
+    if rm is not None and cm is not None and rm != cm:
+        raise ValueError(f"correction.model has m={rm} states but controller.model has {cm}")
+
+
 def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, correction=None,
              output=None, noise_std=0.0, seed=0, ts=1.0, progress=False):
     """Run the closed loop for ``steps`` samples and record every signal.
@@ -263,24 +279,54 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
     -------
     SimulationResult
         Every signal of the run.
+
+    Raises
+    ------
+    ValueError
+        On bad arguments, each named: ``steps`` not a positive integer, ``ts`` not
+        positive, ``noise_std`` negative, ``x0``/``u0`` of the wrong shape or not finite, a
+        reference that is empty, not finite or not 1-D, a controller, observer or
+        correction without the protocol's methods, blocks whose models disagree on the
+        state dimension; during the run, a plant returning a state of the wrong shape, or
+        an output that is not one finite number.
+    FloatingPointError
+        When the plant state becomes non-finite (the step is named).
     """
-    if isinstance(steps, bool) or int(steps) != steps or int(steps) < 1:
+    if isinstance(steps, (bool, np.bool_)) or not isinstance(steps, numbers.Real) \
+            or not math.isfinite(steps) or int(steps) != steps or int(steps) < 1:
         raise ValueError(f"steps must be a positive integer, got {steps!r}")
     steps = int(steps)
-    if not (np.isfinite(noise_std) and noise_std >= 0):
+    as_real(noise_std, "noise_std")
+    if not noise_std >= 0:
         raise ValueError(f"noise_std must be ≥ 0, got {noise_std!r}")
+    as_real(ts, "ts", positive=True)
+    if not (callable(getattr(controller, "step", None)) and hasattr(controller, "Hp")):
+        raise ValueError(f"controller must have Hp and step(x, u_prev, reference, model=None) "
+                         f"(e.g. an NMPC), got {controller!r}")
+    for name, block in (("observer", observer), ("correction", correction)):
+        if block is not None and not callable(getattr(block, "update", None)):
+            raise ValueError(f"{name} must be None or have an update(...) method, got {block!r}")
+    if not callable(plant):
+        raise ValueError(f"plant must be a Model or a callable plant(x, u, k), got {plant!r}")
+    if output is not None and not callable(output):
+        raise ValueError(f"output must be None or a callable output(x) -> y, got {output!r}")
     cmodel = getattr(controller, "model", None)
     m = (plant.m if isinstance(plant, Model) else cmodel.m)
     x = as_state(x0, m, "x0")
     u_prev = _as_scalar(u0, "u0")
+    _check_dimensions(m, cmodel, observer, correction)
     if output is None:
         output = plant.output if isinstance(plant, Model) else cmodel.output
-    if not callable(plant):
-        raise ValueError(f"plant must be a Model or a callable plant(x, u, k), got {plant!r}")
     if not callable(reference):
-        ref_arr = np.asarray(reference, dtype=float).reshape(-1)
-        if ref_arr.size == 0 or not np.all(np.isfinite(ref_arr)):
-            raise ValueError("reference must be a non-empty array of finite numbers")
+        try:
+            ref_arr = np.asarray(reference, dtype=float)
+        except (TypeError, ValueError):
+            raise ArgumentTypeError(f"reference must be a callable r(k) or an array of numbers, "
+                                    f"got {reference!r}") from None
+        if ref_arr.ndim > 1 or ref_arr.size == 0 or not np.all(np.isfinite(ref_arr)):
+            raise ValueError(f"reference must be a non-empty 1-D array of finite numbers, got shape "
+                             f"{ref_arr.shape}: {reference!r}")
+        ref_arr = ref_arr.reshape(-1)
     rng = np.random.default_rng(seed)
     Hp = controller.Hp
     if callable(reference):
@@ -312,7 +358,15 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
         from tqdm.auto import tqdm
         it = tqdm(it, desc="simulate", leave=False)
     for k in it:
-        y = float(output(x)) + (rng.normal(0.0, noise_std) if noise_std > 0 else 0.0)
+        try:
+            y = float(output(x))
+        except (TypeError, ValueError):
+            raise ValueError(f"output(x) must return one number (SISO) at step {k}, "
+                             f"got {output(x)!r}") from None
+        if not math.isfinite(y):
+            raise ValueError(f"output(x) returned a non-finite y={y!r} at step {k}, x={x!r}")
+        if noise_std > 0:
+            y += rng.normal(0.0, noise_std)
         xh = observer.update(y, u_prev) if observer is not None else x
         if xh is None:
             u, du, st, good, sl = u_prev, 0.0, "observer-startup", False, 0.0
@@ -326,7 +380,12 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
             sl = float(getattr(res, "slack", 0.0))
         Y[k], U[k], dU[k], R[k], S[k] = y, u, du, now(k), sl
         status[k], ok[k] = st, good
-        x = np.asarray(plant(x, u, k), dtype=float).reshape(m)
+        xn = plant(x, u, k)
+        try:
+            x = np.asarray(xn, dtype=float).reshape(m)
+        except (TypeError, ValueError):
+            raise ValueError(f"plant(x, u, k) must return a state of shape ({m},), got {xn!r} "
+                             f"at step {k}") from None
         if not _all_finite(x):
             raise FloatingPointError(f"the plant state became non-finite at step {k}: {x!r} (u={u!r})")
         X[k + 1] = x

@@ -1,0 +1,146 @@
+"""Small argument checks shared by the public entry points.
+
+Each one raises ``ValueError`` (``TypeError`` for a value of the wrong kind) whose message
+names the parameter and shows the bad value, so that bad input fails at the call that
+received it and not deep inside a solver. They are meant for constructors and public
+entries, not for per-step inner loops.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+import numpy as np
+
+__all__ = ["ArgumentTypeError", "as_int", "as_real", "as_bool", "as_callable"]
+
+
+class ArgumentTypeError(TypeError, ValueError):
+    """A value of the wrong kind (a string, None, a bool, ...): both a ``TypeError`` and,
+    as every other bad argument of the package, a ``ValueError``."""
+
+
+def as_int(value, name, minimum=None, maximum=None):
+    """Return ``value`` as an ``int`` (an integral float such as ``3.0`` is accepted).
+
+    Parameters
+    ----------
+    value : object
+        The candidate.
+    name : str
+        The parameter's name, used in the message.
+    minimum, maximum : int, optional
+        Inclusive bounds.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    ArgumentTypeError
+        If ``value`` is not a real number (a string, None, a bool, an array, ...).
+    ValueError
+        If it is not integral, not finite, or outside ``[minimum, maximum]``.
+    """
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise ArgumentTypeError(f"{name} must be an integer, got {value!r}")
+    if not (math.isfinite(value) and float(value).is_integer()):
+        raise ValueError(f"{name} must be an integer, got {value!r}")
+    v = int(value)
+    if minimum is not None and v < minimum:
+        raise ValueError(f"{name} must be at least {minimum}, got {value!r}")
+    if maximum is not None and v > maximum:
+        raise ValueError(f"{name} must be at most {maximum}, got {value!r}")
+    return v
+
+
+def as_real(value, name, minimum=None, positive=False, allow_inf=False):
+    """Return ``value`` as a finite ``float`` (``±inf`` only with ``allow_inf``).
+
+    Parameters
+    ----------
+    value : object
+        The candidate.
+    name : str
+        The parameter's name, used in the message.
+    minimum : float, optional
+        Inclusive lower bound.
+    positive : bool
+        Require ``value > 0``.
+    allow_inf : bool
+        Accept ``±inf``.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ArgumentTypeError
+        If ``value`` is not a real number (a string, None, a bool, an array, ...).
+    ValueError
+        If it is NaN, infinite (unless allowed), below ``minimum`` or not positive.
+    """
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        if not (isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf"):
+            raise ArgumentTypeError(f"{name} must be a real number, got {value!r}")
+    v = float(value)
+    if math.isnan(v) or (math.isinf(v) and not allow_inf):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    if minimum is not None and v < minimum:
+        raise ValueError(f"{name} must be ≥ {minimum}, got {value!r}")
+    if positive and not v > 0:
+        raise ValueError(f"{name} must be positive, got {value!r}")
+    return v
+
+
+def as_bool(value, name):
+    """Return ``value`` as a ``bool``; only ``True``/``False`` (and numpy's) are accepted.
+
+    Parameters
+    ----------
+    value : object
+        The candidate.
+    name : str
+        The parameter's name, used in the message.
+
+    Returns
+    -------
+    bool
+
+    Raises
+    ------
+    ArgumentTypeError
+        For anything else (``"no"`` would otherwise be silently true).
+    """
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    raise ArgumentTypeError(f"{name} must be True or False, got {value!r}")
+
+
+def as_callable(value, name, allow_none=False):
+    """Return ``value`` unchanged if it is callable (or None with ``allow_none``).
+
+    Parameters
+    ----------
+    value : object
+        The candidate.
+    name : str
+        The parameter's name, used in the message.
+    allow_none : bool
+        Accept None.
+
+    Returns
+    -------
+    callable or None
+
+    Raises
+    ------
+    ArgumentTypeError
+        Otherwise.
+    """
+    if (value is None and allow_none) or callable(value):
+        return value
+    raise ArgumentTypeError(f"{name} must be callable, got {value!r}")
