@@ -17,13 +17,16 @@ from __future__ import annotations
 
 import html
 import io
+import math
+import numbers
 import re
 
 import ipywidgets as widgets
+import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-__all__ = ["Dashboard", "control_extremes", "slider", "int_slider", "plain_text"]
+__all__ = ["Dashboard", "control_extremes", "check_control_value", "slider", "int_slider", "plain_text"]
 
 
 def slider(value, min, max, step, description, readout_format=".3g"):
@@ -145,7 +148,9 @@ class Dashboard:
     def update(self, **values):
         """Redraw for the given control values (missing ones: the controls' values).
 
-        The slider callback. Unknown names raise ``ValueError``.
+        The slider callback. Unknown names, and values a control could not take (outside
+        a slider's range, not one of a dropdown's options, not a bool for a checkbox),
+        raise ``ValueError`` naming the control (see :func:`check_control_value`).
 
         Parameters
         ----------
@@ -156,10 +161,17 @@ class Dashboard:
         -------
         str
             The summary as plain text (the widget shows it as HTML, ``self.summary``).
+
+        Raises
+        ------
+        ValueError
+            For an unknown control name or a value the control could not take.
         """
         unknown = set(values) - set(self.controls)
         if unknown:
             raise ValueError(f"unknown control(s) {sorted(unknown)}; known: {sorted(self.controls)}")
+        for name, value in values.items():
+            check_control_value(name, self.controls[name], value)
         vals = {**self.values(), **values}
         for ax in self.axes:
             ax.clear()
@@ -257,6 +269,47 @@ def plain_text(markup):
     """
     text = re.sub(r"<br\s*/?>", "\n", markup, flags=re.I)
     return html.unescape(re.sub(r"<[^>]+>", "", text))
+
+
+def check_control_value(name, widget, value):
+    """Check that ``widget`` (the control ``name``) could take ``value``.
+
+    Parameters
+    ----------
+    name : str
+        The control's name (used in the message).
+    widget : ipywidgets.ValueWidget
+        The control: a dropdown-like widget (``options``), a checkbox (a bool value) or a
+        slider (``min``/``max``; an integer slider also requires an integer).
+    value : object
+        The candidate value, as passed to :meth:`Dashboard.update`.
+
+    Raises
+    ------
+    ValueError
+        When ``value`` is not one of the options, not a bool for a checkbox, not a finite
+        number within ``[min, max]`` for a slider, or not an integer for an integer slider.
+    """
+    if hasattr(widget, "options") and widget.options:
+        opts = _ends(widget)
+        if not any(value == o for o in opts):
+            raise ValueError(f"{name}={value!r} is not one of its options {opts}")
+        return
+    if isinstance(widget.value, bool):
+        if not isinstance(value, (bool, np.bool_)):
+            raise ValueError(f"{name} must be True or False, got {value!r}")
+        return
+    if hasattr(widget, "min") and hasattr(widget, "max"):
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real) \
+                or not math.isfinite(value):
+            raise ValueError(f"{name} must be a finite number in [{widget.min}, {widget.max}], "
+                             f"got {value!r}")
+        if isinstance(widget.value, int) and not float(value).is_integer():
+            raise ValueError(f"{name} must be an integer in [{widget.min}, {widget.max}], got {value!r}")
+        tol = 1e-9 * max(1.0, abs(widget.max - widget.min))
+        if not widget.min - tol <= value <= widget.max + tol:
+            raise ValueError(f"{name}={value!r} is outside its slider's range "
+                             f"[{widget.min}, {widget.max}]")
 
 
 def _chunks(seq, n):
