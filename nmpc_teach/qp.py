@@ -25,6 +25,7 @@ from itertools import combinations
 
 import numpy as np
 
+from .models import _as_scalar
 from .predictor import Prediction, input_map
 from .settings import MPCSettings
 
@@ -182,8 +183,16 @@ def qp_matrices(settings: MPCSettings, prediction: Prediction, u_prev, reference
         ``settings.soft_output`` and output bounds).
     """
     s = settings
+    if (prediction.Hp, prediction.Hu) != (s.Hp, s.Hu):
+        raise ValueError(f"prediction has Hp={prediction.Hp}, Hu={prediction.Hu} but settings have "
+                         f"Hp={s.Hp}, Hu={s.Hu}")
+    u_prev = _as_scalar(u_prev, "u_prev")
     Q, R = s.Qm, s.Rm
-    ref = np.asarray(reference, dtype=float).reshape(s.Hp)
+    ref = np.asarray(reference, dtype=float).reshape(-1)
+    if ref.size == 1:
+        ref = np.full(s.Hp, ref[0])
+    if ref.shape != (s.Hp,) or not np.all(np.isfinite(ref)):
+        raise ValueError(f"reference must hold Hp={s.Hp} finite numbers, got {reference!r}")
     COm, e0 = prediction.COmega, prediction.CPsi - ref
     H = COm.T @ Q @ COm + R
     c = COm.T @ Q @ e0

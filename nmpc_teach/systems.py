@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._checks import as_int, as_real
 from .models import LinearModel, StrictFeedbackModel
 from .predictor import predict
 
@@ -46,9 +47,7 @@ def double_integrator(ts=0.1):
     -------
     LinearModel
     """
-    ts = float(ts)
-    if not (np.isfinite(ts) and ts > 0):
-        raise ValueError(f"ts must be a positive number, got {ts!r}")
+    ts = as_real(ts, "ts", positive=True)
     return LinearModel([[1.0, ts], [0.0, 1.0]], [ts ** 2 / 2, ts], [1.0, 0.0],
                        name="double integrator")
 
@@ -235,7 +234,10 @@ def exact_horizon(errors, tol=1e-9):
     int
         The number of leading steps with an error at most ``tol``.
     """
+    tol = as_real(tol, "tol", minimum=0.0)
     e = np.asarray(errors, dtype=float).reshape(-1)
+    if np.isnan(e).any():
+        raise ValueError(f"errors must not contain NaN (it would count as exact), got {e!r}")
     bad = np.nonzero(e > tol)[0]
     return int(e.size if bad.size == 0 else bad[0])
 
@@ -268,6 +270,7 @@ def check_exact_horizon(model, answer, x=None, u_prev=0.2, Hp=8, Hu=2, scale=1.0
     """
     from .predictor import nonaffinity
 
+    answer = as_int(answer, "answer", minimum=0)
     x = np.full(model.m, 0.5) if x is None else np.asarray(x, dtype=float)
     n = nonaffinity(model, x, u_prev, Hp, Hu, scale=scale)
     got = exact_horizon(n)

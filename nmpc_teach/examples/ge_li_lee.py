@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._checks import as_int, as_real
 from ..models import StrictFeedbackModel, as_state, _as_scalar
 
 __all__ = ["ge_li_lee_model", "ge_li_lee_plant", "GeLiLeePlant", "ge_li_lee_reference",
@@ -103,9 +104,7 @@ class GeLiLeePlant:
 
     def __post_init__(self):
         for name in ("sin_factor", "amplitude", "frequency", "blend"):
-            v = getattr(self, name)
-            if not np.isfinite(float(v)):
-                raise ValueError(f"{name} must be finite, got {v!r}")
+            as_real(getattr(self, name), name)
         if not isinstance(self.product_factor, (bool, np.bool_)):
             raise ValueError(f"product_factor must be a bool, got {self.product_factor!r}")
 
@@ -210,8 +209,8 @@ def ge_li_lee_plant(sin_factor=4.0, product_factor=True, amplitude=0.1, frequenc
     GeLiLeePlant
         Callable as ``plant(x, u, k) -> x(k+1)``.
     """
-    return GeLiLeePlant(float(sin_factor), product_factor, float(amplitude),
-                        float(frequency), float(blend))
+    return GeLiLeePlant(as_real(sin_factor, "sin_factor"), product_factor, as_real(amplitude, "amplitude"),
+                        as_real(frequency, "frequency"), as_real(blend, "blend"))
 
 
 def ge_li_lee_reference(k):
@@ -287,7 +286,11 @@ def innovation_ratio(residuals, row=-1):
     -------
     float
     """
-    a = np.asarray(residuals, dtype=float)[:, row]
+    a = np.asarray(residuals, dtype=float)
+    if a.ndim != 2:
+        raise ValueError(f"residuals must be an (n, m) array, got shape {a.shape}")
+    row = as_int(row, "row", minimum=-a.shape[1], maximum=a.shape[1] - 1)
+    a = a[:, row]
     a = a[np.isfinite(a)]
     if a.size < 3:
         raise ValueError(f"need at least 3 finite residuals, got {a.size}")
@@ -336,8 +339,14 @@ def run_example2(plant=None, case="unconstrained", correct=True, steps=1500, sta
     from ..correction import PastInformationCorrection
     from ..simulation import simulate
 
+    steps = as_int(steps, "steps", minimum=1)
+    if correct and not 0 <= as_int(start, "start") < steps:
+        raise ValueError(f"start must satisfy 0 ≤ start < steps={steps} (else the correction "
+                         f"never acts), got start={start!r}")
     model = ge_li_lee_model()
     plant = ge_li_lee_plant() if plant is None else plant
+    if not callable(plant):
+        raise ValueError(f"plant must be a callable plant(x, u, k), got {plant!r}")
     mpc = NMPC(model, ge_li_lee_settings(case, soft_output=soft_output))
     corr = PastInformationCorrection(model, Hh=Hh, start=start if correct else steps + 1,
                                      bias_only=bias_only, **correction_kw)
@@ -532,7 +541,10 @@ def x1_escape_drive(sin_factor=4.0, blend=1.0, x_max=3.0, n=30001):
     float
         The critical drive; ``inf`` when ``x1 − f̂1 M1`` rises over the whole range.
     """
-    x = np.linspace(0.0, float(x_max), int(n))
+    x_max = as_real(x_max, "x_max", positive=True)
+    n = as_int(n, "n", minimum=2)
+    sin_factor, blend = as_real(sin_factor, "sin_factor"), as_real(blend, "blend")
+    x = np.linspace(0.0, x_max, n)
     m1 = 1.0 + blend * (sin_factor * np.sin(x) - 1.0)
     g = x - 1.4 * x ** 2 / (1.0 + x ** 2) * m1
     falling = np.flatnonzero(np.diff(g) < 0)

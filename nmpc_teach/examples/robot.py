@@ -27,6 +27,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from .._checks import as_int, as_real
 from ..models import StrictFeedbackModel
 
 __all__ = ["RobotParameters", "ROBOT_TABLE_I", "robot_constants", "flexible_joint_robot",
@@ -79,7 +80,7 @@ class RobotParameters:
 
     def __post_init__(self):
         for f in fields(self):
-            v = getattr(self, f.name)
+            v = as_real(getattr(self, f.name), f.name, allow_inf=True)
             if not np.isfinite(v):
                 raise ValueError(f"{f.name} must be finite, got {v!r}")
         for name in ("J_m", "k", "r"):
@@ -133,10 +134,13 @@ def robot_constants(params: RobotParameters = ROBOT_TABLE_I):
 
 
 def _check_ts(ts):
-    ts = float(ts)
-    if not (np.isfinite(ts) and ts > 0):
-        raise ValueError(f"ts must be a positive number, got {ts!r}")
-    return ts
+    return as_real(ts, "ts", positive=True)
+
+
+def _check_params(params):
+    if not isinstance(params, RobotParameters):
+        raise ValueError(f"params must be a RobotParameters, got {params!r}")
+    return params
 
 
 def flexible_joint_robot(ts=0.01, params: RobotParameters = ROBOT_TABLE_I):
@@ -158,7 +162,7 @@ def flexible_joint_robot(ts=0.01, params: RobotParameters = ROBOT_TABLE_I):
         ``constants`` holds ``c1 … c10`` and ``ts`` the period.
     """
     ts = _check_ts(ts)
-    c = robot_constants(params)
+    c = robot_constants(_check_params(params))
     L = np.array([
         [1.0, 0.0, 0.0, 0.0],
         [ts * c["c1"], 1.0 + ts * c["c3"], 0.0, ts * c["c5"]],
@@ -211,7 +215,7 @@ def robot_input_coefficient(ts=0.01, params: RobotParameters = ROBOT_TABLE_I):
         ``ts³ c5 c10``.
     """
     ts = _check_ts(ts)
-    c = robot_constants(params)
+    c = robot_constants(_check_params(params))
     return ts ** 3 * c["c5"] * c["c10"]
 
 
@@ -265,7 +269,8 @@ def robot_plant(ts=0.01, params: RobotParameters = ROBOT_TABLE_I, rtol=1e-8, ato
     from scipy.integrate import solve_ivp
 
     ts = _check_ts(ts)
-    rhs = robot_continuous_rhs(params)
+    rtol, atol = as_real(rtol, "rtol", positive=True), as_real(atol, "atol", positive=True)
+    rhs = robot_continuous_rhs(_check_params(params))
 
     def plant(x, u, k=None):
         sol = solve_ivp(rhs, (0.0, ts), np.asarray(x, dtype=float), args=(float(u),),
@@ -302,8 +307,10 @@ def square_wave(steps, ts=0.01, amplitude=10.0, frequency=0.05):
     ts = _check_ts(ts)
     if not (np.isfinite(frequency) and frequency > 0):
         raise ValueError(f"frequency must be positive, got {frequency!r}")
+    steps = as_int(steps, "steps", minimum=1)
+    amplitude = as_real(amplitude, "amplitude")
     half = 0.5 / frequency
-    k = np.arange(int(steps))
+    k = np.arange(steps)
     n_half = np.floor(k * ts / half + 1e-9).astype(int)
     return float(amplitude) * np.where(n_half % 2 == 0, 1.0, -1.0)
 
@@ -335,7 +342,7 @@ def robot_reference(steps=6000, ts=0.01, amplitude=10.0, frequency=0.05, extra=1
     from scipy import signal
 
     ts = _check_ts(ts)
-    n = int(steps) + int(extra)
+    n = as_int(steps, "steps", minimum=1) + as_int(extra, "extra", minimum=0)
     if n < 1:
         raise ValueError(f"steps + extra must be positive, got {steps!r} + {extra!r}")
     sq = square_wave(n, ts, amplitude, frequency)
@@ -742,6 +749,9 @@ def unconstrained_gain(model, Hp, Hu, Q, R):
     from ..predictor import predict
     from ..settings import weight_matrix
 
+    from ..predictor import check_horizons
+
+    Hp, Hu = check_horizons(Hp, Hu)
     Qm, Rm = weight_matrix(Q, Hp, "Q"), weight_matrix(R, Hu, "R")
     p0 = predict(model, np.zeros(model.m), 0.0, Hp, Hu)
     COm = p0.COmega
@@ -827,7 +837,7 @@ def robot_equilibrium(x1, params: RobotParameters = ROBOT_TABLE_I):
         The holding torque.
     """
     c = robot_constants(params)
-    x1 = float(x1)
+    x1 = as_real(x1, "x1")
     x3 = -(c["c1"] * x1 + c["c2"] * np.sin(x1)) / c["c4"]
     u = -(c["c6"] * x1 + c["c8"] * x3) / c["c10"]
     return np.array([x1, 0.0, x3, 0.0]), float(u)
@@ -869,7 +879,9 @@ def smallest_stable_horizon(R=100.0, Q=1000.0, Hu=2, Hp_max=40, angles=(0.0, 0.6
         ``{Hp: worst radius}`` for each Hp tried.
     """
     radii = {}
-    for Hp in range(max(Hu, 3), int(Hp_max) + 1):
+    Hu = as_int(Hu, "Hu", minimum=1)
+    Hp_max = as_int(Hp_max, "Hp_max", minimum=max(Hu, 3))
+    for Hp in range(max(Hu, 3), Hp_max + 1):
         rho = max(closed_loop_spectral_radius(Hp, Hu, Q, R, a, ts) for a in angles)
         radii[Hp] = rho
         if rho <= rho_max:
