@@ -1,0 +1,236 @@
+"""Bad input to the public API fails at the call with a ValueError naming the parameter.
+
+Each case below went through silently (a wrong answer, NaN) or failed deep inside numpy /
+a solver with a message that did not name the bad argument, before its check was added.
+Cases already covered elsewhere (tests/test_models.py, test_controller.py, ...) are not
+repeated. The last tests pin behaviour that is deliberate: a diverged plant is recorded
+(Example 1's guard) or named by step (simulate), not hidden.
+"""
+
+import numpy as np
+import pytest
+
+import nmpc_teach as nt
+from nmpc_teach import qp, systems
+from nmpc_teach.correction import fit_row, fit_rows
+from nmpc_teach.dashboards.correction import CorrectionDashboard
+from nmpc_teach.examples import ge_li_lee as gll
+from nmpc_teach.examples import robot as rb
+from systems_for_tests import model15
+
+M = model15()
+S = nt.MPCSettings(Hp=3, Hu=2)
+OTHER_M = nt.LinearModel(np.eye(3), [1.0, 0.0, 0.0], [1.0, 0.0, 0.0])
+
+
+def _mpc():
+    return nt.NMPC(M, S)
+
+
+def _sim(**kw):
+    args = dict(plant=M, controller=_mpc(), reference=np.zeros(5), steps=5, x0=[0.1, 0.1])
+    args.update(kw)
+    return nt.simulate(**args)
+
+
+def _pred():
+    return nt.predict(M, [0.1, 0.1], 0.0, 3, 2)
+
+
+CASES = {
+    # MPCSettings: values of the wrong kind
+    "settings Q string": (lambda: nt.MPCSettings(Hp=3, Hu=2, Q="a"), "Q must be a number"),
+    "settings u_min string": (lambda: nt.MPCSettings(Hp=3, Hu=2, u_min="x"), "u_min must be a number"),
+    "settings u_min bool": (lambda: nt.MPCSettings(Hp=3, Hu=2, u_min=True), "u_min must be a number"),
+    "settings y_max list": (lambda: nt.MPCSettings(Hp=3, Hu=2, y_max=[0.5]), "y_max must be a number"),
+    "settings soft_output string": (lambda: nt.MPCSettings(Hp=3, Hu=2, soft_output="yes"), "soft_output"),
+    "settings soft_penalty None": (lambda: nt.MPCSettings(Hp=3, Hu=2, soft_penalty=None), "soft_penalty"),
+    "settings soft_quadratic nan": (lambda: nt.MPCSettings(Hp=3, Hu=2, soft_quadratic=np.nan),
+                                    "soft_quadratic"),
+    "settings Hp string": (lambda: nt.MPCSettings(Hp="3", Hu=2), "Hp must be an integer"),
+    "settings Hp None": (lambda: nt.MPCSettings(Hp=None, Hu=2), "Hp must be an integer"),
+    "settings Hu inf": (lambda: nt.MPCSettings(Hp=3, Hu=np.inf), "Hu must be an integer"),
+    "settings apply_moves None": (lambda: nt.MPCSettings(Hp=3, Hu=2, apply_moves=None), "apply_moves"),
+    # models
+    "Model constant G of the wrong shape": (lambda: nt.Model(np.zeros(2), np.eye(3), [0, 1], [1, 0]),
+                                            "G must have shape"),
+    "Model constant b of the wrong shape": (lambda: nt.Model(np.zeros(2), np.eye(2), [0, 1, 2], [1, 0]),
+                                            "b must have shape"),
+    "Model constant G NaN": (lambda: nt.Model(np.zeros(2), np.full((2, 2), np.nan), [0, 1], [1, 0]),
+                             "G must be finite"),
+    "Model f string": (lambda: nt.Model("abc", np.eye(2), [0, 1], [1, 0]), "f must be"),
+    "Model jacobian not callable": (lambda: nt.Model(np.zeros(2), np.eye(2), [0, 1], [1, 0], jacobian=3),
+                                    "jacobian must be"),
+    "StrictFeedbackModel g None": (lambda: nt.StrictFeedbackModel(lambda x: x, None, [1, 0]), "g must be"),
+    "StrictFeedbackModel empty C": (lambda: nt.StrictFeedbackModel(lambda x: x, lambda x: x, []),
+                                    "C must have at least one"),
+    "Model.step state too long": (lambda: M.step([1.0, 2.0, 3.0], 0.0), r"x must have shape \(2,\)"),
+    "Model.output state too long": (lambda: M.output([1.0, 2.0, 3.0]), r"x must have shape \(2,\)"),
+    "Model.jacobian state too long": (lambda: M.jacobian([1.0, 2.0, 3.0], 0.0), r"x must have shape"),
+    "Model.channel state too long": (lambda: M.channel([1.0, 2.0, 3.0], 0.0), r"x must have shape"),
+    "LinearModel.step state too long": (lambda: OTHER_M.step([1.0, 2.0], 0.0), r"x must have shape \(3,\)"),
+    "CorrectedModel.step state too long": (lambda: M.corrected([0, 0], [0, 0]).step([1, 2, 3], 0.0),
+                                           r"x must have shape"),
+    # predictor
+    "predict model string": (lambda: nt.predict("m", [0, 0], 0.0, 3, 2), "model must be"),
+    "predict Hp None": (lambda: nt.predict(M, [0, 0], 0.0, None, 2), "Hp must be an integer"),
+    "prediction_error samples 0": (lambda: nt.prediction_error(M, [0, 0], 0, 3, 2, samples=0), "samples"),
+    "prediction_error samples 2.5": (lambda: nt.prediction_error(M, [0, 0], 0, 3, 2, samples=2.5), "samples"),
+    "prediction_error scale NaN": (lambda: nt.prediction_error(M, [0, 0], 0, 3, 2, scale=np.nan), "scale"),
+    "prediction_error scale negative": (lambda: nt.prediction_error(M, [0, 0], 0, 3, 2, scale=-1), "scale"),
+    "nonaffinity u_prev NaN": (lambda: nt.nonaffinity(M, [0, 0], np.nan, 3, 2), "u_prev must be finite"),
+    "nonaffinity x too long": (lambda: nt.nonaffinity(M, [0, 0, 0], 0.0, 3, 2), "x must have shape"),
+    "nonaffinity samples 0": (lambda: nt.nonaffinity(M, [0, 0], 0.0, 3, 2, samples=0), "samples"),
+    "Prediction.outputs dU too short": (lambda: _pred().outputs([1.0]), r"dU must have shape \(2,\)"),
+    "Prediction.outputs dU NaN": (lambda: _pred().outputs([np.nan, 0.0]), "dU must be finite"),
+    "Prediction.states dU too long": (lambda: _pred().states([1.0, 2.0, 3.0]), "dU must have shape"),
+    # NMPC
+    "NMPC solver_options not a dict": (lambda: nt.NMPC(M, S, backend="cvxpy", solver_options=3),
+                                       "solver_options must be"),
+    "NMPC.step reference string": (lambda: _mpc().step([0, 0], 0.0, "a"), "reference must be"),
+    "NMPC.step model string": (lambda: _mpc().step([0, 0], 0.0, 0.0, model="abc"), "model must be"),
+    "NMPC.step model of another size": (lambda: _mpc().step([0, 0], 0.0, 0.0, model=OTHER_M),
+                                        "model must be .* m=2"),
+    # simulate
+    "simulate steps None": (lambda: _sim(steps=None), "steps must be a positive integer"),
+    "simulate steps inf": (lambda: _sim(steps=np.inf), "steps must be a positive integer"),
+    "simulate ts 0": (lambda: _sim(ts=0.0), "ts must be positive"),
+    "simulate ts negative": (lambda: _sim(ts=-1.0), "ts must be positive"),
+    "simulate ts NaN": (lambda: _sim(ts=np.nan), "ts must be finite"),
+    "simulate noise_std None": (lambda: _sim(noise_std=None), "noise_std"),
+    "simulate reference string": (lambda: _sim(reference="abc"), "reference must be"),
+    "simulate reference matrix": (lambda: _sim(reference=np.zeros((2, 3))), "reference must be .*1-D"),
+    "simulate controller string": (lambda: _sim(controller="abc"), "controller must have"),
+    "simulate observer int": (lambda: _sim(observer=3), "observer must be"),
+    "simulate correction int": (lambda: _sim(correction=3), "correction must be"),
+    "simulate output int": (lambda: _sim(output=3), "output must be"),
+    "simulate output NaN": (lambda: _sim(output=lambda x: np.nan), "output.* non-finite"),
+    "simulate output vector": (lambda: _sim(output=lambda x: [1.0, 2.0]), "output.* one number"),
+    "simulate plant returns wrong shape": (lambda: _sim(plant=lambda x, u, k: np.zeros(3)),
+                                           r"plant.* shape \(2,\)"),
+    "simulate plant returns None": (lambda: _sim(plant=lambda x, u, k: None), r"plant.* shape \(2,\)"),
+    "simulate controller of another size": (lambda: _sim(controller=nt.NMPC(OTHER_M, S)),
+                                            "controller.model has m=3"),
+    "simulate observer of another size": (lambda: _sim(observer=nt.NewtonObserver(OTHER_M)),
+                                          "observer.model has m=3"),
+    "simulate correction of another size": (lambda: _sim(correction=nt.PastInformationCorrection(OTHER_M)),
+                                            "correction.model has m=3"),
+    # observer
+    "observer N string": (lambda: nt.NewtonObserver(M, N="3"), "N must be an integer"),
+    "observer iterations None": (lambda: nt.NewtonObserver(M, iterations=None), "iterations"),
+    "observer warm_start string": (lambda: nt.NewtonObserver(M, warm_start="no"), "warm_start"),
+    "observer tol None": (lambda: nt.NewtonObserver(M, tol=None), "tol"),
+    "observer fd_step None": (lambda: nt.NewtonObserver(M, fd_step=None), "fd_step"),
+    "observer rcond string": (lambda: nt.NewtonObserver(M, rcond="a"), "rcond"),
+    "observer output NaN": (lambda: nt.NewtonObserver(M, output=lambda x: np.nan), "output"),
+    "observer output empty": (lambda: nt.NewtonObserver(M, output=lambda x: np.zeros(0)), "output"),
+    "observer y string": (lambda: nt.NewtonObserver(M).update("a", 0.0), "y must be"),
+    # correction
+    "correction Hh string": (lambda: nt.PastInformationCorrection(M, Hh="2"), "Hh must be an integer"),
+    "correction Hh None": (lambda: nt.PastInformationCorrection(M, Hh=None), "Hh must be an integer"),
+    "correction start None": (lambda: nt.PastInformationCorrection(M, start=None), "start must be"),
+    "correction gain_floor string": (lambda: nt.PastInformationCorrection(M, gain_floor="a"), "gain_floor"),
+    "correction rcond negative": (lambda: nt.PastInformationCorrection(M, rcond=-1.0), "rcond"),
+    "correction rcond string": (lambda: nt.PastInformationCorrection(M, rcond="a"), "rcond"),
+    "correction bias_only string": (lambda: nt.PastInformationCorrection(M, bias_only="no"), "bias_only"),
+    "correction update k negative": (lambda: nt.PastInformationCorrection(M).update([0, 0], 0.0, -1),
+                                     "k must be at least 0"),
+    "correction update k 2.5": (lambda: nt.PastInformationCorrection(M).update([0, 0], 0.0, 2.5),
+                                "k must be an integer"),
+    "correction update k None": (lambda: nt.PastInformationCorrection(M).update([0, 0], 0.0, None),
+                                 "k must be an integer"),
+    "fit_row NaN": (lambda: fit_row([np.nan, 1.0], [1.0, 2.0]), "a must be finite"),
+    "fit_rows NaN": (lambda: fit_rows([[1.0, 2.0]], [[np.inf, 2.0]]), "C must be finite"),
+    # dashboards
+    "dashboard slider above range": (lambda: CorrectionDashboard(steps=40).update(Hh=1000), "Hh=1000 is outside"),
+    "dashboard slider NaN": (lambda: CorrectionDashboard(steps=40).update(Hh=np.nan), "Hh must be"),
+    "dashboard checkbox string": (lambda: CorrectionDashboard(steps=40).update(bias_only="no"), "bias_only"),
+    # examples: Example 1
+    "robot ts string": (lambda: rb.flexible_joint_robot(ts="a"), "ts must be a real number"),
+    "robot ts None": (lambda: rb.flexible_joint_robot(ts=None), "ts must be a real number"),
+    "robot params string": (lambda: rb.flexible_joint_robot(params="a"), "params must be"),
+    "robot_plant rtol negative": (lambda: rb.robot_plant(rtol=-1.0), "rtol"),
+    "robot_plant atol NaN": (lambda: rb.robot_plant(atol=np.nan), "atol"),
+    "RobotParameters k string": (lambda: rb.RobotParameters(k="a"), "k must be"),
+    "square_wave steps 0": (lambda: rb.square_wave(0), "steps must be at least 1"),
+    "square_wave amplitude NaN": (lambda: rb.square_wave(10, amplitude=np.nan), "amplitude"),
+    "robot_reference steps 0": (lambda: rb.robot_reference(0), "steps must be at least 1"),
+    "robot_reference extra negative": (lambda: rb.robot_reference(10, extra=-1), "extra"),
+    "robot_equilibrium x1 NaN": (lambda: rb.robot_equilibrium(np.nan), "x1 must be finite"),
+    "unconstrained_gain Hp 0": (lambda: rb.unconstrained_gain(rb.linearized_robot(), 0, 2, 1.0, 1.0),
+                                "Hp must be at least 1"),
+    "smallest_stable_horizon Hp_max 0": (lambda: rb.smallest_stable_horizon(Hp_max=0), "Hp_max"),
+    # examples: Example 2
+    "GeLiLeePlant sin_factor string": (lambda: gll.ge_li_lee_plant(sin_factor="a"), "sin_factor"),
+    "ge_li_lee_settings soft_output string": (lambda: gll.ge_li_lee_settings(soft_output="yes"),
+                                              "soft_output"),
+    "innovation_ratio row out of range": (lambda: gll.innovation_ratio(np.zeros((10, 2)), row=5), "row"),
+    "run_example2 start after the run": (lambda: gll.run_example2(steps=10, start=20), "start must satisfy"),
+    "run_example2 steps 0": (lambda: gll.run_example2(steps=0), "steps must be at least 1"),
+    "run_example2 plant string": (lambda: gll.run_example2(steps=10, start=5, plant="a"), "plant must be"),
+    "x1_escape_drive n 1": (lambda: gll.x1_escape_drive(n=1), "n must be at least 2"),
+    "x1_escape_drive x_max 0": (lambda: gll.x1_escape_drive(x_max=0.0), "x_max must be positive"),
+    "x1_escape_drive blend NaN": (lambda: gll.x1_escape_drive(blend=np.nan), "blend must be finite"),
+    # systems and qp
+    "double_integrator ts string": (lambda: systems.double_integrator(ts="a"), "ts must be"),
+    "exact_horizon NaN counted as exact": (lambda: systems.exact_horizon([0.0, np.nan]), "errors must not"),
+    "exact_horizon tol negative": (lambda: systems.exact_horizon([0.0], tol=-1.0), "tol"),
+    "check_exact_horizon answer string": (lambda: systems.check_exact_horizon(M, "a"), "answer"),
+    "qp_matrices u_prev NaN": (lambda: qp.qp_matrices(S, _pred(), np.nan, np.zeros(3)), "u_prev must be finite"),
+    "qp_matrices reference too long": (lambda: qp.qp_matrices(S, _pred(), 0.0, np.zeros(5)),
+                                       "reference must hold Hp=3"),
+    "qp_matrices settings and prediction disagree": (
+        lambda: qp.qp_matrices(nt.MPCSettings(Hp=4, Hu=2), _pred(), 0.0, np.zeros(4)), "prediction has Hp=3"),
+}
+
+
+@pytest.mark.parametrize("call, match", list(CASES.values()), ids=list(CASES))
+def test_bad_input_raises_value_error_naming_it(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()
+
+
+@pytest.mark.parametrize("call", [lambda: nt.MPCSettings(Hp="3", Hu=2),
+                                  lambda: nt.NewtonObserver(M, warm_start="no"),
+                                  lambda: rb.flexible_joint_robot(ts=None)])
+def test_a_value_of_the_wrong_kind_is_also_a_type_error(call):
+    with pytest.raises(TypeError):
+        call()
+
+
+def test_good_input_of_numpy_types_is_still_accepted():
+    s = nt.MPCSettings(Hp=np.int64(3), Hu=np.int32(2), u_min=np.float64(-1.0), soft_output=np.bool_(True),
+                       y_max=1.0)
+    assert (s.Hp, s.Hu, s.u_min, s.soft_output) == (3, 2, -1.0, True)
+    res = nt.simulate(M, nt.NMPC(M, s), np.zeros(5), np.int64(5), [0.1, 0.1], ts=np.float64(0.5))
+    np.testing.assert_allclose(res.t, 0.5 * np.arange(5))
+    assert nt.PastInformationCorrection(M).update([0.1, 0.1], 0.0, np.int64(0)) is None
+
+
+def test_dashboard_accepts_the_ends_of_its_ranges_and_rejects_just_outside():
+    from nmpc_teach.dashboards import check_control_value
+    w = CorrectionDashboard(steps=40).controls["Hh"]
+    check_control_value("Hh", w, w.min)
+    check_control_value("Hh", w, w.max)
+    with pytest.raises(ValueError, match="Hh=.* is outside"):
+        check_control_value("Hh", w, w.min - 1)
+
+
+# -- deliberate behaviour: recorded or named, not hidden ---------------------------------
+def test_simulate_names_the_step_at_which_the_plant_diverges():
+    def plant(x, u, k):
+        return np.array([np.nan, 0.0]) if k == 2 else M.step(x, u)
+    with pytest.raises(FloatingPointError, match="non-finite at step 2"):
+        _sim(plant=plant)
+
+
+def test_example1_guard_records_divergence_instead_of_raising():
+    def plant(x, u, k):
+        return np.full(4, np.inf) if k >= 3 else np.asarray(x, dtype=float)
+    guard = rb.DivergenceGuard(plant, limit=10.0)
+    x = np.zeros(4)
+    for k in range(6):
+        x = guard(x, 0.0, k)
+    assert guard.diverged_at == 3
+    np.testing.assert_array_equal(x, np.zeros(4))          # held, not overflowed
+
