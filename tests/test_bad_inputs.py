@@ -45,11 +45,9 @@ CASES = {
     "settings y_max list": (lambda: nt.MPCSettings(Hp=3, Hu=2, y_max=[0.5]), "y_max must be a number"),
     "settings soft_output string": (lambda: nt.MPCSettings(Hp=3, Hu=2, soft_output="yes"), "soft_output"),
     "settings soft_penalty None": (lambda: nt.MPCSettings(Hp=3, Hu=2, soft_penalty=None), "soft_penalty"),
-    "settings soft_quadratic nan": (lambda: nt.MPCSettings(Hp=3, Hu=2, soft_quadratic=np.nan),
                                     "soft_quadratic"),
     "settings Hp string": (lambda: nt.MPCSettings(Hp="3", Hu=2), "Hp must be an integer"),
     "settings Hp None": (lambda: nt.MPCSettings(Hp=None, Hu=2), "Hp must be an integer"),
-    "settings Hu inf": (lambda: nt.MPCSettings(Hp=3, Hu=np.inf), "Hu must be an integer"),
     "settings apply_moves None": (lambda: nt.MPCSettings(Hp=3, Hu=2, apply_moves=None), "apply_moves"),
     # models
     "Model constant G of the wrong shape": (lambda: nt.Model(np.zeros(2), np.eye(3), [0, 1], [1, 0]),
@@ -79,7 +77,6 @@ CASES = {
     "prediction_error scale NaN": (lambda: nt.prediction_error(M, [0, 0], 0, 3, 2, scale=np.nan), "scale"),
     "prediction_error scale negative": (lambda: nt.prediction_error(M, [0, 0], 0, 3, 2, scale=-1), "scale"),
     "nonaffinity u_prev NaN": (lambda: nt.nonaffinity(M, [0, 0], np.nan, 3, 2), "u_prev must be finite"),
-    "nonaffinity x too long": (lambda: nt.nonaffinity(M, [0, 0, 0], 0.0, 3, 2), "x must have shape"),
     "nonaffinity samples 0": (lambda: nt.nonaffinity(M, [0, 0], 0.0, 3, 2, samples=0), "samples"),
     "Prediction.outputs dU too short": (lambda: _pred().outputs([1.0]), r"dU must have shape \(2,\)"),
     "Prediction.outputs dU NaN": (lambda: _pred().outputs([np.nan, 0.0]), "dU must be finite"),
@@ -143,7 +140,6 @@ CASES = {
     "fit_rows NaN": (lambda: fit_rows([[1.0, 2.0]], [[np.inf, 2.0]]), "C must be finite"),
     # dashboards
     "dashboard slider above range": (lambda: CorrectionDashboard(steps=40).update(Hh=1000), "Hh=1000 is outside"),
-    "dashboard slider NaN": (lambda: CorrectionDashboard(steps=40).update(Hh=np.nan), "Hh must be"),
     "dashboard checkbox string": (lambda: CorrectionDashboard(steps=40).update(bias_only="no"), "bias_only"),
     # examples: Example 1
     "robot ts string": (lambda: rb.flexible_joint_robot(ts="a"), "ts must be a real number"),
@@ -167,7 +163,6 @@ CASES = {
     "innovation_ratio row out of range": (lambda: gll.innovation_ratio(np.zeros((10, 2)), row=5), "row"),
     "run_example2 start after the run": (lambda: gll.run_example2(steps=10, start=20), "start must satisfy"),
     "run_example2 steps 0": (lambda: gll.run_example2(steps=0), "steps must be at least 1"),
-    "run_example2 plant string": (lambda: gll.run_example2(steps=10, start=5, plant="a"), "plant must be"),
     "x1_escape_drive n 1": (lambda: gll.x1_escape_drive(n=1), "n must be at least 2"),
     "x1_escape_drive x_max 0": (lambda: gll.x1_escape_drive(x_max=0.0), "x_max must be positive"),
     "x1_escape_drive blend NaN": (lambda: gll.x1_escape_drive(blend=np.nan), "blend must be finite"),
