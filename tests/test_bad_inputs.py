@@ -45,7 +45,6 @@ CASES = {
     "settings y_max list": (lambda: nt.MPCSettings(Hp=3, Hu=2, y_max=[0.5]), "y_max must be a number"),
     "settings soft_output string": (lambda: nt.MPCSettings(Hp=3, Hu=2, soft_output="yes"), "soft_output"),
     "settings soft_penalty None": (lambda: nt.MPCSettings(Hp=3, Hu=2, soft_penalty=None), "soft_penalty"),
-                                    "soft_quadratic"),
     "settings Hp string": (lambda: nt.MPCSettings(Hp="3", Hu=2), "Hp must be an integer"),
     "settings Hp None": (lambda: nt.MPCSettings(Hp=None, Hu=2), "Hp must be an integer"),
     "settings apply_moves None": (lambda: nt.MPCSettings(Hp=3, Hu=2, apply_moves=None), "apply_moves"),
