@@ -258,10 +258,19 @@ class NewtonObserver:
         -------
         ndarray (p,)
             ``[C x]`` for the default linear output, else ``output(x)``.
+
+        Raises
+        ------
+        ValueError
+            If ``x`` is not ``m`` finite numbers.
         """
+        return self._hx(as_state(x, self.model.m, "x"))
+
+    def _hx(self, x):
+        """:meth:`h` on a checked float state (the per-update path)."""
         if self._h is None:
-            return np.array([self.model.C @ np.asarray(x, dtype=float)])
-        return np.asarray(self._h(np.asarray(x, dtype=float)), dtype=float).reshape(-1)
+            return np.array([self.model.C @ x])
+        return np.asarray(self._h(x), dtype=float).reshape(-1)
 
     def dh(self, x):
         """``∂h/∂x`` at ``x`` (``p x m``): ``C``, the given ``output_jacobian``, or central
@@ -276,18 +285,26 @@ class NewtonObserver:
         -------
         ndarray (p, m)
             The ``Dh(x_j)`` of the chain rule for ``∂H/∂x0`` (see the module docstring).
+
+        Raises
+        ------
+        ValueError
+            If ``x`` is not ``m`` finite numbers.
         """
+        return self._dhx(as_state(x, self.model.m, "x"))
+
+    def _dhx(self, x):
+        """:meth:`dh` on a checked float state (the per-update path)."""
         m = self.model.m
         if self._h is None:
             return self.model.C.reshape(1, m)
         if self._dh is not None:
-            return np.asarray(self._dh(np.asarray(x, dtype=float)), dtype=float).reshape(self.p, m)
-        x = np.asarray(x, dtype=float)
+            return np.asarray(self._dh(x), dtype=float).reshape(self.p, m)
         D = np.empty((self.p, m))
         for j in range(m):
             e = np.zeros(m)
             e[j] = self.fd_step * max(1.0, abs(x[j]))
-            D[:, j] = (self.h(x + e) - self.h(x - e)) / (2 * e[j])
+            D[:, j] = (self._hx(x + e) - self._hx(x - e)) / (2 * e[j])
         return D
 
     def window(self, x0, inputs):
@@ -307,12 +324,34 @@ class NewtonObserver:
         -------
         ndarray (len(inputs)+1, m)
             The states along the window, ``x0`` first.
+
+        Raises
+        ------
+        ValueError
+            If ``x0`` is not ``m`` finite numbers or ``inputs`` not ``N − 1`` finite numbers.
         """
+        return self._window(*self._check_window(x0, inputs))
+
+    def _window(self, x0, inputs):
+        """:meth:`window` on checked arguments (the per-update path)."""
         xs = np.empty((len(inputs) + 1, self.model.m))
         xs[0] = x0
         for j, u in enumerate(inputs):
             xs[j + 1] = self.model.step(xs[j], u)
         return xs
+
+    def _check_window(self, x0, inputs):
+        """``(x0, inputs)`` of the public window methods as a float state (m,) and a list of
+        ``N − 1`` finite floats; ValueError naming ``x0`` or ``inputs`` otherwise."""
+        x0 = as_state(x0, self.model.m, "x0")
+        try:
+            arr = np.asarray(inputs, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise ValueError(f"inputs must be N-1={self.N - 1} finite numbers, got {inputs!r}") from None
+        if arr.size != self.N - 1 or not _all_finite(arr):
+            raise ValueError(f"inputs must be N-1={self.N - 1} finite numbers (u(k-N+1) ... u(k-1)), "
+                             f"got {arr.size}: {inputs!r}")
+        return x0, arr.tolist()
 
     def H(self, x0, inputs):
         """``H(x0, U_{N−1})`` of eq. (12): the stacked outputs along the window.
@@ -328,8 +367,16 @@ class NewtonObserver:
         -------
         ndarray ((len(inputs)+1)·p,)
             ``[h(x(k−N+1)), …, h(x(k))]``, to be compared with ``Y_N``.
+
+        Raises
+        ------
+        ValueError
+            If ``x0`` is not ``m`` finite numbers or ``inputs`` not ``N − 1`` finite numbers.
         """
-        return np.concatenate([self.h(x) for x in self.window(x0, inputs)])
+        return self._H(*self._check_window(x0, inputs))
+
+    def _H(self, x0, inputs):
+        return np.concatenate([self._hx(x) for x in self._window(x0, inputs)])
 
     def jacobian_H(self, x0, inputs):
         """``∂H/∂x0`` (``N p x m``), by the chain rule or by finite differences.
@@ -345,18 +392,26 @@ class NewtonObserver:
         -------
         ndarray ((len(inputs)+1)·p, m)
             The Jacobian inverted (pseudo-inverted) in eq. (13).
+
+        Raises
+        ------
+        ValueError
+            If ``x0`` is not ``m`` finite numbers or ``inputs`` not ``N − 1`` finite numbers.
         """
-        m = self.model.m
-        x0 = np.asarray(x0, dtype=float)
-        inputs = [float(u) for u in inputs]
+        x0, inputs = self._check_window(x0, inputs)
         if self.jacobian_method == "finite-difference":
-            J = np.empty((len(inputs) * self.p + self.p, m))
-            for j in range(m):
-                e = np.zeros(m)
-                e[j] = self.fd_step * max(1.0, abs(x0[j]))
-                J[:, j] = (self.H(x0 + e, inputs) - self.H(x0 - e, inputs)) / (2 * e[j])
-            return J
+            return self._jacobian_fd(x0, inputs)
         return self._evaluate(x0, inputs, True)[2]       # the chain rule, as Newton uses it
+
+    def _jacobian_fd(self, x0, inputs):
+        """``∂H/∂x0`` by central differences of the whole ``H``, on checked arguments."""
+        m = self.model.m
+        J = np.empty((len(inputs) * self.p + self.p, m))
+        for j in range(m):
+            e = np.zeros(m)
+            e[j] = self.fd_step * max(1.0, abs(x0[j]))
+            J[:, j] = (self._H(x0 + e, inputs) - self._H(x0 - e, inputs)) / (2 * e[j])
+        return J
 
     # -- eq. (13) ---------------------------------------------------------------------------
     def _evaluate(self, x0, inputs, with_jacobian):
@@ -364,8 +419,8 @@ class NewtonObserver:
         if self._h is None and self.jacobian_method == "chain":
             return self._evaluate_linear_output(x0, inputs, with_jacobian)
         if with_jacobian and self.jacobian_method == "finite-difference":
-            xs = self.window(x0, inputs)
-            return (np.concatenate([self.h(x) for x in xs]), xs, self.jacobian_H(x0, inputs))
+            xs = self._window(x0, inputs)
+            return (np.concatenate([self._hx(x) for x in xs]), xs, self._jacobian_fd(x0, inputs))
         m = self.model.m
         n = len(inputs) + 1
         xs = np.empty((n, m))
@@ -374,9 +429,9 @@ class NewtonObserver:
         rows = [] if with_jacobian else None
         Phi = np.eye(m)
         for j in range(n):
-            Hv[j * self.p:(j + 1) * self.p] = self.h(xs[j])
+            Hv[j * self.p:(j + 1) * self.p] = self._hx(xs[j])
             if with_jacobian:
-                rows.append(self.dh(xs[j]) @ Phi)
+                rows.append(self._dhx(xs[j]) @ Phi)
             if j < n - 1:
                 if with_jacobian:
                     A, _ = self.model.jacobian(xs[j], inputs[j])
