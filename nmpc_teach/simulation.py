@@ -27,10 +27,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._checks import ArgumentTypeError, as_real
+from ._checks import ArgumentTypeError, as_int, as_real
 from .models import Model, _as_scalar, _all_finite, as_state
 
 __all__ = ["simulate", "SimulationResult", "fast_mode", "reference_window"]
+
+VIOLATION_SIGNALS = ("y", "u", "du")
 
 
 def fast_mode():
@@ -58,17 +60,56 @@ def reference_window(reference, k, Hp):
     -------
     ndarray (Hp,)
         The reference Υ of eq. (7) at step ``k``.
+
+    Raises
+    ------
+    ValueError
+        If ``Hp`` is not an integer ≥ 1, ``k`` not an integer ≥ 0, an array ``reference``
+        is empty, not 1-D or not finite, or a callable one returns anything but one finite
+        number.
     """
+    Hp = as_int(Hp, "Hp", minimum=1)
+    k = as_int(k, "k", minimum=0)
     if callable(reference):
-        return np.array([float(reference(k + j)) for j in range(1, Hp + 1)])
-    r = np.asarray(reference, dtype=float).reshape(-1)
+        return _callable_window(reference, k, Hp)
+    r = _reference_array(reference)
     idx = np.minimum(np.arange(k + 1, k + Hp + 1), r.size - 1)
     return r[idx]
 
 
+def _reference_array(reference):
+    """An array ``reference`` as a non-empty 1-D float array of finite numbers."""
+    try:
+        r = np.asarray(reference, dtype=float)
+    except (TypeError, ValueError):
+        raise ArgumentTypeError(f"reference must be a callable r(k) or an array of numbers, "
+                                f"got {reference!r}") from None
+    if r.ndim > 1 or r.size == 0 or not np.all(np.isfinite(r)):
+        raise ValueError(f"reference must be a non-empty 1-D array of finite numbers, got shape "
+                         f"{r.shape}: {reference!r}")
+    return r.reshape(-1)
+
+
+def _reference_value(reference, k):
+    """``reference(k)`` of a callable reference as one finite float (the per-step path:
+    one conversion and one finiteness test per value)."""
+    v = reference(k)
+    try:
+        val = float(v) if isinstance(v, numbers.Real) else float(np.asarray(v, dtype=float).reshape(()))
+    except (TypeError, ValueError):
+        raise ValueError(f"reference(k) must return one number, got {v!r} at k={k}") from None
+    if not math.isfinite(val):
+        raise ValueError(f"reference(k) returned a non-finite value {v!r} at k={k}")
+    return val
+
+
+def _callable_window(reference, k, Hp):
+    return np.array([_reference_value(reference, k + j) for j in range(1, Hp + 1)])
+
+
 def _reference_now(reference, k):
     if callable(reference):
-        return float(reference(k))
+        return _reference_value(reference, k)
     r = np.asarray(reference, dtype=float).reshape(-1)
     return float(r[min(k, r.size - 1)])
 
@@ -120,8 +161,8 @@ class SimulationResult:
 
     def _window(self, start, stop):
         n = self.y.size
-        start = 0 if start is None else int(start)
-        stop = n if stop is None else int(stop)
+        start = 0 if start is None else as_int(start, "start")
+        stop = n if stop is None else as_int(stop, "stop")
         if not 0 <= start < stop <= n:
             raise ValueError(f"window must satisfy 0 <= start < stop <= {n}, got start={start}, stop={stop}")
         return slice(start, stop)
@@ -144,7 +185,7 @@ class SimulationResult:
         Raises
         ------
         ValueError
-            Unless ``0 ≤ start < stop ≤ steps``.
+            Unless ``start`` and ``stop`` are integers with ``0 ≤ start < stop ≤ steps``.
         """
         e = self.error[self._window(start, stop)]
         return float(np.sqrt(np.mean(e ** 2)))
@@ -166,7 +207,7 @@ class SimulationResult:
         Raises
         ------
         ValueError
-            Unless ``0 ≤ start < stop ≤ steps``.
+            Unless ``start`` and ``stop`` are integers with ``0 ≤ start < stop ≤ steps``.
         """
         return float(np.max(np.abs(self.error[self._window(start, stop)])))
 
@@ -186,7 +227,21 @@ class SimulationResult:
         -------
         float
             ``max(lo − signal, signal − hi)`` over the window, at least 0.
+
+        Raises
+        ------
+        ValueError
+            If ``signal`` is not one of ``"y"``, ``"u"``, ``"du"``, ``lo``/``hi`` is NaN or
+            not a number, ``lo > hi``, or the window is bad (see :meth:`rms_error`).
         """
+        if signal not in VIOLATION_SIGNALS:
+            raise ValueError(f"signal must be one of {VIOLATION_SIGNALS}, got {signal!r}")
+        if lo is not None:
+            lo = as_real(lo, "lo", allow_inf=True)
+        if hi is not None:
+            hi = as_real(hi, "hi", allow_inf=True)
+        if lo is not None and hi is not None and lo > hi:
+            raise ValueError(f"lo must be ≤ hi, got lo={lo!r} > hi={hi!r}")
         v = getattr(self, signal)[self._window(start, stop)]
         worst = 0.0
         if lo is not None:
@@ -213,6 +268,12 @@ class SimulationResult:
             ``"rms_error"``, ``"max_error"`` (floats, of ``y − r``), ``"y_violation"``
             (see :meth:`violation`), ``"u_min"``, ``"u_max"``, ``"du_max_abs"`` (floats)
             and ``"steps_not_ok"`` (int: steps whose input did not come from a solved QP).
+
+        Raises
+        ------
+        ValueError
+            If the window is bad (see :meth:`rms_error`) or ``y_min > y_max`` (see
+            :meth:`violation`).
         """
         w = self._window(start, stop)
         return {
@@ -287,8 +348,9 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
         positive, ``noise_std`` negative, ``x0``/``u0`` of the wrong shape or not finite, a
         reference that is empty, not finite or not 1-D, a controller, observer or
         correction without the protocol's methods, blocks whose models disagree on the
-        state dimension; during the run, a plant returning a state of the wrong shape, or
-        an output that is not one finite number.
+        state dimension; during the run, a plant returning a state of the wrong shape, an
+        output that is not one finite number, or a callable reference whose ``r(k)`` is not
+        one finite number (the step is named).
     FloatingPointError
         When the plant state becomes non-finite (the step is named).
     """
@@ -318,20 +380,12 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
     if output is None:
         output = plant.output if isinstance(plant, Model) else cmodel.output
     if not callable(reference):
-        try:
-            ref_arr = np.asarray(reference, dtype=float)
-        except (TypeError, ValueError):
-            raise ArgumentTypeError(f"reference must be a callable r(k) or an array of numbers, "
-                                    f"got {reference!r}") from None
-        if ref_arr.ndim > 1 or ref_arr.size == 0 or not np.all(np.isfinite(ref_arr)):
-            raise ValueError(f"reference must be a non-empty 1-D array of finite numbers, got shape "
-                             f"{ref_arr.shape}: {reference!r}")
-        ref_arr = ref_arr.reshape(-1)
+        ref_arr = _reference_array(reference)
     rng = np.random.default_rng(seed)
     Hp = controller.Hp
     if callable(reference):
         def window(k):
-            return reference_window(reference, k, Hp)
+            return _callable_window(reference, k, Hp)
 
         def now(k):
             return _reference_now(reference, k)
