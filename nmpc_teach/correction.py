@@ -83,7 +83,20 @@ def channel_coefficients(model, x):
     -------
     ndarray, shape (m,)
         ``[G_12(x), G_23(x), ..., G_{m−1,m}(x), b_m(x)]``.
+
+    Raises
+    ------
+    ValueError
+        If ``model`` is not a :class:`~nmpc_teach.Model` or ``x`` is not ``m`` finite
+        numbers.
     """
+    if not isinstance(model, Model):
+        raise ValueError(f"model must be an nmpc_teach.Model, got {type(model).__name__}")
+    return _channel_coefficients(model, as_state(x, model.m, "x"))
+
+
+def _channel_coefficients(model, x):
+    """:func:`channel_coefficients` on a checked state (the per-update path)."""
     if type(model) is StrictFeedbackModel:
         # the superdiagonal of L + diag(g_1 … g_{m−1}, 1) and g_m e_m, from one call of g
         gv = model.g(x)
@@ -113,7 +126,14 @@ def fit_row(a, c, bias_only=False, rcond=None):
     -------
     (float, float)
         ``(Δf_i, Δg_i)``; the minimum-norm solution when ``B_i`` has rank one.
+
+    Raises
+    ------
+    ValueError
+        If ``a``, ``c`` are empty, of different shapes or not finite, ``bias_only`` is not a
+        bool, or ``rcond`` is negative or not a number.
     """
+    bias_only, rcond = _check_fit_options(bias_only, rcond)
     a = np.asarray(a, dtype=float).reshape(-1)
     c = np.asarray(c, dtype=float).reshape(-1)
     if a.size == 0 or a.shape != c.shape:
@@ -122,6 +142,12 @@ def fit_row(a, c, bias_only=False, rcond=None):
         if not _all_finite(v):
             raise ValueError(f"{name} must be finite, got {v!r}")
     return _fit_row(a, c, bias_only, rcond)
+
+
+def _check_fit_options(bias_only, rcond):
+    """``bias_only`` a bool and ``rcond`` None or a real ≥ 0; ValueError naming them."""
+    rcond = None if rcond is None else as_real(rcond, "rcond", minimum=0.0)
+    return as_bool(bias_only, "bias_only"), rcond
 
 
 def _fit_row(a, c, bias_only, rcond):
@@ -153,7 +179,14 @@ def fit_rows(A, C, bias_only=False, rcond=None):
     -------
     (ndarray, ndarray)
         ``Δf`` and ``Δg``, each of shape ``(m,)``.
+
+    Raises
+    ------
+    ValueError
+        If ``A``, ``C`` are empty, of different shapes or not finite, ``bias_only`` is not a
+        bool, or ``rcond`` is negative or not a number.
     """
+    bias_only, rcond = _check_fit_options(bias_only, rcond)
     A = np.atleast_2d(np.asarray(A, dtype=float))
     C = np.atleast_2d(np.asarray(C, dtype=float))
     if A.ndim != 2 or A.size == 0 or A.shape != C.shape:
@@ -310,7 +343,7 @@ class PastInformationCorrection:
         hi = np.inf if self.gain_ceiling is None else self.gain_ceiling
         if not self.bias_only and (np.isfinite(lo) or np.isfinite(hi)):
             xg = self._last if x is None else as_state(x, self.model.m, "x")
-            g = channel_coefficients(self.model, xg)
+            g = _channel_coefficients(self.model, xg)
             for i in range(self.model.m):
                 if g[i] == 0.0:
                     continue
