@@ -25,6 +25,7 @@ from itertools import combinations
 
 import numpy as np
 
+from ._checks import as_int, as_real
 from .models import _as_scalar
 from .predictor import Prediction, input_map
 from .settings import MPCSettings
@@ -266,9 +267,18 @@ def solve_qp_enumeration(P, q, A, b, tol=1e-9, max_active=None):
         The minimiser, or None when no active set gives a KKT point (infeasible).
     active : tuple of int
         The active rows.
+
+    Raises
+    ------
+    ValueError
+        If ``q`` is not a non-empty vector, ``P`` not ``(n, n)``, ``A`` not ``(r, n)``,
+        ``b`` not ``(r,)``, any entry NaN or infinite (drop a row with an infinite bound
+        instead), ``tol`` negative or ``max_active`` not an integer ≥ 0.
     """
-    P, q = np.asarray(P, float), np.asarray(q, float)
-    A, b = np.asarray(A, float).reshape(-1, q.size), np.asarray(b, float)
+    P, q, A, b = _enumeration_arrays(P, q, A, b)
+    tol = as_real(tol, "tol", minimum=0.0)
+    if max_active is not None:
+        max_active = as_int(max_active, "max_active", minimum=0)
     n, r = q.size, b.size
     scale = 1.0 + np.abs(b).max(initial=0.0)
     for k in range(0, min(r, n if max_active is None else max_active) + 1):
@@ -285,3 +295,29 @@ def solve_qp_enumeration(P, q, A, b, tol=1e-9, max_active=None):
             if np.all(A @ z <= b + tol * scale) and np.all(lam >= -tol * (1 + np.abs(lam).max(initial=0))):
                 return z, tuple(W)
     return None, ()
+
+
+def _enumeration_arrays(P, q, A, b):
+    """The arrays of :func:`solve_qp_enumeration` as floats of consistent shapes, finite."""
+    arrays = {}
+    for name, v in (("P", P), ("q", q), ("A", A), ("b", b)):
+        try:
+            arrays[name] = np.asarray(v, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"{name} must be an array of numbers, got {v!r}") from None
+    P, q, A, b = (arrays[k] for k in "PqAb")
+    if q.ndim != 1 or q.size == 0:
+        raise ValueError(f"q must be a non-empty vector (n,), got shape {q.shape}")
+    n = q.size
+    if P.shape != (n, n):
+        raise ValueError(f"P must have shape ({n}, {n}) to match q, got {P.shape}")
+    if b.ndim != 1:
+        raise ValueError(f"b must be a vector (r,), got shape {b.shape}")
+    if A.size == 0 and b.size == 0:
+        A = A.reshape(0, n)
+    if A.shape != (b.size, n):
+        raise ValueError(f"A must have shape ({b.size}, {n}) to match b and q, got {A.shape}")
+    for name, v in (("P", P), ("q", q), ("A", A), ("b", b)):
+        if not np.all(np.isfinite(v)):
+            raise ValueError(f"{name} must be finite, got {v!r}")
+    return P, q, A, b
