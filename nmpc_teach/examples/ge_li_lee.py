@@ -472,8 +472,24 @@ def mismatch_study(plants=None, cases=("unconstrained", "output"), steps=1500, s
         run), ``rms_without``, ``rms_with``, ``rms_ratio`` (with/without, after
         ``start``), ``viol_without``, ``viol_with`` (largest violation of −0.1 ≤ y ≤ 0.5
         after ``start``), ``x1_without``, ``x1_with`` (largest |x1|).
+
+    Raises
+    ------
+    ValueError
+        Before any run: if ``plants`` is not a non-empty dict of keyword dicts that
+        :func:`ge_li_lee_plant` accepts, or ``cases`` is empty or names an unknown case.
     """
     plants = STUDY_PLANTS if plants is None else plants
+    if not isinstance(plants, dict) or not plants:
+        raise ValueError(f"plants must be a non-empty dict label -> ge_li_lee_plant keywords, got {plants!r}")
+    for label, kw in plants.items():
+        if not isinstance(kw, dict):
+            raise ValueError(f"plants[{label!r}] must be a dict of ge_li_lee_plant keywords, got {kw!r}")
+        try:
+            ge_li_lee_plant(**kw)
+        except TypeError as exc:
+            raise ValueError(f"plants[{label!r}] = {kw!r}: {exc}") from None
+    cases = _check_cases(cases)
     rows = []
     for label, kw in plants.items():
         for case in cases:
@@ -487,6 +503,22 @@ def mismatch_study(plants=None, cases=("unconstrained", "output"), steps=1500, s
                 "x1_without": wo["x1_max_abs"], "x1_with": wi["x1_max_abs"],
             })
     return rows
+
+
+def _check_cases(cases):
+    """``cases`` as a non-empty list of keys of :data:`CASES`."""
+    if isinstance(cases, str):
+        cases = [cases]
+    try:
+        cases = list(cases)
+    except TypeError:
+        raise ValueError(f"cases must be a non-empty sequence of {tuple(CASES)}, got {cases!r}") from None
+    if not cases:
+        raise ValueError(f"cases must be a non-empty sequence of {tuple(CASES)}, got {cases!r}")
+    for case in cases:
+        if case not in CASES:
+            raise ValueError(f"case must be one of {tuple(CASES)}, got {case!r}")
+    return cases
 
 
 def horizon_study(plant=None, case="unconstrained", Hhs=(1, 2, 5, 20), steps=1500, start=500):
@@ -508,7 +540,21 @@ def horizon_study(plant=None, case="unconstrained", Hhs=(1, 2, 5, 20), steps=150
     list of dict
         One row per ``(Hh, bias_only)``: the metrics of :func:`run_metrics` plus
         ``Hh`` and ``bias_only``.
+
+    Raises
+    ------
+    ValueError
+        Before any run: if ``Hhs`` is empty or holds anything but integers ≥ 1, or
+        ``case`` is unknown.
     """
+    _check_cases([case])
+    try:
+        Hhs = list(Hhs)
+    except TypeError:
+        raise ValueError(f"Hhs must be a non-empty sequence of integers ≥ 1, got {Hhs!r}") from None
+    if not Hhs:
+        raise ValueError(f"Hhs must be a non-empty sequence of integers ≥ 1, got {Hhs!r}")
+    Hhs = [as_int(Hh, "Hhs entry", minimum=1) for Hh in Hhs]
     rows = []
     for Hh in Hhs:
         for bias_only in (False, True):
