@@ -68,6 +68,7 @@ import numpy as np
 from control.flatsys import BasisFamily
 from scipy.optimize import LinearConstraint
 
+from ._checks import as_bool, as_int, as_real
 from .controller import NMPC as NMPCType
 from .controller import StepResult
 from .models import Model, _as_scalar, as_state
@@ -133,8 +134,17 @@ class Linearization:
         -------
         ndarray (m,)
             ``x(k+1)`` of the linearisation.
+
+        Raises
+        ------
+        ValueError
+            If ``x`` is not ``m`` finite numbers or ``u`` not one finite number.
         """
-        return self.A @ np.asarray(x, float) + self.B * float(u) + self.c
+        return self._step(as_state(x, self.m, "x"), _as_scalar(u, "u"))
+
+    def _step(self, x, u):
+        """:meth:`step` on a checked state and input (the prediction's path)."""
+        return self.A @ x + self.B * u + self.c
 
     def as_model(self, name=None):
         """The linearisation as an :class:`nmpc_teach.Model` (``f = c``, ``G = A``, ``b = B``).
@@ -172,6 +182,11 @@ def as_iosystem(model: Model, name="plant"):
     Returns
     -------
     control.NonlinearIOSystem
+
+    Raises
+    ------
+    ValueError
+        If ``model`` is not a :class:`~nmpc_teach.Model`.
     """
     if not isinstance(model, Model):
         raise ValueError(f"model must be an nmpc_teach.Model, got {type(model).__name__}")
@@ -201,6 +216,12 @@ def linearize(model: Model, x_op=None, u_op=0.0):
     Returns
     -------
     Linearization
+
+    Raises
+    ------
+    ValueError
+        If ``model`` is not a :class:`~nmpc_teach.Model`, ``x_op`` not ``m`` finite numbers
+        or ``u_op`` not one finite number.
 
     Notes
     -----
@@ -245,11 +266,16 @@ def operating_point(model: Model, y_op, x_guess=None, u_guess=0.0):
     Raises
     ------
     ValueError
-        When no equilibrium is found near the guess.
+        If ``model`` is not a :class:`~nmpc_teach.Model`, ``y_op``/``u_guess`` not one
+        finite number, ``x_guess`` not ``m`` finite numbers, or when no equilibrium is
+        found near the guess.
     """
     from scipy.optimize import fsolve
 
+    if not isinstance(model, Model):
+        raise ValueError(f"model must be an nmpc_teach.Model, got {type(model).__name__}")
     y_op = _as_scalar(y_op, "y_op")
+    u_guess = _as_scalar(u_guess, "u_guess")
     m = model.m
     x0 = y_op * model.C / max(float(model.C @ model.C), 1e-300) if x_guess is None \
         else as_state(x_guess, m, "x_guess")
@@ -287,7 +313,14 @@ def velocity_form(lin: Linearization, name="velocity"):
     M, o : ndarray (2, m+3), ndarray (2,)
         The output as an affine map of ``[z; Δu]``: ``[y_next; u] = M [z; Δu] + o``
         (used for the range constraints, which python-control stacks over the time points).
+
+    Raises
+    ------
+    ValueError
+        If ``lin`` is not a :class:`Linearization`.
     """
+    if not isinstance(lin, Linearization):
+        raise ValueError(f"lin must be a Linearization (see linearize), got {type(lin).__name__}")
     A, B, C, c, m = lin.A, lin.B, lin.C, lin.c, lin.m
 
     def update(t, z, v, params):
@@ -323,10 +356,15 @@ class MoveBlocking(BasisFamily):
     ----------
     Hu : int
         The control horizon: the number of basis functions (free moves).
+
+    Raises
+    ------
+    ValueError
+        If ``Hu`` is not an integer ≥ 1.
     """
 
     def __init__(self, Hu):
-        super().__init__(int(Hu))
+        super().__init__(as_int(Hu, "Hu", minimum=1))
 
     def eval_deriv(self, i, k, t, var=None):
         """The ``k``-th derivative of ``φ_i`` at time point ``t``: ``[t = i]`` for k = 0, else 0.
@@ -388,6 +426,18 @@ class LinearMPC:
         A returned plan violating a range constraint by more than this is rejected
         (status ``"constraint-violation"``, input held).
 
+    Raises
+    ------
+    ValueError
+        Settings LinearMPC refuses: ``Hp = 1`` (python-control's simulation over a single
+        time point fails), ``soft_output=True`` (hard output constraints only), a
+        non-diagonal ``Q`` or ``R``; and, named, ``settings`` that is not an
+        :class:`~nmpc_teach.MPCSettings`, ``model`` that is not a
+        :class:`~nmpc_teach.Model`, ``x_op``/``u_op`` of the wrong shape or not finite,
+        ``ftol`` not a positive finite number, ``maxiter`` not an integer ≥ 1,
+        ``constraint_tol`` negative or not a number, ``warm_start``/``scale_cost`` not
+        bools.
+
     Attributes
     ----------
     lin : Linearization
@@ -409,19 +459,16 @@ class LinearMPC:
                              f"point fails with an IndexError), got Hp={settings.Hp}")
         if settings.soft_output:
             raise ValueError("LinearMPC supports hard output constraints only (soft_output=True given)")
-        if not (np.isfinite(ftol) and ftol > 0):
-            raise ValueError(f"ftol must be a positive number, got {ftol!r}")
-        if isinstance(maxiter, bool) or int(maxiter) != maxiter or int(maxiter) < 1:
-            raise ValueError(f"maxiter must be a positive integer, got {maxiter!r}")
-        if not (np.isfinite(constraint_tol) and constraint_tol >= 0):
-            raise ValueError(f"constraint_tol must be ≥ 0, got {constraint_tol!r}")
+        ftol = as_real(ftol, "ftol", positive=True)
+        maxiter = as_int(maxiter, "maxiter", minimum=1)
+        constraint_tol = as_real(constraint_tol, "constraint_tol", minimum=0.0)
         self.model = model
         self.settings = settings
         self.lin = linearize(model, x_op, u_op)
-        self.ftol, self.maxiter = float(ftol), int(maxiter)
-        self.warm_start = bool(warm_start)
-        self.scale_cost = bool(scale_cost)
-        self.constraint_tol = float(constraint_tol)
+        self.ftol, self.maxiter = ftol, maxiter
+        self.warm_start = as_bool(warm_start, "warm_start")
+        self.scale_cost = as_bool(scale_cost, "scale_cost")
+        self.constraint_tol = constraint_tol
         self.q = _diagonal(settings.Qm, "Q")
         self.rho = np.concatenate([_diagonal(settings.Rm, "R"), np.zeros(settings.Hp - settings.Hu)])
         self.last = None
@@ -499,12 +546,45 @@ class LinearMPC:
         Returns
         -------
         ndarray (Hp,)
+
+        Raises
+        ------
+        ValueError
+            If ``x`` is not ``m`` finite numbers, ``u_prev`` not one, or ``dU`` not ``Hu``.
         """
-        U = float(u_prev) + input_map(self.Hp, self.Hu) @ np.asarray(dU, float)   # eq. (3)-(4)
-        xs, ys = np.asarray(x, float), np.empty(self.Hp)
+        return self._predict_outputs(*self._check_plan(x, u_prev, dU))
+
+    def _check_plan(self, x, u_prev, dU):
+        """``(x, u_prev, dU)`` of the public plan methods, checked: ``(m,)``, a float, ``(Hu,)``."""
+        x = as_state(x, self.lin.m, "x")
+        u_prev = _as_scalar(u_prev, "u_prev")
+        try:
+            dU = np.asarray(dU, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise ValueError(f"dU must be Hu={self.Hu} finite moves, got {dU!r}") from None
+        if dU.shape != (self.Hu,) or not np.all(np.isfinite(dU)):
+            raise ValueError(f"dU must be Hu={self.Hu} finite moves, got {dU!r}")
+        return x, u_prev, dU
+
+    def _check_reference(self, reference):
+        """``reference`` as ``Hp`` finite floats (a scalar is held over the horizon)."""
+        Hp = self.Hp
+        try:
+            r = np.asarray(reference, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"reference must be {Hp} finite values r(k+1)...r(k+Hp), got {reference!r}") from None
+        r = np.full(Hp, float(r)) if r.ndim == 0 else r.reshape(-1)
+        if r.shape != (Hp,) or not np.all(np.isfinite(r)):
+            raise ValueError(f"reference must be {Hp} finite values r(k+1)...r(k+Hp), got {reference!r}")
+        return r
+
+    def _predict_outputs(self, x, u_prev, dU):
+        U = u_prev + input_map(self.Hp, self.Hu) @ dU   # eq. (3)-(4)
+        xs, ys = x, np.empty(self.Hp)
+        step, C = self.lin._step, self.lin.C
         for j in range(self.Hp):
-            xs = self.lin.step(xs, U[j])
-            ys[j] = self.lin.C @ xs
+            xs = step(xs, U[j])
+            ys[j] = C @ xs
         return ys
 
     def violation(self, x, u_prev, dU):
@@ -523,11 +603,18 @@ class LinearMPC:
         -------
         float
             ``max(0, worst bound excess)`` over ``U``, ``ΔU`` and the predicted ``Y``.
+
+        Raises
+        ------
+        ValueError
+            As :meth:`predict_outputs`.
         """
+        return self._violation(*self._check_plan(x, u_prev, dU))
+
+    def _violation(self, x, u_prev, dU):
         s = self.settings
-        dU = np.asarray(dU, float)
-        U = float(u_prev) + np.cumsum(dU)
-        Y = self.predict_outputs(x, u_prev, dU)
+        U = u_prev + np.cumsum(dU)
+        Y = self._predict_outputs(x, u_prev, dU)
         worst = 0.0
         for v, lo, hi in ((U, s.u_min, s.u_max), (dU, s.du_min, s.du_max), (Y, s.y_min, s.y_max)):
             if lo is not None:
@@ -553,9 +640,17 @@ class LinearMPC:
         Returns
         -------
         float
+
+        Raises
+        ------
+        ValueError
+            As :meth:`predict_outputs`, or ``reference`` not ``Hp`` finite values.
         """
-        dU = np.asarray(dU, float)
-        e = self.predict_outputs(x, u_prev, dU) - np.asarray(reference, float)
+        x, u_prev, dU = self._check_plan(x, u_prev, dU)
+        return self._cost(x, u_prev, self._check_reference(reference), dU)
+
+    def _cost(self, x, u_prev, reference, dU):
+        e = self._predict_outputs(x, u_prev, dU) - reference
         return float(e @ (self.q * e) + dU @ (self.rho[:self.Hu] * dU))
 
     # -- one solve -----------------------------------------------------------------------
@@ -579,13 +674,23 @@ class LinearMPC:
         status : str
             ``"optimal"``, ``"failed: <SLSQP message>"``, ``"failed: non-finite plan"`` or
             ``"constraint-violation"``.
+
+        Raises
+        ------
+        ValueError
+            If ``x`` is not ``m`` finite numbers, ``u_prev`` not one, or ``reference`` not
+            ``Hp`` finite values (bad input is refused; only a failed solve is reported).
         """
-        m = self.lin.m
+        x = as_state(x, self.lin.m, "x")
+        return self._solve(x, _as_scalar(u_prev, "u_prev"), self._check_reference(reference))
+
+    def _solve(self, x, u_prev, reference):
+        """:meth:`solve` on checked arguments."""
         z0 = np.concatenate([x, [u_prev, 0.0]])
         self._ref = reference
         self._scale = 1.0
         if self.scale_cost:
-            self._scale = 1.0 + self.cost(x, u_prev, reference, np.zeros(self.Hu))
+            self._scale = 1.0 + self._cost(x, u_prev, reference, np.zeros(self.Hu))
         guess = np.zeros((1, self.Hp))
         guess[0, :self.Hu] = self._guess if self.warm_start else 0.0
         t0 = time.perf_counter()
@@ -603,7 +708,7 @@ class LinearMPC:
             return None, f"failed: {res.message}"
         if not np.all(np.isfinite(dU)):
             return None, "failed: non-finite plan"
-        if self.violation(x, u_prev, dU) > self.constraint_tol:
+        if self._violation(x, u_prev, dU) > self.constraint_tol:
             return None, "constraint-violation"
         return dU.copy(), "optimal"
 
@@ -627,6 +732,14 @@ class LinearMPC:
         StepResult
             ``status`` is ``"optimal"``, ``"plan"``, ``"failed: <SLSQP message>"`` or
             ``"constraint-violation"``; on a failure ``u = u_prev`` and ``ok`` is False.
+
+        Raises
+        ------
+        ValueError
+            If ``model`` is given, ``x`` is not ``m`` finite numbers, ``u_prev`` not one,
+            or ``reference`` not one or ``Hp`` finite values.
+        RuntimeError
+            On a failed solve with ``on_infeasible="raise"``.
         """
         if model is not None:
             raise ValueError("LinearMPC predicts with its fixed linearisation; model= (a corrected "
@@ -634,24 +747,21 @@ class LinearMPC:
         s = self.settings
         x = as_state(x, self.lin.m, "x")
         u_prev = _as_scalar(u_prev, "u_prev")
-        r = np.asarray(reference, dtype=float)
-        r = np.full(s.Hp, float(r)) if r.ndim == 0 else r.reshape(-1)
-        if r.shape != (s.Hp,) or not np.all(np.isfinite(r)):
-            raise ValueError(f"reference must be {s.Hp} finite values r(k+1)...r(k+Hp), got {reference!r}")
+        r = self._check_reference(reference)
         if self._plan:
             du = self._plan.pop(0)
             return StepResult(u_prev + du, du, np.array([du]), np.full(s.Hp, np.nan), "plan", True)
-        dU, status = self.solve(x, u_prev, r)
+        dU, status = self._solve(x, u_prev, r)
         if dU is None:
             if s.on_infeasible == "raise":
                 raise RuntimeError(f"python-control MPC not solved: {status} at x={x!r}, u_prev={u_prev!r}")
             self._guess = np.zeros(s.Hu)
             zero = np.zeros(s.Hu)
-            return StepResult(u_prev, 0.0, zero, self.predict_outputs(x, u_prev, zero), status, False)
+            return StepResult(u_prev, 0.0, zero, self._predict_outputs(x, u_prev, zero), status, False)
         self._plan = [float(v) for v in dU[1:s.apply_moves]]
         self._guess = np.append(dU[1:], 0.0)
-        return StepResult(u_prev + float(dU[0]), float(dU[0]), dU, self.predict_outputs(x, u_prev, dU),
-                          status, True, 0.0, self.cost(x, u_prev, r, dU))
+        return StepResult(u_prev + float(dU[0]), float(dU[0]), dU, self._predict_outputs(x, u_prev, dU),
+                          status, True, 0.0, self._cost(x, u_prev, r, dU))
 
 
 def naive_output_constraint_solve(model: Model, settings: MPCSettings, x, u_prev=0.0, reference=0.0):
@@ -681,8 +791,24 @@ def naive_output_constraint_solve(model: Model, settings: MPCSettings, x, u_prev
     -------
     bool
         ``res.success`` of python-control (the failure warning is caught).
+
+    Raises
+    ------
+    ValueError
+        If ``model`` is not a Model, ``settings`` not an MPCSettings, ``x`` not ``m``
+        finite numbers, ``u_prev`` not one, or ``reference`` not finite.
     """
+    if not isinstance(settings, MPCSettings):
+        raise ValueError(f"settings must be an MPCSettings, got {type(settings).__name__}")
     lin = linearize(model)
+    x = as_state(x, lin.m, "x")
+    u_prev = _as_scalar(u_prev, "u_prev")
+    try:
+        ref = float(np.mean(np.asarray(reference, dtype=float)))
+    except (TypeError, ValueError):
+        raise ValueError(f"reference must be a number or an array of numbers, got {reference!r}") from None
+    if not np.isfinite(ref):
+        raise ValueError(f"reference must be finite, got {reference!r}")
     A, B, C, c, m = lin.A, lin.B, lin.C, lin.c, lin.m
 
     def update(t, z, v, params):
@@ -693,7 +819,6 @@ def naive_output_constraint_solve(model: Model, settings: MPCSettings, x, u_prev
         return np.array([C @ z[:m]])
 
     sys = control.NonlinearIOSystem(update, output, states=m + 1, inputs=1, outputs=1, dt=True)
-    ref = float(np.mean(reference))
     Hp = settings.Hp
     cost = control.optimal.quadratic_cost(sys, None, float(np.diag(settings.Rm)[0]))
 
@@ -708,7 +833,7 @@ def naive_output_constraint_solve(model: Model, settings: MPCSettings, x, u_prev
         minimize_method="SLSQP")
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message=FAILED_WARNING)
-        res = ocp.compute_trajectory(np.append(as_state(x, m), float(u_prev)), print_summary=False)
+        res = ocp.compute_trajectory(np.append(x, u_prev), print_summary=False)
     return bool(res.success)
 
 
@@ -742,12 +867,20 @@ def move_agreement(model, settings, ftol=1e-10, n=8, seed=0, scale=0.5):
         Mean wall time of one ``step`` of each, in ms, measured here.
     solved : int
         Points solved by both.
+
+    Raises
+    ------
+    ValueError
+        If ``n`` is not an integer ≥ 1 or ``scale`` not a finite number ≥ 0 (and as
+        :class:`LinearMPC` for ``model``, ``settings`` and ``ftol``).
     """
+    n = as_int(n, "n", minimum=1)
+    scale = as_real(scale, "scale", minimum=0.0)
     ours = NMPCType(model, settings)
     pc = LinearMPC(model, settings, ftol=ftol, warm_start=False)
     rng = np.random.default_rng(seed)
     worst, t_pc, t_ours, solved = 0.0, 0.0, 0.0, 0
-    for _ in range(int(n)):
+    for _ in range(n):
         x = rng.normal(size=model.m) * scale
         up = float(rng.normal() * scale)
         r = rng.normal(size=settings.Hp)
@@ -777,9 +910,16 @@ class Timed:
     ----------
     times : list of float
         Wall time of each ``step`` call, in seconds.
+
+    Raises
+    ------
+    ValueError
+        If ``controller`` has no ``step`` method.
     """
 
     def __init__(self, controller):
+        if not callable(getattr(controller, "step", None)):
+            raise ValueError(f"controller must have step(x, u_prev, reference, model=None), got {controller!r}")
         self.controller = controller
         self.times = []
 
@@ -860,8 +1000,23 @@ def compare_controllers(plant, controllers, reference, steps, x0, u0=0.0, y_min=
         ``steps_not_ok``,
         ``ms_per_step`` (mean wall time of the controller's ``step``, measured in this run).
     results : dict of str to SimulationResult
+
+    Raises
+    ------
+    ValueError
+        Before any run: if ``controllers`` is not a non-empty dict of objects with a
+        ``step`` method, or ``start`` is not an integer with ``0 ≤ start < steps``; and as
+        :func:`nmpc_teach.simulate` for the rest.
     """
     from .simulation import simulate
+    if not isinstance(controllers, dict) or not controllers:
+        raise ValueError(f"controllers must be a non-empty dict name -> controller, got {controllers!r}")
+    for name, ctrl in controllers.items():
+        if not callable(getattr(ctrl, "step", None)):
+            raise ValueError(f"controllers[{name!r}] must have step(x, u_prev, reference, model=None), "
+                             f"got {ctrl!r}")
+    steps = as_int(steps, "steps", minimum=1)
+    start = as_int(start, "start", minimum=0, maximum=steps - 1)
     rows, results = [], {}
     for name, ctrl in controllers.items():
         timed = Timed(ctrl)
@@ -961,12 +1116,18 @@ def example2_comparison(steps, case="output", y_op=0.5, amplitude=1.0, Hp=3, Hu=
     Returns
     -------
     rows, results : see :func:`compare_controllers`
+
+    Raises
+    ------
+    ValueError
+        If ``amplitude`` or ``y_op`` is not a finite number, ``case`` is unknown, the
+        horizons or ``ftol`` are bad (see :class:`LinearMPC`), or ``plant`` is not callable.
     """
     from .examples import GE_LI_LEE_X0, ge_li_lee_model, ge_li_lee_reference, ge_li_lee_settings
     model = ge_li_lee_model()
     settings = ge_li_lee_settings(case, Hp=Hp, Hu=Hu)
     x_op, u_op = operating_point(model, y_op, x_guess=[0.0, y_op])
-    amp = float(amplitude)
+    amp = as_real(amplitude, "amplitude")
     return compare_controllers(model if plant is None else plant,
                                _controllers(model, settings, x_op, u_op, ftol),
                                lambda k: amp * ge_li_lee_reference(k), steps, GE_LI_LEE_X0,
