@@ -178,6 +178,147 @@ CASES = {
 }
 
 
+def _obs(**kw):
+    return nt.NewtonObserver(M, **kw)        # m = 2, one output: N = 2, one input per window
+
+
+def _h_obs():
+    return nt.NewtonObserver(M, output=lambda x: [x[0], x[0] * x[1]])
+
+
+def _run():
+    return _sim()
+
+
+def _lin_mpc(**kw):
+    from nmpc_teach.linear_mpc import LinearMPC
+    return LinearMPC(M, S, **kw)
+
+
+def _lm():
+    from nmpc_teach import linear_mpc
+    return linear_mpc
+
+
+# second audit: each case below raised a numpy / python-control error that did not name the
+# argument, or went through silently, before its check was added
+CASES.update({
+    # observer: public window methods (the per-update _newton / _evaluate stay unchecked)
+    "observer.H x0 too long": (lambda: _obs().H([0.1, 0.2, 0.3], [0.0]), r"x0 must have shape \(2,\)"),
+    "observer.window x0 too short": (lambda: _obs().window([0.1], [0.0]), r"x0 must have shape \(2,\)"),
+    "observer.jacobian_H x0 too long": (lambda: _obs().jacobian_H([0.1, 0.2, 0.3], [0.0]), "x0 must have"),
+    "observer.jacobian_H fd x0 too long": (lambda: _obs(jacobian="finite-difference").jacobian_H(
+        [0.1, 0.2, 0.3], [0.0]), "x0 must have"),
+    "observer.h x too long": (lambda: _h_obs().h([0.1, 0.2, 0.3]), r"x must have shape \(2,\)"),
+    "observer.dh x too long": (lambda: _h_obs().dh([0.1, 0.2, 0.3]), r"x must have shape \(2,\)"),
+    "observer.h x NaN": (lambda: _obs().h([np.nan, 0.0]), "x must be finite"),
+    "observer.H too many inputs": (lambda: _obs().H([0.1, 0.2], [0.0, 1.0]), r"inputs must be N-1=1"),
+    "observer.window no inputs": (lambda: _obs().window([0.1, 0.2], []), r"inputs must be N-1=1"),
+    "observer.jacobian_H too many inputs": (lambda: _obs().jacobian_H([0.1, 0.2], [0.0, 1.0, 2.0]),
+                                            r"inputs must be N-1=1"),
+    "observer.H inputs NaN": (lambda: _obs().H([0.1, 0.2], [np.nan]), "inputs must be"),
+    # simulation
+    "reference_window Hp 0": (lambda: nt.simulation.reference_window(np.zeros(5), 0, 0),
+                              "Hp must be at least 1"),
+    "reference_window Hp 2.5": (lambda: nt.simulation.reference_window(np.zeros(5), 0, 2.5),
+                                "Hp must be an integer"),
+    "reference_window Hp string": (lambda: nt.simulation.reference_window(np.zeros(5), 0, "3"),
+                                   "Hp must be an integer"),
+    "reference_window k negative": (lambda: nt.simulation.reference_window(np.zeros(5), -3, 2), "k must be"),
+    "reference_window reference NaN": (lambda: nt.simulation.reference_window([0.0, np.nan], 0, 2),
+                                       "reference must be"),
+    "violation unknown signal": (lambda: _run().violation(0.0, 1.0, signal="x"), "signal must be one of"),
+    "violation signal t": (lambda: _run().violation(0.0, 1.0, signal="t"), "signal must be one of"),
+    "violation lo > hi": (lambda: _run().violation(1.0, 0.0), "lo must be ≤ hi"),
+    "violation lo NaN": (lambda: _run().violation(np.nan, 1.0), "lo must be finite"),
+    "metrics y_min > y_max": (lambda: _run().metrics(y_min=1.0, y_max=0.0), "lo must be ≤ hi"),
+    "rms_error start 1.5": (lambda: _run().rms_error(1.5), "start must be an integer"),
+    "max_error stop string": (lambda: _run().max_error(0, "3"), "stop must be an integer"),
+    "metrics start 0.5": (lambda: _run().metrics(start=0.5), "start must be an integer"),
+    "simulate reference returns a vector": (lambda: _sim(reference=lambda k: [0.1, 0.2]),
+                                            "reference.* one number"),
+    "simulate reference returns an array": (lambda: _sim(reference=lambda k: np.zeros(3)),
+                                            "reference.* one number"),
+    "simulate reference returns NaN": (lambda: _sim(reference=lambda k: np.nan if k > 2 else 0.0),
+                                       "reference.* non-finite .* k=3"),
+    "simulate reference returns inf": (lambda: _sim(reference=lambda k: np.inf), "reference.* non-finite"),
+    # correction
+    "channel_coefficients x too long": (lambda: nt.correction.channel_coefficients(M, [0.1, 0.2, 0.3]),
+                                        r"x must have shape \(2,\)"),
+    "channel_coefficients x NaN": (lambda: nt.correction.channel_coefficients(M, [np.nan, 0.2]),
+                                   "x must be finite"),
+    "channel_coefficients model string": (lambda: nt.correction.channel_coefficients("m", [0.1, 0.2]),
+                                          "model must be"),
+    "fit_row rcond string": (lambda: fit_row([1.0, 2.0], [1.0, 2.0], rcond="a"), "rcond"),
+    "fit_rows bias_only string": (lambda: fit_rows([[1.0, 2.0]], [[1.0, 2.0]], bias_only="no"), "bias_only"),
+    # qp enumeration
+    "enumeration P of the wrong shape": (lambda: qp.solve_qp_enumeration(np.eye(3), np.zeros(2),
+                                                                         np.eye(2), np.ones(2)), r"P must have"),
+    "enumeration A of the wrong width": (lambda: qp.solve_qp_enumeration(np.eye(2), np.zeros(2),
+                                                                         np.ones((2, 3)), np.ones(3)), "A must have"),
+    "enumeration b of the wrong length": (lambda: qp.solve_qp_enumeration(np.eye(2), np.zeros(2),
+                                                                          np.eye(2), np.ones(3)), "A must have"),
+    "enumeration q matrix": (lambda: qp.solve_qp_enumeration(np.eye(2), np.zeros((2, 2)), np.eye(2),
+                                                             np.ones(2)), "q must be"),
+    "enumeration P NaN": (lambda: qp.solve_qp_enumeration(np.full((2, 2), np.nan), np.zeros(2), np.eye(2),
+                                                          np.ones(2)), "P must be finite"),
+    "enumeration b NaN": (lambda: qp.solve_qp_enumeration(np.eye(2), np.zeros(2), np.eye(2),
+                                                          [1.0, np.nan]), "b must be finite"),
+    "enumeration b inf": (lambda: qp.solve_qp_enumeration(np.eye(2), np.zeros(2), np.eye(2),
+                                                          [1.0, np.inf]), "b must be finite"),
+    "enumeration tol negative": (lambda: qp.solve_qp_enumeration(np.eye(2), np.zeros(2), np.eye(2),
+                                                                 np.ones(2), tol=-1.0), "tol"),
+    "enumeration max_active 1.5": (lambda: qp.solve_qp_enumeration(np.eye(2), np.zeros(2), np.eye(2),
+                                                                   np.ones(2), max_active=1.5), "max_active"),
+    # Example 2 studies: refused before any run
+    "horizon_study no horizons": (lambda: gll.horizon_study(Hhs=()), "Hhs must be a non-empty"),
+    "horizon_study horizon 0": (lambda: gll.horizon_study(Hhs=(1, 0), steps=10, start=5), "Hhs entry"),
+    "mismatch_study no plants": (lambda: gll.mismatch_study(plants={}), "plants must be a non-empty"),
+    "mismatch_study no cases": (lambda: gll.mismatch_study(cases=()), "cases must be a non-empty"),
+    "mismatch_study bad plant keyword": (lambda: gll.mismatch_study(plants={"p": {"gain": 2}}), "plants"),
+    # linear_mpc (python-control)
+    "LinearMPC ftol string": (lambda: _lin_mpc(ftol="a"), "ftol must be"),
+    "LinearMPC ftol None": (lambda: _lin_mpc(ftol=None), "ftol must be"),
+    "LinearMPC maxiter string": (lambda: _lin_mpc(maxiter="a"), "maxiter must be"),
+    "LinearMPC constraint_tol None": (lambda: _lin_mpc(constraint_tol=None), "constraint_tol"),
+    "LinearMPC warm_start string": (lambda: _lin_mpc(warm_start="no"), "warm_start"),
+    "LinearMPC scale_cost string": (lambda: _lin_mpc(scale_cost="no"), "scale_cost"),
+    "LinearMPC.solve x too long": (lambda: _lin_mpc().solve([0.1, 0.2, 0.3], 0.0, np.zeros(3)),
+                                   r"x must have shape \(2,\)"),
+    "LinearMPC.solve reference too short": (lambda: _lin_mpc().solve([0.1, 0.2], 0.0, np.zeros(2)),
+                                            "reference must be 3"),
+    "LinearMPC.solve u_prev NaN": (lambda: _lin_mpc().solve([0.1, 0.2], np.nan, np.zeros(3)), "u_prev"),
+    "LinearMPC.predict_outputs x too long": (lambda: _lin_mpc().predict_outputs([0.1, 0.2, 0.3], 0.0, [0, 0]),
+                                             r"x must have shape \(2,\)"),
+    "LinearMPC.predict_outputs dU too long": (lambda: _lin_mpc().predict_outputs([0.1, 0.2], 0.0, [0, 0, 0]),
+                                              "dU must be Hu=2"),
+    "LinearMPC.violation dU NaN": (lambda: _lin_mpc().violation([0.1, 0.2], 0.0, [np.nan, 0]), "dU must be"),
+    "LinearMPC.cost reference too long": (lambda: _lin_mpc().cost([0.1, 0.2], 0.0, np.zeros(4), [0, 0]),
+                                          "reference must be 3"),
+    "Linearization.step x too long": (lambda: _lm().linearize(M).step([0.1, 0.2, 0.3], 0.0),
+                                      r"x must have shape \(2,\)"),
+    "velocity_form not a Linearization": (lambda: _lm().velocity_form(M), "lin must be a Linearization"),
+    "MoveBlocking Hu 0": (lambda: _lm().MoveBlocking(0), "Hu must be at least 1"),
+    "MoveBlocking Hu 2.5": (lambda: _lm().MoveBlocking(2.5), "Hu must be an integer"),
+    "operating_point model string": (lambda: _lm().operating_point("m", 0.5), "model must be"),
+    "operating_point u_guess NaN": (lambda: _lm().operating_point(M, 0.5, u_guess=np.nan), "u_guess"),
+    "naive_output_constraint_solve settings dict": (lambda: _lm().naive_output_constraint_solve(M, {"Hp": 3},
+                                                                                                [0.1, 0.2]),
+                                                    "settings must be"),
+    "move_agreement n 0": (lambda: _lm().move_agreement(M, S, n=0), "n must be at least 1"),
+    "move_agreement scale NaN": (lambda: _lm().move_agreement(M, S, scale=np.nan), "scale"),
+    "Timed controller string": (lambda: _lm().Timed("abc"), "controller must have"),
+    "compare_controllers no controllers": (lambda: _lm().compare_controllers(M, {}, np.zeros(5), 5, [0, 0]),
+                                           "controllers must be a non-empty"),
+    "compare_controllers controller string": (lambda: _lm().compare_controllers(M, {"a": "b"}, np.zeros(5), 5,
+                                                                                [0, 0]), r"controllers\['a'\]"),
+    "compare_controllers start after the run": (lambda: _lm().compare_controllers(M, {"ours": _mpc()},
+                                                                                  np.zeros(5), 5, [0, 0],
+                                                                                  start=5),
+                                                "start must be at most 4"),
+    "example2_comparison amplitude string": (lambda: _lm().example2_comparison(5, amplitude="a"), "amplitude"),
+})
+
 @pytest.mark.parametrize("call, match", list(CASES.values()), ids=list(CASES))
 def test_bad_input_raises_value_error_naming_it(call, match):
     with pytest.raises(ValueError, match=match):
