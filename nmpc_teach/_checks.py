@@ -13,7 +13,8 @@ import numbers
 
 import numpy as np
 
-__all__ = ["ArgumentTypeError", "as_int", "as_real", "as_bool", "as_callable"]
+__all__ = ["ArgumentTypeError", "as_int", "as_real", "as_bool", "as_callable", "as_state", "as_scalar",
+           "all_finite"]
 
 
 class ArgumentTypeError(TypeError, ValueError):
@@ -144,3 +145,83 @@ def as_callable(value, name, allow_none=False):
     if (value is None and allow_none) or callable(value):
         return value
     raise ArgumentTypeError(f"{name} must be callable, got {value!r}")
+
+
+def all_finite(a):
+    """True when every entry of the float array ``a`` is finite (neither inf nor NaN).
+
+    The same answer as ``np.isfinite(a).all()``; for the short vectors of a step it asks
+    :func:`math.isfinite` per entry, which costs less than numpy's reduction machinery.
+
+    Parameters
+    ----------
+    a : ndarray
+        A float array.
+
+    Returns
+    -------
+    bool
+    """
+    if a.size <= 64:
+        return all(map(math.isfinite, a.ravel().tolist()))
+    return bool(np.isfinite(a).all())
+
+
+def as_state(x, m, name="x"):
+    """Return ``x`` as a finite float array of length ``m``.
+
+    Parameters
+    ----------
+    x : array_like
+        The candidate state.
+    m : int
+        The expected length.
+    name : str
+        The name used in the error message.
+
+    Returns
+    -------
+    ndarray (m,)
+        ``x`` as floats (a scalar is accepted when ``m == 1``).
+
+    Raises
+    ------
+    ValueError
+        If ``x`` has the wrong shape or non-finite entries.
+    """
+    arr = np.asarray(x, dtype=float)
+    if arr.ndim == 0 and m == 1:
+        arr = arr.reshape(1)
+    if arr.shape != (m,):
+        raise ValueError(f"{name} must have shape ({m},), got shape {arr.shape}: {x!r}")
+    if not all_finite(arr):
+        raise ValueError(f"{name} must be finite, got {arr!r}")
+    return arr
+
+
+def as_scalar(u, name="u"):
+    """Return ``u`` as one finite float (a SISO input or output).
+
+    Parameters
+    ----------
+    u : object
+        The candidate: a number or an array of one entry.
+    name : str
+        The name used in the error message.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        If ``u`` is not exactly one number, or is not finite.
+    """
+    arr = np.asarray(u, dtype=float)
+    if arr.size != 1:
+        raise ValueError(f"{name} must be a scalar (SISO), got shape {arr.shape}: {u!r}")
+    val = float(arr.reshape(()))
+    if not math.isfinite(val):
+        raise ValueError(f"{name} must be finite, got {val!r}")
+    return val

@@ -26,7 +26,8 @@ import cvxpy as cp
 import numpy as np
 
 from .fastqp import FastQP
-from .models import Model, _as_scalar, as_state
+from .models import Model
+from ._checks import as_scalar, as_state
 from .predictor import Prediction, predict, propagate
 from .settings import MPCSettings
 
@@ -347,7 +348,7 @@ class NMPC:
                                  f"like the controller's, got {model!r}")
             mdl = model
         x = as_state(x, mdl.m, "x")
-        u_prev = _as_scalar(u_prev, "u_prev")
+        u_prev = as_scalar(u_prev, "u_prev")
         r = self._reference(reference)
         if self._plan:
             du = self._plan.pop(0)

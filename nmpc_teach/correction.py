@@ -58,8 +58,8 @@ from collections import deque
 
 import numpy as np
 
-from ._checks import as_bool, as_int, as_real
-from .models import CorrectedModel, Model, StrictFeedbackModel, _as_scalar, _all_finite, as_state
+from ._checks import all_finite, as_bool, as_int, as_real, as_scalar, as_state
+from .models import CorrectedModel, Model, StrictFeedbackModel
 
 __all__ = ["PastInformationCorrection", "channel_coefficients", "fit_row", "fit_rows"]
 
@@ -139,7 +139,7 @@ def fit_row(a, c, bias_only=False, rcond=None):
     if a.size == 0 or a.shape != c.shape:
         raise ValueError(f"a and c must be non-empty and of equal length, got {a.shape} and {c.shape}")
     for name, v in (("a", a), ("c", c)):
-        if not _all_finite(v):
+        if not all_finite(v):
             raise ValueError(f"{name} must be finite, got {v!r}")
     return _fit_row(a, c, bias_only, rcond)
 
@@ -193,7 +193,7 @@ def fit_rows(A, C, bias_only=False, rcond=None):
         raise ValueError(f"A and C must be non-empty (n, m) arrays of the same shape, "
                          f"got {A.shape} and {C.shape}")
     for name, v in (("A", A), ("C", C)):
-        if not _all_finite(v):
+        if not all_finite(v):
             raise ValueError(f"{name} must be finite, got {v!r}")
     return _fit_rows(A, C, bias_only, rcond)
 
@@ -297,7 +297,7 @@ class PastInformationCorrection:
             The new row of ``A`` (residuals of every row), or None on the first call.
         """
         x = as_state(x, self.model.m, "x")
-        u_prev = _as_scalar(u_prev, "u_prev")
+        u_prev = as_scalar(u_prev, "u_prev")
         row = None
         if self._last is not None:
             xp = self._last
@@ -396,7 +396,7 @@ class PastInformationCorrection:
     def _corrected(self, df, dg):
         """``model.corrected(df, dg)`` without re-checking arrays this class computed."""
         model = self.model
-        if type(model).corrected is Model.corrected and _all_finite(df) and _all_finite(dg):
+        if type(model).corrected is Model.corrected and all_finite(df) and all_finite(dg):
             return CorrectedModel(model, df, dg)
         return model.corrected(df, dg)     # checks (and raises on non-finite values)
 

@@ -68,10 +68,10 @@ import numpy as np
 from control.flatsys import BasisFamily
 from scipy.optimize import LinearConstraint
 
-from ._checks import as_bool, as_int, as_real
+from ._checks import as_bool, as_int, as_real, as_scalar, as_state
 from .controller import NMPC as NMPCType
 from .controller import StepResult
-from .models import Model, _as_scalar, as_state
+from .models import Model
 from .predictor import input_map
 from .settings import MPCSettings
 
@@ -140,7 +140,7 @@ class Linearization:
         ValueError
             If ``x`` is not ``m`` finite numbers or ``u`` not one finite number.
         """
-        return self._step(as_state(x, self.m, "x"), _as_scalar(u, "u"))
+        return self._step(as_state(x, self.m, "x"), as_scalar(u, "u"))
 
     def _step(self, x, u):
         """:meth:`step` on a checked state and input (the prediction's path)."""
@@ -232,7 +232,7 @@ def linearize(model: Model, x_op=None, u_op=0.0):
     if not isinstance(model, Model):
         raise ValueError(f"model must be an nmpc_teach.Model, got {type(model).__name__}")
     x_op = np.zeros(model.m) if x_op is None else as_state(x_op, model.m, "x_op")
-    u_op = _as_scalar(u_op, "u_op")
+    u_op = as_scalar(u_op, "u_op")
     sys = control.linearize(as_iosystem(model), x_op, [u_op])
     A = np.asarray(sys.A, float)
     B = np.asarray(sys.B, float).reshape(-1)
@@ -274,8 +274,8 @@ def operating_point(model: Model, y_op, x_guess=None, u_guess=0.0):
 
     if not isinstance(model, Model):
         raise ValueError(f"model must be an nmpc_teach.Model, got {type(model).__name__}")
-    y_op = _as_scalar(y_op, "y_op")
-    u_guess = _as_scalar(u_guess, "u_guess")
+    y_op = as_scalar(y_op, "y_op")
+    u_guess = as_scalar(u_guess, "u_guess")
     m = model.m
     x0 = y_op * model.C / max(float(model.C @ model.C), 1e-300) if x_guess is None \
         else as_state(x_guess, m, "x_guess")
@@ -557,7 +557,7 @@ class LinearMPC:
     def _check_plan(self, x, u_prev, dU):
         """``(x, u_prev, dU)`` of the public plan methods, checked: ``(m,)``, a float, ``(Hu,)``."""
         x = as_state(x, self.lin.m, "x")
-        u_prev = _as_scalar(u_prev, "u_prev")
+        u_prev = as_scalar(u_prev, "u_prev")
         try:
             dU = np.asarray(dU, dtype=float).reshape(-1)
         except (TypeError, ValueError):
@@ -682,7 +682,7 @@ class LinearMPC:
             ``Hp`` finite values (bad input is refused; only a failed solve is reported).
         """
         x = as_state(x, self.lin.m, "x")
-        return self._solve(x, _as_scalar(u_prev, "u_prev"), self._check_reference(reference))
+        return self._solve(x, as_scalar(u_prev, "u_prev"), self._check_reference(reference))
 
     def _solve(self, x, u_prev, reference):
         """:meth:`solve` on checked arguments."""
@@ -746,7 +746,7 @@ class LinearMPC:
                              "model, Section IV) is not supported")
         s = self.settings
         x = as_state(x, self.lin.m, "x")
-        u_prev = _as_scalar(u_prev, "u_prev")
+        u_prev = as_scalar(u_prev, "u_prev")
         r = self._check_reference(reference)
         if self._plan:
             du = self._plan.pop(0)
@@ -802,7 +802,7 @@ def naive_output_constraint_solve(model: Model, settings: MPCSettings, x, u_prev
         raise ValueError(f"settings must be an MPCSettings, got {type(settings).__name__}")
     lin = linearize(model)
     x = as_state(x, lin.m, "x")
-    u_prev = _as_scalar(u_prev, "u_prev")
+    u_prev = as_scalar(u_prev, "u_prev")
     try:
         ref = float(np.mean(np.asarray(reference, dtype=float)))
     except (TypeError, ValueError):

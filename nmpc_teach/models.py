@@ -25,60 +25,9 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["Model", "LinearModel", "StrictFeedbackModel", "CorrectedModel", "as_state"]
+from ._checks import all_finite, as_scalar, as_state
 
-
-def _all_finite(a):
-    """True when every entry of the float array ``a`` is finite (neither inf nor NaN).
-
-    The same answer as ``np.isfinite(a).all()``; for the short vectors of a step it asks
-    :func:`math.isfinite` per entry, which costs less than numpy's reduction machinery.
-    """
-    if a.size <= 64:
-        return all(map(math.isfinite, a.ravel().tolist()))
-    return bool(np.isfinite(a).all())
-
-
-def as_state(x, m, name="x"):
-    """Return ``x`` as a finite float array of length ``m``.
-
-    Parameters
-    ----------
-    x : array_like
-        The candidate state.
-    m : int
-        The expected length.
-    name : str
-        The name used in the error message.
-
-    Returns
-    -------
-    ndarray (m,)
-        ``x`` as floats (a scalar is accepted when ``m == 1``).
-
-    Raises
-    ------
-    ValueError
-        If ``x`` has the wrong shape or non-finite entries.
-    """
-    arr = np.asarray(x, dtype=float)
-    if arr.ndim == 0 and m == 1:
-        arr = arr.reshape(1)
-    if arr.shape != (m,):
-        raise ValueError(f"{name} must have shape ({m},), got shape {arr.shape}: {x!r}")
-    if not _all_finite(arr):
-        raise ValueError(f"{name} must be finite, got {arr!r}")
-    return arr
-
-
-def _as_scalar(u, name="u"):
-    arr = np.asarray(u, dtype=float)
-    if arr.size != 1:
-        raise ValueError(f"{name} must be a scalar (SISO), got shape {arr.shape}: {u!r}")
-    val = float(arr.reshape(()))
-    if not math.isfinite(val):
-        raise ValueError(f"{name} must be finite, got {val!r}")
-    return val
+__all__ = ["Model", "LinearModel", "StrictFeedbackModel", "CorrectedModel"]
 
 
 class Model:

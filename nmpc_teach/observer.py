@@ -40,8 +40,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import lapack
 
-from ._checks import as_bool, as_int, as_real
-from .models import Model, _as_scalar, _all_finite, as_state
+from ._checks import all_finite, as_bool, as_int, as_real, as_scalar, as_state
+from .models import Model
 
 __all__ = ["NewtonObserver", "ObserverRecord", "run_observer", "observability_jacobian"]
 
@@ -194,7 +194,7 @@ class NewtonObserver:
         self.fd_step = as_real(fd_step, "fd_step", positive=True)
         h0 = np.asarray(self.h(np.zeros(m)), dtype=float)
         self.p = int(h0.size)
-        if self.p < 1 or not _all_finite(h0):
+        if self.p < 1 or not all_finite(h0):
             raise ValueError(f"output(x) must return one or more finite numbers; at x = 0 it "
                              f"returned {h0!r}")
         if N is None:
@@ -348,7 +348,7 @@ class NewtonObserver:
             arr = np.asarray(inputs, dtype=float).reshape(-1)
         except (TypeError, ValueError):
             raise ValueError(f"inputs must be N-1={self.N - 1} finite numbers, got {inputs!r}") from None
-        if arr.size != self.N - 1 or not _all_finite(arr):
+        if arr.size != self.N - 1 or not all_finite(arr):
             raise ValueError(f"inputs must be N-1={self.N - 1} finite numbers (u(k-N+1) ... u(k-1)), "
                              f"got {arr.size}: {inputs!r}")
         return x0, arr.tolist()
@@ -492,7 +492,7 @@ class NewtonObserver:
         Y = np.asarray(Y, dtype=float).reshape(-1)
         inputs = [float(u) for u in np.asarray(inputs, dtype=float).reshape(-1)]
         n = (len(inputs) + 1) * self.p
-        if Y.size != n or not _all_finite(Y):
+        if Y.size != n or not all_finite(Y):
             raise ValueError(f"Y must hold (len(inputs)+1)·p = {n} finite outputs, got {Y.size}: {Y!r}")
         if not all(map(math.isfinite, inputs)):
             raise ValueError(f"inputs must be finite, got {inputs!r}")
@@ -517,7 +517,7 @@ class NewtonObserver:
                     if self.tol > 0 and residuals[-1] < self.tol:
                         status = "converged"
                         break
-                    if not _all_finite(J):
+                    if not all_finite(J):
                         status = "diverged"
                         break
                     step, rank, sv = _lstsq(J, r, self.rcond)
@@ -525,11 +525,11 @@ class NewtonObserver:
                     if rank < m:
                         status = "singular"
                     x_new = x + step
-                    if not _all_finite(x_new):
+                    if not all_finite(x_new):
                         status = "diverged"
                         break
                     Hn, xs_new, J_new = self._evaluate(x_new, inputs, it < iterations - 1)
-                    if not (_all_finite(Hn) and _all_finite(xs_new)):
+                    if not (all_finite(Hn) and all_finite(xs_new)):
                         status = "diverged"
                         break
                     x, r, xs, J = x_new, Y - Hn, xs_new, J_new
@@ -557,9 +557,9 @@ class NewtonObserver:
             yv = np.asarray(y, dtype=float).reshape(-1)
         except (TypeError, ValueError):
             raise ValueError(f"y must be {self.p} finite number(s), got {y!r}") from None
-        if yv.size != self.p or not _all_finite(yv):
+        if yv.size != self.p or not all_finite(yv):
             raise ValueError(f"y must be {self.p} finite number(s), got {y!r}")
-        u_prev = _as_scalar(u_prev, "u_prev")
+        u_prev = as_scalar(u_prev, "u_prev")
         if self._ys and self.N > 1:
             self._us.append(u_prev)
         self._ys.append(yv)

@@ -21,8 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._checks import as_int, as_real
-from .models import LinearModel, Model, _as_scalar, as_state
+from ._checks import as_int, as_real, as_scalar, as_state
+from .models import LinearModel, Model
 
 __all__ = ["Prediction", "predict", "input_map", "prediction_error", "nonaffinity",
            "simulate_inputs"]
@@ -177,7 +177,7 @@ def predict(model: Model, x, u_prev, Hp, Hu, method="paper"):
     Hp, Hu = check_horizons(Hp, Hu)
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
-    return propagate(model, as_state(x, model.m, "x"), _as_scalar(u_prev, "u_prev"), Hp, Hu, method)
+    return propagate(model, as_state(x, model.m, "x"), as_scalar(u_prev, "u_prev"), Hp, Hu, method)
 
 
 def _check_model(model):
@@ -390,7 +390,7 @@ def nonaffinity(model, x, u_prev, Hp, Hu, scale=1.0, samples=20, seed=0):
     Hp, Hu = check_horizons(Hp, Hu)
     samples = _check_sampling(scale, samples)
     x = as_state(x, model.m, "x")
-    u_prev = _as_scalar(u_prev, "u_prev")
+    u_prev = as_scalar(u_prev, "u_prev")
     rng = np.random.default_rng(seed)
     err = np.zeros(Hp)
     for a, b in zip(_random_dU(rng, samples, Hu, scale), _random_dU(rng, samples, Hu, scale)):

@@ -25,8 +25,7 @@ from itertools import combinations
 
 import numpy as np
 
-from ._checks import as_int, as_real
-from .models import _as_scalar
+from ._checks import as_int, as_real, as_scalar
 from .predictor import Prediction, input_map
 from .settings import MPCSettings
 
@@ -187,7 +186,7 @@ def qp_matrices(settings: MPCSettings, prediction: Prediction, u_prev, reference
     if (prediction.Hp, prediction.Hu) != (s.Hp, s.Hu):
         raise ValueError(f"prediction has Hp={prediction.Hp}, Hu={prediction.Hu} but settings have "
                          f"Hp={s.Hp}, Hu={s.Hu}")
-    u_prev = _as_scalar(u_prev, "u_prev")
+    u_prev = as_scalar(u_prev, "u_prev")
     Q, R = s.Qm, s.Rm
     ref = np.asarray(reference, dtype=float).reshape(-1)
     if ref.size == 1:

@@ -27,8 +27,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._checks import ArgumentTypeError, as_int, as_real
-from .models import Model, _as_scalar, _all_finite, as_state
+from ._checks import ArgumentTypeError, all_finite, as_int, as_real, as_scalar, as_state
+from .models import Model
 
 __all__ = ["simulate", "SimulationResult", "fast_mode", "reference_window"]
 
@@ -375,7 +375,7 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
     cmodel = getattr(controller, "model", None)
     m = (plant.m if isinstance(plant, Model) else cmodel.m)
     x = as_state(x0, m, "x0")
-    u_prev = _as_scalar(u0, "u0")
+    u_prev = as_scalar(u0, "u0")
     _check_dimensions(m, cmodel, observer, correction)
     if output is None:
         output = plant.output if isinstance(plant, Model) else cmodel.output
@@ -440,7 +440,7 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
         except (TypeError, ValueError):
             raise ValueError(f"plant(x, u, k) must return a state of shape ({m},), got {xn!r} "
                              f"at step {k}") from None
-        if not _all_finite(x):
+        if not all_finite(x):
             raise FloatingPointError(f"the plant state became non-finite at step {k}: {x!r} (u={u!r})")
         X[k + 1] = x
         u_prev = u

@@ -22,8 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import as_int, as_real
-from ..models import StrictFeedbackModel, as_state, _as_scalar
+from .._checks import as_int, as_real, as_scalar, as_state
+from ..models import StrictFeedbackModel
 
 __all__ = ["ge_li_lee_model", "ge_li_lee_plant", "GeLiLeePlant", "ge_li_lee_reference",
            "ge_li_lee_settings", "GE_LI_LEE_X0", "CASES", "innovation_ratio", "run_example2",
@@ -160,7 +160,7 @@ class GeLiLeePlant:
         ndarray, shape (2,)
         """
         x = as_state(x, 2, "x")
-        u = _as_scalar(u, "u")
+        u = as_scalar(u, "u")
         f1, f2 = _f_hat(x)
         m1, m2 = self.multipliers(x)
         d = self.disturbance(x, k)
