@@ -1,0 +1,98 @@
+"""The package's one table style: studies return ``pandas.DataFrame`` tables (units in the
+column headers), notebooks show them as HTML through :func:`styled`, and the command line
+prints them with :func:`text`.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+import pandas as pd
+
+__all__ = ["styled", "text", "significant"]
+
+HOLDS = "holds"
+FAILS = "does not hold"
+_COLOURS = {True: "background-color: #d9f2d9", False: "background-color: #f8d7d7"}
+
+
+def significant(value, digits=3):
+    """A number written with ``digits`` significant digits (integers as integers).
+
+    Parameters
+    ----------
+    value : object
+        A number (anything else is returned as ``str(value)``).
+    digits : int
+        Significant digits.
+
+    Returns
+    -------
+    str
+    """
+    if isinstance(value, (bool, str)) or not isinstance(value, numbers.Real):
+        return str(value)
+    if isinstance(value, numbers.Integral):
+        return str(int(value))
+    if not math.isfinite(value):
+        return str(value)
+    if value == int(value) and abs(value) < 1e6:
+        return str(int(value))
+    return f"{value:.{digits}g}"
+
+
+def _verdict_colour(value):
+    if isinstance(value, bool):
+        return _COLOURS[value]
+    if value in (HOLDS, FAILS):
+        return _COLOURS[value == HOLDS]
+    return ""
+
+
+def styled(df, verdicts=(), digits=3, caption=None):
+    """A table as a ``Styler``: numbers to ``digits`` significant digits, verdicts coloured.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        The table (as a study returns it).
+    verdicts : sequence of str
+        Columns holding verdicts (bools, or :data:`HOLDS` / :data:`FAILS`): green when the
+        claim holds, red when it does not.
+    digits : int
+        Significant digits of every number.
+    caption : str, optional
+        A caption above the table.
+
+    Returns
+    -------
+    pandas.io.formats.style.Styler
+    """
+    missing = [c for c in verdicts if c not in df.columns]
+    if missing:
+        raise ValueError(f"verdict columns {missing} are not in the table's columns {list(df.columns)}")
+    sty = df.style.format(lambda v: significant(v, digits))
+    if verdicts:
+        sty = sty.map(_verdict_colour, subset=list(verdicts))
+    if caption:
+        sty = sty.set_caption(caption)
+    return sty
+
+
+def text(df, digits=4):
+    """A table as plain text for the command line (numbers to ``digits`` significant digits).
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        The table.
+    digits : int
+        Significant digits.
+
+    Returns
+    -------
+    str
+    """
+    shown = df.map(lambda v: significant(v, digits))
+    return shown.to_string()
