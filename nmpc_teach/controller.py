@@ -21,6 +21,7 @@ checks that both give the same ΔU to 1e-6 and the same infeasibility verdicts).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
 
 import cvxpy as cp
 import numpy as np
@@ -31,7 +32,7 @@ from ._checks import as_scalar, as_state
 from .predictor import Prediction, predict, propagate
 from .settings import MPCSettings
 
-__all__ = ["NMPC", "StepResult", "psd_factor", "BACKENDS"]
+__all__ = ["NMPC", "StepResult", "Controller", "check_controller", "psd_factor", "BACKENDS"]
 
 OK_STATUSES = ("optimal",)
 BACKENDS = ("daqp", "cvxpy")
@@ -102,6 +103,72 @@ class StepResult:
     slack: float = 0.0
     cost: float = float("nan")
     prediction: Prediction | None = None
+
+
+@runtime_checkable
+class Controller(Protocol):
+    """What :func:`nmpc_teach.simulate` asks of a controller: the contract, written once.
+
+    Attributes
+    ----------
+    Hp : int
+        The prediction horizon: ``step`` receives ``Hp`` reference values.
+
+    Any object with ``Hp`` and these two methods can close the loop: the paper's
+    :class:`NMPC`, python-control's :class:`nmpc_teach.linear_mpc.LinearMPC`, or one of
+    your own.
+    """
+
+    Hp: int
+
+    def step(self, x, u_prev, reference, model=None) -> StepResult:
+        """One receding-horizon step (see :meth:`NMPC.step`).
+
+        Parameters
+        ----------
+        x : ndarray (m,)
+            The state ``x(k)``, measured or estimated.
+        u_prev : float
+            ``u(k−1)``.
+        reference : ndarray (Hp,)
+            ``r(k+1) ... r(k+Hp)``.
+        model : Model, optional
+            Predict with this model (Section IV's corrected model).
+
+        Returns
+        -------
+        StepResult
+        """
+
+    def reset(self):
+        """Forget any state kept between steps (a stored plan, a warm start)."""
+
+
+def check_controller(controller, name="controller"):
+    """Refuse an object that does not follow the :class:`Controller` contract.
+
+    Parameters
+    ----------
+    controller : object
+        The candidate.
+    name : str
+        Its name in the error message.
+
+    Returns
+    -------
+    object
+        ``controller``, unchanged.
+
+    Raises
+    ------
+    ValueError
+        If it lacks ``Hp``, ``step`` or ``reset``.
+    """
+    if not (isinstance(controller, Controller) and callable(controller.step)
+            and callable(controller.reset)):
+        raise ValueError(f"{name} must have Hp, step(x, u_prev, reference, model=None) and reset() "
+                         f"(e.g. an NMPC), got {controller!r}")
+    return controller
 
 
 class NMPC:

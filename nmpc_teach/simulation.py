@@ -14,8 +14,8 @@ Block protocols (any object with these methods can be swapped in):
 * observer: ``update(y, u_prev) -> x_hat or None`` (None while it is starting up: the
   loop then holds the input ``u(k) = u(k−1)`` and records status ``"observer-startup"``);
 * correction: ``update(x, u_prev, k) -> Model or None`` (None: use the controller's own);
-* controller: ``Hp`` and ``step(x, u_prev, reference, model=None) -> StepResult``-like
-  (attributes ``u``, ``du``, ``status``, ``ok``).
+* controller: the :class:`~nmpc_teach.controller.Controller` protocol: ``Hp``,
+  ``step(x, u_prev, reference, model=None) -> StepResult`` and ``reset()``.
 """
 
 from __future__ import annotations
@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ._checks import ArgumentTypeError, all_finite, as_int, as_real, as_scalar, as_state
+from .controller import check_controller
 from .models import Model
 
 __all__ = ["simulate", "SimulationResult", "fast_mode", "reference_window"]
@@ -362,9 +363,7 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
     if not noise_std >= 0:
         raise ValueError(f"noise_std must be ≥ 0, got {noise_std!r}")
     as_real(ts, "ts", positive=True)
-    if not (callable(getattr(controller, "step", None)) and hasattr(controller, "Hp")):
-        raise ValueError(f"controller must have Hp and step(x, u_prev, reference, model=None) "
-                         f"(e.g. an NMPC), got {controller!r}")
+    check_controller(controller)
     for name, block in (("observer", observer), ("correction", correction)):
         if block is not None and not callable(getattr(block, "update", None)):
             raise ValueError(f"{name} must be None or have an update(...) method, got {block!r}")

@@ -1,11 +1,10 @@
-"""Dashboards of notebooks 04 and 06: every callback at the ends of every control."""
+"""The correction dashboard of notebook 04: every callback at the ends of every control."""
 
 import numpy as np
 import pytest
 
 from nmpc_teach.dashboards import control_extremes
 from nmpc_teach.dashboards.correction import CorrectionDashboard, known_mismatch_run
-from nmpc_teach.dashboards.example2 import Example2Dashboard
 
 
 def test_correction_dashboard_every_extreme():
@@ -24,26 +23,12 @@ def test_correction_dashboard_recovers_truth_at_defaults():
     np.testing.assert_allclose(corr.delta_g[-1], [0.0, -0.3], atol=1e-8)
 
 
-def test_example2_dashboard_every_extreme():
-    dash = Example2Dashboard(steps=60, start=30)
-    for vals in control_extremes(dash):
-        text = dash.update(**vals)
-        assert "RMS" in text and "violation" in text
-        assert dash.image.value[:4] == b"\x89PNG"
-
-
-def test_example2_dashboard_rejects_bad_window():
-    with pytest.raises(ValueError, match="start"):
-        Example2Dashboard(steps=50, start=50)
-
-
 def test_unknown_control_raises():
     with pytest.raises(ValueError, match="unknown"):
         CorrectionDashboard(steps=40).update(nope=1)
 
 
 def test_known_mismatch_run_takes_a_constant_reference():
-    from nmpc_teach.dashboards.correction import known_mismatch_run
     with_, _ = known_mismatch_run(Hh=1, start=20, steps=80, reference=0.3)
     without, _ = known_mismatch_run(Hh=1, start=20, steps=80, reference=0.3, correct=False)
     np.testing.assert_allclose(with_.r, 0.3)

@@ -1,27 +1,21 @@
-"""Every slider callback of notebooks 03 and 05, at the ends of every control's range."""
-
-import numpy as np
-import pytest
+"""The observer dashboard of notebook 03: every callback at the ends of every control's range."""
 
 from nmpc_teach.dashboards import control_extremes
 from nmpc_teach.dashboards.observer import ObserverDashboard, observer_study
-from nmpc_teach.dashboards.robot import RobotDashboard
 
 
-@pytest.mark.parametrize("make", [lambda: ObserverDashboard(steps=60), lambda: RobotDashboard(steps=60)])
-def test_every_callback_at_the_extremes(make):
-    dash = make()
+def test_every_callback_at_the_extremes():
+    dash = ObserverDashboard(steps=60)
     for vals in control_extremes(dash):
         text = dash.update(**vals)
         assert isinstance(text, str) and text
         assert dash.image.value[:4] == b"\x89PNG"
 
 
-@pytest.mark.parametrize("make", [ObserverDashboard, RobotDashboard])
-def test_default_callback_runs_the_short_window_only(make):
+def test_default_callback_runs_the_short_window_only():
     """What keeps the callback short is its window: it simulates ``dash.steps`` samples,
     not a full-length run (speed itself is measured by benchmarks/bench.py, not here)."""
-    dash = make()
+    dash = ObserverDashboard()
     assert dash.steps <= 300
     dash.update()
     assert dash.axes[0].lines[0].get_xdata().size == dash.steps
@@ -32,10 +26,3 @@ def test_observer_study_reports_paper_setting_on_robot():
     assert out["max_error"].max() < 1e-8 and out["condition"] > 1e5
     noisy = observer_study("robot", iterations=2, noise=1e-6, steps=100)
     assert noisy["max_error"][3] > 1e3 * noisy["max_error"][0]
-
-
-def test_robot_dashboard_text_reports_divergence():
-    dash = RobotDashboard(steps=200)
-    text = dash.update(Hp=3, Hu=2, log_Q=3.0, log_R=-3.0, observer=False)
-    assert "DIVERGED" in text
-    assert "DIVERGED" not in dash.update(Hp=16, log_R=2.0)
