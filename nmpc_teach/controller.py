@@ -28,11 +28,12 @@ import numpy as np
 
 from .fastqp import FastQP
 from .models import Model
-from ._checks import as_scalar, as_state
+from ._checks import all_finite, as_scalar, as_state
 from .predictor import Prediction, predict, propagate
 from .settings import MPCSettings
 
-__all__ = ["NMPC", "StepResult", "Controller", "check_controller", "psd_factor", "BACKENDS"]
+__all__ = ["NMPC", "StepResult", "RecedingHorizonController", "Solution", "Controller", "check_controller",
+           "psd_factor", "BACKENDS"]
 
 OK_STATUSES = ("optimal",)
 BACKENDS = ("daqp", "cvxpy")
@@ -171,7 +172,201 @@ def check_controller(controller, name="controller"):
     return controller
 
 
-class NMPC:
+@dataclass(frozen=True)
+class Solution:
+    """What one optimisation of a :class:`RecedingHorizonController` returns.
+
+    Attributes
+    ----------
+    dU : ndarray (Hu,) or None
+        The optimal moves; None when the problem was not solved (the input is then held).
+    status : str
+        ``"optimal"`` or the solver's status.
+    y_pred : ndarray (Hp,)
+        The predicted outputs for ``dU`` (for zero moves when not solved).
+    cost : float
+        V(k) of eq. (7) at ``dU`` (NaN when not solved).
+    slack : float
+        The largest output-constraint slack ε (0 with hard constraints).
+    prediction : Prediction or None
+        The prediction (5)-(6) the problem was built on, where there is one.
+    """
+
+    dU: np.ndarray | None
+    status: str
+    y_pred: np.ndarray
+    cost: float = float("nan")
+    slack: float = 0.0
+    prediction: Prediction | None = None
+
+
+class RecedingHorizonController:
+    """What every controller of the collection shares: one receding-horizon step.
+
+    A subclass writes how it optimises (:meth:`optimize`); this base owns the rest of
+    Section II's last paragraph: apply the first ``apply_moves`` moves of the plan
+    (``u(k) = u(k−1) + Δu(k)``), keep the remaining ones as the stored plan, and, when the
+    problem was not solved, *hold* the input (``Δu = 0``) and record the solver's status
+    (``settings.on_infeasible="hold"``), or raise (``"raise"``). An unconverged or
+    garbage ΔU is never applied.
+
+    Parameters
+    ----------
+    model : Model
+        The prediction model.
+    settings : MPCSettings
+        Horizons, weights, bounds, ``apply_moves`` and ``on_infeasible``.
+    """
+
+    label = "MPC"
+    """The controller's name in error messages."""
+
+    def __init__(self, model: Model, settings: MPCSettings):
+        if not isinstance(model, Model):
+            raise ValueError(f"model must be an nmpc_teach.Model, got {type(model).__name__}")
+        if not isinstance(settings, MPCSettings):
+            raise ValueError(f"settings must be an MPCSettings, got {type(settings).__name__}")
+        self.model = model
+        self.settings = settings
+        self._plan = []
+
+    @property
+    def Hp(self):
+        """The prediction horizon ``Hp`` (``settings.Hp``): the length of Y in eq. (6)."""
+        return self.settings.Hp
+
+    @property
+    def Hu(self):
+        """The control horizon ``Hu`` (``settings.Hu``): the length of ΔU in eqs. (3)-(5)."""
+        return self.settings.Hu
+
+    def reset(self):
+        """Forget the stored plan (``apply_moves > 1``) and anything kept between steps."""
+        self._plan = []
+
+    def reference_vector(self, reference):
+        """``Υ = r(k+1) ... r(k+Hp)`` of eq. (7) as ``Hp`` finite floats.
+
+        Parameters
+        ----------
+        reference : float or array_like (Hp,)
+            A scalar is held over the horizon.
+
+        Returns
+        -------
+        ndarray (Hp,)
+
+        Raises
+        ------
+        ValueError
+            If ``reference`` is not one or ``Hp`` finite numbers.
+        """
+        Hp = self.settings.Hp
+        try:
+            r = np.asarray(reference, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"reference must be a number or {Hp} numbers r(k+1)...r(k+Hp), "
+                             f"got {reference!r}") from None
+        r = np.full(Hp, float(r)) if r.ndim == 0 else r.reshape(-1)
+        if r.shape != (Hp,):
+            raise ValueError(f"reference must have Hp={Hp} entries r(k+1)...r(k+Hp), got shape {r.shape}")
+        if not all_finite(r):
+            raise ValueError(f"reference must be finite, got {r!r}")
+        return r
+
+    def step_model(self, model):
+        """The model a step predicts with: ``self.model``, or ``model`` when given.
+
+        Parameters
+        ----------
+        model : Model or None
+            Section IV's corrected model, or None.
+
+        Returns
+        -------
+        Model
+
+        Raises
+        ------
+        ValueError
+            If ``model`` is not a Model with this controller's state dimension.
+        """
+        if model is None:
+            return self.model
+        if not isinstance(model, Model) or model.m != self.model.m:
+            raise ValueError(f"model must be an nmpc_teach.Model with m={self.model.m} states "
+                             f"like the controller's, got {model!r}")
+        return model
+
+    def optimize(self, x, u_prev, reference, model):
+        """Solve the problem of one step (written by each subclass).
+
+        Parameters
+        ----------
+        x : ndarray (m,)
+            The checked state ``x(k)``.
+        u_prev : float
+            ``u(k−1)``.
+        reference : ndarray (Hp,)
+            The checked ``Υ``.
+        model : Model
+            The model to predict with (see :meth:`step_model`).
+
+        Returns
+        -------
+        Solution
+        """
+        raise NotImplementedError  # pragma: no cover - abstract
+
+    def step(self, x, u_prev, reference, model=None):
+        """One receding-horizon step.
+
+        Parameters
+        ----------
+        x : array_like, shape (m,)
+            The current state ``x(k)``, measured or estimated.
+        u_prev : float
+            ``u(k−1)``.
+        reference : float or array_like, shape (Hp,)
+            ``Υ = r(k+1) ... r(k+Hp)`` (a scalar is held over the horizon).
+        model : Model, optional
+            Predict with this model instead of ``self.model`` (for Section IV's
+            corrected model).
+
+        Returns
+        -------
+        StepResult
+
+        Raises
+        ------
+        ValueError
+            On a state, input or reference of the wrong shape or not finite, or a
+            ``model`` the controller cannot predict with.
+        RuntimeError
+            When the problem is not solved and ``on_infeasible="raise"``.
+        """
+        s = self.settings
+        mdl = self.step_model(model)
+        x = as_state(x, mdl.m, "x")
+        u_prev = as_scalar(u_prev, "u_prev")
+        r = self.reference_vector(reference)
+        if self._plan:
+            du = self._plan.pop(0)
+            return StepResult(u_prev + du, du, np.array([du]), np.full(s.Hp, np.nan), "plan", True)
+        sol = self.optimize(x, u_prev, r, mdl)
+        if sol.dU is None:
+            if s.on_infeasible == "raise":
+                raise RuntimeError(f"{self.label} not solved: status {sol.status!r} at x={x!r}, "
+                                   f"u_prev={u_prev!r}")
+            return StepResult(u_prev, 0.0, np.zeros(s.Hu), sol.y_pred, sol.status, False, 0.0,
+                              float("nan"), sol.prediction)
+        dU = sol.dU
+        self._plan = [float(v) for v in dU[1:s.apply_moves]]
+        return StepResult(u_prev + float(dU[0]), float(dU[0]), dU, sol.y_pred, sol.status, True,
+                          sol.slack, sol.cost, sol.prediction)
+
+
+class NMPC(RecedingHorizonController):
     """Constrained NMPC of Section II, one cvxpy problem built once.
 
     Parameters
@@ -213,39 +408,21 @@ class NMPC:
     ('optimal', True)
     """
 
+    label = "MPC QP"
+
     def __init__(self, model: Model, settings: MPCSettings, backend="daqp", solver_options=None):
-        if not isinstance(model, Model):
-            raise ValueError(f"model must be an nmpc_teach.Model, got {type(model).__name__}")
-        if not isinstance(settings, MPCSettings):
-            raise ValueError(f"settings must be an MPCSettings, got {type(settings).__name__}")
+        super().__init__(model, settings)
         if backend not in BACKENDS:
             raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
-        self.model = model
-        self.settings = settings
         self.backend = backend
         if solver_options is not None and not isinstance(solver_options, dict):
             raise ValueError(f"solver_options must be None or a dict, got {solver_options!r}")
         self.solver_options = dict(solver_options or {})
         if self.solver_options and backend != "cvxpy":
             raise ValueError(f"solver_options are for backend='cvxpy', got backend={backend!r}")
-        self._plan = []
         self._Qm, self._Rm = settings.Qm, settings.Rm     # validated once, used every step
         self._build()
         self.fast = FastQP(settings) if backend == "daqp" else None
-
-    @property
-    def Hp(self):
-        """The prediction horizon ``Hp`` (``settings.Hp``): the length of Y in eq. (6)."""
-        return self.settings.Hp
-
-    @property
-    def Hu(self):
-        """The control horizon ``Hu`` (``settings.Hu``): the length of ΔU in eqs. (3)-(5)."""
-        return self.settings.Hu
-
-    def reset(self):
-        """Forget any stored plan (``apply_moves > 1``)."""
-        self._plan = []
 
     # -- the problem -------------------------------------------------------------------
     def _build(self):
@@ -309,22 +486,6 @@ class NMPC:
         s = self.settings
         return predict(self.model if model is None else model, x, u_prev, s.Hp, s.Hu, s.method)
 
-    def _reference(self, reference):
-        Hp = self.settings.Hp
-        try:
-            r = np.asarray(reference, dtype=float)
-        except (TypeError, ValueError):
-            raise ValueError(f"reference must be a number or {Hp} numbers r(k+1)...r(k+Hp), "
-                             f"got {reference!r}") from None
-        if r.ndim == 0:
-            r = np.full(Hp, float(r))
-        r = r.reshape(-1)
-        if r.shape != (Hp,):
-            raise ValueError(f"reference must have Hp={Hp} entries r(k+1)...r(k+Hp), got shape {r.shape}")
-        if not np.isfinite(r).all():
-            raise ValueError(f"reference must be finite, got {r!r}")
-        return r
-
     def solve(self, prediction: Prediction, u_prev, reference):
         """Solve the QP (7) s.t. (8)-(10) for a given prediction, with this controller's backend.
 
@@ -379,60 +540,34 @@ class NMPC:
         eps = np.zeros(0) if self.eps is None else np.array(self.eps.value, dtype=float)
         return np.array(dU, dtype=float), eps, status
 
-    def step(self, x, u_prev, reference, model=None):
-        """One receding-horizon step.
+    def optimize(self, x, u_prev, reference, model):
+        """The paper's one QP: predict (5)-(6) along ``u(k−1)`` held, solve (7) s.t. (8)-(10).
 
         Parameters
         ----------
-        x : array_like, shape (m,)
-            The current state ``x(k)``, measured or estimated.
+        x : ndarray (m,)
+            The checked state ``x(k)``.
         u_prev : float
             ``u(k−1)``.
-        reference : float or array_like, shape (Hp,)
-            ``Υ = r(k+1) ... r(k+Hp)`` (a scalar is held over the horizon).
-        model : Model, optional
-            Predict with this model instead of ``self.model`` (for Section IV's
-            corrected model).
+        reference : ndarray (Hp,)
+            The checked ``Υ``.
+        model : Model
+            The model to predict with.
 
         Returns
         -------
-        StepResult
-
-        Raises
-        ------
-        ValueError
-            On a state, input or reference of the wrong shape or not finite, or a
-            ``model`` that is not a Model with this controller's state dimension.
-        RuntimeError
-            When the QP fails and ``on_infeasible="raise"``.
+        Solution
         """
         s = self.settings
-        if model is None:
-            mdl = self.model
-        else:
-            if not isinstance(model, Model) or model.m != self.model.m:
-                raise ValueError(f"model must be an nmpc_teach.Model with m={self.model.m} states "
-                                 f"like the controller's, got {model!r}")
-            mdl = model
-        x = as_state(x, mdl.m, "x")
-        u_prev = as_scalar(u_prev, "u_prev")
-        r = self._reference(reference)
-        if self._plan:
-            du = self._plan.pop(0)
-            return StepResult(u_prev + du, du, np.array([du]), np.full(s.Hp, np.nan), "plan", True)
-        pred = propagate(mdl, x, u_prev, s.Hp, s.Hu, s.method)    # x, u_prev checked above
-        dU, eps, status = self._solve(pred, u_prev, r)
+        pred = propagate(model, x, u_prev, s.Hp, s.Hu, s.method)    # x, u_prev checked
+        dU, eps, status = self._solve(pred, u_prev, reference)
         if dU is None:
-            if s.on_infeasible == "raise":
-                raise RuntimeError(f"MPC QP not solved: status {status!r} at x={x!r}, u_prev={u_prev!r}")
-            dU = np.zeros(s.Hu)
-            return StepResult(u_prev, 0.0, dU, pred.outputs(dU), status, False, 0.0, float("nan"), pred)
-        self._plan = [float(v) for v in dU[1:s.apply_moves]]
+            return Solution(None, status, pred.outputs(np.zeros(s.Hu)), prediction=pred)
         y_pred = pred.CPsi + pred.COmega @ dU                      # eq. (6)
-        e = y_pred - r
+        e = y_pred - reference
         cost = float(e @ self._Qm @ e + dU @ self._Rm @ dU)
         slack = 0.0
         if eps.size:
             cost += float(s.soft_penalty * eps.sum() + s.soft_quadratic * eps @ eps)
             slack = max(float(eps.max()), 0.0)
-        return StepResult(u_prev + float(dU[0]), float(dU[0]), dU, y_pred, status, True, slack, cost, pred)
+        return Solution(dU, status, y_pred, cost, slack, pred)

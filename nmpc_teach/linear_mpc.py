@@ -70,7 +70,7 @@ from scipy.optimize import LinearConstraint
 
 from ._checks import as_bool, as_int, as_real, as_scalar, as_state
 from .controller import NMPC as NMPCType
-from .controller import StepResult
+from .controller import RecedingHorizonController, Solution, StepResult
 from .models import Model
 from .predictor import input_map
 from .settings import MPCSettings
@@ -397,7 +397,7 @@ def _diagonal(W, name):
 
 
 # -- 4. the controller -----------------------------------------------------------------
-class LinearMPC:
+class LinearMPC(RecedingHorizonController):
     """Linear MPC with python-control's ``OptimalControlProblem`` (SLSQP), velocity form.
 
     Parameters
@@ -450,10 +450,11 @@ class LinearMPC:
         Wall time of each ``compute_trajectory`` call, in seconds.
     """
 
+    label = "python-control MPC"
+
     def __init__(self, model: Model, settings: MPCSettings, x_op=None, u_op=0.0, ftol=1e-10,
                  maxiter=200, warm_start=True, constraint_tol=1e-6, scale_cost=False):
-        if not isinstance(settings, MPCSettings):
-            raise ValueError(f"settings must be an MPCSettings, got {type(settings).__name__}")
+        super().__init__(model, settings)
         if settings.Hp < 2:
             raise ValueError(f"LinearMPC needs Hp ≥ 2 (python-control's simulation over a single time "
                              f"point fails with an IndexError), got Hp={settings.Hp}")
@@ -462,8 +463,6 @@ class LinearMPC:
         ftol = as_real(ftol, "ftol", positive=True)
         maxiter = as_int(maxiter, "maxiter", minimum=1)
         constraint_tol = as_real(constraint_tol, "constraint_tol", minimum=0.0)
-        self.model = model
-        self.settings = settings
         self.lin = linearize(model, x_op, u_op)
         self.ftol, self.maxiter = ftol, maxiter
         self.warm_start = as_bool(warm_start, "warm_start")
@@ -473,25 +472,14 @@ class LinearMPC:
         self.rho = np.concatenate([_diagonal(settings.Rm, "R"), np.zeros(settings.Hp - settings.Hu)])
         self.last = None
         self.solve_times = []
-        self._plan = []
         self._guess = np.zeros(settings.Hu)
         self._ref = np.zeros(settings.Hp)
         self._scale = 1.0
         self._build()
 
-    @property
-    def Hp(self):
-        """The prediction horizon of the settings."""
-        return self.settings.Hp
-
-    @property
-    def Hu(self):
-        """The control horizon of the settings."""
-        return self.settings.Hu
-
     def reset(self):
         """Forget the stored plan and the warm start."""
-        self._plan = []
+        super().reset()
         self._guess = np.zeros(self.Hu)
 
     def _bounds(self):
@@ -566,18 +554,6 @@ class LinearMPC:
             raise ValueError(f"dU must be Hu={self.Hu} finite moves, got {dU!r}")
         return x, u_prev, dU
 
-    def _check_reference(self, reference):
-        """``reference`` as ``Hp`` finite floats (a scalar is held over the horizon)."""
-        Hp = self.Hp
-        try:
-            r = np.asarray(reference, dtype=float)
-        except (TypeError, ValueError):
-            raise ValueError(f"reference must be {Hp} finite values r(k+1)...r(k+Hp), got {reference!r}") from None
-        r = np.full(Hp, float(r)) if r.ndim == 0 else r.reshape(-1)
-        if r.shape != (Hp,) or not np.all(np.isfinite(r)):
-            raise ValueError(f"reference must be {Hp} finite values r(k+1)...r(k+Hp), got {reference!r}")
-        return r
-
     def _predict_outputs(self, x, u_prev, dU):
         U = u_prev + input_map(self.Hp, self.Hu) @ dU   # eq. (3)-(4)
         xs, ys = x, np.empty(self.Hp)
@@ -647,7 +623,7 @@ class LinearMPC:
             As :meth:`predict_outputs`, or ``reference`` not ``Hp`` finite values.
         """
         x, u_prev, dU = self._check_plan(x, u_prev, dU)
-        return self._cost(x, u_prev, self._check_reference(reference), dU)
+        return self._cost(x, u_prev, self.reference_vector(reference), dU)
 
     def _cost(self, x, u_prev, reference, dU):
         e = self._predict_outputs(x, u_prev, dU) - reference
@@ -682,7 +658,7 @@ class LinearMPC:
             ``Hp`` finite values (bad input is refused; only a failed solve is reported).
         """
         x = as_state(x, self.lin.m, "x")
-        return self._solve(x, as_scalar(u_prev, "u_prev"), self._check_reference(reference))
+        return self._solve(x, as_scalar(u_prev, "u_prev"), self.reference_vector(reference))
 
     def _solve(self, x, u_prev, reference):
         """:meth:`solve` on checked arguments."""
@@ -712,56 +688,59 @@ class LinearMPC:
             return None, "constraint-violation"
         return dU.copy(), "optimal"
 
-    def step(self, x, u_prev, reference, model=None):
-        """One receding-horizon step, the protocol of :func:`nmpc_teach.simulate`.
+    def step_model(self, model):
+        """The model a step predicts with: always the fixed linearisation's source model.
 
         Parameters
         ----------
-        x : array_like (m,)
-            The current state.
-        u_prev : float
-            ``u(k−1)``.
-        reference : float or array_like (Hp,)
-            ``r(k+1) ... r(k+Hp)``.
         model : None
             Must be None: this controller predicts with its fixed linearisation, so
-            Section IV's corrected model cannot be used (ValueError when given).
+            Section IV's corrected model cannot be used.
 
         Returns
         -------
-        StepResult
-            ``status`` is ``"optimal"``, ``"plan"``, ``"failed: <SLSQP message>"`` or
-            ``"constraint-violation"``; on a failure ``u = u_prev`` and ``ok`` is False.
+        Model
+            ``self.model``.
 
         Raises
         ------
         ValueError
-            If ``model`` is given, ``x`` is not ``m`` finite numbers, ``u_prev`` not one,
-            or ``reference`` not one or ``Hp`` finite values.
-        RuntimeError
-            On a failed solve with ``on_infeasible="raise"``.
+            If ``model`` is given.
         """
         if model is not None:
             raise ValueError("LinearMPC predicts with its fixed linearisation; model= (a corrected "
                              "model, Section IV) is not supported")
-        s = self.settings
-        x = as_state(x, self.lin.m, "x")
-        u_prev = as_scalar(u_prev, "u_prev")
-        r = self._check_reference(reference)
-        if self._plan:
-            du = self._plan.pop(0)
-            return StepResult(u_prev + du, du, np.array([du]), np.full(s.Hp, np.nan), "plan", True)
-        dU, status = self._solve(x, u_prev, r)
+        return self.model
+
+    def optimize(self, x, u_prev, reference, model):
+        """One SLSQP solve of the velocity-form OCP, warm-started from the last plan.
+
+        ``status`` is ``"optimal"``, ``"failed: <SLSQP message>"`` or
+        ``"constraint-violation"`` (see :meth:`solve`); a failure also forgets the warm start.
+
+        Parameters
+        ----------
+        x : ndarray (m,)
+            The checked state ``x(k)``.
+        u_prev : float
+            ``u(k−1)``.
+        reference : ndarray (Hp,)
+            The checked ``r(k+1) ... r(k+Hp)``.
+        model : Model
+            Not used (the controller predicts with ``self.lin``).
+
+        Returns
+        -------
+        nmpc_teach.controller.Solution
+        """
+        dU, status = self._solve(x, u_prev, reference)
         if dU is None:
-            if s.on_infeasible == "raise":
-                raise RuntimeError(f"python-control MPC not solved: {status} at x={x!r}, u_prev={u_prev!r}")
-            self._guess = np.zeros(s.Hu)
-            zero = np.zeros(s.Hu)
-            return StepResult(u_prev, 0.0, zero, self._predict_outputs(x, u_prev, zero), status, False)
-        self._plan = [float(v) for v in dU[1:s.apply_moves]]
+            self._guess = np.zeros(self.Hu)
+            zero = np.zeros(self.Hu)
+            return Solution(None, status, self._predict_outputs(x, u_prev, zero))
         self._guess = np.append(dU[1:], 0.0)
-        return StepResult(u_prev + float(dU[0]), float(dU[0]), dU, self._predict_outputs(x, u_prev, dU),
-                          status, True, 0.0, self._cost(x, u_prev, r, dU))
+        return Solution(dU, status, self._predict_outputs(x, u_prev, dU),
+                        self._cost(x, u_prev, reference, dU))
 
 
 def naive_output_constraint_solve(model: Model, settings: MPCSettings, x, u_prev=0.0, reference=0.0):

@@ -184,7 +184,8 @@ def test_public_api_is_documented(ident, kind, obj, file):
 
 def test_collection_covers_the_api():
     idents = {p[0] for p in PUBLIC}
-    for want in ("nmpc_teach.linear_mpc.LinearMPC", "nmpc_teach.linear_mpc.LinearMPC.step",
+    for want in ("nmpc_teach.linear_mpc.LinearMPC", "nmpc_teach.linear_mpc.LinearMPC.optimize",
+                 "nmpc_teach.controller.RecedingHorizonController.step",
                  "nmpc_teach.settings.MPCSettings", "nmpc_teach.qp.qp_matrices",
                  "nmpc_teach.examples.ge_li_lee.GeLiLeePlant.__call__",
                  "nmpc_teach.dashboards.Dashboard.update", "nmpc_teach.controller.NMPC",
