@@ -300,11 +300,16 @@ class NewtonObserver:
             return self.model.C.reshape(1, m)
         if self._dh is not None:
             return np.asarray(self._dh(x), dtype=float).reshape(self.p, m)
-        D = np.empty((self.p, m))
+        return self._central_differences(self._hx, x, self.p)
+
+    def _central_differences(self, fun, x, rows):
+        """``∂fun/∂x`` (``rows x m``) by central differences with relative steps ``fd_step``."""
+        m = x.size
+        D = np.empty((rows, m))
         for j in range(m):
             e = np.zeros(m)
             e[j] = self.fd_step * max(1.0, abs(x[j]))
-            D[:, j] = (self._hx(x + e) - self._hx(x - e)) / (2 * e[j])
+            D[:, j] = (fun(x + e) - fun(x - e)) / (2 * e[j])
         return D
 
     def window(self, x0, inputs):
@@ -332,13 +337,42 @@ class NewtonObserver:
         """
         return self._window(*self._check_window(x0, inputs))
 
+    def _propagate(self, x0, inputs, sensitivities=False):
+        """The model run over the window from ``x0``: the one forward pass that
+        :meth:`window`, :meth:`H`, :meth:`jacobian_H` and the Newton step (13) all use.
+
+        Returns ``(xs, Phis)``: the states ``x_j`` (``N x m``, ``x0`` first) and, with
+        ``sensitivities``, ``Φ_j = ∂x_j/∂x0`` (``N x m x m``, by the chain rule
+        ``Φ_{j+1} = A_j Φ_j`` with ``A_j = ∂f/∂x`` at ``x_j, u_j``), else None.
+        """
+        model = self.model
+        n = len(inputs) + 1
+        xs = np.empty((n, model.m))
+        xs[0] = x0
+        step = model.step
+        if not sensitivities:
+            for j, u in enumerate(inputs):
+                xs[j + 1] = step(xs[j], u)
+            return xs, None
+        jacobian = model.jacobian
+        Phis = np.empty((n, model.m, model.m))
+        Phis[0] = self._eye
+        for j, u in enumerate(inputs):
+            x = xs[j]
+            A, _ = jacobian(x, u)
+            np.matmul(A, Phis[j], out=Phis[j + 1])
+            xs[j + 1] = step(x, u)
+        return xs, Phis
+
+    def _outputs(self, xs):
+        """``H`` of eq. (12) from the window's states: ``[h(x_j)]_j`` stacked."""
+        if self._h is None:
+            return xs @ self.model.C
+        return np.concatenate([self._hx(x) for x in xs])
+
     def _window(self, x0, inputs):
         """:meth:`window` on checked arguments (the per-update path)."""
-        xs = np.empty((len(inputs) + 1, self.model.m))
-        xs[0] = x0
-        for j, u in enumerate(inputs):
-            xs[j + 1] = self.model.step(xs[j], u)
-        return xs
+        return self._propagate(x0, inputs)[0]
 
     def _check_window(self, x0, inputs):
         """``(x0, inputs)`` of the public window methods as a float state (m,) and a list of
@@ -376,7 +410,7 @@ class NewtonObserver:
         return self._H(*self._check_window(x0, inputs))
 
     def _H(self, x0, inputs):
-        return np.concatenate([self._hx(x) for x in self._window(x0, inputs)])
+        return self._outputs(self._propagate(x0, inputs)[0])
 
     def jacobian_H(self, x0, inputs):
         """``∂H/∂x0`` (``N p x m``), by the chain rule or by finite differences.
@@ -405,66 +439,21 @@ class NewtonObserver:
 
     def _jacobian_fd(self, x0, inputs):
         """``∂H/∂x0`` by central differences of the whole ``H``, on checked arguments."""
-        m = self.model.m
-        J = np.empty((len(inputs) * self.p + self.p, m))
-        for j in range(m):
-            e = np.zeros(m)
-            e[j] = self.fd_step * max(1.0, abs(x0[j]))
-            J[:, j] = (self._H(x0 + e, inputs) - self._H(x0 - e, inputs)) / (2 * e[j])
-        return J
+        return self._central_differences(lambda z: self._H(z, inputs), x0, (len(inputs) + 1) * self.p)
 
     # -- eq. (13) ---------------------------------------------------------------------------
     def _evaluate(self, x0, inputs, with_jacobian):
         """One pass over the window: ``(H(x0), states, ∂H/∂x0 or None)``."""
-        if self._h is None and self.jacobian_method == "chain":
-            return self._evaluate_linear_output(x0, inputs, with_jacobian)
-        if with_jacobian and self.jacobian_method == "finite-difference":
-            xs = self._window(x0, inputs)
-            return (np.concatenate([self._hx(x) for x in xs]), xs, self._jacobian_fd(x0, inputs))
-        m = self.model.m
-        n = len(inputs) + 1
-        xs = np.empty((n, m))
-        xs[0] = x0
-        Hv = np.empty(n * self.p)
-        rows = [] if with_jacobian else None
-        Phi = np.eye(m)
-        for j in range(n):
-            Hv[j * self.p:(j + 1) * self.p] = self._hx(xs[j])
-            if with_jacobian:
-                rows.append(self._dhx(xs[j]) @ Phi)
-            if j < n - 1:
-                if with_jacobian:
-                    A, _ = self.model.jacobian(xs[j], inputs[j])
-                    Phi = A @ Phi
-                xs[j + 1] = self.model.step(xs[j], inputs[j])
-        return Hv, xs, (np.vstack(rows) if with_jacobian else None)
-
-    def _evaluate_linear_output(self, x0, inputs, with_jacobian):
-        """:meth:`_evaluate` for ``y = C x`` and the chain rule, vectorised over the window.
-
-        The states ``x_j`` and the sensitivities ``Φ_j = ∂x_j/∂x0`` are propagated first;
-        then ``H = [C x_j]_j`` and ``∂H/∂x0 = [C Φ_j]_j`` are two products.
-        """
-        model = self.model
-        m = model.m
-        n = len(inputs) + 1
-        xs = np.empty((n, m))
-        xs[0] = x0
-        step = model.step
+        chain = with_jacobian and self.jacobian_method == "chain"
+        xs, Phis = self._propagate(x0, inputs, sensitivities=chain)
+        Hv = self._outputs(xs)
         if not with_jacobian:
-            for j, u in enumerate(inputs):
-                xs[j + 1] = step(xs[j], u)
-            return xs @ model.C, xs, None
-        jacobian = model.jacobian
-        Phis = np.empty((n, m, m))
-        Phis[0] = self._eye
-        for j, u in enumerate(inputs):
-            x = xs[j]
-            A, _ = jacobian(x, u)
-            np.matmul(A, Phis[j], out=Phis[j + 1])
-            xs[j + 1] = step(x, u)
-        C = model.C
-        return xs @ C, xs, C @ Phis
+            return Hv, xs, None
+        if not chain:
+            return Hv, xs, self._jacobian_fd(x0, inputs)
+        if self._h is None:
+            return Hv, xs, self.model.C @ Phis
+        return Hv, xs, np.vstack([self._dhx(x) @ Phi for x, Phi in zip(xs, Phis)])
 
     def solve(self, Y, inputs, guess, return_states=False):
         """Newton's method (13) on ``Y − H(x0, inputs) = 0`` from ``guess``.

@@ -260,7 +260,7 @@ def plane_solution(model, settings: MPCSettings, x, u_prev, reference, controlle
     """
     s = settings
     ctrl = make_controller(model, s, "cvxpy") if controller is None else controller
-    ref = ctrl._reference(reference)
+    ref = ctrl.reference_vector(reference)
     step = ctrl.step(x, u_prev, ref)
     others = {}
     if compare_backends:
