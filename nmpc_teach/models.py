@@ -142,6 +142,32 @@ class Model:
         return self.coefficients(x)
 
     # -- simulation ---------------------------------------------------------------------
+    def symbolic_coefficients(self, x):
+        """``(f(x), G(x), b(x))`` on symbols: the model's own functions, unconverted.
+
+        The exact NMPC (:class:`nmpc_teach.full_nmpc.FullNMPC`) calls this once with a
+        state of CasADi symbols (an object array) to build its nonlinear prediction. It
+        works when the model's functions are written with numpy's elementwise functions
+        and array construction (``np.sin``, ``np.array([...])``, ``+``, ``*``, ``/``), as
+        every model of the package is; a function that converts to float or assigns into
+        a float array does not accept symbols.
+
+        Parameters
+        ----------
+        x : ndarray (m,) of object
+            The state as symbols (or numbers).
+
+        Returns
+        -------
+        f : ndarray (m,) of object
+        G : ndarray (m, m) of object
+        b : ndarray (m,) of object
+        """
+        m = self.m
+        return (np.asarray(self._f(x), dtype=object).reshape(m),
+                np.asarray(self._G(x), dtype=object).reshape(m, m),
+                np.asarray(self._b(x), dtype=object).reshape(m))
+
     def step(self, x, u):
         """One step of the model: ``x(k+1) = f(x) + G(x) x + b(x) u``.
 
@@ -361,6 +387,22 @@ class CorrectedModel(Model):
         f, G, b = self.coefficients(x)
         return f + G @ x + b * float(u)
 
+    def symbolic_coefficients(self, x):
+        """``base``'s symbolic coefficients plus the offsets (see
+        :meth:`Model.symbolic_coefficients`).
+
+        Parameters
+        ----------
+        x : ndarray (m,) of object
+            The state as symbols (or numbers).
+
+        Returns
+        -------
+        f, G, b : ndarray of object
+        """
+        f, G, b = self.base.symbolic_coefficients(x)
+        return f + self.delta_f, G + self._dG, b + self._db
+
     def _corrected_jacobian(self, x, u):
         A, B = self.base.jacobian(x, u)
         return A + self._dG, B + self._db
@@ -410,6 +452,20 @@ class LinearModel(Model):
     def coefficients(self, x):
         """``(0, A, B)`` (the same arrays every call)."""
         return self._zero, self._G(x), self._b(x)
+
+    def symbolic_coefficients(self, x):
+        """``(0, A, B)`` (see :meth:`Model.symbolic_coefficients`).
+
+        Parameters
+        ----------
+        x : ndarray (m,) of object
+            The state as symbols (not used).
+
+        Returns
+        -------
+        f, G, b : ndarray
+        """
+        return self._zero, self.A, self.B
 
 
 class StrictFeedbackModel(Model):
@@ -514,6 +570,28 @@ class StrictFeedbackModel(Model):
     def _coefficients(self, x):
         G, b = self._Gb_cached(self.g(x))
         return self.f(x), G, b
+
+    def symbolic_coefficients(self, x):
+        """``(f, L + superdiag(g_1 … g_{m−1}), g_m e_m)`` on symbols (see
+        :meth:`Model.symbolic_coefficients`).
+
+        Parameters
+        ----------
+        x : ndarray (m,) of object
+            The state as symbols (or numbers).
+
+        Returns
+        -------
+        f : ndarray (m,) of object
+        G : ndarray (m, m) of object
+        b : ndarray (m,) of object
+        """
+        m = self.m
+        gv = np.asarray(self._gs(x), dtype=object).reshape(m)
+        G = self.linear.astype(object)
+        for i in range(m - 1):
+            G[i, i + 1] = G[i, i + 1] + gv[i]
+        return np.asarray(self._fs(x), dtype=object).reshape(m), G, gv[-1] * self._em.astype(object)
 
     def step(self, x, u):
         """One step of the model, with one call of ``g`` (see :meth:`Model.step`)."""

@@ -1,0 +1,250 @@
+"""The exact NMPC that the paper approximates: the same problem, the exact prediction.
+
+The paper replaces the nonlinear program of NMPC by one QP on a frozen-coefficient
+prediction (eq. 5). :class:`FullNMPC` keeps everything else of Section II — cost (7) with
+``Q`` and ``R``, the horizons ``Hp`` and ``Hu``, the input-rate parametrisation (3)-(4)
+(input held after ``Hu``), the range constraints (8)-(10) and the soft outputs of
+:class:`~nmpc_teach.MPCSettings` — but predicts with the model's own nonlinear step,
+
+.. math:: x(k+j+1) = f(x(k+j)) + G(x(k+j))\\,x(k+j) + b(x(k+j))\\,u(k+j),
+
+and solves the resulting nonlinear program with IPOPT through CasADi. The solver is built
+once per controller, with the state ``x(k)``, ``u(k−1)``, the reference Υ and Section
+IV's offsets ``Δf``, ``Δg`` as parameters, and warm-started from the previous plan.
+An unconverged solve is never applied: the receding-horizon base holds the input and
+records IPOPT's status (:class:`~nmpc_teach.controller.RecedingHorizonController`).
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import casadi as ca
+import numpy as np
+
+from ._checks import all_finite, as_real
+from .controller import RecedingHorizonController, Solution
+from .models import CorrectedModel, Model
+from .predictor import input_map
+from .settings import MPCSettings
+
+__all__ = ["FullNMPC", "IPOPT_SUCCESS"]
+
+IPOPT_SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+"""IPOPT's return statuses that count as solved (``"optimal"`` in the StepResult)."""
+
+
+def _symbolic_step(model, x, u, df, dg):
+    """One model step on CasADi symbols, with Section IV's offsets ``Δf``, ``Δg``."""
+    m = model.m
+    xs = np.array([x[i] for i in range(m)], dtype=object)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", FutureWarning)   # casadi's note on numpy calls
+            f, G, b = model.symbolic_coefficients(xs)
+    except Exception as exc:
+        raise ValueError(f"the model's f, G, b must accept CasADi symbols (written with numpy's "
+                         f"elementwise functions), but {model!r} raised {type(exc).__name__}: {exc}"
+                         ) from None
+    rows = []
+    for i in range(m):
+        # Assumption 1: Δf_i on the free term, Δg_i on the channel coefficient of row i
+        # (the superdiagonal of G, or b for the last row).
+        channel = xs[i + 1] if i < m - 1 else u
+        rows.append(f[i] + df[i] + sum(G[i, j] * xs[j] for j in range(m)) + b[i] * u
+                    + dg[i] * channel)
+    return ca.vertcat(*rows)
+
+
+class FullNMPC(RecedingHorizonController):
+    """Section II's problem with the exact nonlinear prediction, solved by IPOPT.
+
+    Parameters
+    ----------
+    model : Model
+        The prediction model; its ``f``, ``G``, ``b`` must accept CasADi symbols
+        (:meth:`~nmpc_teach.Model.symbolic_coefficients`), as every model of the package does.
+    settings : MPCSettings
+        The same settings as :class:`~nmpc_teach.NMPC` (``method`` is not used: the
+        prediction is exact).
+    tol : float
+        IPOPT's convergence tolerance (``ipopt.tol``).
+    max_iter : int
+        IPOPT's iteration limit.
+    warm_start : bool
+        Start each solve from the previous plan shifted by one move (else from zero).
+    ipopt_options : dict, optional
+        More IPOPT options, e.g. ``{"ipopt.print_level": 5}``.
+
+    Attributes
+    ----------
+    solver : casadi.Function
+        The NLP solver, built once.
+    statuses : list of str
+        IPOPT's return status of every solve.
+    iterations : list of int
+        IPOPT's iteration count of every solve.
+
+    Examples
+    --------
+    >>> import numpy as np, nmpc_teach as nt
+    >>> from nmpc_teach.full_nmpc import FullNMPC
+    >>> model = nt.LinearModel([[1.0, 0.1], [0.0, 1.0]], [0.0, 0.1], [1.0, 0.0])
+    >>> mpc = FullNMPC(model, nt.MPCSettings(Hp=10, Hu=3, Q=1.0, R=0.1, u_min=-1, u_max=1))
+    >>> res = mpc.step(np.zeros(2), 0.0, np.ones(10))
+    >>> res.status, -1 <= res.u <= 1
+    ('optimal', True)
+    """
+
+    label = "exact NMPC (IPOPT)"
+
+    def __init__(self, model: Model, settings: MPCSettings, tol=1e-10, max_iter=200, warm_start=True,
+                 ipopt_options=None):
+        super().__init__(model, settings)
+        self.tol = as_real(tol, "tol", positive=True)
+        if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
+            raise ValueError(f"max_iter must be an integer ≥ 1, got {max_iter!r}")
+        if not isinstance(warm_start, bool):
+            raise ValueError(f"warm_start must be True or False, got {warm_start!r}")
+        if ipopt_options is not None and not isinstance(ipopt_options, dict):
+            raise ValueError(f"ipopt_options must be None or a dict, got {ipopt_options!r}")
+        self.max_iter = int(max_iter)
+        self.warm_start = warm_start
+        self.statuses, self.iterations = [], []
+        self._build(dict(ipopt_options or {}))
+        self._guess = np.zeros(self._nz)
+
+    def reset(self):
+        """Forget the stored plan and the warm start."""
+        super().reset()
+        self._guess = np.zeros(self._nz)
+
+    # -- the NLP, built once ---------------------------------------------------------------
+    def _build(self, extra):
+        s, m = self.settings, self.model.m
+        Hp, Hu = s.Hp, s.Hu
+        soft = s.has_output_bounds and s.soft_output
+        dU = ca.SX.sym("dU", Hu)
+        eps = ca.SX.sym("eps", Hp) if soft else ca.SX.zeros(0)
+        x0, u_prev = ca.SX.sym("x", m), ca.SX.sym("u_prev")
+        ref = ca.SX.sym("ref", Hp)
+        df, dg = ca.SX.sym("df", m), ca.SX.sym("dg", m)
+        T = input_map(Hp, Hu)                                        # eq. (3)-(4)
+        U = [u_prev + sum(T[j, i] * dU[i] for i in range(Hu) if T[j, i]) for j in range(Hp)]
+        x, ys = x0, []
+        C = self.model.C
+        for j in range(Hp):
+            x = _symbolic_step(self.model, x, U[j], df, dg)
+            ys.append(sum(C[i] * x[i] for i in range(m) if C[i]))
+        Y = ca.vertcat(*ys)
+        e = Y - ref
+        cost = ca.mtimes([e.T, ca.DM(s.Qm), e]) + ca.mtimes([dU.T, ca.DM(s.Rm), dU])
+        g, lbg, ubg = [], [], []
+        for j in range(Hu):                                          # (8)
+            if s.u_min is not None or s.u_max is not None:
+                g.append(U[j])
+                lbg.append(-np.inf if s.u_min is None else s.u_min)
+                ubg.append(np.inf if s.u_max is None else s.u_max)
+        for j in range(Hp):                                          # (9), soft or hard
+            slack = eps[j] if soft else 0
+            if s.y_min is not None:
+                g.append(Y[j] + slack)
+                lbg.append(s.y_min)
+                ubg.append(np.inf)
+            if s.y_max is not None:
+                g.append(Y[j] - slack)
+                lbg.append(-np.inf)
+                ubg.append(s.y_max)
+        if soft:
+            cost = cost + s.soft_penalty * ca.sum1(eps) + s.soft_quadratic * ca.sumsqr(eps)
+        z = ca.vertcat(dU, eps)
+        p = ca.vertcat(x0, u_prev, ref, df, dg)
+        self._nz = z.shape[0]
+        du_lo = -np.inf if s.du_min is None else s.du_min            # (10) as variable bounds
+        du_hi = np.inf if s.du_max is None else s.du_max
+        self._lbx = np.r_[np.full(Hu, du_lo), np.zeros(self._nz - Hu)]
+        self._ubx = np.r_[np.full(Hu, du_hi), np.full(self._nz - Hu, np.inf)]
+        self._lbg, self._ubg = np.array(lbg, float), np.array(ubg, float)
+        opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+                "ipopt.tol": self.tol, "ipopt.max_iter": self.max_iter,
+                "ipopt.bound_relax_factor": 0.0}     # bounds exactly, not relaxed by 1e-8
+        opts.update(extra)
+        nlp = {"x": z, "p": p, "f": cost, "g": ca.vertcat(*g) if g else ca.SX.zeros(0)}
+        self.solver = ca.nlpsol("full_nmpc", "ipopt", nlp, opts)
+        self._outputs = ca.Function("Y", [dU, p], [Y])
+        self._cost = ca.Function("V", [z, p], [cost])
+
+    # -- one step -----------------------------------------------------------------------
+    def step_model(self, model):
+        """The model a step predicts with: ``self.model``, or its corrected version.
+
+        The NLP is built once on ``self.model`` with Section IV's offsets as parameters,
+        so ``model`` may be ``self.model.corrected(Δf, Δg)`` (what
+        :class:`~nmpc_teach.PastInformationCorrection` returns) but not another model.
+
+        Parameters
+        ----------
+        model : Model or None
+            None, ``self.model``, or a :class:`~nmpc_teach.models.CorrectedModel` of it.
+
+        Returns
+        -------
+        Model
+
+        Raises
+        ------
+        ValueError
+            For any other model.
+        """
+        if model is None or model is self.model:
+            return self.model
+        if isinstance(model, CorrectedModel) and model.base is self.model:
+            return model
+        raise ValueError(f"FullNMPC predicts with its own model or Section IV's correction of it "
+                         f"(model.corrected(df, dg)); got {model!r}")
+
+    def _parameters(self, x, u_prev, reference, model):
+        if isinstance(model, CorrectedModel):
+            df, dg = model.delta_f, model.delta_g
+        else:
+            df = dg = np.zeros(self.model.m)
+        return np.r_[x, u_prev, reference, df, dg]
+
+    def optimize(self, x, u_prev, reference, model):
+        """One IPOPT solve of the exact NLP from the warm start.
+
+        Parameters
+        ----------
+        x : ndarray (m,)
+            The checked state ``x(k)``.
+        u_prev : float
+            ``u(k−1)``.
+        reference : ndarray (Hp,)
+            The checked ``Υ``.
+        model : Model
+            ``self.model`` or its corrected version (see :meth:`step_model`).
+
+        Returns
+        -------
+        nmpc_teach.controller.Solution
+            ``status`` is ``"optimal"`` when IPOPT returns one of :data:`IPOPT_SUCCESS`
+            with a finite plan, else IPOPT's return status.
+        """
+        Hu = self.settings.Hu
+        p = self._parameters(x, u_prev, reference, model)
+        guess = self._guess if self.warm_start else np.zeros(self._nz)
+        sol = self.solver(x0=guess, p=p, lbx=self._lbx, ubx=self._ubx, lbg=self._lbg, ubg=self._ubg)
+        stats = self.solver.stats()
+        status = str(stats.get("return_status", "unknown"))
+        self.statuses.append(status)
+        self.iterations.append(int(stats.get("iter_count", -1)))
+        z = np.asarray(sol["x"], dtype=float).reshape(-1)
+        if status not in IPOPT_SUCCESS or not all_finite(z):
+            self._guess = np.zeros(self._nz)
+            zero = np.zeros(Hu)
+            return Solution(None, status, np.asarray(self._outputs(zero, p), float).reshape(-1))
+        dU = z[:Hu].copy()
+        self._guess = np.r_[dU[1:], 0.0, z[Hu:]]
+        y_pred = np.asarray(self._outputs(dU, p), float).reshape(-1)
+        slack = max(float(np.max(z[Hu:], initial=0.0)), 0.0)
+        return Solution(dU, "optimal", y_pred, float(sol["f"]), slack)
