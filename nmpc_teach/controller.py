@@ -28,7 +28,7 @@ import numpy as np
 
 from .fastqp import FastQP
 from .models import Model
-from ._checks import all_finite, as_scalar, as_state
+from ._checks import all_finite, as_int, as_real, as_scalar, as_state
 from .predictor import Prediction, predict, propagate
 from .settings import MPCSettings
 
@@ -384,6 +384,16 @@ class NMPC(RecedingHorizonController):
         Keyword arguments for ``problem.solve`` (``backend="cvxpy"`` only), e.g. tighter
         tolerances: ``{"tol_gap_abs": 1e-12, "tol_gap_rel": 1e-12, "tol_feas": 1e-12}``
         for Clarabel, whose defaults leave ΔU about 1e-6 from the exact minimiser.
+    iterations : int
+        QPs per step (default 1: the paper's one QP). Each further iteration evaluates
+        the prediction along the last plan instead of along ``u(k−1)`` held
+        (:func:`~nmpc_teach.predict` with ``nominal=``) and solves the QP again. With
+        ``settings.method="linearized"`` this is a Gauss–Newton SQP whose fixed point is
+        a KKT point of the exact NMPC problem (:class:`~nmpc_teach.full_nmpc.FullNMPC`);
+        with ``"paper"`` the fixed point predicts its own trajectory exactly but ignores
+        how the frozen coefficients change with ΔU, so it is not a KKT point in general.
+    iteration_tol : float
+        Stop iterating when no move changes by more than this.
 
     Attributes
     ----------
@@ -393,6 +403,8 @@ class NMPC(RecedingHorizonController):
         ``dU.value`` and ``eps.value`` hold the last solution.
     fast : FastQP or None
         The fast path (``backend="daqp"``).
+    iterations_used : list of int
+        The QPs solved in each optimisation (1 when ``iterations=1``).
     dU : cvxpy.Variable
         ΔU (length Hu).
     params : dict of cvxpy.Parameter
@@ -410,8 +422,12 @@ class NMPC(RecedingHorizonController):
 
     label = "MPC QP"
 
-    def __init__(self, model: Model, settings: MPCSettings, backend="daqp", solver_options=None):
+    def __init__(self, model: Model, settings: MPCSettings, backend="daqp", solver_options=None,
+                 iterations=1, iteration_tol=1e-10):
         super().__init__(model, settings)
+        self.iterations = as_int(iterations, "iterations", minimum=1)
+        self.iteration_tol = as_real(iteration_tol, "iteration_tol", minimum=0.0)
+        self.iterations_used = []
         if backend not in BACKENDS:
             raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
         self.backend = backend
@@ -561,6 +577,18 @@ class NMPC(RecedingHorizonController):
         s = self.settings
         pred = propagate(model, x, u_prev, s.Hp, s.Hu, s.method)    # x, u_prev checked
         dU, eps, status = self._solve(pred, u_prev, reference)
+        used = 1
+        while dU is not None and used < self.iterations:            # the iterated QP
+            nxt = propagate(model, x, u_prev, s.Hp, s.Hu, s.method, dU)
+            dU_n, eps_n, status_n = self._solve(nxt, u_prev, reference)
+            if dU_n is None:            # keep the last solved iterate: its QP was solved
+                break
+            change = float(np.max(np.abs(dU_n - dU)))
+            pred, dU, eps, status = nxt, dU_n, eps_n, status_n
+            used += 1
+            if change <= self.iteration_tol:
+                break
+        self.iterations_used.append(used)
         if dU is None:
             return Solution(None, status, pred.outputs(np.zeros(s.Hu)), prediction=pred)
         y_pred = pred.CPsi + pred.COmega @ dU                      # eq. (6)

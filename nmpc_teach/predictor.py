@@ -144,7 +144,7 @@ class Prediction:
         return self.CPsi + self.COmega @ dU
 
 
-def predict(model: Model, x, u_prev, Hp, Hu, method="paper"):
+def predict(model: Model, x, u_prev, Hp, Hu, method="paper", nominal=None):
     """Build Ψ and Ω of eq. (5) and ``CΨ, CΩ`` of eq. (6) at the state ``x(k)``.
 
     Parameters
@@ -160,6 +160,11 @@ def predict(model: Model, x, u_prev, Hp, Hu, method="paper"):
     method : {"paper", "linearized"}
         ``"paper"``: coefficients ``G, b`` frozen along the nominal trajectory;
         ``"linearized"``: full Jacobians along it.
+    nominal : array_like (Hu,), optional
+        The moves ΔU⁰ whose trajectory is the nominal one. Default: zeros, the paper's
+        "replace u(k) … u(k+j−2) by u(k−1)". The iterated QP (``NMPC(iterations=n)``)
+        passes its last plan; the prediction is then ``X = Ψ + ΩΔU`` with
+        ``Ψ = X(ΔU⁰) − ΩΔU⁰``, exact at ``ΔU = ΔU⁰``.
 
     Returns
     -------
@@ -177,7 +182,10 @@ def predict(model: Model, x, u_prev, Hp, Hu, method="paper"):
     Hp, Hu = check_horizons(Hp, Hu)
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
-    return propagate(model, as_state(x, model.m, "x"), as_scalar(u_prev, "u_prev"), Hp, Hu, method)
+    if nominal is not None:
+        nominal = as_state(nominal, Hu, "nominal")
+    return propagate(model, as_state(x, model.m, "x"), as_scalar(u_prev, "u_prev"), Hp, Hu, method,
+                     nominal)
 
 
 def _check_model(model):
@@ -190,7 +198,7 @@ def _check_sampling(scale, samples):
     return as_int(samples, "samples", minimum=1)
 
 
-def propagate(model: Model, xbar, u_prev, Hp, Hu, method="paper"):
+def propagate(model: Model, xbar, u_prev, Hp, Hu, method="paper", nominal=None):
     """:func:`predict` without checking its arguments (for callers that already did).
 
     ``xbar`` must be a float array of shape (m,), ``u_prev`` a float, ``1 ≤ Hu ≤ Hp`` ints
@@ -211,13 +219,15 @@ def propagate(model: Model, xbar, u_prev, Hp, Hu, method="paper"):
         Prediction and control horizons, ``1 ≤ Hu ≤ Hp``.
     method : {"paper", "linearized"}
         As in :func:`predict`.
+    nominal : ndarray (Hu,) or None
+        As in :func:`predict` (a float array, already checked).
 
     Returns
     -------
     Prediction
         Ψ, Ω (eq. 5) and CΨ, CΩ (eq. 6).
     """
-    if type(model) is LinearModel:
+    if type(model) is LinearModel:      # exact and independent of the nominal trajectory
         return _propagate_linear(model, xbar, u_prev, Hp, Hu, method)
     m = model.m
     # Row j of the input map T (eq. 3-4) has ones in columns 0 ... min(j, Hu-1), so
@@ -226,19 +236,25 @@ def propagate(model: Model, xbar, u_prev, Hp, Hu, method="paper"):
     Omega = np.empty((Hp, m, Hu))
     paper = method == "paper"
     coefficients, jacobian, step = model._coefficients, model.jacobian, model.step
+    inputs = None if nominal is None else u_prev + input_map(Hp, Hu) @ nominal
+    u = u_prev
     for j in range(Hp):
+        if inputs is not None:
+            u = inputs[j]
         if paper:
             f, A, B = coefficients(xbar)
-            xnext = f + A @ xbar + B * u_prev
+            xnext = f + A @ xbar + B * u
         else:
-            A, B = jacobian(xbar, u_prev)
-            xnext = step(xbar, u_prev)
+            A, B = jacobian(xbar, u)
+            xnext = step(xbar, u)
         S = Omega[j]
         np.matmul(A, Omega[j - 1] if j else np.zeros((m, Hu)), out=S)    # S(0) = 0
         S[:, :min(j, Hu - 1) + 1] += B[:, None]
         Psi[j] = xnext
         xbar = xnext
     C = model.C
+    if inputs is not None:              # Ψ = X(ΔU⁰) − Ω ΔU⁰: the prediction is exact at ΔU⁰
+        Psi -= Omega @ nominal
     # C acts on each block row: CΨ = [C x(k+1); ...], CΩ = [C S(1); ...] (eq. 6)
     return Prediction(Psi.reshape(Hp * m), Omega.reshape(Hp * m, Hu), Psi @ C, C @ Omega,
                       Hp, Hu, m, method)
