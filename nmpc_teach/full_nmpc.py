@@ -56,6 +56,24 @@ def _symbolic_step(model, x, u, df, dg):
     return ca.vertcat(*rows)
 
 
+def _check_symbolic_step(model, seed=0, samples=3):
+    """The symbolic step must reproduce ``model.step`` (a ``float()`` on a CasADi symbol,
+    for instance, silently gives NaN): compare at a few random states and inputs."""
+    m = model.m
+    x, u = ca.SX.sym("x", m), ca.SX.sym("u")
+    zero = np.zeros(m)
+    step = ca.Function("step", [x, u], [_symbolic_step(model, x, u, zero, zero)])
+    rng = np.random.default_rng(seed)
+    for _ in range(samples):
+        xv, uv = rng.uniform(-1.0, 1.0, m), float(rng.uniform(-1.0, 1.0))
+        got = np.asarray(step(xv, uv), dtype=float).reshape(-1)
+        want = model.step(xv, uv)
+        if not (all_finite(got) and np.allclose(got, want, rtol=1e-9, atol=1e-12)):
+            raise ValueError(f"the model's f, G, b evaluated on CasADi symbols do not reproduce "
+                             f"{model!r}.step at x={xv!r}, u={uv!r} ({got!r} instead of {want!r}): "
+                             f"write them with numpy's elementwise functions, without float()")
+
+
 class FullNMPC(RecedingHorizonController):
     """Section II's problem with the exact nonlinear prediction, solved by IPOPT.
 
@@ -101,6 +119,7 @@ class FullNMPC(RecedingHorizonController):
     def __init__(self, model: Model, settings: MPCSettings, tol=1e-10, max_iter=200, warm_start=True,
                  ipopt_options=None):
         super().__init__(model, settings)
+        _check_symbolic_step(model)
         self.tol = as_real(tol, "tol", positive=True)
         if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
             raise ValueError(f"max_iter must be an integer ≥ 1, got {max_iter!r}")
