@@ -1,60 +1,20 @@
-"""A linear MPC built with python-control, to compare with the paper's NMPC.
+"""python-control's linear MPC and the linearisation it predicts with.
 
-The paper's introduction argues that MPC on a *linearised* model is of limited use when the
-plant is strongly nonlinear. This module builds that linear MPC with python-control
-(``control`` 0.10), independently of our own QP (:class:`nmpc_teach.NMPC`), so that
+The paper's problem (7)-(11) on a model linearised at an operating point,
+``x(k+1) ≈ A x + B u + c``, ``y = C x`` (:func:`linearize`), solved every step by
+python-control's ``control.optimal`` (SLSQP), independently of our QP
+(:class:`nmpc_teach.NMPC`). python-control's stage cost ``L(z, v)`` has no term in the
+input rate, so :func:`velocity_form` makes the move the input, with a clock ``i`` that
+indexes the reference and the weights::
 
-* on a linear plant the two implementations must give the same inputs (a check of our QP), and
-* on the nonlinear examples of Section V the difference is the linearisation's.
+    z = [x; u(k−1); i],   v = Δu,   u = u(k−1) + Δu,   output [y(k+i+1); u(k+i)].
 
-The pieces, each a small function:
-
-1. :func:`linearize` wraps a :class:`~nmpc_teach.Model` as a ``control.NonlinearIOSystem``
-   and calls ``control.linearize`` at an operating point ``(x_op, u_op)``; we keep the affine
-   term ``c = step(x_op, u_op) − A x_op − B u_op`` so the model is the first-order Taylor
-   expansion, exact at the operating point even when it is not an equilibrium::
-
-       x(k+1) ≈ A x(k) + B u(k) + c,     y = C x.
-
-2. :func:`velocity_form` puts that model in velocity form, the only way to get the paper's
-   cost (7) ``‖Y − Υ‖²_Q + ‖ΔU‖²_R`` out of python-control, whose stage cost is a function
-   ``L(z, v)`` of one state and one input and has no term in the input *rate*. The state is
-   ``z = [x; u(k−1); i]``, the input is ``v = Δu``, and ``i`` is a clock (``i+ = i + 1``),
-   because python-control's costs see ``(z, v)`` but not the time: the clock indexes the
-   reference ``r(k+i+1)`` and the weights ``Q(i+1)``, ``R(i)``. Its output is
-   ``[y(k+i+1); u(k+i)]`` (a function of ``z(i)`` and ``Δu(i)``: the *next* output).
-3. :class:`MoveBlocking`, a ``BasisFamily`` whose ``Hu`` functions are the indicators of the
-   first ``Hu`` steps: the optimiser's unknowns are exactly ``Δu(k) ... Δu(k+Hu−1)`` and
-   ``Δu = 0`` afterwards, which is eq. (4) (inputs held after ``Hu``).
-4. :class:`LinearMPC`: one ``control.optimal.OptimalControlProblem`` over the time points
-   ``i = 0 ... Hp−1``, solved every step with ``compute_trajectory`` (SLSQP, single shooting,
-   finite-difference gradients) in our own loop; same ``step`` signature as ``NMPC``, so
-   :func:`nmpc_teach.simulate` runs either.
-
-python-control's rough edges, handled here
-------------------------------------------
-* **No Δu cost, no control horizon**: velocity form (item 2) and move blocking (item 3).
-* **Trajectory constraints are evaluated at every time point, k = 0 included**: an output
-  constraint on ``y = C z`` would include the *current* output ``y(k)``, which no input can
-  change, so one measured output outside its bounds makes every step infeasible. Our output
-  at time point ``i`` is the *next* output ``y(k+i+1)``: the constraints cover exactly
-  ``y(k+1) ... y(k+Hp)`` as in (9). (:func:`naive_output_constraint_solve` shows the
-  failure.)
-* **A failed solve only warns** (``UserWarning`` "unable to solve optimal control problem")
-  and still returns the last iterate in ``res.inputs``. We catch that warning, read
-  ``res.success``, check the returned plan against the constraints ourselves, and on any
-  failure hold the input (``Δu = 0``) and record the status: garbage is never applied.
-* **A single time point crashes** ``input_output_response`` (IndexError), so ``Hp = 1`` is
-  refused with a ValueError.
-* **The SLSQP tolerance**: python-control hands the problem to ``scipy.optimize.minimize``
-  (SLSQP, gradients by finite differences), whose ``ftol`` is an *absolute* tolerance on the
-  cost as written. We pass ``ftol`` through (default ``1e-10``, scipy's is ``1e-6``); on the
-  linear test plants the moves then agree with our exact QP to about ``2e-5`` (``5e-6`` at
-  ``1e-12``, ``3e-2`` at ``1e-6``, relative to ``max(1, |ΔU|)``; see
-  ``tests/test_linear_mpc.py``). Making ``ftol``
-  relative by scaling the cost (``scale_cost=True``) looks tidier but is worse: when the
-  achievable decrease is a tiny fraction of the cost (Example 1 at the paper's ``Hp = 3``)
-  SLSQP stops at its first iterate and reports success.
+The output is the *next* one, so the output bounds cover ``y(k+1) ... y(k+Hp)`` and not the
+current ``y(k)``. :class:`MoveBlocking` holds the input after ``Hu`` moves (eq. 4), and
+:class:`LinearMPC` holds the input when a solve fails. The derivation, python-control's
+rough edges and the comparison with the paper's NMPC: notebook 07
+(``notebooks/07-linear-mpc-comparison.ipynb``, study
+:mod:`nmpc_teach.studies.linear_comparison`).
 """
 
 from __future__ import annotations
@@ -66,19 +26,16 @@ from dataclasses import dataclass
 import control
 import numpy as np
 from control.flatsys import BasisFamily
-from scipy.optimize import LinearConstraint
+from scipy.optimize import LinearConstraint, fsolve
 
 from ._checks import as_bool, as_int, as_real, as_scalar, as_state
-from .controller import NMPC as NMPCType
 from .controller import StepResult
 from .models import Model
 from .predictor import input_map
 from .settings import MPCSettings
 
-__all__ = ["Linearization", "linearize", "velocity_form", "MoveBlocking", "LinearMPC",
-           "naive_output_constraint_solve", "operating_point", "Timed", "move_agreement",
-           "example1_comparison", "example2_comparison", "format_table", "compare_controllers",
-           "FAILED_WARNING", "draw_comparison"]
+__all__ = ["Linearization", "as_iosystem", "linearize", "operating_point", "velocity_form",
+           "MoveBlocking", "LinearMPC", "FAILED_WARNING"]
 
 FAILED_WARNING = "unable to solve optimal control problem"
 
@@ -270,8 +227,6 @@ def operating_point(model: Model, y_op, x_guess=None, u_guess=0.0):
         finite number, ``x_guess`` not ``m`` finite numbers, or when no equilibrium is
         found near the guess.
     """
-    from scipy.optimize import fsolve
-
     if not isinstance(model, Model):
         raise ValueError(f"model must be an nmpc_teach.Model, got {type(model).__name__}")
     y_op = as_scalar(y_op, "y_op")
@@ -414,7 +369,7 @@ class LinearMPC:
         Linearisation input.
     ftol : float
         SLSQP's ``ftol``, an absolute tolerance on the cost (relative with
-        ``scale_cost=True``; see the module notes).
+        ``scale_cost=True``; see notebook 07).
     maxiter : int
         SLSQP's iteration limit.
     warm_start : bool
@@ -763,432 +718,3 @@ class LinearMPC:
         return StepResult(u_prev + float(dU[0]), float(dU[0]), dU, self._predict_outputs(x, u_prev, dU),
                           status, True, 0.0, self._cost(x, u_prev, r, dU))
 
-
-def naive_output_constraint_solve(model: Model, settings: MPCSettings, x, u_prev=0.0, reference=0.0):
-    """The rough edge, shown: an output constraint on ``y = C x`` with python-control.
-
-    Builds the velocity form *without* our next-output trick (state ``[x; u(k−1)]``,
-    output ``y = C x``), puts ``output_range_constraint`` on it, and solves once from ``x``.
-    Because python-control evaluates trajectory constraints at the first time point too,
-    a current output outside ``[y_min, y_max]`` makes the problem infeasible whatever the
-    input.
-
-    Parameters
-    ----------
-    model : Model
-        Linearised at the origin.
-    settings : MPCSettings
-        ``Hp``, the first diagonal entries of ``Q`` and ``R`` (used at every step) and the
-        output bounds.
-    x : array_like (m,)
-        The state from which the problem is solved once.
-    u_prev : float
-        ``u(k−1)``.
-    reference : float or array_like
-        The reference; its mean is held over the horizon.
-
-    Returns
-    -------
-    bool
-        ``res.success`` of python-control (the failure warning is caught).
-
-    Raises
-    ------
-    ValueError
-        If ``model`` is not a Model, ``settings`` not an MPCSettings, ``x`` not ``m``
-        finite numbers, ``u_prev`` not one, or ``reference`` not finite.
-    """
-    if not isinstance(settings, MPCSettings):
-        raise ValueError(f"settings must be an MPCSettings, got {type(settings).__name__}")
-    lin = linearize(model)
-    x = as_state(x, lin.m, "x")
-    u_prev = as_scalar(u_prev, "u_prev")
-    try:
-        ref = float(np.mean(np.asarray(reference, dtype=float)))
-    except (TypeError, ValueError):
-        raise ValueError(f"reference must be a number or an array of numbers, got {reference!r}") from None
-    if not np.isfinite(ref):
-        raise ValueError(f"reference must be finite, got {reference!r}")
-    A, B, C, c, m = lin.A, lin.B, lin.C, lin.c, lin.m
-
-    def update(t, z, v, params):
-        u = z[m] + v[0]
-        return np.concatenate([A @ z[:m] + B * u + c, [u]])
-
-    def output(t, z, v, params):
-        return np.array([C @ z[:m]])
-
-    sys = control.NonlinearIOSystem(update, output, states=m + 1, inputs=1, outputs=1, dt=True)
-    Hp = settings.Hp
-    cost = control.optimal.quadratic_cost(sys, None, float(np.diag(settings.Rm)[0]))
-
-    def stage(z, v):
-        return float(np.diag(settings.Qm)[0]) * (C @ z[:m] - ref) ** 2 + cost(z, v)
-
-    lo = -np.inf if settings.y_min is None else settings.y_min
-    hi = np.inf if settings.y_max is None else settings.y_max
-    ocp = control.optimal.OptimalControlProblem(
-        sys, np.arange(Hp + 1), stage, terminal_cost=stage,
-        trajectory_constraints=[control.optimal.output_range_constraint(sys, [lo], [hi])],
-        minimize_method="SLSQP")
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message=FAILED_WARNING)
-        res = ocp.compute_trajectory(np.append(x, u_prev), print_summary=False)
-    return bool(res.success)
-
-
-def move_agreement(model, settings, ftol=1e-10, n=8, seed=0, scale=0.5):
-    """Worst ``|ΔU_python-control − ΔU_ours|`` over ``n`` random points, and the time per solve.
-
-    Both controllers see the same states ``x ~ N(0, scale²)``, inputs ``u(k−1)`` and
-    references; points where either reports a failure count only if the other disagrees
-    (then the result is ``inf``). Each python-control solve starts cold (``ΔU = 0``).
-
-    Parameters
-    ----------
-    model : Model
-        A model (linear for an agreement test of the two QPs).
-    settings : MPCSettings
-        The settings of both controllers (see :class:`LinearMPC` for the restrictions).
-    ftol : float
-        SLSQP's ``ftol``.
-    n : int
-        The number of random points.
-    seed : int
-        Seed of the random points.
-    scale : float
-        Standard deviation of the random states and inputs.
-
-    Returns
-    -------
-    worst : float
-        ``max |ΔU_pc − ΔU_ours| / max(1, |ΔU_ours|)`` over the solved points.
-    ms_pc, ms_ours : float
-        Mean wall time of one ``step`` of each, in ms, measured here.
-    solved : int
-        Points solved by both.
-
-    Raises
-    ------
-    ValueError
-        If ``n`` is not an integer ≥ 1 or ``scale`` not a finite number ≥ 0 (and as
-        :class:`LinearMPC` for ``model``, ``settings`` and ``ftol``).
-    """
-    n = as_int(n, "n", minimum=1)
-    scale = as_real(scale, "scale", minimum=0.0)
-    ours = NMPCType(model, settings)
-    pc = LinearMPC(model, settings, ftol=ftol, warm_start=False)
-    rng = np.random.default_rng(seed)
-    worst, t_pc, t_ours, solved = 0.0, 0.0, 0.0, 0
-    for _ in range(n):
-        x = rng.normal(size=model.m) * scale
-        up = float(rng.normal() * scale)
-        r = rng.normal(size=settings.Hp)
-        t0 = time.perf_counter()
-        a = ours.step(x, up, r)
-        t1 = time.perf_counter()
-        b = pc.step(x, up, r)
-        t2 = time.perf_counter()
-        t_ours, t_pc = t_ours + t1 - t0, t_pc + t2 - t1
-        if a.ok != b.ok:
-            worst = float("inf")
-        elif a.ok:
-            solved += 1
-            worst = max(worst, float(np.max(np.abs(a.dU - b.dU)) / max(1.0, np.max(np.abs(a.dU)))))
-    return worst, 1e3 * t_pc / n, 1e3 * t_ours / n, solved
-
-
-class Timed:
-    """Wrap a controller and time its ``step`` calls (the loop's plant and bookkeeping excluded).
-
-    Parameters
-    ----------
-    controller : NMPC or LinearMPC
-        Any object with ``step(x, u_prev, reference, model=None)``, ``Hp`` and ``model``.
-
-    Attributes
-    ----------
-    times : list of float
-        Wall time of each ``step`` call, in seconds.
-
-    Raises
-    ------
-    ValueError
-        If ``controller`` has no ``step`` method.
-    """
-
-    def __init__(self, controller):
-        if not callable(getattr(controller, "step", None)):
-            raise ValueError(f"controller must have step(x, u_prev, reference, model=None), got {controller!r}")
-        self.controller = controller
-        self.times = []
-
-    @property
-    def Hp(self):
-        """The wrapped controller's prediction horizon."""
-        return self.controller.Hp
-
-    @property
-    def model(self):
-        """The wrapped controller's prediction model."""
-        return self.controller.model
-
-    def reset(self):
-        """Forget the times, and reset the wrapped controller if it can be."""
-        self.times = []
-        if hasattr(self.controller, "reset"):
-            self.controller.reset()
-
-    def step(self, x, u_prev, reference, model=None):
-        """The wrapped controller's ``step``, timed.
-
-        Parameters
-        ----------
-        x : array_like (m,)
-            The state (or estimate) ``x(k)``.
-        u_prev : float
-            ``u(k−1)``.
-        reference : float or array_like (Hp,)
-            ``r(k+1) ... r(k+Hp)``.
-        model : Model, optional
-            A corrected model (Section IV), passed on.
-
-        Returns
-        -------
-        StepResult
-            What the wrapped controller returned.
-        """
-        t0 = time.perf_counter()
-        out = self.controller.step(x, u_prev, reference, model=model)
-        self.times.append(time.perf_counter() - t0)
-        return out
-
-    @property
-    def ms_per_step(self):
-        """Mean wall time of one ``step`` call, in ms (NaN before the first call)."""
-        return 1e3 * float(np.mean(self.times)) if self.times else float("nan")
-
-
-def compare_controllers(plant, controllers, reference, steps, x0, u0=0.0, y_min=None, y_max=None,
-                        u_min=None, u_max=None, start=0):
-    """Run each controller on the same plant and tabulate the numbers of notebook 07.
-
-    Parameters
-    ----------
-    plant : Model or callable
-        The plant, ``plant(x, u, k)`` or a model (see :func:`nmpc_teach.simulate`).
-    controllers : dict of str to controller
-        Name -> a controller with the ``step`` protocol (``NMPC``, ``LinearMPC``).
-    reference : callable or array_like
-        ``r(k)`` (see :func:`nmpc_teach.simulate`).
-    steps : int
-        Length of each run.
-    x0 : array_like
-        Initial state.
-    u0 : float
-        Initial input ``u(−1)``.
-    y_min, y_max, u_min, u_max : float or None
-        The bounds whose violation is reported.
-    start : int
-        First step of the window over which errors are measured.
-
-    Returns
-    -------
-    rows : list of dict
-        Per controller: ``name``, ``rms_error``, ``max_error`` (over ``start ...``),
-        ``y_violation``, ``u_violation`` (largest, over the whole run; NaN without bounds),
-        ``steps_not_ok``,
-        ``ms_per_step`` (mean wall time of the controller's ``step``, measured in this run).
-    results : dict of str to SimulationResult
-
-    Raises
-    ------
-    ValueError
-        Before any run: if ``controllers`` is not a non-empty dict of objects with a
-        ``step`` method, or ``start`` is not an integer with ``0 ≤ start < steps``; and as
-        :func:`nmpc_teach.simulate` for the rest.
-    """
-    from .simulation import simulate
-    if not isinstance(controllers, dict) or not controllers:
-        raise ValueError(f"controllers must be a non-empty dict name -> controller, got {controllers!r}")
-    for name, ctrl in controllers.items():
-        if not callable(getattr(ctrl, "step", None)):
-            raise ValueError(f"controllers[{name!r}] must have step(x, u_prev, reference, model=None), "
-                             f"got {ctrl!r}")
-    steps = as_int(steps, "steps", minimum=1)
-    start = as_int(start, "start", minimum=0, maximum=steps - 1)
-    rows, results = [], {}
-    for name, ctrl in controllers.items():
-        timed = Timed(ctrl)
-        timed.reset()
-        res = simulate(plant, timed, reference, steps, x0, u0)
-        results[name] = res
-        rows.append({
-            "name": name,
-            "rms_error": res.rms_error(start),
-            "max_error": res.max_error(start),
-            "y_violation": (res.violation(y_min, y_max, "y")
-                            if y_min is not None or y_max is not None else float("nan")),
-            "u_violation": (res.violation(u_min, u_max, "u")
-                            if u_min is not None or u_max is not None else float("nan")),
-            "steps_not_ok": int(np.sum(~res.ok)),
-            "ms_per_step": timed.ms_per_step,
-        })
-    return rows, results
-
-
-def _controllers(model, settings, x_op, u_op, ftol):
-    return {
-        "NMPC (ours)": NMPCType(model, settings),
-        "linear @ origin": LinearMPC(model, settings, ftol=ftol),
-        "linear @ op. point": LinearMPC(model, settings, x_op=x_op, u_op=u_op, ftol=ftol),
-    }
-
-
-def example1_comparison(steps, theta0=2.0, amplitude=4.0, Hp=20, Hu=2, Q=1000.0, R=100.0, ftol=1e-10):
-    """Example 1 at large angles: NMPC against the linear MPC at the origin and at ``theta0``.
-
-    The robot (14) (``ts = 0.01``) is the plant and the prediction model (full-state
-    feedback), so the only difference between the controllers is the linearisation. It
-    starts at rest at the link angle ``theta0`` (held by its gravity torque,
-    :func:`~nmpc_teach.examples.robot_equilibrium`) and tracks ``theta0`` plus the paper's
-    filtered square wave of ``amplitude`` (plateaus at ``theta0 ± amplitude/8``).
-
-    ``Hp = 20`` replaces the paper's ``Hp = 3``: at ``Hp = 3`` the input reaches the link only
-    through ``ts³ c5 c10`` and the unconstrained loop's spectral radius is 0.99997 (see
-    :func:`~nmpc_teach.examples.closed_loop_spectral_radius`), so nobody tracks anything in a
-    short run. The weights are the paper's.
-
-    Parameters
-    ----------
-    steps : int
-        Length of each run (``ts = 0.01``: 100 steps a second).
-    theta0 : float
-        The link angle of the rest state and of the linear MPC's operating point, rad.
-    amplitude : float
-        The square wave's amplitude (plateaus at ``theta0 ± amplitude/8``).
-    Hp, Hu : int
-        Horizons.
-    Q, R : float
-        The weights of eq. (7) (scalars times the identity).
-    ftol : float
-        python-control's SLSQP tolerance.
-
-    Returns
-    -------
-    rows, results : see :func:`compare_controllers`
-    """
-    from .examples import flexible_joint_robot, robot_equilibrium, robot_reference, robot_settings
-    model = flexible_joint_robot(0.01)
-    settings = robot_settings(Hp=Hp, Hu=Hu, Q=Q, R=R)
-    x_op, u_op = robot_equilibrium(theta0)
-    ref = float(theta0) + robot_reference(steps, 0.01, amplitude=amplitude, extra=Hp + 1)
-    return compare_controllers(model, _controllers(model, settings, x_op, u_op, ftol), ref, steps,
-                               x_op, u_op)
-
-
-def example2_comparison(steps, case="output", y_op=0.5, amplitude=1.0, Hp=3, Hu=2, ftol=1e-10,
-                        plant=None):
-    """Example 2: NMPC against the linear MPC at the origin and at the equilibrium ``y = y_op``.
-
-    The model (15) is the plant (unless ``plant`` is given) and the prediction model, with
-    the paper's settings of ``case`` (:func:`~nmpc_teach.examples.ge_li_lee_settings`), the
-    reference ``amplitude · y_d(k)`` and ``x(0) = (0.1, 0.1)``.
-
-    Parameters
-    ----------
-    steps : int
-        Length of each run.
-    case : {"unconstrained", "output", "input"}
-        Fig. 4, Fig. 5a or Fig. 5b's bounds.
-    y_op : float
-        The output of the equilibrium at which the second linear MPC is linearised.
-    amplitude : float
-        The reference is ``amplitude · y_d(k)``.
-    Hp, Hu : int
-        Horizons.
-    ftol : float
-        python-control's SLSQP tolerance.
-    plant : callable, optional
-        Another plant (e.g. :func:`~nmpc_teach.examples.ge_li_lee_plant`); default the
-        model (15) itself.
-
-    Returns
-    -------
-    rows, results : see :func:`compare_controllers`
-
-    Raises
-    ------
-    ValueError
-        If ``amplitude`` or ``y_op`` is not a finite number, ``case`` is unknown, the
-        horizons or ``ftol`` are bad (see :class:`LinearMPC`), or ``plant`` is not callable.
-    """
-    from .examples import GE_LI_LEE_X0, ge_li_lee_model, ge_li_lee_reference, ge_li_lee_settings
-    model = ge_li_lee_model()
-    settings = ge_li_lee_settings(case, Hp=Hp, Hu=Hu)
-    x_op, u_op = operating_point(model, y_op, x_guess=[0.0, y_op])
-    amp = as_real(amplitude, "amplitude")
-    return compare_controllers(model if plant is None else plant,
-                               _controllers(model, settings, x_op, u_op, ftol),
-                               lambda k: amp * ge_li_lee_reference(k), steps, GE_LI_LEE_X0,
-                               y_min=settings.y_min, y_max=settings.y_max,
-                               u_min=settings.u_min, u_max=settings.u_max)
-
-
-def format_table(rows_by_example):
-    """The comparison as a fixed-width text table.
-
-    Parameters
-    ----------
-    rows_by_example : dict of str to list of dict
-        Example name -> the ``rows`` of :func:`compare_controllers`.
-
-    Returns
-    -------
-    str
-        One line per example and controller.
-    """
-    head = (f"{'example':<26s}{'controller':<20s}{'rms err':>9s}{'max err':>9s}{'y viol':>9s}"
-            f"{'u viol':>8s}{'failed':>7s}{'ms/step':>9s}")
-    lines = [head, "-" * len(head)]
-
-    def viol(v, w, d):
-        return f"{'-':>{w}s}" if not np.isfinite(v) else f"{v:{w}.{d}f}"
-
-    for ex, rows in rows_by_example.items():
-        for r in rows:
-            lines.append(f"{ex:<26s}{r['name']:<20s}{r['rms_error']:9.4f}{r['max_error']:9.4f}"
-                         f"{viol(r['y_violation'], 9, 4)}{viol(r['u_violation'], 8, 3)}"
-                         f"{r['steps_not_ok']:7d}{r['ms_per_step']:9.2f}")
-    return "\n".join(lines)
-
-
-_STYLES = {"NMPC (ours)": "C0-", "linear @ origin": "C3--", "linear @ op. point": "C2-."}
-
-
-def draw_comparison(axes, panels):
-    """Notebook 07's figure: outputs (top row) and inputs (bottom row) of each controller.
-
-    Parameters
-    ----------
-    axes : ndarray of matplotlib Axes, shape (2, n)
-        One column per panel.
-    panels : list of (runs, title, bounds)
-        ``runs`` maps a controller's name to its :class:`~nmpc_teach.SimulationResult`
-        (as returned by :func:`example1_comparison` / :func:`example2_comparison`);
-        ``bounds`` is ``None`` or the output bounds ``(y_min, y_max)`` to draw.
-    """
-    for col, (runs, title, bounds) in enumerate(panels):
-        top, bottom = axes[0, col], axes[1, col]
-        top.plot(next(iter(runs.values())).r, "k:", label="reference")
-        for name, res in runs.items():
-            style = _STYLES.get(name, "-")
-            top.plot(res.y, style, label=name)
-            bottom.step(np.arange(res.u.size), res.u, style, where="post", label=name)
-        for b in bounds or ():
-            top.axhline(b, color="0.5", lw=0.8)
-        top.set_title(title)
-        top.set_ylabel("y")
-        bottom.set_ylabel("u")
-        bottom.set_xlabel("k")
-    axes[0, 0].legend(fontsize=8)

@@ -200,6 +200,11 @@ def _lm():
     return linear_mpc
 
 
+def _lc():
+    from nmpc_teach.studies import linear_comparison
+    return linear_comparison
+
+
 # second audit: each case below raised a numpy / python-control error that did not name the
 # argument, or went through silently, before its check was added
 CASES.update({
@@ -302,21 +307,21 @@ CASES.update({
     "MoveBlocking Hu 2.5": (lambda: _lm().MoveBlocking(2.5), "Hu must be an integer"),
     "operating_point model string": (lambda: _lm().operating_point("m", 0.5), "model must be"),
     "operating_point u_guess NaN": (lambda: _lm().operating_point(M, 0.5, u_guess=np.nan), "u_guess"),
-    "naive_output_constraint_solve settings dict": (lambda: _lm().naive_output_constraint_solve(M, {"Hp": 3},
+    "naive_output_constraint_solve settings dict": (lambda: _lc().naive_output_constraint_solve(M, {"Hp": 3},
                                                                                                 [0.1, 0.2]),
                                                     "settings must be"),
-    "move_agreement n 0": (lambda: _lm().move_agreement(M, S, n=0), "n must be at least 1"),
-    "move_agreement scale NaN": (lambda: _lm().move_agreement(M, S, scale=np.nan), "scale"),
-    "Timed controller string": (lambda: _lm().Timed("abc"), "controller must have"),
-    "compare_controllers no controllers": (lambda: _lm().compare_controllers(M, {}, np.zeros(5), 5, [0, 0]),
+    "move_agreement n 0": (lambda: _lc().move_agreement(M, S, n=0), "n must be at least 1"),
+    "move_agreement scale NaN": (lambda: _lc().move_agreement(M, S, scale=np.nan), "scale"),
+    "Timed controller string": (lambda: _lc().Timed("abc"), "controller must have"),
+    "compare_controllers no controllers": (lambda: _lc().compare_controllers(M, {}, np.zeros(5), 5, [0, 0]),
                                            "controllers must be a non-empty"),
-    "compare_controllers controller string": (lambda: _lm().compare_controllers(M, {"a": "b"}, np.zeros(5), 5,
+    "compare_controllers controller string": (lambda: _lc().compare_controllers(M, {"a": "b"}, np.zeros(5), 5,
                                                                                 [0, 0]), r"controllers\['a'\]"),
-    "compare_controllers start after the run": (lambda: _lm().compare_controllers(M, {"ours": _mpc()},
+    "compare_controllers start after the run": (lambda: _lc().compare_controllers(M, {"ours": _mpc()},
                                                                                   np.zeros(5), 5, [0, 0],
                                                                                   start=5),
                                                 "start must be at most 4"),
-    "example2_comparison amplitude string": (lambda: _lm().example2_comparison(5, amplitude="a"), "amplitude"),
+    "example2_comparison amplitude string": (lambda: _lc().example2_comparison(5, amplitude="a"), "amplitude"),
 })
 
 @pytest.mark.parametrize("call, match", list(CASES.values()), ids=list(CASES))

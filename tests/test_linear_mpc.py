@@ -13,9 +13,8 @@ import numpy as np
 import pytest
 
 import nmpc_teach as nt
-from nmpc_teach.linear_mpc import (FAILED_WARNING, LinearMPC, MoveBlocking, compare_controllers,
-                                   operating_point,
-                                   linearize, naive_output_constraint_solve, velocity_form)
+from nmpc_teach.linear_mpc import (FAILED_WARNING, LinearMPC, MoveBlocking, linearize, operating_point,
+                                   velocity_form)
 
 AGREE_TOL = 1e-4     # |ΔU_pc − ΔU_ours| / max(1, |ΔU_ours|), see the module docstring
 FTOL = 1e-12
@@ -203,12 +202,11 @@ def test_closed_loop_records_failures():
     assert res.u[0] == 0.0
 
 
-def test_the_k0_rough_edge_is_real_and_avoided():
-    """python-control constrains y(k) itself with a naive output constraint; we do not."""
+def test_output_bounds_do_not_constrain_the_current_output():
+    """The k = 0 rough edge is avoided: y(k) = 0.7 > y_max, but y(k+1) ≈ 0.5 is fine (the naive
+    constraint's failure: tests/test_studies_linear_comparison.py)."""
     s = nt.MPCSettings(Hp=3, Hu=2, Q=1.0, R=0.01, y_max=0.6)
-    x = np.array([0.7, -2.0])            # y(k) = 0.7 > 0.6, but y(k+1) ≈ 0.5 is fine
-    assert naive_output_constraint_solve(DOUBLE_INT, s, x, 0.0, 0.0) is False
-    assert naive_output_constraint_solve(DOUBLE_INT, s, [0.5, -2.0], 0.0, 0.0) is True
+    x = np.array([0.7, -2.0])
     a = nt.NMPC(DOUBLE_INT, s).step(x, 0.0, np.zeros(3))
     b = LinearMPC(DOUBLE_INT, s, ftol=FTOL).step(x, 0.0, np.zeros(3))
     assert a.ok and b.ok
@@ -257,18 +255,7 @@ def test_apply_moves_plays_the_plan():
     assert len(pc.solve_times) == 1
 
 
-def test_compare_controllers_reports_the_table_columns():
-    s = nt.MPCSettings(Hp=3, Hu=2, Q=1.0, R=0.01, u_min=-1, u_max=1)
-    rows, results = compare_controllers(DOUBLE_INT, {"ours": nt.NMPC(DOUBLE_INT, s),
-                                                     "python-control": LinearMPC(DOUBLE_INT, s)},
-                                        np.ones(50), 10, [0.0, 0.0], u_min=-1, u_max=1)
-    assert [r["name"] for r in rows] == ["ours", "python-control"]
-    for r in rows:
-        assert r["ms_per_step"] > 0 and r["u_violation"] <= 1e-6 and r["steps_not_ok"] == 0
-    np.testing.assert_allclose(results["ours"].u, results["python-control"].u, atol=1e-3)
-
-
-# -- operating points and the example comparisons ------------------------------------------
+# -- operating points, horizons, tolerances ------------------------------------------
 def test_operating_point_is_an_equilibrium_with_the_output():
     model = pendulum()
     x, u = operating_point(model, 0.7)
@@ -295,31 +282,3 @@ def test_relative_ftol_stops_at_the_first_iterate_on_a_badly_scaled_problem():
     plain = LinearMPC(model, s, ftol=1e-10).step(x, 0.0, r)
     assert scaled.ok and abs(scaled.dU[0]) < 1e-3 * abs(exact[0])
     np.testing.assert_allclose(plain.dU, exact, rtol=1e-3, atol=1e-9)
-
-
-def test_example_comparisons_run_and_the_linearisation_matters():
-    pytest.importorskip("nmpc_teach.examples")
-    from nmpc_teach.linear_mpc import example1_comparison, example2_comparison, format_table
-    r1, res1 = example1_comparison(30, theta0=2.0)
-    r2, _ = example2_comparison(30, case="output")
-    by = {r["name"]: r for r in r1}
-    # at 2 rad the model linearised at the origin mispredicts gravity: it loses the link at once
-    assert by["linear @ origin"]["rms_error"] > 10 * by["linear @ op. point"]["rms_error"]
-    assert by["NMPC (ours)"]["steps_not_ok"] == 0
-    assert np.isnan(by["NMPC (ours)"]["y_violation"])          # Example 1 has no bounds
-    assert all(np.isfinite(r["y_violation"]) for r in r2)
-    text = format_table({"Ex.1": r1, "Ex.2": r2})
-    assert text.count("\n") == 2 + len(r1) + len(r2) - 1 and "ms/step" in text
-
-
-def test_draw_comparison_draws_each_controller_and_the_bounds():
-    from matplotlib.figure import Figure
-
-    from nmpc_teach import linear_mpc as lm
-    model = nt.LinearModel([[1.0, 0.1], [0.0, 1.0]], [0.005, 0.1], [1.0, 0.0])
-    run = nt.simulate(model, nt.NMPC(model, nt.MPCSettings(Hp=5, Hu=2)), np.ones(30), 20, [0.0, 0.0])
-    runs = {"NMPC (ours)": run, "linear @ origin": run}
-    axes = Figure().subplots(2, 2)
-    lm.draw_comparison(axes, [(runs, "a", None), (runs, "b", (-0.1, 0.5))])
-    assert len(axes[0, 0].lines) == 3 and len(axes[0, 1].lines) == 5   # reference, 2 runs (+ 2 bounds)
-    assert len(axes[1, 0].lines) == 2 and axes[0, 1].get_title() == "b"

@@ -13,71 +13,19 @@ from __future__ import annotations
 import time
 
 import ipywidgets as widgets
-import numpy as np
 
-from ..controller import NMPC
-from ..linear_mpc import LinearMPC, Timed, operating_point
-from ..simulation import simulate
+from ..studies.linear_comparison import WINDOW, run_window
 from . import Dashboard, int_slider, slider
 
-__all__ = ["LinearMPCDashboard", "run_window", "WINDOW"]
-
-#: Steps per dashboard run.
-WINDOW = 25
-
-
-def run_window(y_op=0.5, amplitude=1.0, k0=30, Hp=3, Hu=2, bounds=True, steps=WINDOW, ftol=1e-10):
-    """Both controllers on Example 2's model over ``steps`` samples from step ``k0``.
-
-    Parameters
-    ----------
-    y_op : float
-        The output of the equilibrium at which the linear MPC is linearised.
-    amplitude : float
-        The reference is ``amplitude · y_d(k)`` of Example 2.
-    k0 : int
-        First step; the plant starts at the equilibrium with ``y = r(k0)``.
-    Hp, Hu : int
-        Horizons (``Hu`` is clipped to ``Hp``).
-    bounds : bool
-        Add Fig. 5a's output bounds ``−0.1 ≤ y ≤ 0.5``.
-    steps : int
-        Length of the window.
-    ftol : float
-        python-control's SLSQP tolerance.
-
-    Returns
-    -------
-    dict
-        ``"nmpc"``, ``"linear"`` (SimulationResult), ``"ms"`` (ms per step of each, same
-        run), ``"settings"``, ``"k"`` (the steps), ``"x_op"``, ``"u_op"``.
-    """
-    from ..examples import ge_li_lee_model, ge_li_lee_reference, ge_li_lee_settings
-
-    model = ge_li_lee_model()
-    Hu = min(int(Hu), int(Hp))
-    settings = ge_li_lee_settings("output" if bounds else "unconstrained", Hp=int(Hp), Hu=Hu)
-    k0, amp = int(k0), float(amplitude)
-
-    def ref(j):
-        return amp * ge_li_lee_reference(k0 + j)
-
-    x0, u0 = operating_point(model, ref(0), x_guess=[0.0, ref(0)])
-    x_op, u_op = operating_point(model, y_op, x_guess=[0.0, y_op])
-    out = {"settings": settings, "k": k0 + np.arange(steps), "x_op": x_op, "u_op": u_op, "ms": {}}
-    for key, ctrl in (("nmpc", NMPC(model, settings)),
-                      ("linear", LinearMPC(model, settings, x_op=x_op, u_op=u_op, ftol=ftol))):
-        timed = Timed(ctrl)
-        out[key] = simulate(model, timed, ref, steps, x0, u0)
-        out["ms"][key] = timed.ms_per_step
-    return out
+__all__ = ["LinearMPCDashboard"]
 
 
 class LinearMPCDashboard(Dashboard):
     """Output and input of both controllers over a short window of Example 2.
 
     Sliders: the linearisation point ``y_op``, the reference amplitude, the window start
-    ``k0``, ``Hp``, ``Hu`` and Fig. 5a's output bounds on/off (see :func:`run_window`).
+    ``k0``, ``Hp``, ``Hu`` and Fig. 5a's output bounds on/off (see
+    :func:`nmpc_teach.studies.linear_comparison.run_window`).
 
     Parameters
     ----------
@@ -100,8 +48,8 @@ class LinearMPCDashboard(Dashboard):
     def draw(self, y_op, amplitude, k0, Hp, Hu, bounds):
         t0 = time.perf_counter()
         run = run_window(y_op, amplitude, k0, Hp, Hu, bounds, steps=self.steps)
-        s, k = run["settings"], run["k"]
-        a, b = run["nmpc"], run["linear"]
+        s, k = run.settings, run.k
+        a, b = run.nmpc, run.linear
         ax_y, ax_u = self.axes
         ax_y.plot(k, a.r, "k:", label="reference")
         ax_y.plot(k, a.y, "C0-", label="NMPC (ours)")
@@ -120,10 +68,10 @@ class LinearMPCDashboard(Dashboard):
         ax_u.set_xlabel("k")
         lo, hi = s.y_min, s.y_max
         rows = []
-        for name, res, key in (("NMPC (ours)", a, "nmpc"), ("linear MPC", b, "linear")):
+        for name, res, ms in (("NMPC (ours)", a, run.ms_nmpc), ("linear MPC", b, run.ms_linear)):
             v = res.violation(lo, hi, "y", start=1) if bounds else float("nan")
             rows.append(f"{name}: rms error {res.rms_error():.4f}, y violation "
                         f"{'-' if not bounds else f'{v:.4f}'}, failed steps {int((~res.ok).sum())}, "
-                        f"{run['ms'][key]:.2f} ms/step")
+                        f"{ms:.2f} ms/step")
         rows.append(f"(violations from k0+1 on: y(k0) is the initial state; Hu used: {s.Hu}; redraw took {time.perf_counter() - t0:.2f} s)")
         return "<br>".join(rows)
