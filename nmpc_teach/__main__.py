@@ -16,11 +16,14 @@ import math
 import sys
 from pathlib import Path
 
+from .studies import _tables
+from .studies.example2 import claims_table, paper_claims
+
 # (name, dotted path of a function taking out_dir=, fast=, and returning
 #  {"metrics": {...}, "paths": [...]})
 REPRODUCTIONS = [
     ("example1_fig2_fig3", "nmpc_teach.examples.robot:reproduce_fig2_fig3"),
-    ("example2_fig4_fig5", "nmpc_teach.examples.ge_li_lee:reproduce_fig4_fig5"),
+    ("example2_fig4_fig5", "nmpc_teach.studies.example2:reproduce_fig4_fig5"),
 ]
 
 # (file stem, dotted path of a Dashboard class constructible without arguments)
@@ -116,10 +119,9 @@ def claims(metrics):
 
     Returns
     -------
-    list of nmpc_teach.examples.ge_li_lee.Claim
-        See :func:`nmpc_teach.examples.ge_li_lee.paper_claims`.
+    list of nmpc_teach.studies.example2.Claim
+        See :func:`nmpc_teach.studies.example2.paper_claims`.
     """
-    from .examples.ge_li_lee import paper_claims
     return paper_claims(_unflatten(metrics["example2_fig4_fig5"]))
 
 
@@ -160,10 +162,9 @@ def main(argv=None):
         print(json.dumps({"metrics": metrics, "claims": [dataclasses.asdict(c) for c in checked],
                           "paths": paths}, indent=2))
     else:
-        from .examples.ge_li_lee import format_claims
         print(_table(metrics))
         print("\nExample 2, the paper's claims:")
-        print(format_claims(checked))
+        print(_tables.text(claims_table(checked)))
         print("\nwrote:")
         for p in paths:
             print("  " + p)

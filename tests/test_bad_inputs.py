@@ -15,6 +15,7 @@ from nmpc_teach import qp, systems
 from nmpc_teach.correction import fit_row, fit_rows
 from nmpc_teach.dashboards.correction import CorrectionDashboard
 from nmpc_teach.examples import ge_li_lee as gll
+from nmpc_teach.studies import example2 as study2
 from nmpc_teach.examples import robot as rb
 from systems_for_tests import model15
 
@@ -159,12 +160,12 @@ CASES = {
     "GeLiLeePlant sin_factor string": (lambda: gll.ge_li_lee_plant(sin_factor="a"), "sin_factor"),
     "ge_li_lee_settings soft_output string": (lambda: gll.ge_li_lee_settings(soft_output="yes"),
                                               "soft_output"),
-    "innovation_ratio row out of range": (lambda: gll.innovation_ratio(np.zeros((10, 2)), row=5), "row"),
-    "run_example2 start after the run": (lambda: gll.run_example2(steps=10, start=20), "start must satisfy"),
-    "run_example2 steps 0": (lambda: gll.run_example2(steps=0), "steps must be at least 1"),
-    "x1_escape_drive n 1": (lambda: gll.x1_escape_drive(n=1), "n must be at least 2"),
-    "x1_escape_drive x_max 0": (lambda: gll.x1_escape_drive(x_max=0.0), "x_max must be positive"),
-    "x1_escape_drive blend NaN": (lambda: gll.x1_escape_drive(blend=np.nan), "blend must be finite"),
+    "innovation_ratio row out of range": (lambda: study2.innovation_ratio(np.zeros((10, 2)), row=5), "row"),
+    "run_example2 start after the run": (lambda: study2.run_example2(steps=10, start=20), "start must satisfy"),
+    "run_example2 steps 0": (lambda: study2.run_example2(steps=0), "steps must be at least 1"),
+    "x1_escape_drive n 1": (lambda: study2.x1_escape_drive(n=1), "n must be at least 2"),
+    "x1_escape_drive x_max 0": (lambda: study2.x1_escape_drive(x_max=0.0), "x_max must be positive"),
+    "x1_escape_drive blend NaN": (lambda: study2.x1_escape_drive(blend=np.nan), "blend must be finite"),
     # systems and qp
     "double_integrator ts string": (lambda: systems.double_integrator(ts="a"), "ts must be"),
     "exact_horizon NaN counted as exact": (lambda: systems.exact_horizon([0.0, np.nan]), "errors must not"),
@@ -271,11 +272,11 @@ CASES.update({
     "enumeration max_active 1.5": (lambda: qp.solve_qp_enumeration(np.eye(2), np.zeros(2), np.eye(2),
                                                                    np.ones(2), max_active=1.5), "max_active"),
     # Example 2 studies: refused before any run
-    "horizon_study no horizons": (lambda: gll.horizon_study(Hhs=()), "Hhs must be a non-empty"),
-    "horizon_study horizon 0": (lambda: gll.horizon_study(Hhs=(1, 0), steps=10, start=5), "Hhs entry"),
-    "mismatch_study no plants": (lambda: gll.mismatch_study(plants={}), "plants must be a non-empty"),
-    "mismatch_study no cases": (lambda: gll.mismatch_study(cases=()), "cases must be a non-empty"),
-    "mismatch_study bad plant keyword": (lambda: gll.mismatch_study(plants={"p": {"gain": 2}}), "plants"),
+    "horizon_study no horizons": (lambda: study2.horizon_study(Hhs=()), "Hhs must be a non-empty"),
+    "horizon_study horizon 0": (lambda: study2.horizon_study(Hhs=(1, 0), steps=10, start=5), "Hhs entry"),
+    "mismatch_study no plants": (lambda: study2.mismatch_study(plants={}), "plants must be a non-empty"),
+    "mismatch_study no cases": (lambda: study2.mismatch_study(cases=()), "cases must be a non-empty"),
+    "mismatch_study bad plant keyword": (lambda: study2.mismatch_study(plants={"p": {"gain": 2}}), "plants"),
     # linear_mpc (python-control)
     "LinearMPC ftol string": (lambda: _lin_mpc(ftol="a"), "ftol must be"),
     "LinearMPC ftol None": (lambda: _lin_mpc(ftol=None), "ftol must be"),

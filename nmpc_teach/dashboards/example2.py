@@ -1,17 +1,18 @@
 """Notebook 06's dashboard: Example 2 (Fig. 4, 5a, 5b) with the plant's mismatch on sliders.
 
 Each redraw runs a short window of Example 2 (default 400 steps, correction from
-``k = 200``; the full 1500-step runs are in :func:`~nmpc_teach.examples.reproduce_fig4_fig5`)
-with and without Section IV's correction, for the chosen plant
-(:func:`~nmpc_teach.examples.ge_li_lee_plant`), past horizon and case.
+``k = 200``; the full 1500-step runs are in
+:func:`~nmpc_teach.studies.example2.reproduce_fig4_fig5`) with and without Section IV's
+correction, for the chosen plant (:func:`~nmpc_teach.examples.ge_li_lee_plant`), past
+horizon and case. The runs are the study :mod:`nmpc_teach.studies.example2`.
 """
 
 from __future__ import annotations
 
 import ipywidgets as widgets
-import numpy as np
 
-from ..examples.ge_li_lee import CASES, ge_li_lee_plant, plot_case, run_example2, run_metrics
+from ..examples.ge_li_lee import CASES, ge_li_lee_plant
+from ..studies.example2 import plot_case, run_example2, uncorrected_run
 from . import Dashboard, int_slider, slider
 
 __all__ = ["Example2Dashboard"]
@@ -35,7 +36,6 @@ class Example2Dashboard(Dashboard):
         if not 0 < int(start) < int(steps):
             raise ValueError(f"start must satisfy 0 < start < steps, got start={start}, steps={steps}")
         self.steps, self.start = int(steps), int(start)
-        self._baseline = {}
         controls = {
             "blend": slider(1.0, 0.0, 1.0, 0.05, "multiplicative blend"),
             "sin_factor": slider(4.0, 0.0, 4.0, 0.25, "factor of sin x₁"),
@@ -49,42 +49,14 @@ class Example2Dashboard(Dashboard):
         }
         super().__init__(controls, nrows=2, ncols=1, figsize=(8, 5.5), sharex=True)
 
-    def baseline(self, plant, case):
-        """The run without correction (it depends on the plant, the case and the window only: cached).
-
-        Parameters
-        ----------
-        plant : GeLiLeePlant
-            The actual plant (hashable: the cache key).
-        case : {"unconstrained", "output", "input"}
-            Fig. 4, Fig. 5a, Fig. 5b.
-
-        Returns
-        -------
-        res : SimulationResult
-            The uncorrected run over ``self.steps``.
-        metrics : dict
-            Its :func:`~nmpc_teach.examples.run_metrics` with ``self.start``.
-        """
-        key = (plant, case, self.steps, self.start)
-        if key not in self._baseline:
-            if len(self._baseline) > 32:
-                self._baseline.clear()
-            res, corr = run_example2(plant, case, False, self.steps, self.start, progress=self.progress)
-            self._baseline[key] = (res, run_metrics(res, corr, self.start))
-        return self._baseline[key]
-
     def draw(self, blend, sin_factor, product_factor, amplitude, frequency, Hh, bias_only, case,
              correct):
         plant = ge_li_lee_plant(sin_factor, product_factor, amplitude, frequency, blend)
-        wo, mwo = self.baseline(plant, case)
-        if correct:
-            wi, cwi = run_example2(plant, case, True, self.steps, self.start, Hh, bias_only,
-                                   progress=self.progress)
-            mwi = run_metrics(wi, cwi, self.start)
-        else:
-            wi, mwi = wo, mwo
-        plot_case(self.axes, {"without": wo, "with": wi}, case, self.start)
+        base = uncorrected_run(plant, case, self.steps, self.start, progress=self.progress)
+        run = (run_example2(plant, case, True, self.steps, self.start, Hh, bias_only,
+                            progress=self.progress) if correct else base)
+        mwo, mwi = base.metrics, run.metrics
+        plot_case(self.axes, {"without": base.result, "with": run.result}, case, self.start)
         self.axes[0].set_title(f"{case}: plant blend={blend:g}, sin factor={sin_factor:g}, "
                                f"x1x2={product_factor}, a={amplitude:g}, ω={frequency:g}", fontsize=9)
         lines = [f"after k={self.start}: RMS error without {mwo['rms_after']:.4f}, "
@@ -92,6 +64,6 @@ class Example2Dashboard(Dashboard):
                  f"largest violation of −0.1 ≤ y ≤ 0.5: without {mwo['y_violation_after']:.3f}, "
                  f"with {mwi['y_violation_after']:.3f}",
                  f"ρ (one-step innovation ratio of the mismatch) = {mwo['rho']:.2f}; "
-                 f"max |x₁|: without {mwo['x1_max_abs']:.2f}, with {mwi['x1_max_abs']:.2f}; "
+                 f"max |x₁|: without {mwo['x1_max_abs']:.2f}, with {mwi['x1_max_abs']:.2f}",
                  f"guard fired {mwi['guarded']} times; QP not solved at {mwi['steps_not_ok']} steps"]
         return "<br>".join(lines)

@@ -1,0 +1,153 @@
+"""Example 2's study: the closed-loop runs, metrics, tables, claims and figures of Fig. 4/5."""
+
+import math
+
+import numpy as np
+import pytest
+
+from nmpc_teach.examples import ge_li_lee_plant
+from nmpc_teach.studies import _tables
+from nmpc_teach.studies import example2 as st
+from nmpc_teach.studies.example2 import reproduce_fig4_fig5
+
+
+def test_innovation_ratio():
+    k = np.arange(200)
+    slow = np.column_stack([k, np.sin(k / 50.0)])
+    flip = np.column_stack([k, (-1.0) ** k])
+    assert st.innovation_ratio(slow) < 0.05
+    np.testing.assert_allclose(st.innovation_ratio(flip), 2.0)
+    with pytest.raises(ValueError):
+        st.innovation_ratio(np.zeros((2, 2)))
+
+
+def test_correction_helps_additive_slow_mismatch_and_hurts_sign_flipping():
+    """The measured rule of notebook 06, on short runs."""
+    slow = st.compare_correction(ge_li_lee_plant(blend=0.0, frequency=0.005), steps=260, start=60).metrics
+    assert slow["with"]["rms_after"] < 0.2 * slow["without"]["rms_after"]
+    assert slow["without"]["rho"] < 0.1
+    flip = st.compare_correction(ge_li_lee_plant(blend=0.0, frequency=np.pi), steps=260, start=60).metrics
+    assert flip["with"]["rms_after"] > flip["without"]["rms_after"]
+    assert flip["without"]["rho"] > 1.9
+
+
+def test_reproduce_fast(tmp_path):
+    out = reproduce_fig4_fig5(tmp_path, fast=True)
+    assert set(out["metrics"]) == {"unconstrained", "output", "input"}
+    assert len(out["paths"]) == 3
+    for p in out["paths"]:
+        with open(p, "rb") as fh:
+            assert fh.read(8) == b"\x89PNG\r\n\x1a\n"
+    m = out["metrics"]
+    # before the switch-on step both runs are the same run
+    for case in m:
+        assert m[case]["with"]["rms_before"] == m[case]["without"]["rms_before"]
+    # the input bounds hold in the input case
+    assert m["input"]["with"]["u_min"] >= -0.5 - 1e-9 and m["input"]["with"]["u_max"] <= 0.5 + 1e-9
+    table = st.metrics_table(m)
+    assert list(table.columns[:2]) == ["case", "correction"] and len(table) == 6
+    assert st.METRIC_HEADERS["rms_after"] in table.columns
+    assert table[st.METRIC_HEADERS["rms_after"]].tolist() == [
+        m[case][run]["rms_after"] for case in m for run in ("without", "with")]
+    assert set(out["figures"]) == set(m)
+    with pytest.raises(ValueError, match="start"):
+        reproduce_fig4_fig5(None, steps=100, start=100)
+
+
+def test_x1_escape_drive_is_a_fold():
+    c_star = st.x1_escape_drive()
+    assert 0.1 < c_star < 0.25
+    f1 = lambda x: 1.4 * x ** 2 / (1 + x ** 2) * 4 * math.sin(x)
+
+    def largest_late(c, n=3000):
+        x, big = 0.0, 0.0
+        for j in range(n):
+            x = f1(x) + c
+            if j >= n - 200:
+                big = max(big, abs(x))
+        return big
+
+    assert largest_late(c_star - 0.005) < 0.3          # the small fixed point survives
+    assert largest_late(c_star + 0.02) > 1.0           # it has gone: x1 escapes
+    assert st.x1_escape_drive(blend=0.0) == float("inf")   # model (15) has no fold
+
+
+def test_after_window_starts_with_the_first_output_the_correction_can_change():
+    start = 100
+    c = st.compare_correction(ge_li_lee_plant(), "unconstrained", 200, start)
+    without, with_ = c.without.result, c.with_.result
+    # the correction acts first on u(start): y(start) is shared, y(start + 1) is not
+    assert without.y[start] == with_.y[start] and without.u[start] != with_.u[start]
+    assert without.y[start + 1] != with_.y[start + 1]
+    m = c.with_.metrics
+    np.testing.assert_allclose(m["max_after"], np.max(np.abs(with_.error[start + 1:])))
+    np.testing.assert_allclose(m["max_before"], np.max(np.abs(with_.error[:start + 1])))
+    np.testing.assert_allclose(m["rms_after"], np.sqrt(np.mean(with_.error[start + 1:] ** 2)))
+
+
+def _metrics(rms=(0.6, 0.3), viol=(0.1, 0.9), u=((-0.5, 0.5), (-0.5, 0.5)), rms_in=(0.4, 0.2)):
+    def m(r, v, lo_hi):
+        return {"rms_after": r, "y_violation_after": v, "u_min": lo_hi[0], "u_max": lo_hi[1]}
+    return {"unconstrained": {"without": m(rms[0], 0, u[0]), "with": m(rms[1], 0, u[1])},
+            "output": {"without": m(0, viol[0], u[0]), "with": m(0, viol[1], u[1])},
+            "input": {"without": m(rms_in[0], 0, u[0]), "with": m(rms_in[1], 0, u[1])}}
+
+
+def test_paper_claims_verdicts_follow_the_numbers():
+    c = st.paper_claims(_metrics())
+    assert [x.figure for x in c] == ["Fig. 4", "Fig. 5a", "Fig. 5b", "Fig. 5b"]
+    assert [x.holds for x in c] == [True, False, True, True] and [x.ours for x in c] == [False] * 3 + [True]
+    assert (c[0].without, c[0].with_) == (0.6, 0.3) and (c[1].without, c[1].with_) == (0.1, 0.9)
+    c = st.paper_claims(_metrics(rms=(0.3, 0.6), viol=(0.9, 0.1), u=((-0.5, 0.5), (-0.2, 0.7)),
+                                  rms_in=(0.2, 0.4)))
+    assert [x.holds for x in c] == [False, True, False, False]
+    assert c[2].with_ == 0.7
+    table = st.claims_table(c)
+    assert list(table.columns) == ["figure", "the paper's words", "measure", "without correction",
+                                   "with correction", "verdict"]
+    assert table["verdict"].tolist() == [_tables.FAILS, _tables.HOLDS, _tables.FAILS, _tables.FAILS]
+    assert table["the paper's words"][0] == "'tracking error is reduced significantly'"
+    assert table["the paper's words"][3] == "(our measure, not a claim of the paper)"
+    assert table["with correction"].tolist() == [x.with_ for x in c]
+    assert "does not hold" in _tables.text(table)
+    _tables.styled(table, verdicts=["verdict"]).to_html()     # the notebook's view
+
+
+def test_paper_claims_refuses_missing_cases():
+    m = _metrics()
+    del m["output"]
+    with pytest.raises(ValueError, match="output"):
+        st.paper_claims(m)
+
+
+def test_plot_case_labels_every_axis():
+    for case in ("unconstrained", "input"):
+        fig = st.case_figure(st.compare_correction(case=case, steps=40, start=20))
+        axes = fig.get_axes()
+        assert len(axes) == 2
+        for ax in axes:
+            assert ax.get_xlabel() and ax.get_ylabel(), (case, ax.get_xlabel(), ax.get_ylabel())
+        assert axes[1].get_ylabel() == ("$y - y_d$" if case == "unconstrained" else "u")
+
+
+def test_runs_are_records_with_their_metrics():
+    run = st.run_example2(steps=40, start=20)
+    assert isinstance(run, st.Example2Run) and run.start == 20
+    assert run.metrics == st.run_metrics(run.result, run.correction, 20)
+    plant = ge_li_lee_plant()
+    assert st.uncorrected_run(plant, "input", 40, 20) is st.uncorrected_run(plant, "input", 40, 20)
+
+
+def test_study_tables_have_a_row_per_result():
+    rows = st.mismatch_study(plants={"printed": {}, "additive": {"blend": 0.0}},
+                             cases=("unconstrained",), steps=60, start=30)
+    assert [(r.plant, r.case) for r in rows] == [("printed", "unconstrained"), ("additive", "unconstrained")]
+    table = st.mismatch_table(rows)
+    assert len(table) == 2 and "RMS with / without" in table.columns
+    np.testing.assert_allclose(table["RMS with / without"], [r.rms_with / r.rms_without for r in rows])
+    hrows = st.horizon_study(Hhs=(1, 2), steps=60, start=30)
+    assert [(r.Hh, r.bias_only) for r in hrows] == [(1, False), (1, True), (2, False), (2, True)]
+    table = st.horizon_table({"printed": hrows})
+    assert len(table) == 4 and st.METRIC_HEADERS["guarded"] in table.columns
+    with pytest.raises(ValueError, match="unknown metric"):
+        st.metrics_table({}, columns=("nope",))
