@@ -444,3 +444,60 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
         X[k + 1] = x
         u_prev = u
     return SimulationResult(np.arange(steps) * ts, X, Xh, Y, U, dU, R, status, ok, S, models)
+
+
+class DivergenceGuard:
+    """Wrap a plant; once ``‖x‖_inf`` (or ``|u|``) exceeds ``limit``, stop moving (hold the state).
+
+    A closed loop that goes unstable would otherwise run into floating-point overflow (and
+    :func:`simulate` would stop at the first non-finite state). ``diverged_at`` is the first
+    step whose input or next state crossed the limit (None if none); a study can then blank
+    every signal after it (NaN, as :func:`nmpc_teach.studies.example1.run_example1` does), so
+    metrics over the run are NaN and a diverged run cannot pass for a tracking one.
+
+    Parameters
+    ----------
+    plant : callable
+        The wrapped plant ``plant(x, u, k) -> x_next`` (a Model or a callable).
+    limit : float
+        The bound on ``‖x‖_inf`` and on ``|u|`` (positive).
+
+    Attributes
+    ----------
+    diverged_at : int or None
+        The step at which the limit was first crossed.
+    """
+
+    def __init__(self, plant, limit=1e3):
+        if not (np.isfinite(limit) and limit > 0):
+            raise ValueError(f"limit must be a positive number, got {limit!r}")
+        self.plant, self.limit, self.diverged_at = plant, float(limit), None
+
+    def __call__(self, x, u, k=None):
+        """One step of the wrapped plant, or ``x`` itself once the limit was crossed.
+
+        Parameters
+        ----------
+        x : array_like (m,)
+            The state ``x(k)``.
+        u : float
+            The input ``u(k)``.
+        k : int, optional
+            The step (recorded in ``diverged_at``).
+
+        Returns
+        -------
+        ndarray (m,)
+            ``plant(x, u, k)``; ``x`` unchanged when ``u`` or that next state is not finite
+            or exceeds ``limit``, and at every step after that.
+        """
+        if self.diverged_at is not None:
+            return np.asarray(x, dtype=float)
+        if not np.isfinite(u) or abs(u) > self.limit:
+            self.diverged_at = k
+            return np.asarray(x, dtype=float)
+        xn = np.asarray(self.plant(x, u, k), dtype=float)
+        if not np.all(np.isfinite(xn)) or np.max(np.abs(xn)) > self.limit:
+            self.diverged_at = k
+            return np.asarray(x, dtype=float)
+        return xn

@@ -112,3 +112,30 @@ def test_fast_mode_reads_the_environment(monkeypatch):
     assert not nt.fast_mode()
     monkeypatch.setenv("NMPC_TEACH_FAST", "1")
     assert nt.fast_mode()
+
+
+# -- DivergenceGuard: a plant wrapper that holds the state once it crosses a limit ------------
+def test_divergence_guard_passes_steps_through_below_the_limit():
+    model = model15()
+    guard = nt.simulation.DivergenceGuard(model, limit=10.0)
+    x = np.array([0.1, 0.2])
+    np.testing.assert_array_equal(guard(x, 0.5, 0), model.step(x, 0.5))
+    assert guard.diverged_at is None
+
+
+def test_divergence_guard_holds_the_state_after_the_limit():
+    guard = nt.simulation.DivergenceGuard(lambda x, u, k: 2.0 * np.asarray(x), limit=10.0)
+    x = np.ones(2)
+    for k in range(6):
+        x = guard(x, 0.0, k)
+    assert guard.diverged_at == 3                   # 16 > 10 would be the 4th step's state
+    np.testing.assert_array_equal(x, np.full(2, 8.0))
+    guard = nt.simulation.DivergenceGuard(lambda x, u, k: x, limit=10.0)
+    np.testing.assert_array_equal(guard(np.ones(2), 11.0, 5), np.ones(2))   # an input beyond it
+    assert guard.diverged_at == 5
+
+
+@pytest.mark.parametrize("limit", [0.0, -1.0, np.inf, np.nan])
+def test_divergence_guard_limit_is_checked(limit):
+    with pytest.raises(ValueError, match="limit"):
+        nt.simulation.DivergenceGuard(lambda x, u, k: x, limit=limit)
