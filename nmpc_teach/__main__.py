@@ -19,7 +19,7 @@ from pathlib import Path
 # (name, dotted path of a function taking out_dir=, fast=, and returning
 #  {"metrics": {...}, "paths": [...]})
 REPRODUCTIONS = [
-    ("example1_fig2_fig3", "nmpc_teach.examples.robot:reproduce_fig2_fig3"),
+    ("example1_fig2_fig3", "nmpc_teach.studies.example1:reproduce_fig2_fig3"),
     ("example2_fig4_fig5", "nmpc_teach.examples.ge_li_lee:reproduce_fig4_fig5"),
 ]
 

@@ -11,11 +11,12 @@ import numpy as np
 import pytest
 
 import nmpc_teach as nt
-from nmpc_teach import qp, systems
+from nmpc_teach import analysis, qp, simulation, systems
 from nmpc_teach.correction import fit_row, fit_rows
 from nmpc_teach.dashboards.correction import CorrectionDashboard
 from nmpc_teach.examples import ge_li_lee as gll
 from nmpc_teach.examples import robot as rb
+from nmpc_teach.studies import example1 as ex1
 from systems_for_tests import model15
 
 M = model15()
@@ -152,9 +153,9 @@ CASES = {
     "robot_reference steps 0": (lambda: rb.robot_reference(0), "steps must be at least 1"),
     "robot_reference extra negative": (lambda: rb.robot_reference(10, extra=-1), "extra"),
     "robot_equilibrium x1 NaN": (lambda: rb.robot_equilibrium(np.nan), "x1 must be finite"),
-    "unconstrained_gain Hp 0": (lambda: rb.unconstrained_gain(rb.linearized_robot(), 0, 2, 1.0, 1.0),
+    "unconstrained_gain Hp 0": (lambda: analysis.unconstrained_gain(rb.linearized_robot(), 0, 2, 1.0, 1.0),
                                 "Hp must be at least 1"),
-    "smallest_stable_horizon Hp_max 0": (lambda: rb.smallest_stable_horizon(Hp_max=0), "Hp_max"),
+    "smallest_stable_horizon Hp_max 0": (lambda: ex1.smallest_stable_horizon(Hp_max=0), "Hp_max"),
     # examples: Example 2
     "GeLiLeePlant sin_factor string": (lambda: gll.ge_li_lee_plant(sin_factor="a"), "sin_factor"),
     "ge_li_lee_settings soft_output string": (lambda: gll.ge_li_lee_settings(soft_output="yes"),
@@ -362,7 +363,7 @@ def test_simulate_names_the_step_at_which_the_plant_diverges():
 def test_example1_guard_records_divergence_instead_of_raising():
     def plant(x, u, k):
         return np.full(4, np.inf) if k >= 3 else np.asarray(x, dtype=float)
-    guard = rb.DivergenceGuard(plant, limit=10.0)
+    guard = simulation.DivergenceGuard(plant, limit=10.0)
     x = np.zeros(4)
     for k in range(6):
         x = guard(x, 0.0, k)

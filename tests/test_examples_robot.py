@@ -1,14 +1,13 @@
-"""Example 1: the flexible-joint robot (14), its reference, and the measured findings."""
+"""Example 1's model: the flexible-joint robot (14), Table I, its plant and reference."""
 
 import numpy as np
 import pytest
 
 import nmpc_teach as nt
-from nmpc_teach.examples import (RobotParameters, closed_loop_spectral_radius, flexible_joint_robot,
-                                 linearized_robot, reproduce_fig2_fig3, robot_constants,
-                                 robot_equilibrium, robot_input_coefficient, robot_plant,
-                                 robot_reference, run_example1, smallest_stable_horizon,
-                                 square_wave, transmission_zeros)
+from nmpc_teach.analysis import transmission_zeros
+from nmpc_teach.examples import (RobotParameters, flexible_joint_robot, linearized_robot,
+                                 robot_constants, robot_equilibrium, robot_input_coefficient,
+                                 robot_plant, robot_reference, robot_settings, square_wave)
 
 TS = 0.01
 
@@ -120,49 +119,16 @@ def test_continuous_plant_close_to_euler_for_one_step():
     assert 3.0 < d[0] / d[1] < 5.0              # the one-step error is O(ts^2)
 
 
-def test_paper_settings_do_not_track_and_why():
-    # at R = 100 the loop barely moves: Q a^2 / R with a = 3.2e-6 is ~1e-13
-    res = run_example1(800)
-    assert res.diverged_at is None
-    assert np.abs(res.u).max() < 0.05
-    assert res.rms_error(300) > 0.5
-    assert closed_loop_spectral_radius(3, 2, 1000.0, 100.0) > 0.9999
-    # no R rescues Hp = 3: it is either too slow or, small R, unstable (zero cancellation)
-    radii = [closed_loop_spectral_radius(3, 2, 1000.0, R) for R in np.logspace(-6, 3, 19)]
-    assert min(radii) > 0.985
-    assert closed_loop_spectral_radius(3, 2, 1000.0, 1e-4) > 1.1
-
-
-def test_found_horizon_tracks():
-    Hp, radii = smallest_stable_horizon(R=100.0)
-    assert Hp == 16 and radii[15] > 1.0
-    res = run_example1(1200, settings=nt.MPCSettings(Hp=Hp, Hu=2, Q=1000.0, R=100.0))
-    assert res.diverged_at is None
-    assert res.rms_error(3) < 5e-3 and res.max_error(3) < 2e-2
-
-
-def test_unstable_setting_is_flagged_as_diverged():
-    res = run_example1(400, settings=nt.MPCSettings(Hp=3, Hu=2, Q=1000.0, R=1e-3), observer=False)
-    assert res.diverged_at is not None
-    assert np.isnan(res.rms_error())
-
-
-def test_reproduce_writes_figures_and_returns_numbers(tmp_path):
-    out = reproduce_fig2_fig3(out_dir=tmp_path, fast=True, verbose=False)
-    assert len(out["paths"]) == 2
-    for p in out["paths"]:
-        with open(p, "rb") as fh:
-            assert fh.read(8) == b"\x89PNG\r\n\x1a\n"
-    m = out["metrics"]
-    assert all(isinstance(v, float) for v in m.values())
-    assert m["steps"] == 1000 and m["found_Hp"] == 16
-    assert m["found_rms_error"] < m["rms_error"] / 100
-
-
 def test_bad_arguments():
     with pytest.raises(ValueError):
         flexible_joint_robot(ts=0.0)
     with pytest.raises(ValueError):
         RobotParameters(k=-1.0)
-    with pytest.raises(ValueError):
-        run_example1(10, plant="ode")
+
+
+def test_paper_settings_are_printed_ones():
+    s = robot_settings()
+    assert (s.Hp, s.Hu) == (3, 2)
+    np.testing.assert_array_equal(s.Qm, 1000.0 * np.eye(3))
+    np.testing.assert_array_equal(s.Rm, 100.0 * np.eye(2))
+    assert s.u_min is None and s.u_max is None and not s.has_output_bounds

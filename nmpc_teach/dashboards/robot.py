@@ -8,10 +8,9 @@ tracking numbers and the linearised loop's spectral radius.
 from __future__ import annotations
 
 import ipywidgets as widgets
-import numpy as np
 
-from ..examples.robot import (closed_loop_spectral_radius, example1_metrics, robot_settings,
-                              run_example1)
+from ..examples.robot import robot_settings
+from ..studies.example1 import example1_metrics, run_example1, worst_spectral_radius
 from . import Dashboard, int_slider, slider
 
 __all__ = ["RobotDashboard"]
@@ -43,10 +42,11 @@ class RobotDashboard(Dashboard):
     def draw(self, Hp, Hu, log_Q, log_R, observer):
         Hp, Hu = int(Hp), min(int(Hu), int(Hp))
         Q, R = 10.0 ** log_Q, 10.0 ** log_R
-        res = run_example1(self.steps, settings=robot_settings(Hp=Hp, Hu=Hu, Q=Q, R=R),
+        run = run_example1(self.steps, settings=robot_settings(Hp=Hp, Hu=Hu, Q=Q, R=R),
                            observer=bool(observer), progress=self.progress)
-        m = example1_metrics(res)
-        rho = max(closed_loop_spectral_radius(Hp, Hu, Q, R, a) for a in (0.0, 1.25))
+        m = example1_metrics(run)
+        rho = worst_spectral_radius(Hp, Hu, Q, R)
+        res = run.result
         a, b = self.axes
         a.plot(res.t, res.r, "k--", lw=1, label="r")
         a.plot(res.t, res.y, lw=1.2, label="y")
@@ -57,7 +57,7 @@ class RobotDashboard(Dashboard):
         b.plot(res.t, res.u, lw=1)
         b.set_ylabel("u [N m]")
         b.set_xlabel("t [s]")
-        div = "" if res.diverged_at is None else f" DIVERGED at step {res.diverged_at};"
+        div = "" if run.diverged_at is None else f" DIVERGED at step {run.diverged_at};"
         return (f"{div} RMS error {m['rms_error']:.3g}, max error {m['max_error']:.3g}, "
                 f"u in [{m['u_min']:.3g}, {m['u_max']:.3g}], max |Δu| {m['du_max_abs']:.3g}; "
                 f"linearised loop's spectral radius {rho:.5f}")
