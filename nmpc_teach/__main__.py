@@ -22,7 +22,7 @@ from .studies.example2 import claims_table, paper_claims
 # (name, dotted path of a function taking out_dir=, fast=, and returning
 #  {"metrics": {...}, "paths": [...]})
 REPRODUCTIONS = [
-    ("example1_fig2_fig3", "nmpc_teach.examples.robot:reproduce_fig2_fig3"),
+    ("example1_fig2_fig3", "nmpc_teach.studies.example1:reproduce_fig2_fig3"),
     ("example2_fig4_fig5", "nmpc_teach.studies.example2:reproduce_fig4_fig5"),
 ]
 
