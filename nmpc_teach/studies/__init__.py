@@ -1,6 +1,30 @@
 """The experiments the notebooks and the figures command run, one module per subject.
 
 Each study calls the paper's blocks (:mod:`nmpc_teach`) on the examples
-(:mod:`nmpc_teach.examples`) and returns its results as dataclasses, tables and figures.
-Studies import blocks and examples, never dashboards.
+(:mod:`nmpc_teach.examples`) and returns its results as dataclasses, ``pandas`` tables
+(:mod:`._tables`) and figures (:mod:`._figures`, the package's one renderer). Studies
+import blocks and examples, never dashboards.
+
+* :mod:`.predictor`: notebook 01, where the prediction (5) is exact (eq. 1 terms, accuracy tables);
+* :mod:`.qp_plane`: notebook 02, the QP (7)-(11) in the ΔU plane, infeasibility, soft outputs;
+* :mod:`.observer`: notebook 03, the Newton observer (12)-(13) on a small system and the robot;
+* :mod:`.correction`: notebook 04, Section IV's correction recovering known Δf, Δg;
+* :mod:`.example1`: notebook 05, Example 1 (Fig. 2-3), why the printed settings do not track;
+* :mod:`.example2`: notebook 06, Example 2 (Fig. 4-5), the paper's claims checked;
+* :mod:`.linear_comparison`: notebook 07, python-control's linear MPC against the NMPC;
+* :mod:`.full_comparison`: notebook 08, the exact NMPC, the iterated QP and do-mpc against the one QP.
 """
+
+import importlib
+
+_STUDIES = ("predictor", "qp_plane", "observer", "correction", "example1", "example2",
+            "linear_comparison", "full_comparison")
+
+__all__ = list(_STUDIES)
+
+
+def __getattr__(name):
+    """Each study imported on first use (PEP 562)."""
+    if name in _STUDIES:
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module 'nmpc_teach.studies' has no attribute {name!r}")
