@@ -28,14 +28,37 @@ from .models import CorrectedModel, Model
 from .predictor import input_map
 from .settings import MPCSettings
 
-__all__ = ["FullNMPC", "IPOPT_SUCCESS"]
+__all__ = ["FullNMPC", "IPOPT_SUCCESS", "symbolic_step"]
 
 IPOPT_SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 """IPOPT's return statuses that count as solved (``"optimal"`` in the StepResult)."""
 
 
-def _symbolic_step(model, x, u, df, dg):
-    """One model step on CasADi symbols, with Section IV's offsets ``Δf``, ``Δg``."""
+def symbolic_step(model, x, u, df, dg):
+    """One model step on CasADi symbols, with Section IV's offsets ``Δf``, ``Δg``.
+
+    Parameters
+    ----------
+    model : Model
+        The model (see :meth:`~nmpc_teach.Model.symbolic_coefficients`).
+    x : casadi.SX (m, 1)
+        The state.
+    u : casadi.SX (1, 1)
+        The input.
+    df, dg : casadi.SX (m, 1) or array_like (m,)
+        Assumption 1's offsets: ``Δf_i`` on the free term, ``Δg_i`` on the channel
+        coefficient of row ``i`` (zeros for the nominal model).
+
+    Returns
+    -------
+    casadi.SX (m, 1)
+        ``x(k+1)``.
+
+    Raises
+    ------
+    ValueError
+        If the model's functions do not accept symbols.
+    """
     m = model.m
     xs = np.array([x[i] for i in range(m)], dtype=object)
     try:
@@ -62,7 +85,7 @@ def _check_symbolic_step(model, seed=0, samples=3):
     m = model.m
     x, u = ca.SX.sym("x", m), ca.SX.sym("u")
     zero = np.zeros(m)
-    step = ca.Function("step", [x, u], [_symbolic_step(model, x, u, zero, zero)])
+    step = ca.Function("step", [x, u], [symbolic_step(model, x, u, zero, zero)])
     rng = np.random.default_rng(seed)
     for _ in range(samples):
         xv, uv = rng.uniform(-1.0, 1.0, m), float(rng.uniform(-1.0, 1.0))
@@ -153,7 +176,7 @@ class FullNMPC(RecedingHorizonController):
         x, ys = x0, []
         C = self.model.C
         for j in range(Hp):
-            x = _symbolic_step(self.model, x, U[j], df, dg)
+            x = symbolic_step(self.model, x, U[j], df, dg)
             ys.append(sum(C[i] * x[i] for i in range(m) if C[i]))
         Y = ca.vertcat(*ys)
         e = Y - ref
