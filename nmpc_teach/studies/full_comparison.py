@@ -1,0 +1,442 @@
+"""Notebook 08: the paper's one QP against the exact NMPC it approximates.
+
+Four ways to choose ``u(k)`` on the same model, settings and plant:
+
+* the paper's QP (:class:`~nmpc_teach.NMPC`): one QP on the frozen-coefficient prediction;
+* the iterated QP (``NMPC(..., iterations=n)``, ``method="linearized"``): the prediction
+  re-evaluated along the last plan, a Gauss–Newton SQP converging to the exact NMPC;
+* the exact NMPC (:class:`~nmpc_teach.full_nmpc.FullNMPC`): the nonlinear program, IPOPT;
+* do-mpc's ``MPC`` (:class:`DoMPC`), the package a user would install for NMPC, set up as
+  its documentation does: a discrete model, ``set_objective`` on the output error,
+  ``set_rterm`` on the input change, bounds, and the reference as a time-varying parameter.
+
+What do-mpc's formulation cannot express of the paper's problem (each measured in
+notebook 08): no control horizon — every input of the horizon is free, with the move
+penalty on every stage (the paper: ``Hu`` moves, the input held after them); no bound on
+``Δu``; output constraints (``set_nl_cons``) act on the states ``x(k) … x(k+Hp−1)``, the
+current one included, instead of on ``y(k+1) … y(k+Hp)``.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pandas as pd
+
+from .._checks import as_int, as_real
+from ..controller import NMPC, RecedingHorizonController, Solution
+from ..correction import PastInformationCorrection
+from ..full_nmpc import FullNMPC, symbolic_step
+from ..models import CorrectedModel, Model
+from ..predictor import simulate_inputs
+from ..settings import MPCSettings
+from ..examples import (GE_LI_LEE_X0, flexible_joint_robot, ge_li_lee_model, ge_li_lee_plant,
+                        ge_li_lee_reference, ge_li_lee_settings, robot_equilibrium, robot_reference,
+                        robot_settings)
+from ._figures import new_figure
+from .linear_comparison import compare_controllers
+
+with warnings.catch_warnings():          # do-mpc announces its optional features on import
+    warnings.simplefilter("ignore")
+    import do_mpc
+
+__all__ = ["PAPER", "FULL", "DO_MPC", "iterated", "DoMPC", "controllers", "example1_comparison",
+           "example2_comparison", "table", "speed_table", "comparison_figure"]
+
+PAPER = "paper's QP"
+FULL = "exact NMPC (IPOPT)"
+DO_MPC = "do-mpc"
+
+
+def iterated(n):
+    """The name of the iterated QP with ``n`` QPs per step.
+
+    Parameters
+    ----------
+    n : int
+        Iterations.
+
+    Returns
+    -------
+    str
+    """
+    return f"iterated QP ×{n}"
+
+
+def _scalar_weight(W, name):
+    d = np.diag(W)
+    if not (np.allclose(W, np.diag(d)) and np.allclose(d, d[0])):
+        raise ValueError(f"do-mpc's objective here takes {name} = c·I (one weight on every stage), "
+                         f"got {W!r}")
+    return float(d[0])
+
+
+class DoMPC(RecedingHorizonController):
+    """do-mpc's ``MPC`` on one of our models, behind the receding-horizon contract.
+
+    The do-mpc problem has ``n_horizon = Hp`` free inputs with the move penalty
+    ``R (u_j − u_{j−1})²`` on every stage (``set_rterm``), the cost
+    ``Q (y_j − r_j)²`` on the outputs (``lterm`` on stages 1 … Hp−1 and ``mterm`` on
+    stage Hp; stage 0's term is a constant), the input bounds as ``bounds``, and the
+    output bounds as ``set_nl_cons`` (on stages 0 … Hp−1, do-mpc's convention). The
+    reference and Section IV's offsets ``Δf``, ``Δg`` are time-varying parameters, so the
+    corrected model works too.
+
+    Parameters
+    ----------
+    model : Model
+        The prediction model (its step is written on do-mpc's CasADi symbols with
+        :func:`nmpc_teach.full_nmpc.symbolic_step`).
+    settings : MPCSettings
+        ``Hp``, ``Q = c·I``, ``R = c·I``, ``u_min``, ``u_max``, ``y_min``, ``y_max``;
+        ``Hu`` is not used (do-mpc has no control horizon: the controller's ``Hu`` is
+        ``Hp``).
+    tol : float
+        IPOPT's tolerance.
+
+    Raises
+    ------
+    ValueError
+        For what do-mpc cannot express here: bounds on ``Δu``, soft outputs, ``Q`` or ``R``
+        not a multiple of the identity.
+    """
+
+    label = "do-mpc MPC"
+
+    def __init__(self, model: Model, settings: MPCSettings, tol=1e-10):
+        if not isinstance(settings, MPCSettings):
+            raise ValueError(f"settings must be an MPCSettings, got {type(settings).__name__}")
+        if settings.du_min is not None or settings.du_max is not None:
+            raise ValueError("do-mpc's MPC has no bound on the input change Δu "
+                             f"(du_min={settings.du_min}, du_max={settings.du_max} given)")
+        if settings.soft_output:
+            raise ValueError("DoMPC supports hard output bounds only (soft_output=True given)")
+        super().__init__(model, settings.replace(Hu=settings.Hp))
+        self.tol = as_real(tol, "tol", positive=True)
+        self.statuses = []
+        self._offsets = (np.zeros(model.m), np.zeros(model.m))
+        self._ref = np.zeros(settings.Hp)
+        self.mpc = self._build()
+
+    def _build(self):
+        s, mdl, m = self.settings, self.model, self.model.m
+        q, r = _scalar_weight(s.Qm, "Q"), _scalar_weight(s.Rm, "R")
+        dm = do_mpc.model.Model("discrete", "SX")
+        x = dm.set_variable("_x", "x", shape=(m, 1))
+        u = dm.set_variable("_u", "u")
+        ref = dm.set_variable("_tvp", "r")
+        df = dm.set_variable("_tvp", "df", shape=(m, 1))
+        dg = dm.set_variable("_tvp", "dg", shape=(m, 1))
+        dm.set_rhs("x", symbolic_step(mdl, x, u, df, dg))
+        y = sum(float(c) * x[i] for i, c in enumerate(mdl.C) if c)
+        dm.set_expression("y", y)
+        dm.setup()
+        mpc = do_mpc.controller.MPC(dm)
+        mpc.settings.n_horizon = s.Hp
+        mpc.settings.t_step = 1.0
+        mpc.settings.store_full_solution = False
+        mpc.settings.nlpsol_opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+                                    "ipopt.tol": self.tol}
+        cost = q * (y - ref) ** 2
+        mpc.set_objective(lterm=cost, mterm=cost)
+        mpc.set_rterm(u=r)
+        if s.u_min is not None:
+            mpc.bounds["lower", "_u", "u"] = s.u_min
+        if s.u_max is not None:
+            mpc.bounds["upper", "_u", "u"] = s.u_max
+        if s.y_max is not None:
+            mpc.set_nl_cons("y_max", y, ub=s.y_max)
+        if s.y_min is not None:
+            mpc.set_nl_cons("y_min", -y, ub=-s.y_min)
+        tvp = mpc.get_tvp_template()
+
+        def tvp_fun(t_now):
+            tvp["_tvp", 0, "r"] = self._ref[0]          # stage 0: a constant term
+            for i in range(1, s.Hp + 1):
+                tvp["_tvp", i, "r"] = self._ref[i - 1]  # stage i: r(k+i)
+            for i in range(s.Hp + 1):
+                tvp["_tvp", i, "df"] = self._offsets[0]
+                tvp["_tvp", i, "dg"] = self._offsets[1]
+            return tvp
+
+        mpc.set_tvp_fun(tvp_fun)
+        mpc.setup()
+        mpc.x0 = np.zeros(m)
+        mpc.set_initial_guess()
+        return mpc
+
+    def step_model(self, model):
+        """``self.model``, or Section IV's correction of it (its offsets become parameters).
+
+        Parameters
+        ----------
+        model : Model or None
+            None, ``self.model`` or ``self.model.corrected(Δf, Δg)``.
+
+        Returns
+        -------
+        Model
+
+        Raises
+        ------
+        ValueError
+            For any other model.
+        """
+        if model is None or model is self.model:
+            return self.model
+        if isinstance(model, CorrectedModel) and model.base is self.model:
+            return model
+        raise ValueError(f"DoMPC predicts with its own model or Section IV's correction of it; "
+                         f"got {model!r}")
+
+    def optimize(self, x, u_prev, reference, model):
+        """One ``make_step`` of do-mpc from ``x`` with ``u(k−1)`` as its previous input.
+
+        Parameters
+        ----------
+        x : ndarray (m,)
+            The checked state ``x(k)``.
+        u_prev : float
+            ``u(k−1)``.
+        reference : ndarray (Hp,)
+            The checked ``r(k+1) … r(k+Hp)``.
+        model : Model
+            ``self.model`` or its corrected version.
+
+        Returns
+        -------
+        nmpc_teach.controller.Solution
+            The moves ``Δu`` of do-mpc's whole input trajectory (``Hp`` of them).
+        """
+        s, mpc = self.settings, self.mpc
+        zero = np.zeros(self.model.m)
+        self._offsets = ((model.delta_f, model.delta_g) if isinstance(model, CorrectedModel)
+                         else (zero, zero))
+        self._ref = reference
+        mpc.u0 = np.array([[u_prev]])
+        mpc.make_step(x.reshape(-1, 1))
+        stats = mpc.solver_stats
+        status = str(stats.get("return_status", "unknown"))
+        self.statuses.append(status)
+        U = np.array([float(mpc.opt_x_num["_u", j, 0]) for j in range(s.Hp)])
+        dU = np.diff(np.r_[u_prev, U])
+        if not stats.get("success", False) or not np.all(np.isfinite(dU)):
+            mpc.x0, mpc.u0 = x, np.array([[u_prev]])
+            mpc.set_initial_guess()                     # do not warm-start from a failed solve
+            y0 = simulate_inputs(model, x, u_prev, np.zeros(s.Hu), s.Hp) @ model.C
+            return Solution(None, status, y0)
+        y_pred = np.array([float(model.C @ np.asarray(mpc.opt_x_num["_x", j, 0, -1]).reshape(-1))
+                           for j in range(1, s.Hp + 1)])
+        e = y_pred - reference
+        cost = float(e @ s.Qm @ e + dU @ s.Rm @ dU)
+        return Solution(dU, "optimal", y_pred, cost)
+
+
+def controllers(model, settings, iterations=(2, 3, 5), full=True, do_mpc_too=True):
+    """The controllers of notebook 08 on one model and settings, by name.
+
+    Parameters
+    ----------
+    model : Model
+        The prediction model.
+    settings : MPCSettings
+        The paper's settings (the iterated QP uses them with ``method="linearized"``).
+    iterations : sequence of int
+        The iterated QP's QPs per step, one controller each.
+    full : bool
+        Include the exact NMPC (IPOPT).
+    do_mpc_too : bool
+        Include do-mpc (only where the settings have no ``Δu`` bound).
+
+    Returns
+    -------
+    dict of str to controller
+    """
+    out = {PAPER: NMPC(model, settings)}
+    for n in iterations:
+        out[iterated(n)] = NMPC(model, settings.replace(method="linearized"), iterations=as_int(
+            n, "iterations", minimum=1))
+    if full:
+        out[FULL] = FullNMPC(model, settings)
+    if do_mpc_too:
+        out[DO_MPC] = DoMPC(model, settings)
+    return out
+
+
+def example1_comparison(steps, amplitude=16.0, theta0=0.0, Hp=20, Hu=2, Q=1000.0, R=100.0,
+                        iterations=(2, 3, 5), full=True, do_mpc_too=True):
+    """Example 1 at large angles: every controller on the robot (14), full-state feedback.
+
+    The robot starts at rest at ``theta0`` and tracks ``theta0`` plus the paper's filtered
+    square wave of ``amplitude`` (plateaus at ``theta0 ± amplitude/8``). ``Hp = 20``: long
+    enough to track (the printed ``Hp = 3`` does not, notebook 05) and long enough that
+    ``sin x1`` changes along the horizon when the link swings.
+
+    Parameters
+    ----------
+    steps : int
+        Length of each run (``ts = 0.01``).
+    amplitude : float
+        The square wave's amplitude, rad.
+    theta0 : float
+        The rest angle, rad.
+    Hp, Hu : int
+        Horizons.
+    Q, R : float
+        The weights of eq. (7).
+    iterations : sequence of int
+        The iterated QPs.
+    full, do_mpc_too : bool
+        Include the exact NMPC / do-mpc.
+
+    Returns
+    -------
+    nmpc_teach.studies.linear_comparison.Comparison
+    """
+    model = flexible_joint_robot(0.01)
+    settings = robot_settings(Hp=Hp, Hu=Hu, Q=Q, R=R)
+    x0, u0 = robot_equilibrium(theta0)
+    ref = float(theta0) + robot_reference(steps, 0.01, amplitude=amplitude, extra=Hp + 1)
+    return compare_controllers(model, controllers(model, settings, iterations, full, do_mpc_too),
+                               ref, steps, x0, u0)
+
+
+def example2_comparison(steps, plant="printed", correct=False, case="input", start=None, Hp=3,
+                        iterations=(2, 3, 5), full=True, do_mpc_too=True):
+    """Example 2: every controller on the nominal or the printed plant, with or without
+    Section IV's correction.
+
+    Parameters
+    ----------
+    steps : int
+        Length of each run.
+    plant : {"nominal", "printed"}
+        The model (15) itself, or the paper's "actual plant"
+        (:func:`~nmpc_teach.examples.ge_li_lee_plant`).
+    correct : bool
+        Section IV's correction (``Hh = 1``) from step ``start``.
+    case : {"unconstrained", "output", "input"}
+        Fig. 4, 5a or 5b's bounds (:func:`~nmpc_teach.examples.ge_li_lee_settings`).
+    start : int, optional
+        The correction's first step and the first step of the error window (default
+        ``steps // 3``).
+    Hp : int
+        Prediction horizon (the paper: 3).
+    iterations : sequence of int
+        The iterated QPs.
+    full, do_mpc_too : bool
+        Include the exact NMPC / do-mpc.
+
+    Returns
+    -------
+    nmpc_teach.studies.linear_comparison.Comparison
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``plant``, or ``start`` outside ``0 … steps−1``.
+    """
+    if plant not in ("nominal", "printed"):
+        raise ValueError(f"plant must be 'nominal' or 'printed', got {plant!r}")
+    steps = as_int(steps, "steps", minimum=2)
+    start = steps // 3 if start is None else as_int(start, "start", minimum=0, maximum=steps - 1)
+    model = ge_li_lee_model()
+    settings = ge_li_lee_settings(case).replace(Hp=Hp)
+    actual = model if plant == "nominal" else ge_li_lee_plant()
+    corr = PastInformationCorrection(model, Hh=1, start=start) if correct else None
+    return compare_controllers(actual, controllers(model, settings, iterations, full, do_mpc_too),
+                               ge_li_lee_reference, steps, GE_LI_LEE_X0,
+                               y_min=settings.y_min, y_max=settings.y_max,
+                               u_min=settings.u_min, u_max=settings.u_max, start=start,
+                               correction=corr)
+
+
+def table(comparisons):
+    """Notebook 08's table: one row per example and controller, time relative to the QP.
+
+    Parameters
+    ----------
+    comparisons : dict of str to Comparison
+        Example name -> a comparison that includes :data:`PAPER`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``example``, ``controller``, RMS and largest ``|y − r|`` (after the
+        comparison's start), largest output- and input-bound violations, failed steps,
+        time per step in ms and that time over the paper's QP's.
+    """
+    rows = []
+    for example, cmp in comparisons.items():
+        base = cmp.row(PAPER).ms_per_step
+        for r in cmp.rows:
+            rows.append({"example": example, "controller": r.name,
+                         "RMS error |y − r|": r.rms_error, "max error |y − r|": r.max_error,
+                         "largest y-bound violation": r.y_violation,
+                         "largest u-bound violation": r.u_violation,
+                         "failed steps": r.steps_not_ok, "time per step [ms]": r.ms_per_step,
+                         "time / paper's QP [×]": r.ms_per_step / base})
+    return pd.DataFrame(rows)
+
+
+def speed_table(comparisons):
+    """How many times faster the paper's QP is than each other controller, per example.
+
+    Parameters
+    ----------
+    comparisons : dict of str to Comparison
+        As :func:`table`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by controller, one column per example.
+    """
+    return pd.DataFrame({example: {r.name: r.ms_per_step / cmp.row(PAPER).ms_per_step
+                                   for r in cmp.rows if r.name != PAPER}
+                         for example, cmp in comparisons.items()})
+
+
+_STYLES = {PAPER: ("C0", "-"), FULL: ("k", "--"), DO_MPC: ("C3", ":")}
+
+
+def comparison_figure(runs, title, bounds=None, figsize=(9, 5.5), unit=""):
+    """Output (top) and input (bottom) of each controller of one comparison.
+
+    Parameters
+    ----------
+    runs : dict of str to SimulationResult
+        The ``runs`` of a comparison.
+    title : str
+        The figure's title.
+    bounds : tuple of float, optional
+        Output bounds to draw.
+    figsize : tuple of float
+        Width and height in inches.
+    unit : str
+        The unit of ``y`` for the axis label (e.g. ``"rad"``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, (top, bottom) = new_figure(figsize, nrows=2, sharex=True)
+    first = next(iter(runs.values()))
+    top.plot(first.r, color="0.6", lw=2.5, label="reference r")
+    for i, (name, res) in enumerate(runs.items()):
+        colour, ls = _STYLES.get(name, (f"C{i % 10}", "-."))
+        top.plot(res.y, color=colour, ls=ls, lw=1.2, label=name)
+        bottom.step(np.arange(res.u.size), res.u, color=colour, ls=ls, lw=1.2, where="post",
+                    label=name)
+    for b in bounds or ():
+        top.axhline(b, color="C2", lw=0.9, ls="--", label="output bound")
+    suffix = f" [{unit}]" if unit else ""
+    top.set_ylabel(f"output y{suffix}")
+    bottom.set_ylabel("input u")
+    bottom.set_xlabel("step k")
+    top.set_title(title)
+    handles, labels = top.get_legend_handles_labels()
+    seen = dict(zip(labels, handles))
+    fig.legend(seen.values(), seen.keys(), loc="outside right upper", fontsize=8)
+    return fig
