@@ -11,7 +11,9 @@ import numpy as np
 import pytest
 
 import nmpc_teach as nt
-from nmpc_teach import qp, systems
+from nmpc_teach import qp
+from nmpc_teach.examples import systems
+from nmpc_teach.studies import predictor as predictor_study
 from nmpc_teach.correction import fit_row, fit_rows
 from nmpc_teach.dashboards.correction import CorrectionDashboard
 from nmpc_teach.examples import ge_li_lee as gll
@@ -167,9 +169,9 @@ CASES = {
     "x1_escape_drive blend NaN": (lambda: gll.x1_escape_drive(blend=np.nan), "blend must be finite"),
     # systems and qp
     "double_integrator ts string": (lambda: systems.double_integrator(ts="a"), "ts must be"),
-    "exact_horizon NaN counted as exact": (lambda: systems.exact_horizon([0.0, np.nan]), "errors must not"),
-    "exact_horizon tol negative": (lambda: systems.exact_horizon([0.0], tol=-1.0), "tol"),
-    "check_exact_horizon answer string": (lambda: systems.check_exact_horizon(M, "a"), "answer"),
+    "exact_horizon NaN counted as exact": (lambda: predictor_study.exact_horizon([0.0, np.nan]), "errors must not"),
+    "exact_horizon tol negative": (lambda: predictor_study.exact_horizon([0.0], tol=-1.0), "tol"),
+    "check_exact_horizon answer string": (lambda: predictor_study.check_exact_horizon(M, "a"), "answer"),
     "qp_matrices u_prev NaN": (lambda: qp.qp_matrices(S, _pred(), np.nan, np.zeros(3)), "u_prev must be finite"),
     "qp_matrices reference too long": (lambda: qp.qp_matrices(S, _pred(), 0.0, np.zeros(5)),
                                        "reference must hold Hp=3"),

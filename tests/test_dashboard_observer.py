@@ -1,7 +1,7 @@
 """The observer dashboard of notebook 03: every callback at the ends of every control's range."""
 
 from nmpc_teach.dashboards import control_extremes
-from nmpc_teach.dashboards.observer import ObserverDashboard, observer_study
+from nmpc_teach.dashboards.observer import ObserverDashboard
 
 
 def test_every_callback_at_the_extremes():
@@ -20,9 +20,3 @@ def test_default_callback_runs_the_short_window_only():
     dash.update()
     assert dash.axes[0].lines[0].get_xdata().size == dash.steps
 
-
-def test_observer_study_reports_paper_setting_on_robot():
-    out = observer_study("robot", iterations=2, steps=100)
-    assert out["max_error"].max() < 1e-8 and out["condition"] > 1e5
-    noisy = observer_study("robot", iterations=2, noise=1e-6, steps=100)
-    assert noisy["max_error"][3] > 1e3 * noisy["max_error"][0]

@@ -188,7 +188,7 @@ def test_collection_covers_the_api():
                  "nmpc_teach.settings.MPCSettings", "nmpc_teach.qp.qp_matrices",
                  "nmpc_teach.examples.ge_li_lee.GeLiLeePlant.__call__",
                  "nmpc_teach.dashboards.Dashboard.update", "nmpc_teach.controller.NMPC",
-                 "nmpc_teach.__main__.main", "nmpc_teach.systems.eq1_terms",
+                 "nmpc_teach.__main__.main", "nmpc_teach.studies.predictor.eq1_terms",
                  "nmpc_teach.examples.robot.DivergenceGuard.__call__",
                  "nmpc_teach.dashboards.robot.RobotDashboard.draw",
                  "nmpc_teach.fastqp.FastQPData.z_upper", "nmpc_teach.models.Model.jacobian"):

@@ -5,7 +5,8 @@ import pytest
 
 import nmpc_teach as nt
 from nmpc_teach.examples import flexible_joint_robot
-from nmpc_teach.dashboards.observer import open_loop_run, small_strict_feedback
+from nmpc_teach.examples.systems import small_strict_feedback
+from nmpc_teach.studies.observer import open_loop_run
 from nmpc_teach.observer import ObserverRecord, observability_jacobian, run_observer
 
 

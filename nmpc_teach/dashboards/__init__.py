@@ -8,28 +8,29 @@ the slider callback; it is a plain method so that tests can call it at the ends 
 control's range (:func:`control_extremes`) — an exception inside a widget callback
 would not fail a notebook run.
 
-The figure is rendered to PNG into an ``ipywidgets.Image``, so the plot that changes is
-an ordinary widget value (a browser test can watch it) and no matplotlib backend is
-needed.
+The figure is created by :func:`nmpc_teach.studies._figures.new_figure` and rendered by
+:func:`nmpc_teach.studies._figures.png` into an ``ipywidgets.Image``, so the plot that
+changes is an ordinary widget value (a browser test can watch it) and no matplotlib
+backend is needed.
 """
 
 from __future__ import annotations
 
 import html
-import io
 import math
 import numbers
 import re
 
 import ipywidgets as widgets
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
-__all__ = ["Dashboard", "control_extremes", "check_control_value", "slider", "int_slider", "plain_text"]
+from ..studies import _figures
+
+__all__ = ["Dashboard", "control_extremes", "check_control_value", "slider", "int_slider", "plain_text",
+           "fixed_layout"]
 
 
-def slider(value, min, max, step, description, readout_format=".3g"):
+def slider(value, min, max, step, description, readout_format=".3g", width=None):
     """A FloatSlider with ``continuous_update=False`` (simulations run on release).
 
     Parameters
@@ -44,14 +45,18 @@ def slider(value, min, max, step, description, readout_format=".3g"):
         The label shown next to the slider.
     readout_format : str
         The format of the shown value.
+    width : str, optional
+        The whole widget's CSS width (e.g. ``"420px"``), for a long description that would
+        squeeze the slider's track; default: ipywidgets' width.
 
     Returns
     -------
     ipywidgets.FloatSlider
     """
+    layout = {} if width is None else {"layout": widgets.Layout(width=width)}
     return widgets.FloatSlider(value=value, min=min, max=max, step=step, description=description,
                                continuous_update=False, readout_format=readout_format,
-                               style={"description_width": "initial"})
+                               style={"description_width": "initial"}, **layout)
 
 
 def int_slider(value, min, max, description, step=1):
@@ -106,9 +111,7 @@ class Dashboard:
 
     def __init__(self, controls, nrows=1, ncols=1, figsize=(9, 4), dpi=90, **subplot_kw):
         self.controls = dict(controls)
-        self.fig = Figure(figsize=figsize, layout="constrained")
-        FigureCanvasAgg(self.fig)
-        self.axes = self.fig.subplots(nrows, ncols, squeeze=False, **subplot_kw).ravel()
+        self.fig, self.axes = _figures.new_figure(figsize, nrows, ncols, **subplot_kw)
         self.dpi = dpi
         self.image = widgets.Image(format="png")
         self.text = widgets.HTML()
@@ -176,9 +179,7 @@ class Dashboard:
         for ax in self.axes:
             ax.clear()
         self.summary = self.draw(**vals) or ""
-        buf = io.BytesIO()
-        self.fig.savefig(buf, format="png", dpi=self.dpi)
-        self.image.value = buf.getvalue()
+        self.image.value = _figures.png(self.fig, self.dpi)
         self.text.value = self.summary
         return plain_text(self.summary)
 
@@ -252,6 +253,28 @@ class Dashboard:
     def _ipython_display_(self):
         from IPython.display import display
         display(self.widget())
+
+
+def fixed_layout(fig, axes, **pars):
+    """Replace the figure's constrained layout by fixed subplot parameters.
+
+    The constrained-layout pass roughly doubles the time of each redraw; a dashboard's
+    axes do not change, so fixed margins are enough.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The dashboard's figure.
+    axes : sequence of matplotlib Axes
+        Its axes, placed again on the fixed grid.
+    **pars
+        ``left``, ``right``, ``bottom``, ``top``, ``wspace``, ``hspace`` as in
+        ``Figure.subplots_adjust``.
+    """
+    fig.set_layout_engine("none")
+    fig.subplotpars.update(**pars)
+    for ax in axes:
+        ax.set_position(ax.get_subplotspec().get_position(fig))
 
 
 def plain_text(markup):

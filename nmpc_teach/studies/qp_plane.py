@@ -1,0 +1,376 @@
+"""Notebook 02's experiments: the QP (7) subject to (11), solved every way the notebook
+compares, and its receding-horizon run.
+
+:func:`plane_solution` builds everything the ΔU-plane picture needs from the package — the
+prediction (5)-(6), the explicit matrices of (7) and (11)
+(:func:`~nmpc_teach.qp.qp_matrices`), the unconstrained optimum, the constrained optimum
+of :class:`~nmpc_teach.NMPC` (cvxpy) and an independent solution of the same explicit
+QP (:func:`~nmpc_teach.qp.solve_qp_enumeration` for the hard QP,
+:func:`~nmpc_teach.fastqp.solve_daqp` for the soft one). :func:`feasible_polygon` is the
+set ``A ΔU ≤ b`` in the plane, :func:`constraint_labels` names each row of (11) and
+:func:`constraint_table` lists them. :func:`plot_closed_loop` draws a receding-horizon run
+of :func:`~nmpc_teach.simulate` with its bounds, :func:`closed_loop_table` measures runs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from .._checks import as_scalar, as_state
+from ..controller import BACKENDS, NMPC, StepResult
+from ..fastqp import solve_daqp
+from ..predictor import Prediction
+from ..qp import QPData, qp_matrices, solve_qp_enumeration, stacked_constraints
+from ..settings import MPCSettings
+from . import _figures
+
+__all__ = ["constraint_labels", "constraint_table", "feasible_polygon", "PlaneSolution",
+           "plane_solution", "available_backends", "make_controller", "default_plane_settings",
+           "plot_closed_loop", "closed_loop_table"]
+
+
+def _side_labels(n, lo, hi, fmt):
+    labels = []
+    for i in range(n):
+        if lo is not None:
+            labels.append(fmt(i, "≥", lo))
+        if hi is not None:
+            labels.append(fmt(i, "≤", hi))
+    return labels                      # per element: lower bound, then upper bound
+
+
+def constraint_labels(settings: MPCSettings):
+    """A label for every row of the stacked inequality (11), in its order.
+
+    The rows are (8) on ``u(k) ... u(k+Hu−1)``, then (9) on ``y(k+1) ... y(k+Hp)``, then
+    (10) on ``Δu(k) ... Δu(k+Hu−1)``, each element's lower bound before its upper one
+    (:func:`nmpc_teach.qp.stacked_constraints`).
+
+    Parameters
+    ----------
+    settings : MPCSettings
+        Horizons and bounds.
+
+    Returns
+    -------
+    list of str
+        E.g. ``"u(k+0) ≤ 1"``, ``"y(k+1) ≥ -1"``, ``"Δu(k+1) ≤ 0.8"``.
+    """
+    s = settings
+    u = _side_labels(s.Hu, s.u_min, s.u_max, lambda i, op, v: f"u(k+{i}) {op} {v:g}")
+    y = _side_labels(s.Hp, s.y_min, s.y_max, lambda i, op, v: f"y(k+{i + 1}) {op} {v:g}")
+    du = _side_labels(s.Hu, s.du_min, s.du_max, lambda i, op, v: f"Δu(k+{i}) {op} {v:g}")
+    return u + y + du
+
+
+def constraint_table(settings: MPCSettings, prediction: Prediction, u_prev):
+    """The stacked inequality (11), ``A ΔU ≤ b``, one row per constraint with its label.
+
+    Parameters
+    ----------
+    settings : MPCSettings
+        Horizons and bounds.
+    prediction : Prediction
+        ``Ψ``, ``Ω`` of eq. (5)-(6) at the state.
+    u_prev : float
+        ``u(k−1)``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by :func:`constraint_labels`; the coefficients of ``Δu(k+i)`` (the row of
+        ``A``) and the right-hand side ``b``.
+    """
+    A, b = stacked_constraints(settings, prediction, u_prev)
+    cols = {f"coefficient of Δu(k+{i})": A[:, i] + 0.0 for i in range(A.shape[1])}
+    df = pd.DataFrame({**cols, "b (right-hand side)": b}, index=constraint_labels(settings))
+    return df.rename_axis("row of (11)")
+
+
+def feasible_polygon(A, b, box):
+    """The polygon ``{z ∈ R² : A z ≤ b}`` clipped to a box, by successive half-planes.
+
+    Parameters
+    ----------
+    A : ndarray (r, 2)
+        The inequality rows.
+    b : ndarray (r,)
+        Their right-hand sides.
+    box : tuple (xmin, xmax, ymin, ymax)
+        The clipping box.
+
+    Returns
+    -------
+    ndarray (n, 2)
+        The vertices in order (counter-clockwise); ``n = 0`` when the set is empty
+        inside the box.
+    """
+    A = np.asarray(A, dtype=float).reshape(-1, 2)
+    b = np.asarray(b, dtype=float).reshape(-1)
+    if A.shape[0] != b.size:
+        raise ValueError(f"A has {A.shape[0]} rows but b has {b.size} entries")
+    x0, x1, y0, y1 = (float(v) for v in box)
+    if not (x0 < x1 and y0 < y1):
+        raise ValueError(f"box must satisfy xmin < xmax and ymin < ymax, got {box!r}")
+    poly = [np.array(p) for p in ((x0, y0), (x1, y0), (x1, y1), (x0, y1))]
+    for a, beta in zip(A, b):
+        if not poly:
+            break
+        out = []
+        vals = [float(a @ p - beta) for p in poly]
+        for i, p in enumerate(poly):
+            q, vp, vq = poly[(i + 1) % len(poly)], vals[i], vals[(i + 1) % len(poly)]
+            if vp <= 0:
+                out.append(p)
+            if (vp < 0 < vq) or (vq < 0 < vp):
+                out.append(p + (q - p) * (vp / (vp - vq)))
+        poly = out
+    return np.array(poly).reshape(-1, 2)
+
+
+def _horizon_reference(reference, Hp):
+    """``r(k+1) ... r(k+Hp)``: a number held over the horizon, or ``Hp`` finite numbers."""
+    if np.ndim(reference) == 0:
+        return np.full(Hp, as_scalar(reference, "reference"))
+    return as_state(np.ravel(reference), Hp, "reference")
+
+
+def available_backends():
+    """The QP backends of :class:`~nmpc_teach.NMPC` (:data:`nmpc_teach.controller.BACKENDS`)."""
+    return BACKENDS
+
+
+def make_controller(model, settings, backend="cvxpy"):
+    """``NMPC(model, settings)`` solved by ``backend`` (one of :func:`available_backends`).
+
+    Parameters
+    ----------
+    model : Model
+        The prediction model.
+    settings : MPCSettings
+        The controller's settings.
+    backend : str
+        One of :func:`available_backends`.
+
+    Returns
+    -------
+    NMPC
+    """
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    return NMPC(model, settings, backend=backend)
+
+
+@dataclass(frozen=True)
+class PlaneSolution:
+    """Everything notebook 02's ΔU-plane dashboard draws, for one setting.
+
+    Attributes
+    ----------
+    settings : MPCSettings
+        The settings solved for.
+    prediction : Prediction
+        ``Ψ``, ``Ω`` of eq. (5)-(6) at the state.
+    data : QPData
+        The explicit QP (7) + (11) (with slacks when ``soft_output``).
+    A, b : ndarray
+        The hard stacked inequality (11), ``A ΔU ≤ b``.
+    labels : list of str
+        :func:`constraint_labels`.
+    dU_unconstrained : ndarray (2,)
+        ``−H⁻¹c``, the minimiser of (7) without constraints.
+    step : StepResult
+        :meth:`NMPC.step` with cvxpy.
+    dU_check : ndarray or None
+        The independent solution: enumeration of the hard QP, or DAQP on the soft one.
+    check_name : str
+        How ``dU_check`` was computed.
+    active : list of str
+        The labels of the rows of (11) active at the cvxpy optimum (within 1e-7).
+    hard_feasible : bool
+        Whether the hard QP has a solution (by enumeration).
+    others : dict of str to StepResult
+        The same step solved by the controller's other backends (e.g. ``"daqp"``).
+    """
+
+    settings: MPCSettings
+    prediction: Prediction
+    data: QPData
+    A: np.ndarray
+    b: np.ndarray
+    labels: list
+    dU_unconstrained: np.ndarray
+    step: StepResult
+    dU_check: np.ndarray | None
+    check_name: str
+    active: list
+    hard_feasible: bool
+    others: dict
+
+    def backend_difference(self, name):
+        """``max |ΔU_cvxpy − ΔU_name|`` for another backend (NaN if either failed, 0 if both
+        failed: then both held the input).
+
+        Parameters
+        ----------
+        name : str
+            A key of ``others`` (a backend of :func:`available_backends`).
+
+        Returns
+        -------
+        float
+        """
+        other = self.others[name]
+        if not self.step.ok and not other.ok:
+            return 0.0
+        if self.step.ok != other.ok:
+            return float("nan")
+        return float(np.max(np.abs(self.step.dU - other.dU)))
+
+    @property
+    def agreement(self):
+        """``max |ΔU_cvxpy − ΔU_check|`` (NaN when either is missing)."""
+        if self.dU_check is None or not self.step.ok:
+            return float("nan")
+        return float(np.max(np.abs(self.step.dU - self.dU_check[:self.settings.Hu])))
+
+
+def plane_solution(model, settings: MPCSettings, x, u_prev, reference, controller=None,
+                   compare_backends=True):
+    """Solve the QP of Section II at one state in every way notebook 02 compares.
+
+    Parameters
+    ----------
+    model : Model
+        The prediction model.
+    settings : MPCSettings
+        Must have ``Hu = 2`` for the plane picture (any Hu works here).
+    x : array_like (m,)
+        The state ``x(k)``.
+    u_prev : float
+        ``u(k−1)``.
+    reference : float or array_like (Hp,)
+        ``r(k+1) ... r(k+Hp)``; a float is held over the horizon.
+    controller : NMPC, optional
+        A controller built for these settings, solving with cvxpy (built here when
+        omitted).
+    compare_backends : bool
+        Also solve the step with every other backend of :func:`available_backends`.
+
+    Returns
+    -------
+    PlaneSolution
+    """
+    s = settings
+    ctrl = make_controller(model, s, "cvxpy") if controller is None else controller
+    ref = _horizon_reference(reference, s.Hp)
+    step = ctrl.step(x, u_prev, ref)
+    others = {}
+    if compare_backends:
+        for name in available_backends():
+            if name != "cvxpy":
+                others[name] = make_controller(model, s, name).step(x, u_prev, ref)
+    pred = step.prediction if step.prediction is not None else ctrl.predict(x, u_prev)
+    data = qp_matrices(s, pred, u_prev, ref)
+    hard = qp_matrices(s.replace(soft_output=False), pred, u_prev, ref)
+    A, b = stacked_constraints(s, pred, u_prev)
+    H2, q2 = hard.P, hard.q
+    z_unc = -np.linalg.solve(H2, q2)
+    z_hard, _ = solve_qp_enumeration(H2, q2, hard.A, hard.b)
+    if s.soft_output and s.has_output_bounds:
+        z_chk, name = solve_daqp(data.P, data.q, data.A, data.b)[0], "DAQP on the explicit soft QP"
+    else:
+        z_chk, name = z_hard, "enumeration of active sets (qp.solve_qp_enumeration)"
+    active = []
+    if step.ok and A.size:
+        slack = A @ step.dU - b
+        active = [lab for lab, v in zip(constraint_labels(s), slack) if v > -1e-7]
+    return PlaneSolution(s, pred, data, A, b, constraint_labels(s), z_unc, step, z_chk, name,
+                         active, z_hard is not None, others)
+
+
+def default_plane_settings(Hp=5, **changes):
+    """The settings the dashboard starts from (Hu = 2; bounds on u, Δu and y).
+
+    Parameters
+    ----------
+    Hp : int
+        Prediction horizon.
+    **changes
+        Any other field of :class:`~nmpc_teach.MPCSettings`, replacing the default.
+
+    Returns
+    -------
+    MPCSettings
+    """
+    base = dict(Hp=Hp, Hu=2, Q=1.0, R=0.1, u_min=-1.0, u_max=1.0, du_min=-0.8, du_max=0.8,
+                y_min=-1.0, y_max=1.2)
+    base.update(changes)
+    return MPCSettings(**base)
+
+
+def plot_closed_loop(result, settings: MPCSettings, title=""):
+    """Output, input and input rate of a run of :func:`~nmpc_teach.simulate`, with bounds.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
+    settings : MPCSettings
+        For the bounds drawn as dashed lines.
+    title : str
+        The figure's title (none when empty).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, axs = _figures.new_figure((10, 5.5), 3, 1, sharex=True)
+    k = np.arange(result.y.size)
+    rows = ((result.y, "y", settings.y_min, settings.y_max),
+            (result.u, "u", settings.u_min, settings.u_max),
+            (result.du, "Δu", settings.du_min, settings.du_max))
+    for ax, (sig, name, lo, hi) in zip(axs, rows):
+        ax.step(k, sig, where="post", color="C0", label=name)
+        for v in (lo, hi):
+            if v is not None:
+                ax.axhline(v, color="C3", ls="--", lw=0.8)
+        ax.set_ylabel(name)
+        ax.set_xlabel("step k")
+    axs[0].plot(k, result.r, "k:", label="r")
+    bad = ~result.ok
+    if bad.any():
+        axs[0].plot(k[bad], result.y[bad], "rx", label="QP not solved (input held)")
+    axs[0].legend(fontsize=8)
+    if title:
+        axs[0].set_title(title, fontsize=10)
+    return fig
+
+
+def closed_loop_table(results, y_bounds):
+    """Metrics of receding-horizon runs, one row per run.
+
+    Parameters
+    ----------
+    results : dict of str to SimulationResult
+        Run name -> the run of :func:`~nmpc_teach.simulate`.
+    y_bounds : tuple of float
+        ``(y_min, y_max)``: the band whose violation is measured in every run.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Per run: the RMS tracking error, the largest ``|u|`` and ``|Δu|``, how far ``y``
+        leaves the band and the number of steps whose QP was not solved.
+    """
+    lo, hi = y_bounds
+    rows = {name: {"RMS(y − r)": r.rms_error(),
+                   "max |u|": float(np.abs(r.u).max()),
+                   "max |Δu|": float(np.abs(r.du).max()),
+                   f"y outside [{lo:g}, {hi:g}] by": r.violation(lo, hi, "y"),
+                   "steps not solved": int(np.sum(~r.ok))}
+            for name, r in results.items()}
+    return pd.DataFrame.from_dict(rows, orient="index").rename_axis("run")
