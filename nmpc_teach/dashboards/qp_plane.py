@@ -106,7 +106,7 @@ class QPPlaneDashboard(Dashboard):
         other = "".join(f"<br>backend {n}: status {r.status}, max |ΔU difference| to cvxpy "
                         f"{sol.backend_difference(n):.1e}" for n, r in sol.others.items())
         return (f"cvxpy status <b>{st.status}</b>: {got}; u(k) = {st.u:.4f}; largest slack "
-                f"{st.slack:.3g}.<br>Check by {sol.check_name}: {chk}{agree}."
+                f"{st.slack:.3g}.<br>Independent check ({sol.check_name}):<br>ΔU = {chk}{agree}."
                 f"<br>Hard QP feasible: {sol.hard_feasible}. Active: {', '.join(sol.active) or 'none'}."
                 f"{other}")
 
