@@ -362,14 +362,9 @@ def scale_study(model, x, u_prev, Hp, Hu, scales=(0.01, 0.1, 1.0), samples=20, s
 
     Parameters
     ----------
-    model : Model
-        The prediction model (and the simulated system).
-    x : array_like (m,)
-        The state ``x(k)``.
-    u_prev : float
-        ``u(k−1)``.
-    Hp, Hu : int
-        Horizons, ``1 ≤ Hu ≤ Hp``.
+    model, x, u_prev, Hp, Hu : Model, array_like (m,), float, int, int
+        The system, the state ``x(k)``, ``u(k−1)`` and the horizons, as in
+        :func:`measure_accuracy`.
     scales : sequence of float
         The ΔU scales (ΔU drawn from ``[-scale, scale]^Hu``).
     samples, seed : int
