@@ -20,12 +20,10 @@ for ``i < m`` and ``u`` for ``i = m``. Section IV corrects ``f_i`` and ``g_i``;
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
-from ._checks import all_finite, as_scalar, as_state
+from ._checks import as_state
 
 __all__ = ["Model", "LinearModel", "StrictFeedbackModel", "CorrectedModel"]
 

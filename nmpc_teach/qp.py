@@ -26,7 +26,7 @@ from itertools import combinations
 import numpy as np
 
 from ._checks import as_int, as_real, as_scalar
-from .predictor import Prediction, input_map
+from .predictor import Prediction
 from .settings import MPCSettings
 
 __all__ = ["RangeMatrices", "range_matrices", "stacked_constraints", "qp_matrices",

@@ -7,7 +7,7 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
-from ._checks import ArgumentTypeError, as_bool, as_int, as_real
+from ._checks import ArgumentTypeError, as_bool, as_real
 from .predictor import METHODS, check_horizons
 
 __all__ = ["MPCSettings", "weight_matrix"]

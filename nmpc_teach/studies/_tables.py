@@ -8,7 +8,6 @@ from __future__ import annotations
 import math
 import numbers
 
-import pandas as pd
 
 __all__ = ["styled", "text", "significant"]
 

@@ -19,7 +19,6 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .._checks import as_scalar, as_state
 from ..controller import BACKENDS, NMPC, StepResult
 from ..fastqp import solve_daqp
 from ..predictor import Prediction
@@ -129,13 +128,6 @@ def feasible_polygon(A, b, box):
                 out.append(p + (q - p) * (vp / (vp - vq)))
         poly = out
     return np.array(poly).reshape(-1, 2)
-
-
-def _horizon_reference(reference, Hp):
-    """``r(k+1) ... r(k+Hp)``: a number held over the horizon, or ``Hp`` finite numbers."""
-    if np.ndim(reference) == 0:
-        return np.full(Hp, as_scalar(reference, "reference"))
-    return as_state(np.ravel(reference), Hp, "reference")
 
 
 def available_backends():
@@ -266,7 +258,7 @@ def plane_solution(model, settings: MPCSettings, x, u_prev, reference, controlle
     """
     s = settings
     ctrl = make_controller(model, s, "cvxpy") if controller is None else controller
-    ref = _horizon_reference(reference, s.Hp)
+    ref = ctrl.reference_vector(reference)
     step = ctrl.step(x, u_prev, ref)
     others = {}
     if compare_backends:
