@@ -125,7 +125,7 @@ class DoMPC(RecedingHorizonController):
         dm = do_mpc.model.Model("discrete", "SX")
         x = dm.set_variable("_x", "x", shape=(m, 1))
         u = dm.set_variable("_u", "u")
-        ref = dm.set_variable("_tvp", "r")
+        dm.set_variable("_tvp", "r")
         df = dm.set_variable("_tvp", "df", shape=(m, 1))
         dg = dm.set_variable("_tvp", "dg", shape=(m, 1))
         dm.set_rhs("x", symbolic_step(mdl, x, u, df, dg))
@@ -138,6 +138,7 @@ class DoMPC(RecedingHorizonController):
         mpc.settings.store_full_solution = False
         mpc.settings.nlpsol_opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
                                     "ipopt.tol": self.tol}
+        y, ref = dm.aux["y"], dm.tvp["r"]            # the model's symbols after setup()
         cost = q * (y - ref) ** 2
         mpc.set_objective(lterm=cost, mterm=cost)
         mpc.set_rterm(u=r)

@@ -355,7 +355,7 @@ class Comparison:
 
 
 def compare_controllers(plant, controllers, reference, steps, x0, u0=0.0, y_min=None, y_max=None,
-                        u_min=None, u_max=None, start=0):
+                        u_min=None, u_max=None, start=0, correction=None, progress=False):
     """Run each controller on the same plant and measure the numbers of notebook 07.
 
     Parameters
@@ -377,6 +377,10 @@ def compare_controllers(plant, controllers, reference, steps, x0, u0=0.0, y_min=
         The bounds whose violation is reported.
     start : int
         First step of the window over which errors are measured.
+    correction : PastInformationCorrection, optional
+        Section IV's correction, reset before each controller's run.
+    progress : bool
+        Show a progress bar per run.
 
     Returns
     -------
@@ -400,7 +404,10 @@ def compare_controllers(plant, controllers, reference, steps, x0, u0=0.0, y_min=
     for name, ctrl in controllers.items():
         timed = Timed(ctrl)
         timed.reset()
-        res = simulate(plant, timed, reference, steps, x0, u0)
+        if correction is not None:
+            correction.reset()
+        res = simulate(plant, timed, reference, steps, x0, u0, correction=correction,
+                       progress=progress)
         runs[name] = res
         rows.append(ControllerRow(
             name=name,
