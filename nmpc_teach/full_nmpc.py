@@ -70,12 +70,14 @@ def symbolic_step(model, x, u, df, dg):
                          f"elementwise functions), but {model!r} raised {type(exc).__name__}: {exc}"
                          ) from None
     rows = []
-    for i in range(m):
-        # Assumption 1: Δf_i on the free term, Δg_i on the channel coefficient of row i
-        # (the superdiagonal of G, or b for the last row).
-        channel = xs[i + 1] if i < m - 1 else u
-        rows.append(f[i] + df[i] + sum(G[i, j] * xs[j] for j in range(m)) + b[i] * u
-                    + dg[i] * channel)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FutureWarning)   # numpy scalars times CasADi symbols
+        for i in range(m):
+            # Assumption 1: Δf_i on the free term, Δg_i on the channel coefficient of row i
+            # (the superdiagonal of G, or b for the last row).
+            channel = xs[i + 1] if i < m - 1 else u
+            rows.append(f[i] + df[i] + sum(G[i, j] * xs[j] for j in range(m)) + b[i] * u
+                        + dg[i] * channel)
     return ca.vertcat(*rows)
 
 

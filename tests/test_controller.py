@@ -1,4 +1,4 @@
-"""MPCSettings validation and the NMPC step (receding horizon, infeasibility)."""
+"""The NMPC step and the receding-horizon base (plan, infeasibility, the controller contract)."""
 
 import numpy as np
 import pytest
@@ -6,36 +6,6 @@ import pytest
 import nmpc_teach as nt
 from nmpc_teach.qp import qp_matrices
 from systems_for_tests import model15, random_linear
-
-
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(Hp=0, Hu=1), "Hp must be at least 1"),
-    (dict(Hp=3, Hu=0), "Hu must be at least 1"),
-    (dict(Hp=2, Hu=3), "Hu must not exceed Hp"),
-    (dict(Hp=3, Hu=2, Q=-1.0), "Q must be positive semi-definite"),
-    (dict(Hp=2, Hu=1, Q=[[1.0, 0.5], [0.0, 1.0]]), "Q must be symmetric"),
-    (dict(Hp=3, Hu=2, R=[1.0, 2.0, 3.0]), "R as a diagonal must have 2"),
-    (dict(Hp=3, Hu=2, R=[[1.0, 0.0], [0.0, -2.0]]), "R must be positive semi-definite"),
-    (dict(Hp=3, Hu=2, Q=np.nan), "Q must be finite"),
-    (dict(Hp=3, Hu=2, u_min=1.0, u_max=0.5), "u_min=1.0 is above u_max=0.5"),
-    (dict(Hp=3, Hu=2, y_min=0.6, y_max=0.5), "y_min=0.6 is above y_max=0.5"),
-    (dict(Hp=3, Hu=2, du_min=0.1), "du_min=0.1 must be"),
-    (dict(Hp=3, Hu=2, du_max=-0.1), "du_max=-0.1 must be"),
-    (dict(Hp=3, Hu=2, u_min=float("nan")), "u_min must be a number"),
-    (dict(Hp=3, Hu=2, apply_moves=3), "apply_moves must be an integer in 1..Hu=2"),
-    (dict(Hp=3, Hu=2, method="magic"), "method must be one of"),
-    (dict(Hp=3, Hu=2, solver="nope"), "solver must be one of"),
-    (dict(Hp=3, Hu=2, on_infeasible="pray"), "on_infeasible must be one of"),
-    (dict(Hp=3, Hu=2, soft_penalty=0.0), "soft_penalty must be a positive"),
-])
-def test_bad_settings_raise_value_error_naming_the_value(kwargs, match):
-    with pytest.raises(ValueError, match=match):
-        nt.MPCSettings(**kwargs)
-
-
-def test_infinite_bound_means_no_bound():
-    s = nt.MPCSettings(Hp=3, Hu=2, u_min=-np.inf, u_max=np.inf)
-    assert s.u_min is None and s.u_max is None
 
 
 @pytest.fixture
@@ -114,3 +84,20 @@ def test_bad_model_or_settings_type():
         nt.NMPC(lambda x: x, nt.MPCSettings(Hp=2, Hu=1))
     with pytest.raises(ValueError, match="settings must be"):
         nt.NMPC(model15(), dict(Hp=2, Hu=1))
+
+
+def test_check_controller_names_what_is_missing():
+    from nmpc_teach.controller import check_controller
+    mpc = nt.NMPC(model15(), nt.MPCSettings(Hp=3, Hu=2))
+    assert check_controller(mpc) is mpc
+
+    class NoReset:
+        Hp = 3
+
+        def step(self, x, u_prev, reference, model=None):
+            return None
+
+    with pytest.raises(ValueError, match="reset"):
+        check_controller(NoReset(), "ctrl")
+    with pytest.raises(ValueError, match="controller must have Hp"):
+        nt.simulate(model15(), NoReset(), np.zeros(5), 5, [0.1, 0.1])

@@ -117,7 +117,9 @@ class DoMPC(RecedingHorizonController):
         self.statuses = []
         self._offsets = (np.zeros(model.m), np.zeros(model.m))
         self._ref = np.zeros(settings.Hp)
-        self.mpc = self._build()
+        with warnings.catch_warnings():    # do-mpc's setup calls numpy on CasADi values
+            warnings.simplefilter("ignore", FutureWarning)
+            self.mpc = self._build()
 
     def _build(self):
         s, mdl, m = self.settings, self.model, self.model.m

@@ -1,0 +1,136 @@
+"""The package's layers: blocks ← examples ← studies ← dashboards ← notebooks and the CLI.
+
+Read from the source (``ast``), so a forbidden import fails here even if nothing runs it.
+"""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+import nmpc_teach
+
+PKG = Path(nmpc_teach.__file__).resolve().parent
+LAYERS = {"blocks": 0, "examples": 1, "studies": 2, "dashboards": 3, "cli": 4}
+BLOCKS = {"models", "predictor", "settings", "qp", "controller", "fastqp", "full_nmpc", "observer",
+          "correction", "simulation", "analysis", "linear_mpc", "_checks"}
+
+
+def _layer(module):
+    """``nmpc_teach.x.y`` -> its layer name."""
+    parts = module.split(".")[1:]
+    if not parts:
+        return "package"
+    if parts[0] in ("examples", "studies", "dashboards"):
+        return parts[0]
+    if parts[0] == "__main__":
+        return "cli"
+    assert parts[0] in BLOCKS, f"{module}: a top-level module that is not a block of the paper"
+    return "blocks"
+
+
+def _modules():
+    for path in sorted(PKG.rglob("*.py")):
+        rel = path.relative_to(PKG.parent).with_suffix("")
+        parts = list(rel.parts)
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        yield ".".join(parts), path
+
+
+def _imports(module, path):
+    """``(imported nmpc_teach module, line, at module level)`` for every import in the file."""
+    tree = ast.parse(path.read_text())
+    package = module if path.name == "__init__.py" else module.rpartition(".")[0]
+    top = {id(n) for n in tree.body}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[:len(base) - node.level + 1]
+                target = ".".join(base + ([node.module] if node.module else []))
+            else:
+                target = node.module or ""
+            names = [target] if node.module else [f"{target}.{a.name}" for a in node.names]
+        elif isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        else:
+            continue
+        for name in names:
+            if name == "nmpc_teach" or name.startswith("nmpc_teach."):
+                yield name, node.lineno, id(node) in top
+
+
+MODULES = list(_modules())
+
+
+@pytest.mark.parametrize("module, path", MODULES, ids=[m for m, _ in MODULES])
+def test_imports_point_down(module, path):
+    here = _layer(module)
+    if here == "package":
+        return
+    for target, line, _ in _imports(module, path):
+        if target == "nmpc_teach":
+            continue
+        there = _layer(target)
+        if there == "package":
+            continue
+        assert LAYERS[there] <= LAYERS[here], \
+            f"{module} (a module of the {here} layer) imports {target} ({there}) at line {line}"
+
+
+@pytest.mark.parametrize("module, path", MODULES, ids=[m for m, _ in MODULES])
+def test_no_function_level_imports_of_the_package(module, path):
+    inner = [(t, line) for t, line, top in _imports(module, path) if not top]
+    assert not inner, f"{module} imports {inner} inside a function: import at module level"
+
+
+@pytest.mark.parametrize("module", ["nmpc_teach.dashboards." + p.stem
+                                    for p in sorted((PKG / "dashboards").glob("*.py"))
+                                    if p.stem != "__init__"])
+def test_dashboard_modules_hold_dashboards_only(module):
+    """A dashboard module defines its Dashboard (a layout and a draw), no study function."""
+    path = PKG / "dashboards" / (module.rsplit(".", 1)[1] + ".py")
+    tree = ast.parse(path.read_text())
+    functions = [n.name for n in tree.body if isinstance(n, ast.FunctionDef) and not n.name.startswith("_")]
+    classes = [n for n in tree.body if isinstance(n, ast.ClassDef)]
+    assert not functions, f"{module} defines study functions {functions}: they belong in studies/"
+    assert classes and all(any(getattr(b, "id", None) == "Dashboard" for b in c.bases) for c in classes)
+
+
+@pytest.mark.parametrize("file, limit", [("examples/robot.py", 450), ("examples/ge_li_lee.py", 450),
+                                         ("linear_mpc.py", 800)])
+def test_files_stay_small(file, limit):
+    n = len((PKG / file).read_text().splitlines())
+    assert n < limit, f"{file} has {n} lines (limit {limit})"
+
+
+def test_controllers_share_the_receding_horizon_base():
+    from nmpc_teach.controller import NMPC, RecedingHorizonController
+    from nmpc_teach.full_nmpc import FullNMPC
+    from nmpc_teach.linear_mpc import LinearMPC
+    for cls in (NMPC, LinearMPC, FullNMPC):
+        assert issubclass(cls, RecedingHorizonController)
+        assert "step" not in vars(cls), f"{cls.__name__} writes its own step"
+
+
+def test_every_package_module_has_a_test_module():
+    tests = {p.stem for p in (PKG.parent / "tests").glob("test_*.py")}
+    missing = []
+    for module, path in MODULES:
+        parts = module.split(".")[1:]
+        if not parts:
+            continue
+        if parts[0] == "dashboards":
+            want = "test_dashboard_base" if len(parts) == 1 else f"test_dashboard_{parts[1]}"
+        elif parts[0] in ("examples", "studies") and len(parts) == 2:
+            want = f"test_{parts[0]}_{parts[1].lstrip('_')}"
+        elif len(parts) == 1 and parts[0] in ("examples", "studies"):
+            continue                                  # a package's __init__ only lists modules
+        elif parts == ["__main__"]:
+            want = "test_cli"
+        else:
+            want = f"test_{parts[0].lstrip('_')}"
+        if want not in tests:
+            missing.append((module, want))
+    assert not missing, f"modules without their test module: {missing}"

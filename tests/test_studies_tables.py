@@ -1,0 +1,26 @@
+"""The one table style (studies/_tables.py)."""
+
+import pandas as pd
+import pytest
+
+from nmpc_teach.studies._tables import FAILS, HOLDS, significant, styled, text
+
+
+@pytest.mark.parametrize("value, shown", [(0.67123, "0.671"), (3, "3"), (2.0, "2"), (1.5e-13, "1.5e-13"),
+                                          (float("nan"), "nan"), (True, "True"), ("a", "a")])
+def test_significant(value, shown):
+    assert significant(value) == shown
+
+
+def test_styled_colours_verdicts_and_renders_html():
+    df = pd.DataFrame({"RMS error": [0.67123, 0.26], "verdict": [HOLDS, FAILS]})
+    html = styled(df, verdicts=["verdict"], caption="claims").to_html()
+    assert "<table" in html and "0.671" in html and "claims" in html
+    assert "#d9f2d9" in html and "#f8d7d7" in html
+    with pytest.raises(ValueError, match="verdict columns"):
+        styled(df, verdicts=["nope"])
+
+
+def test_text_is_plain():
+    out = text(pd.DataFrame({"a [ms]": [1.23456]}))
+    assert "a [ms]" in out and "1.235" in out and "<" not in out
