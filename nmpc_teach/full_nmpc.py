@@ -28,7 +28,7 @@ from .models import CorrectedModel, Model
 from .predictor import input_map
 from .settings import MPCSettings
 
-__all__ = ["FullNMPC", "IPOPT_SUCCESS", "symbolic_step"]
+__all__ = ["FullNMPC", "CorrectionParameters", "IPOPT_SUCCESS", "symbolic_step"]
 
 IPOPT_SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 """IPOPT's return statuses that count as solved (``"optimal"`` in the StepResult)."""
@@ -99,7 +99,56 @@ def _check_symbolic_step(model, seed=0, samples=3):
                              f"write them with numpy's elementwise functions, without float()")
 
 
-class FullNMPC(RecedingHorizonController):
+class CorrectionParameters:
+    """For controllers built once on ``self.model`` with Section IV's offsets ``Δf``, ``Δg``
+    as parameters (:class:`FullNMPC`, do-mpc's in notebook 08): a step may predict with
+    ``self.model`` or with ``self.model.corrected(Δf, Δg)`` (what
+    :class:`~nmpc_teach.PastInformationCorrection` returns), not with another model.
+    """
+
+    def step_model(self, model):
+        """The model a step predicts with: ``self.model``, or its corrected version.
+
+        Parameters
+        ----------
+        model : Model or None
+            None, ``self.model``, or a :class:`~nmpc_teach.models.CorrectedModel` of it.
+
+        Returns
+        -------
+        Model
+
+        Raises
+        ------
+        ValueError
+            For any other model.
+        """
+        if model is None or model is self.model:
+            return self.model
+        if isinstance(model, CorrectedModel) and model.base is self.model:
+            return model
+        raise ValueError(f"{type(self).__name__} predicts with its own model or Section IV's "
+                         f"correction of it (model.corrected(df, dg)); got {model!r}")
+
+    def offsets(self, model):
+        """``(Δf, Δg)`` of the model a step predicts with (zeros for ``self.model``).
+
+        Parameters
+        ----------
+        model : Model
+            What :meth:`step_model` returned.
+
+        Returns
+        -------
+        delta_f, delta_g : ndarray (m,)
+        """
+        if isinstance(model, CorrectedModel):
+            return model.delta_f, model.delta_g
+        zero = np.zeros(self.model.m)
+        return zero, zero
+
+
+class FullNMPC(CorrectionParameters, RecedingHorizonController):
     """Section II's problem with the exact nonlinear prediction, solved by IPOPT.
 
     Parameters
@@ -219,40 +268,8 @@ class FullNMPC(RecedingHorizonController):
         self._cost = ca.Function("V", [z, p], [cost])
 
     # -- one step -----------------------------------------------------------------------
-    def step_model(self, model):
-        """The model a step predicts with: ``self.model``, or its corrected version.
-
-        The NLP is built once on ``self.model`` with Section IV's offsets as parameters,
-        so ``model`` may be ``self.model.corrected(Δf, Δg)`` (what
-        :class:`~nmpc_teach.PastInformationCorrection` returns) but not another model.
-
-        Parameters
-        ----------
-        model : Model or None
-            None, ``self.model``, or a :class:`~nmpc_teach.models.CorrectedModel` of it.
-
-        Returns
-        -------
-        Model
-
-        Raises
-        ------
-        ValueError
-            For any other model.
-        """
-        if model is None or model is self.model:
-            return self.model
-        if isinstance(model, CorrectedModel) and model.base is self.model:
-            return model
-        raise ValueError(f"FullNMPC predicts with its own model or Section IV's correction of it "
-                         f"(model.corrected(df, dg)); got {model!r}")
-
     def _parameters(self, x, u_prev, reference, model):
-        if isinstance(model, CorrectedModel):
-            df, dg = model.delta_f, model.delta_g
-        else:
-            df = dg = np.zeros(self.model.m)
-        return np.r_[x, u_prev, reference, df, dg]
+        return np.r_[x, u_prev, reference, *self.offsets(model)]
 
     def optimize(self, x, u_prev, reference, model):
         """One IPOPT solve of the exact NLP from the warm start.

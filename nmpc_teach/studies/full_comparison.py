@@ -27,8 +27,8 @@ import pandas as pd
 from .._checks import as_int, as_real
 from ..controller import NMPC, RecedingHorizonController, Solution
 from ..correction import PastInformationCorrection
-from ..full_nmpc import FullNMPC, symbolic_step
-from ..models import CorrectedModel, Model
+from ..full_nmpc import CorrectionParameters, FullNMPC, symbolic_step
+from ..models import Model
 from ..predictor import simulate_inputs
 from ..settings import MPCSettings
 from ..examples import (GE_LI_LEE_X0, flexible_joint_robot, ge_li_lee_model, ge_li_lee_plant,
@@ -72,7 +72,7 @@ def _scalar_weight(W, name):
     return float(d[0])
 
 
-class DoMPC(RecedingHorizonController):
+class DoMPC(CorrectionParameters, RecedingHorizonController):
     """do-mpc's ``MPC`` on one of our models, behind the receding-horizon contract.
 
     The do-mpc problem has ``n_horizon = Hp`` free inputs with the move penalty
@@ -169,30 +169,6 @@ class DoMPC(RecedingHorizonController):
         mpc.set_initial_guess()
         return mpc
 
-    def step_model(self, model):
-        """``self.model``, or Section IV's correction of it (its offsets become parameters).
-
-        Parameters
-        ----------
-        model : Model or None
-            None, ``self.model`` or ``self.model.corrected(Δf, Δg)``.
-
-        Returns
-        -------
-        Model
-
-        Raises
-        ------
-        ValueError
-            For any other model.
-        """
-        if model is None or model is self.model:
-            return self.model
-        if isinstance(model, CorrectedModel) and model.base is self.model:
-            return model
-        raise ValueError(f"DoMPC predicts with its own model or Section IV's correction of it; "
-                         f"got {model!r}")
-
     def optimize(self, x, u_prev, reference, model):
         """One ``make_step`` of do-mpc from ``x`` with ``u(k−1)`` as its previous input.
 
@@ -213,9 +189,7 @@ class DoMPC(RecedingHorizonController):
             The moves ``Δu`` of do-mpc's whole input trajectory (``Hp`` of them).
         """
         s, mpc = self.settings, self.mpc
-        zero = np.zeros(self.model.m)
-        self._offsets = ((model.delta_f, model.delta_g) if isinstance(model, CorrectedModel)
-                         else (zero, zero))
+        self._offsets = self.offsets(model)
         self._ref = reference
         mpc.u0 = np.array([[u_prev]])
         mpc.make_step(x.reshape(-1, 1))
