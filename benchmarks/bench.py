@@ -33,6 +33,13 @@ It prints, measured in this run on this machine:
    update of Example 2, and the predictor of the linear plant at Hp = 3 and 30, so that
    one sees whether the Python blocks or the QP dominate a step.
 4. Each notebook's slider callback at its default settings (``--only dashboards``).
+5. The exact NMPC the paper approximates (``--only nmpc``): on Example 2's model (15) with
+   Fig. 5b's input bound (Hp = 3, Hu = 2), the time per step of the paper's one QP, the
+   iterated QP (2 and 5 Gauss–Newton iterations), the exact NMPC (CasADi + IPOPT,
+   :class:`nmpc_teach.full_nmpc.FullNMPC`), do-mpc's ``MPC`` and python-control's linear MPC,
+   each stepping through the same states of one closed loop in order (so warm starts work as
+   in a loop), the ratios to the paper's QP, and how far each first move is from the exact
+   NMPC's.
 
 Timings are medians of repeated runs; other processes on the machine move them, the
 ratios much less.
@@ -55,6 +62,7 @@ TARGETS = {
     "step_vs_cvxpy": 10.0,            # ... and 10x faster than cvxpy-per-step
     "example1_s": 1.5,                # Example 1, 60 s with observer, whole run
     "example2_s": 0.5,                # Example 2, 1500 steps with correction, whole run
+    "qp_vs_full_nmpc": 20.0,          # the paper's QP step at least 20x faster than the exact NMPC
 }
 
 
@@ -434,11 +442,60 @@ def bench_dashboards(args):
     return dict(rows)
 
 
+# -- 5. the exact NMPC ---------------------------------------------------------------------
+def bench_nmpc(args):
+    from nmpc_teach.examples import ge_li_lee_model, ge_li_lee_plant, ge_li_lee_reference, ge_li_lee_settings
+    from nmpc_teach.full_nmpc import FullNMPC
+    from nmpc_teach.studies.full_comparison import DoMPC
+
+    model, settings = ge_li_lee_model(), ge_li_lee_settings("input")
+    steps = 100 if args.quick else 400
+    res = nt.simulate(ge_li_lee_plant(), nt.NMPC(model, settings), ge_li_lee_reference, steps,
+                      [0.1, 0.1])
+    u_prev = np.concatenate([[0.0], res.u[:-1]])
+    samples = [(res.x[k], u_prev[k], nt.simulation.reference_window(ge_li_lee_reference, k, settings.Hp))
+               for k in range(steps)]
+    lin = settings.replace(method="linearized")
+    ctrls = {"paper's QP": lambda: nt.NMPC(model, settings),
+             "iterated QP x2": lambda: nt.NMPC(model, lin, iterations=2),
+             "iterated QP x5": lambda: nt.NMPC(model, lin, iterations=5),
+             "exact NMPC (IPOPT)": lambda: FullNMPC(model, settings),
+             "do-mpc (Hu = Hp)": lambda: DoMPC(model, settings)}
+    if not args.no_python_control:
+        from nmpc_teach.linear_mpc import LinearMPC
+        ctrls["python-control (linear)"] = lambda: LinearMPC(model, settings)
+    times, moves = {}, {}
+    for name, make in ctrls.items():
+        ctrl = make()
+        ctrl.step(*samples[0])
+        ctrl.reset()
+        t, du = [], []
+        for x, u, r in samples:
+            t0 = time.perf_counter()
+            out = ctrl.step(x, u, r)
+            t.append(time.perf_counter() - t0)
+            du.append(out.du if out.ok else np.nan)
+        times[name], moves[name] = statistics.median(t), np.array(du)
+    base, exact = times["paper's QP"], moves["exact NMPC (IPOPT)"]
+    print(f"\n== The exact NMPC and its approximations: Example 2's model (15), Hp = 3, Hu = 2, "
+          f"|u| ≤ 0.5, {steps} states of one closed loop in order ==")
+    print(f"{'controller':>26} {'median step':>12} {'× paper QP':>11} {'max |Δu − Δu_exact|':>21}")
+    for name in ctrls:
+        d = float(np.nanmax(np.abs(moves[name] - exact)))
+        print(f"{name:>26} {fmt_t(times[name]):>12} {ratio(times[name], base):>11.1f} {d:>21.2e}")
+    r_full = ratio(times["exact NMPC (IPOPT)"], base)
+    print(f"  the paper's QP is {r_full:.1f}x faster than the exact NMPC   "
+          f"({verdict(r_full >= TARGETS['qp_vs_full_nmpc'])}, ≥ {TARGETS['qp_vs_full_nmpc']:.0f}x); "
+          f"do-mpc frees all Hp inputs, so its moves differ by design")
+    return {"times": times, "ratio_full": r_full}
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--quick", action="store_true", help="fewer samples and shorter runs")
     p.add_argument("--no-python-control", action="store_true", help="skip python-control's MPC")
-    p.add_argument("--only", choices=("qp", "examples", "blocks", "dashboards"), help="run one part only")
+    p.add_argument("--only", choices=("qp", "examples", "blocks", "dashboards", "nmpc"),
+                   help="run one part only")
     args = p.parse_args(argv)
     import cvxpy
     import daqp  # noqa: F401
@@ -463,6 +520,8 @@ def main(argv=None):
         summary["blocks"] = bench_blocks(args)
     if args.only in (None, "dashboards"):
         summary["dashboards"] = bench_dashboards(args)
+    if args.only in (None, "nmpc"):
+        summary["nmpc"] = bench_nmpc(args)
     return summary
 
 
