@@ -132,6 +132,13 @@ EXERCISES = [
     # 07 ex. 3: RMS 0.188 at y_op = 0.5 against 0.212 at the origin (100 steps); 0.194 vs 0.215 (300).
     Exercise("07-linear-mpc-comparison.ipynb", "9414af7b", {"my_y_op": "0.5"}, ({"my_y_op": "0.0"},),
              CHECK_TRUE, CHECK_FALSE, "07 ex. 3"),
+    # 08 ex. 1: |Δu_n − Δu_exact| of the linearised iteration at Section 1's state: 6.3e-6 at
+    # n = 5, 9.4e-7 at n = 6 (iteration_table).
+    Exercise("08-full-nmpc-comparison.ipynb", "a8d0c023", {"my_n": "6"}, ({"my_n": "5"}, {"my_n": "7"}),
+             CHECK_TRUE, CHECK_FALSE, "08 ex. 1"),
+    # 08 ex. 2: do-mpc equals the exact NMPC with Hu = Hp to about 1e-8 (formulation_table).
+    Exercise("08-full-nmpc-comparison.ipynb", "a8d0c024", {"my_answer": "True"}, ({"my_answer": "False"},),
+             CHECK_TRUE, CHECK_FALSE, "08 ex. 2"),
 ]
 
 

@@ -20,6 +20,7 @@ current one included, instead of on ``y(k+1) … y(k+Hp)``.
 from __future__ import annotations
 
 import warnings
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
@@ -42,7 +43,9 @@ with warnings.catch_warnings():          # do-mpc announces its optional feature
     import do_mpc
 
 __all__ = ["PAPER", "FULL", "DO_MPC", "iterated", "DoMPC", "controllers", "example1_comparison",
-           "example2_comparison", "table", "speed_table", "comparison_figure"]
+           "example2_comparison", "window_comparison", "table", "speed_table", "verdict_table",
+           "comparison_figure", "IterationStudy", "iteration_study", "iteration_table",
+           "iteration_figure", "formulation_table"]
 
 PAPER = "paper's QP"
 FULL = "exact NMPC (IPOPT)"
@@ -242,7 +245,7 @@ def controllers(model, settings, iterations=(2, 3, 5), full=True, do_mpc_too=Tru
 
 
 def example1_comparison(steps, amplitude=16.0, theta0=0.0, Hp=20, Hu=2, Q=1000.0, R=100.0,
-                        iterations=(2, 3, 5), full=True, do_mpc_too=True):
+                        iterations=(2, 3, 5), full=True, do_mpc_too=True, progress=False):
     """Example 1 at large angles: every controller on the robot (14), full-state feedback.
 
     The robot starts at rest at ``theta0`` and tracks ``theta0`` plus the paper's filtered
@@ -266,6 +269,8 @@ def example1_comparison(steps, amplitude=16.0, theta0=0.0, Hp=20, Hu=2, Q=1000.0
         The iterated QPs.
     full, do_mpc_too : bool
         Include the exact NMPC / do-mpc.
+    progress : bool
+        A progress bar per controller's run.
 
     Returns
     -------
@@ -276,11 +281,11 @@ def example1_comparison(steps, amplitude=16.0, theta0=0.0, Hp=20, Hu=2, Q=1000.0
     x0, u0 = robot_equilibrium(theta0)
     ref = float(theta0) + robot_reference(steps, 0.01, amplitude=amplitude, extra=Hp + 1)
     return compare_controllers(model, controllers(model, settings, iterations, full, do_mpc_too),
-                               ref, steps, x0, u0)
+                               ref, steps, x0, u0, progress=progress)
 
 
 def example2_comparison(steps, plant="printed", correct=False, case="input", start=None, Hp=3,
-                        iterations=(2, 3, 5), full=True, do_mpc_too=True):
+                        iterations=(2, 3, 5), full=True, do_mpc_too=True, progress=False):
     """Example 2: every controller on the nominal or the printed plant, with or without
     Section IV's correction.
 
@@ -304,6 +309,8 @@ def example2_comparison(steps, plant="printed", correct=False, case="input", sta
         The iterated QPs.
     full, do_mpc_too : bool
         Include the exact NMPC / do-mpc.
+    progress : bool
+        A progress bar per controller's run.
 
     Returns
     -------
@@ -326,7 +333,7 @@ def example2_comparison(steps, plant="printed", correct=False, case="input", sta
                                ge_li_lee_reference, steps, GE_LI_LEE_X0,
                                y_min=settings.y_min, y_max=settings.y_max,
                                u_min=settings.u_min, u_max=settings.u_max, start=start,
-                               correction=corr)
+                               correction=corr, progress=progress)
 
 
 def table(comparisons):
@@ -417,3 +424,240 @@ def comparison_figure(runs, title, bounds=None, figsize=(9, 5.5), unit=""):
     seen = dict(zip(labels, handles))
     fig.legend(seen.values(), seen.keys(), loc="outside right upper", fontsize=8)
     return fig
+
+
+def window_comparison(steps=60, Hp=3, amplitude=1.0, iterations=3, case="input", correct=False,
+                      start=20, do_mpc_too=False):
+    """The dashboard's short window of Example 2 on the printed plant: the paper's QP, the
+    iterated QP with ``iterations`` QPs, the exact NMPC (and do-mpc), reference
+    ``amplitude · y_d(k)``.
+
+    Parameters
+    ----------
+    steps : int
+        Window length.
+    Hp : int
+        Prediction horizon (``Hu = min(2, Hp)``).
+    amplitude : float
+        The reference is ``amplitude · y_d(k)``.
+    iterations : int
+        QPs per step of the iterated QP.
+    case : {"unconstrained", "output", "input"}
+        The bounds of Fig. 4, 5a or 5b.
+    correct : bool
+        Section IV's correction from ``start``.
+    start : int
+        The correction's first step and the first step of the error window.
+    do_mpc_too : bool
+        Include do-mpc.
+
+    Returns
+    -------
+    nmpc_teach.studies.linear_comparison.Comparison
+    """
+    amplitude = as_real(amplitude, "amplitude")
+    Hp = as_int(Hp, "Hp", minimum=1)
+    model = ge_li_lee_model()
+    settings = ge_li_lee_settings(case).replace(Hp=Hp, Hu=min(2, Hp))
+    ctrls = controllers(model, settings, (as_int(iterations, "iterations", minimum=1),), True,
+                        do_mpc_too)
+    corr = PastInformationCorrection(model, Hh=1, start=start) if correct else None
+    return compare_controllers(ge_li_lee_plant(), ctrls, lambda k: amplitude * ge_li_lee_reference(k),
+                               steps, GE_LI_LEE_X0, y_min=settings.y_min, y_max=settings.y_max,
+                               u_min=settings.u_min, u_max=settings.u_max, start=start,
+                               correction=corr)
+
+
+def verdict_table(comparisons, rel=0.05):
+    """Where the paper's one QP is as good as the exact NMPC, and what it buys in time.
+
+    Parameters
+    ----------
+    comparisons : dict of str to Comparison
+        Example name -> a comparison with :data:`PAPER` and :data:`FULL`.
+    rel : float
+        "As good" means an RMS error within ``rel`` (relative) of the exact NMPC's and no
+        larger bound violation (beyond 1e-6).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by example: both RMS errors, their ratio, both largest violations, the
+        verdict, and how many times faster the paper's QP is.
+    """
+    rel = as_real(rel, "rel", minimum=0.0)
+    rows = {}
+    for example, cmp in comparisons.items():
+        qp, ex = cmp.row(PAPER), cmp.row(FULL)
+        viol = [np.nan_to_num(v, nan=0.0) for v in (qp.y_violation, ex.y_violation)]
+        good = qp.rms_error <= (1 + rel) * ex.rms_error and viol[0] <= viol[1] + 1e-6
+        rows[example] = {"RMS error, paper's QP": qp.rms_error, "RMS error, exact NMPC": ex.rms_error,
+                         "RMS ratio QP / exact": qp.rms_error / ex.rms_error,
+                         "y-bound violation, paper's QP": viol[0],
+                         "y-bound violation, exact NMPC": viol[1],
+                         f"as good as the exact NMPC (RMS within {rel:.0%})": bool(good),
+                         "paper's QP faster by [×]": ex.ms_per_step / qp.ms_per_step}
+    return pd.DataFrame.from_dict(rows, orient="index")
+
+
+@dataclass(frozen=True)
+class IterationStudy:
+    """The iterated QP's first move against the exact NMPC's at one state.
+
+    Attributes
+    ----------
+    iterations : ndarray of int
+        ``1 … n_max`` QPs per step.
+    paper, linearized : ndarray
+        ``|Δu_n − Δu_exact|`` of the iterated QP with ``method="paper"`` / ``"linearized"``.
+    exact_du : float
+        The exact NMPC's first move.
+    """
+
+    iterations: np.ndarray
+    paper: np.ndarray
+    linearized: np.ndarray
+    exact_du: float
+
+
+def iteration_study(model, settings, x, u_prev, reference, n_max=8):
+    """How the iterated QP's first move approaches the exact NMPC's, for both predictors.
+
+    Parameters
+    ----------
+    model : Model
+        The prediction model.
+    settings : MPCSettings
+        The problem (``method`` is set per row).
+    x : array_like (m,)
+        The state ``x(k)``.
+    u_prev : float
+        ``u(k−1)``.
+    reference : array_like (Hp,)
+        ``r(k+1) … r(k+Hp)``.
+    n_max : int
+        The largest number of QPs per step.
+
+    Returns
+    -------
+    IterationStudy
+    """
+    n_max = as_int(n_max, "n_max", minimum=1)
+    exact = FullNMPC(model, settings).step(x, u_prev, reference)
+    if not exact.ok:
+        raise ValueError(f"the exact NMPC is not solved at this state ({exact.status}); choose another")
+    ns = np.arange(1, n_max + 1)
+    errs = {}
+    for method in ("paper", "linearized"):
+        s = settings.replace(method=method)
+        errs[method] = np.array([abs(NMPC(model, s, iterations=int(n), iteration_tol=0.0)
+                                     .step(x, u_prev, reference).du - exact.du) for n in ns])
+    return IterationStudy(ns, errs["paper"], errs["linearized"], exact.du)
+
+
+def iteration_table(study):
+    """:class:`IterationStudy` as a table, one row per number of QPs.
+
+    Parameters
+    ----------
+    study : IterationStudy
+        The measurement.
+
+    Returns
+    -------
+    pandas.DataFrame
+    """
+    return pd.DataFrame({"QPs per step": study.iterations,
+                         "|Δu − Δu_exact|, paper's coefficients": study.paper,
+                         "|Δu − Δu_exact|, linearized (Gauss–Newton)": study.linearized}
+                        ).set_index("QPs per step")
+
+
+def iteration_figure(study, floor=1e-16, figsize=(7, 3.6)):
+    """The distance of the iterated QP's first move from the exact NMPC's, log scale.
+
+    Parameters
+    ----------
+    study : IterationStudy
+        The measurement.
+    floor : float
+        Values below it (round-off) are drawn at it.
+    figsize : tuple of float
+        Width and height in inches.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, (ax,) = new_figure(figsize, nrows=1)
+    for name, vals, style in (("paper's coefficients", study.paper, "o-"),
+                              ("linearized (Gauss–Newton SQP)", study.linearized, "s--")):
+        ax.semilogy(study.iterations, np.maximum(vals, floor), style, label=name)
+    ax.set_xlabel("QPs per step n")
+    ax.set_ylabel(r"$|\Delta u_n - \Delta u_{\mathrm{exact}}|$")
+    ax.xaxis.get_major_locator().set_params(integer=True)
+    fig.legend(loc="outside upper center", ncols=2, fontsize=8)
+    return fig
+
+
+def formulation_table(model, settings, n=6, seed=0):
+    """What do-mpc's formulation expresses of the paper's problem, measured on ``model``.
+
+    At ``n`` random states (``|x_i| ≤ 1``, ``|u(k−1)| ≤ 0.1``, ``|r| ≤ 1``) it compares
+    do-mpc's first move with the exact NMPC's for the same problem without a control
+    horizon (``Hu = Hp``) and with the paper's ``Hu``; then it asks both to start from an
+    output above ``y_max`` that the next output can leave, and whether do-mpc takes a bound
+    on ``Δu``.
+
+    Parameters
+    ----------
+    model : Model
+        The prediction model (SISO, ``y = C x``).
+    settings : MPCSettings
+        The paper's problem, with input bounds only (``Hu < Hp``).
+    n : int
+        Random states.
+    seed : int
+        Their seed.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per question: ``measured`` and what it means.
+    """
+    n = as_int(n, "n", minimum=1)
+    rng = np.random.default_rng(seed)
+    dompc = DoMPC(model, settings)
+    free, paper = FullNMPC(model, settings.replace(Hu=settings.Hp)), FullNMPC(model, settings)
+    d_free = d_paper = 0.0
+    for _ in range(n):
+        x = rng.uniform(-1.0, 1.0, model.m)
+        u_prev, ref = float(rng.uniform(-0.1, 0.1)), rng.uniform(-1.0, 1.0, settings.Hp)
+        free.reset()
+        paper.reset()
+        a, b, c = dompc.step(x, u_prev, ref), free.step(x, u_prev, ref), paper.step(x, u_prev, ref)
+        d_free = max(d_free, abs(a.du - b.du))
+        d_paper = max(d_paper, abs(a.du - c.du))
+    y_max = 0.5
+    bounded = settings.replace(y_min=None, y_max=y_max, u_min=None, u_max=None)
+    x_out = np.zeros(model.m)
+    x_out[np.flatnonzero(model.C)[0]] = (y_max + 0.3) / model.C[np.flatnonzero(model.C)[0]]
+    do_ok = DoMPC(model, bounded).step(x_out, 0.0, np.zeros(settings.Hp)).ok
+    ex_ok = FullNMPC(model, bounded).step(x_out, 0.0, np.zeros(settings.Hp)).ok
+    try:
+        DoMPC(model, settings.replace(du_min=-0.1, du_max=0.1))
+        du_taken = True
+    except ValueError:
+        du_taken = False
+    return pd.DataFrame([
+        {"question": "max |Δu_do-mpc − Δu_exact| with Hu = Hp (no control horizon)",
+         "measured": d_free, "meaning": "the same problem: do-mpc frees every input"},
+        {"question": f"max |Δu_do-mpc − Δu_exact| with the paper's Hu = {settings.Hu}",
+         "measured": d_paper, "meaning": "the control horizon changes the move"},
+        {"question": f"y(k) = {y_max + 0.3:g} > y_max = {y_max:g}: do-mpc solved?",
+         "measured": do_ok, "meaning": "set_nl_cons also binds the current state x(k)"},
+        {"question": f"y(k) = {y_max + 0.3:g} > y_max = {y_max:g}: exact NMPC solved?",
+         "measured": ex_ok, "meaning": "(9) binds y(k+1) … y(k+Hp) only"},
+        {"question": "a bound on Δu expressible in do-mpc's MPC?", "measured": du_taken,
+         "meaning": "bounds act on x and u, not on u(k) − u(k−1)"},
+    ]).set_index("question")
