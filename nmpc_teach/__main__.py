@@ -35,6 +35,7 @@ DASHBOARDS = [
     ("nb05_robot", "nmpc_teach.dashboards.robot:RobotDashboard"),
     ("nb06_example2", "nmpc_teach.dashboards.example2:Example2Dashboard"),
     ("nb07_linear_mpc", "nmpc_teach.dashboards.linear_mpc:LinearMPCDashboard"),
+    ("nb08_full_nmpc", "nmpc_teach.dashboards.full_nmpc:FullNMPCDashboard"),
 ]
 
 
