@@ -385,7 +385,8 @@ def speed_table(comparisons):
 _STYLES = {PAPER: ("C0", "-"), FULL: ("k", "--"), DO_MPC: ("C3", ":")}
 
 
-def comparison_figure(runs, title, bounds=None, figsize=(9, 5.5), unit=""):
+def comparison_figure(runs, title, y_bounds=None, u_bounds=None, names=None, figsize=(9, 5.5),
+                      unit=""):
     """Output (top) and input (bottom) of each controller of one comparison.
 
     Parameters
@@ -394,8 +395,10 @@ def comparison_figure(runs, title, bounds=None, figsize=(9, 5.5), unit=""):
         The ``runs`` of a comparison.
     title : str
         The figure's title.
-    bounds : tuple of float, optional
-        Output bounds to draw.
+    y_bounds, u_bounds : tuple of float, optional
+        Output and input bounds to draw.
+    names : sequence of str, optional
+        The controllers to draw (default: all).
     figsize : tuple of float
         Width and height in inches.
     unit : str
@@ -404,25 +407,37 @@ def comparison_figure(runs, title, bounds=None, figsize=(9, 5.5), unit=""):
     Returns
     -------
     matplotlib.figure.Figure
+
+    Raises
+    ------
+    KeyError
+        If a name is not among the runs.
     """
+    names = list(runs) if names is None else list(names)
+    missing = [n for n in names if n not in runs]
+    if missing:
+        raise KeyError(f"no runs for {missing}; the comparison has {list(runs)}")
     fig, (top, bottom) = new_figure(figsize, nrows=2, sharex=True)
-    first = next(iter(runs.values()))
-    top.plot(first.r, color="0.6", lw=2.5, label="reference r")
-    for i, (name, res) in enumerate(runs.items()):
-        colour, ls = _STYLES.get(name, (f"C{i % 10}", "-."))
+    top.plot(runs[names[0]].r, color="0.6", lw=2.5, label="reference r")
+    for i, name in enumerate(names):
+        res = runs[name]
+        colour, ls = _STYLES.get(name, (f"C{(i + 1) % 10}", "-."))
         top.plot(res.y, color=colour, ls=ls, lw=1.2, label=name)
-        bottom.step(np.arange(res.u.size), res.u, color=colour, ls=ls, lw=1.2, where="post",
-                    label=name)
-    for b in bounds or ():
-        top.axhline(b, color="C2", lw=0.9, ls="--", label="output bound")
+        bottom.step(np.arange(res.u.size), res.u, color=colour, ls=ls, lw=1.2, where="post")
+    for ax, bounds, what in ((top, y_bounds, "output bound"), (bottom, u_bounds, "input bound")):
+        for j, b in enumerate(bounds or ()):
+            ax.axhline(b, color="C2", lw=0.9, ls="--", label=what if j == 0 else None)
     suffix = f" [{unit}]" if unit else ""
     top.set_ylabel(f"output y{suffix}")
     bottom.set_ylabel("input u")
     bottom.set_xlabel("step k")
     top.set_title(title)
-    handles, labels = top.get_legend_handles_labels()
-    seen = dict(zip(labels, handles))
-    fig.legend(seen.values(), seen.keys(), loc="outside right upper", fontsize=8)
+    handles, labels = [], []
+    for ax in (top, bottom):
+        h, lab = ax.get_legend_handles_labels()
+        handles += h
+        labels += lab
+    fig.legend(handles, labels, loc="outside right upper", fontsize=8)
     return fig
 
 
