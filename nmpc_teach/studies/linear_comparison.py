@@ -300,7 +300,8 @@ class ControllerRow:
         RMS and largest ``|y − r|`` over the window ``start ...``.
     y_violation, u_violation : float
         Largest violation of the output / input bounds over the whole run (NaN without
-        bounds).
+        bounds; below :data:`ROUND_OFF` it is the round-off of ``u(k−1) + Δu`` and is
+        reported as 0).
     steps_not_ok : int
         Steps at which the controller failed and held its input.
     ms_per_step : float
@@ -352,6 +353,17 @@ class Comparison:
             if r.name == name:
                 return r
         raise KeyError(f"no controller {name!r}; the comparison has {[r.name for r in self.rows]}")
+
+
+ROUND_OFF = 1e-12
+"""Bound violations below this are floating-point round-off, reported as 0."""
+
+
+def _violation(res, lo, hi, signal):
+    if lo is None and hi is None:
+        return float("nan")
+    v = res.violation(lo, hi, signal)
+    return 0.0 if v < ROUND_OFF else v
 
 
 def compare_controllers(plant, controllers, reference, steps, x0, u0=0.0, y_min=None, y_max=None,
@@ -413,10 +425,8 @@ def compare_controllers(plant, controllers, reference, steps, x0, u0=0.0, y_min=
             name=name,
             rms_error=res.rms_error(start),
             max_error=res.max_error(start),
-            y_violation=(res.violation(y_min, y_max, "y")
-                         if y_min is not None or y_max is not None else float("nan")),
-            u_violation=(res.violation(u_min, u_max, "u")
-                         if u_min is not None or u_max is not None else float("nan")),
+            y_violation=_violation(res, y_min, y_max, "y"),
+            u_violation=_violation(res, u_min, u_max, "u"),
             steps_not_ok=int(np.sum(~res.ok)),
             ms_per_step=timed.ms_per_step,
         ))
