@@ -3,8 +3,9 @@
 Writes every paper figure the collection reproduces (Fig. 2-5) and our additions (each
 notebook's dashboard at its default settings) as PNG files, and prints one table of the
 metrics the notebooks report, so an instructor can check the collection without opening a
-notebook, and the paper's Example 2 claims with their verdicts. ``--json`` prints the same
-numbers (and claims) as JSON instead of the table.
+notebook, the paper's Example 2 claims with their verdicts, and for each claim the largest
+factor of sin x1 in the printed plant at which it still holds (notebook 06's thresholds).
+``--json`` prints the same numbers (claims and thresholds) as JSON instead of the table.
 """
 
 from __future__ import annotations
@@ -17,7 +18,8 @@ import sys
 from pathlib import Path
 
 from .studies import _tables
-from .studies.example2 import claims_table, paper_claims
+from .studies.example2 import (claim_thresholds, claims_table, fold_threshold, paper_claims,
+                               thresholds_table)
 
 # (name, dotted path of a function taking out_dir=, fast=, and returning
 #  {"metrics": {...}, "paths": [...]})
@@ -125,6 +127,31 @@ def claims(metrics):
     return paper_claims(_unflatten(metrics["example2_fig4_fig5"]))
 
 
+def thresholds(fast=False):
+    """For each claim of Example 2, the largest factor of sin x1 at which it still holds.
+
+    Parameters
+    ----------
+    fast : bool
+        Short runs (300 steps, correction from 100) instead of the paper's 1500 and 500.
+
+    Returns
+    -------
+    dict
+        ``{"Fig. 4" | "Fig. 5a" | "Fig. 5b": {"threshold", "fails_from", "changes", "note"},
+        "fold": float, "steps": int, "start": int}`` (see
+        :func:`nmpc_teach.studies.example2.claim_thresholds` and
+        :func:`~nmpc_teach.studies.example2.fold_threshold`); a threshold of None: the
+        claim fails at the smallest factor of the grid; ``fails_from`` NaN: none fails.
+    """
+    steps, start = (300, 100) if fast else (1500, 500)
+    found = claim_thresholds(steps=steps, start=start)
+    out = {fig: {"threshold": t.threshold, "fails_from": float(t.fails_from), "changes": len(t.changes),
+                 "note": t.note} for fig, t in found.items()}
+    out.update(fold=fold_threshold(), steps=steps, start=start)
+    return out, found
+
+
 def _table(metrics):
     lines = []
     for group, values in metrics.items():
@@ -158,13 +185,17 @@ def main(argv=None):
     args = parser.parse_args(argv)
     metrics, paths = figures(args.out, fast=args.fast)
     checked = claims(metrics)
+    limits, found = _quiet(thresholds, fast=args.fast)
     if args.json:
         print(json.dumps({"metrics": metrics, "claims": [dataclasses.asdict(c) for c in checked],
-                          "paths": paths}, indent=2))
+                          "paths": paths, "thresholds": limits}, indent=2))
     else:
         print(_table(metrics))
         print("\nExample 2, the paper's claims:")
         print(_tables.text(claims_table(checked)))
+        print(f"\nExample 2, where each claim holds: the largest factor of sin x1 (printed: 4) "
+              f"at which it still holds ({limits['steps']} steps, correction from k={limits['start']}):")
+        print(_tables.text(thresholds_table(found, limits["fold"])))
         print("\nwrote:")
         for p in paths:
             print("  " + p)

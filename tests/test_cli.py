@@ -60,3 +60,15 @@ def test_unflatten_inverts_flatten():
     from nmpc_teach.__main__ import _flatten, _unflatten
     d = {"a": {"b": 1.0, "c": {"d": 2.0}}, "e": 3.0}
     assert _unflatten(_flatten(d)) == d
+
+
+def test_thresholds_are_reported_per_claim(run):
+    _, data = run
+    limits = data["thresholds"]
+    assert {"Fig. 4", "Fig. 5a", "Fig. 5b", "fold", "steps", "start"} <= set(limits)
+    assert (limits["steps"], limits["start"]) == (300, 100)          # --fast
+    for fig in ("Fig. 4", "Fig. 5a", "Fig. 5b"):
+        t = limits[fig]
+        assert {"threshold", "fails_from", "changes", "note"} <= set(t)
+        assert t["threshold"] is None or 0.0 <= t["threshold"] <= 5.0
+    assert 1.9 < limits["fold"] < 2.1

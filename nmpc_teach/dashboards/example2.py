@@ -38,7 +38,7 @@ class Example2Dashboard(Dashboard):
         self.steps, self.start = int(steps), int(start)
         controls = {
             "blend": slider(1.0, 0.0, 1.0, 0.05, "multiplicative blend"),
-            "sin_factor": slider(4.0, 0.0, 4.0, 0.25, "factor of sin x₁"),
+            "sin_factor": slider(4.0, 0.0, 5.0, 0.05, "factor of sin x₁"),
             "product_factor": widgets.Checkbox(value=True, description="× x₁x₂ in row 2"),
             "amplitude": slider(0.1, 0.0, 0.3, 0.01, "amplitude a"),
             "frequency": slider(0.05, 0.0, 3.1416, 0.01, "frequency ω"),

@@ -79,7 +79,7 @@ class GeLiLeePlant:
         x2+ = f̂2 · M2 + u      + a cos(ω k) cos(x1)
 
     where ``M1 = 1 + blend (sin_factor sin x1 − 1)`` and
-    ``M2 = 1 + blend (x1 x2 − 1)`` if ``product_factor`` else ``1``.
+    ``M2 = 1 + blend (product_scale x1 x2 − 1)`` if ``product_factor`` else ``1``.
 
     Parameters
     ----------
@@ -95,6 +95,8 @@ class GeLiLeePlant:
     blend : float
         1 (printed): the full multiplicative factors; 0: no multiplicative mismatch, only
         the additive terms remain ("additive-only"); in between: a convex blend.
+    product_scale : float
+        The factor in front of ``x1(k) x2(k)`` when ``product_factor`` is on (printed: 1).
     """
 
     sin_factor: float = 4.0
@@ -102,9 +104,10 @@ class GeLiLeePlant:
     amplitude: float = 0.1
     frequency: float = 0.05
     blend: float = 1.0
+    product_scale: float = 1.0
 
     def __post_init__(self):
-        for name in ("sin_factor", "amplitude", "frequency", "blend"):
+        for name in ("sin_factor", "amplitude", "frequency", "blend", "product_scale"):
             as_real(getattr(self, name), name)
         if not isinstance(self.product_factor, (bool, np.bool_)):
             raise ValueError(f"product_factor must be a bool, got {self.product_factor!r}")
@@ -124,7 +127,7 @@ class GeLiLeePlant:
         """
         x1, x2 = as_state(x, 2, "x")
         m1 = 1.0 + self.blend * (self.sin_factor * np.sin(x1) - 1.0)
-        m2 = 1.0 + self.blend * (x1 * x2 - 1.0) if self.product_factor else 1.0
+        m2 = 1.0 + self.blend * (self.product_scale * x1 * x2 - 1.0) if self.product_factor else 1.0
         return m1, m2
 
     def disturbance(self, x, k):
@@ -189,7 +192,7 @@ class GeLiLeePlant:
 
 
 def ge_li_lee_plant(sin_factor=4.0, product_factor=True, amplitude=0.1, frequency=0.05,
-                    blend=1.0):
+                    blend=1.0, product_scale=1.0):
     """The "actual plant" of Example 2 (defaults: as printed). See :class:`GeLiLeePlant`.
 
     Parameters
@@ -204,6 +207,8 @@ def ge_li_lee_plant(sin_factor=4.0, product_factor=True, amplitude=0.1, frequenc
         Their frequency, rad/step (printed: 0.05).
     blend : float
         1: the printed multiplicative mismatch; 0: additive terms only.
+    product_scale : float
+        The factor in front of ``x1(k) x2(k)`` (printed: 1; used when ``product_factor``).
 
     Returns
     -------
@@ -211,7 +216,8 @@ def ge_li_lee_plant(sin_factor=4.0, product_factor=True, amplitude=0.1, frequenc
         Callable as ``plant(x, u, k) -> x(k+1)``.
     """
     return GeLiLeePlant(as_real(sin_factor, "sin_factor"), product_factor, as_real(amplitude, "amplitude"),
-                        as_real(frequency, "frequency"), as_real(blend, "blend"))
+                        as_real(frequency, "frequency"), as_real(blend, "blend"),
+                        as_real(product_scale, "product_scale"))
 
 
 def ge_li_lee_reference(k):
