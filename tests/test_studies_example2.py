@@ -191,7 +191,8 @@ def test_claims_map_checks_the_claims_exactly_as_paper_claims():
     assert table["factor of x1x2"].tolist() == ["off", "off", "1 (printed)", "1 (printed)"]
     _tables.styled(table, verdicts=list(st.MAP_VERDICT_COLUMNS)).to_html()
     fig = st.claims_map_figure(cmap)
-    assert len(fig.axes) == 4 and "printed" in fig.texts[0].get_text() if fig.texts else True
+    assert len(fig.axes) == 4 and "printed plant" in fig.get_suptitle()
+    assert [ax.get_title().split(":")[0] for ax in fig.axes] == ["Fig. 4"] * 2 + ["Fig. 5a", "Fig. 5b"]
     with pytest.raises(ValueError, match="not on the grid"):
         cmap.point(3.0, 1.0)
 
@@ -207,6 +208,10 @@ def test_claim_thresholds_bisect_the_first_change_to_the_tolerance():
     assert at.holds and not above.holds
     for fig in ("Fig. 4", "Fig. 5b"):
         assert found[fig].threshold == 4.0 and not found[fig].changes and "whole grid" in found[fig].note
+    cmap = st.claims_map((0.0, 2.0, 4.0), (1.0,), **SHORT)          # the same runs: cached uncorrected ones
+    assert st.claim_thresholds(grid=cmap, **SHORT)["Fig. 5a"].threshold == t.threshold
+    title = st.claims_map_figure(cmap, found).axes[2].get_title()
+    assert f"holds up to {t.threshold:.2f}" in title
     table = st.thresholds_table(found, st.fold_threshold())
     assert table["claim"].tolist() == list(st.CLAIM_CASES) and table["changes on the grid"].tolist()[1] == 1
 

@@ -1338,7 +1338,8 @@ def claims_map_figure(cmap, thresholds=None):
     cmap : ClaimsMap
         The map.
     thresholds : dict of str to ClaimThreshold, optional
-        :func:`claim_thresholds` on the map's printed row: drawn as a mark on that row.
+        :func:`claim_thresholds` on the map's printed row: a threshold found by bisection
+        is added to its claim's title.
 
     Returns
     -------
@@ -1362,16 +1363,12 @@ def claims_map_figure(cmap, thresholds=None):
             ax.add_patch(Rectangle((sins.index(PRINTED_SIN_FACTOR) - 0.5, prods.index(PRINTED_PRODUCT_FACTOR) - 0.5),
                                    1, 1, fill=False, lw=2, ec="black"))
         t = (thresholds or {}).get(name)
-        if t is not None and t.threshold is not None and t.changes and PRINTED_PRODUCT_FACTOR in prods:
-            x = np.interp(t.threshold, sins, np.arange(len(sins)))
-            i = prods.index(PRINTED_PRODUCT_FACTOR)
-            ax.plot([x, x], [i - 0.5, i + 0.5], color="black", ls="--", lw=1.2)
-            ax.annotate(f"holds up to {t.threshold:.2f}", (x, i + 0.5), xytext=(2, -2),
-                        textcoords="offset points", ha="left", va="top", fontsize=7)
+        limit = (f"; holds up to {t.threshold:.2f}" if t is not None and t.changes
+                 and t.threshold is not None else "")
         ax.set_title({"Fig. 4": "Fig. 4: RMS reduced (RMS with/without)",
                       MAP_CLAIMS[1]: f"Fig. 4: 'significantly', ratio ≤ {SIGNIFICANT_RATIO:g}",
                       "Fig. 5a": "Fig. 5a: largest y-violation reduced (without→with)",
-                      "Fig. 5b": "Fig. 5b: |u| ≤ 0.5 in both runs (largest |u|)"}[name], fontsize=9)
+                      "Fig. 5b": "Fig. 5b: |u| ≤ 0.5 in both runs (largest |u|)"}[name] + limit, fontsize=9)
     for ax in axes:
         ax.set_xticks(range(len(sins)), [f"{s:g}" for s in sins])
         ax.set_yticks(range(len(prods)), [_product_label(p) for p in prods])
