@@ -143,12 +143,14 @@ def thresholds(fast=False):
         "fold": float, "steps": int, "start": int}`` (see
         :func:`nmpc_teach.studies.example2.claim_thresholds` and
         :func:`~nmpc_teach.studies.example2.fold_threshold`); a threshold of None: the
-        claim fails at the smallest factor of the grid; ``fails_from`` NaN: none fails.
+        claim fails at the smallest factor of the grid; ``fails_from`` None: none fails (the
+        JSON stays strict: no NaN).
     """
     steps, start = (300, 100) if fast else (1500, 500)
     found = claim_thresholds(steps=steps, start=start)
-    out = {fig: {"threshold": t.threshold, "fails_from": float(t.fails_from), "changes": len(t.changes),
-                 "note": t.note} for fig, t in found.items()}
+    out = {fig: {"threshold": t.threshold,
+                 "fails_from": None if math.isnan(t.fails_from) else float(t.fails_from),
+                 "changes": len(t.changes), "note": t.note} for fig, t in found.items()}
     out.update(fold=fold_threshold(), steps=steps, start=start)
     return out, found
 

@@ -13,7 +13,11 @@ def run(tmp_path_factory):
     proc = subprocess.run([sys.executable, "-m", "nmpc_teach", "figures", "--out", str(out), "--fast", "--json"],
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    return out, json.loads(proc.stdout)
+    return out, json.loads(proc.stdout, parse_constant=_no_nan)
+
+
+def _no_nan(name):
+    raise AssertionError(f"the JSON holds {name}: strict parsers refuse it")
 
 
 def test_writes_every_paper_figure_and_the_notebook_figures(run):
