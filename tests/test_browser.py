@@ -89,7 +89,9 @@ _IDLE = f"""() => {{
     return t && /Python 3/.test(t.innerText) && t.innerText.includes('Idle') && !busy; }}"""
 
 
-def _run_all_and_move_slider(browser, lab, name, shots):
+def _open_and_run_all(browser, lab, name):
+    """A new page with the notebook ``name`` open in its own workspace, after "Run All" was
+    clicked (the caller waits for what it needs)."""
     page = browser.new_page(viewport={"width": 1400, "height": 1000})
     page.set_default_timeout(120_000)
     # a workspace of its own, so that no tab restored from an earlier test stands in front
@@ -97,6 +99,11 @@ def _run_all_and_move_slider(browser, lab, name, shots):
     page.wait_for_function(_IDLE, timeout=120_000)  # a kernel exists and is idle
     page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click(timeout=30_000)
     page.locator(".lm-Menu-itemLabel", has_text="Run All Cells").first.click(timeout=30_000)
+    return page
+
+
+def _run_all_and_move_slider(browser, lab, name, shots):
+    page = _open_and_run_all(browser, lab, name)
     # the dashboard exists, then every cell has run
     page.locator(f"{PANEL} .jupyter-widgets .noUi-handle").first.wait_for(state="attached", timeout=240_000)
     page.wait_for_function(_IDLE, timeout=240_000)
@@ -143,3 +150,35 @@ def test_slider_redraws_the_figure_in_jupyterlab(browser, lab, name, tmp_path):
     before, after, errors = _run_all_and_move_slider(browser, lab, name, tmp_path)
     assert "Traceback" not in errors and "Error" not in errors, errors
     assert before != after, "the printed numbers did not change when the slider moved"
+
+
+def test_notebook_05_shows_fig2_as_an_image(browser, lab, tmp_path):
+    """After Run All, the cell that shows Fig. 2 has a PNG image that the browser decoded
+    (not the text ``<Figure size ...>``)."""
+    name = "05-example1-flexible-joint-robot.ipynb"
+    page = _open_and_run_all(browser, lab, name)
+    page.locator(f"{PANEL} .jupyter-widgets .noUi-handle").first.wait_for(state="attached", timeout=240_000)
+    page.wait_for_function(_IDLE, timeout=240_000)
+    found = page.evaluate(f"""() => {{
+        for (const cell of document.querySelectorAll('{PANEL} .jp-CodeCell')) {{
+            const src = cell.querySelector('.jp-InputArea');
+            if (!src || !src.textContent.includes('show(fig2_figure(run, full))')) continue;
+            cell.setAttribute('data-test', 'fig2-cell');
+            cell.scrollIntoView({{block: 'start'}});
+            return true;
+        }}
+        return false; }}""")
+    assert found, "no cell shows fig2_figure(run, full)"
+    img = page.locator("[data-test=fig2-cell] .jp-OutputArea-output img").first
+    img.wait_for(state="visible", timeout=30_000)
+    page.wait_for_function(
+        "() => { const i = document.querySelector('[data-test=fig2-cell] .jp-OutputArea-output img');"
+        " return i && i.complete && i.naturalWidth > 0; }", timeout=30_000)
+    src = img.get_attribute("src") or ""
+    width = img.evaluate("i => i.naturalWidth")
+    text = page.locator("[data-test=fig2-cell] .jp-OutputArea").first.inner_text()
+    page.screenshot(path=str(tmp_path / f"{name}-fig2.png"), full_page=False)
+    page.close()
+    assert src.startswith("data:image/png") or src.startswith("blob:"), src[:80]
+    assert width > 0
+    assert "<Figure size" not in text

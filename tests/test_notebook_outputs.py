@@ -1,13 +1,16 @@
-"""Every notebook, run top to bottom in a fresh kernel, prints no error and no warning, and
-its exercise checks pass on right answers and fail on wrong ones.
+"""Every notebook, run top to bottom in a fresh kernel, prints no error and no warning, shows
+what a student should see (figures as images, tables as HTML tables, no line wider than
+100 characters), and its exercise checks pass on right answers and fail on wrong ones.
 
 nbmake (the ``notebooks/`` items of this suite) fails on an exception but not on text a
 cell writes to stderr, such as a Python warning; a student would see that text. This test
-runs each notebook once more (fast mode, as nbmake does) and reads its outputs. The same
-run checks the exercises (see ``tests/test_exercises.py``): the right answers are put into
+runs each notebook once more (fast mode, as nbmake does) and reads its outputs: what the
+page shows. The kernel gets the test's environment without ``MPLBACKEND`` (conftest sets
+it to Agg for this process; a student's kernel has none). The same run checks the exercises (see ``tests/test_exercises.py``): the right answers are put into
 the exercise cells, and one cell per wrong answer is appended after the last stored cell.
 """
 
+import os
 import re
 from pathlib import Path
 
@@ -19,6 +22,54 @@ from test_exercises import prepare, verdicts
 
 NB_DIR = Path(__file__).resolve().parents[1] / "notebooks"
 WARNING = re.compile(r"\b\w*Warning:|Traceback \(most recent call last\)")
+WIDTH = 100  # the widest line a notebook may print
+FIGURE_REPR = "<Figure size"
+# a cell that draws a figure: it shows one, or calls a study's figure function
+DRAWS = re.compile(r"\bshow\(|_figure\(|\bplot_\w+\(")
+WIDGET = "application/vnd.jupyter.widget-view+json"
+
+
+def _kernel_env():
+    """The test's environment for the kernel, without ``MPLBACKEND`` (a student has none)."""
+    return {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
+
+
+def _shown_text(out):
+    """The text an output shows: a stream's text, or ``text/plain`` when nothing richer is there."""
+    if out.output_type == "stream":
+        return out.text
+    data = out.get("data", {})
+    if out.output_type in ("execute_result", "display_data") and set(data) <= {"text/plain"}:
+        return str(data.get("text/plain", ""))
+    return ""
+
+
+def _page_problems(nb, cells=None):
+    """What a student should not see in the outputs of ``nb.cells`` (or ``cells``): a figure
+    as its text repr, a figure cell without an image, a table cell without an HTML table, a
+    dashboard cell without its widget, a line wider than :data:`WIDTH`."""
+    found = []
+    for i in range(len(nb.cells)) if cells is None else cells:
+        cell = nb.cells[i]
+        if cell.cell_type != "code":
+            continue
+        outs = cell.get("outputs", [])
+        data = [out.get("data", {}) for out in outs]
+        for out in outs:
+            everything = out.get("text", "") + "".join(str(v) for v in out.get("data", {}).values())
+            if FIGURE_REPR in everything:
+                found.append(f"cell {i} shows a figure as its text repr: {everything[:120]!r}")
+            for line in _shown_text(out).splitlines():
+                if len(line) > WIDTH:
+                    found.append(f"cell {i} prints a line of {len(line)} > {WIDTH} characters: {line[:80]!r}")
+        if DRAWS.search(cell.source) and not any("image/png" in d for d in data):
+            found.append(f"cell {i} draws a figure but displays no image/png")
+        tables = sum("<table" in str(d.get("text/html", "")) for d in data)
+        if tables < cell.source.count("styled("):
+            found.append(f"cell {i} shows {cell.source.count('styled(')} table(s) but {tables} HTML table(s)")
+        if re.search(r"\w+Dashboard\(", cell.source) and not any(WIDGET in d for d in data):
+            found.append(f"cell {i} builds a dashboard but displays no widget")
+    return found
 
 
 def _problems(nb, cells=None, allow_error=False):
@@ -41,13 +92,14 @@ def _problems(nb, cells=None, allow_error=False):
 
 
 @pytest.mark.parametrize("path", sorted(NB_DIR.glob("[0-9][0-9]-*.ipynb")), ids=lambda p: p.name)
-def test_notebook_output_has_no_error_or_warning_text_and_exercise_checks_work(path):
+def test_notebook_shows_figures_and_tables_without_errors_and_exercise_checks_work(path):
     nb = nbformat.read(path, as_version=4)
     stored = range(len(nb.cells))
     appended = prepare(nb, path.name)
     NotebookClient(nb, timeout=600, kernel_name="python3", allow_errors=True,
-                   resources={"metadata": {"path": str(NB_DIR)}}).execute()
+                   resources={"metadata": {"path": str(NB_DIR)}}).execute(env=_kernel_env())
     problems = _problems(nb, stored)
+    problems += _page_problems(nb, stored)
     # the wrong answers' cells may raise (their checks' AssertionError), nothing else
     problems += _problems(nb, [i for _, i in appended], allow_error=True)
     problems += verdicts(nb, path.name, appended)
@@ -62,3 +114,24 @@ def test_the_check_sees_a_warning_and_stderr():
     NotebookClient(nb, timeout=60, kernel_name="python3").execute()
     problems = _problems(nb)
     assert len(problems) == 2 and "UserWarning" in problems[0] and "stderr" in problems[1]
+
+
+def test_the_page_check_sees_a_figure_repr_a_missing_image_and_a_long_line():
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [
+        nbformat.v4.new_code_cell("from matplotlib.figure import Figure\nfrom IPython.display import display\n"
+                                  "fig = Figure(); fig.add_subplot().plot([0, 1])\ndisplay(fig)"),
+        nbformat.v4.new_code_cell("def show(fig):\n    pass\nshow(fig)"),
+        nbformat.v4.new_code_cell("print('x' * 101)"),
+        nbformat.v4.new_code_cell("from nmpc_teach.studies import _figures\n_figures.show(fig)"),
+        nbformat.v4.new_code_cell("import pandas as pd\nfrom nmpc_teach.studies._tables import styled\n"
+                                  "styled(pd.DataFrame({'a [s]': [1.0]}))"),
+        nbformat.v4.new_code_cell("styled = print\nstyled('not a table')"),
+    ]
+    NotebookClient(nb, timeout=120, kernel_name="python3").execute(env=_kernel_env())
+    problems = _page_problems(nb)
+    assert len(problems) == 4, problems
+    assert "cell 0 shows a figure as its text repr" in problems[0]
+    assert problems[1].startswith("cell 1 draws a figure")
+    assert problems[2].startswith("cell 2 prints a line of 101")
+    assert problems[3].startswith("cell 5 shows 1 table(s) but 0")

@@ -12,7 +12,7 @@ from nmpc_teach.examples.systems import double_integrator
 from nmpc_teach.fastqp import solve_daqp
 from nmpc_teach.studies.qp_plane import (available_backends, closed_loop_table, constraint_labels,
                                          constraint_table, default_plane_settings, feasible_polygon,
-                                         make_controller, plane_solution, plot_closed_loop)
+                                         make_controller, plane_solution, plot_closed_loop, steps_table)
 
 
 # -- geometry --------------------------------------------------------------------------
@@ -199,3 +199,21 @@ def test_closed_loop_table_measures_each_run():
     assert row["max |u|"] == np.abs(res.u).max() and row["max |Δu|"] == np.abs(res.du).max()
     assert row["y outside [-0.02, 1.02] by"] == res.violation(-0.02, 1.02, "y")
     assert row["steps not solved"] == np.sum(~res.ok)
+
+
+def test_steps_table_lists_each_way_and_its_difference():
+    model, s = double_integrator(ts=0.5), default_plane_settings(Hp=5)
+    x, ref = np.zeros(2), np.ones(5)
+    res = nt.NMPC(model, s, backend="cvxpy").step(x, 0.0, ref)
+    data = qp.qp_matrices(s, nt.predict(model, x, 0.0, s.Hp, s.Hu), 0.0, ref)
+    z, _ = qp.solve_qp_enumeration(data.P, data.q, data.A, data.b)
+    held = nt.NMPC(model, default_plane_settings(y_min=0.5), backend="cvxpy").step(x, 0.3, ref)
+    df = steps_table({"cvxpy": res, "enumeration": z, "held": held, "none": None}, 0.0, compare_to="cvxpy")
+    assert list(df.index) == ["cvxpy", "enumeration", "held", "none"]
+    assert df.loc["enumeration", "u(k)"] == pytest.approx(res.u, abs=1e-7)
+    assert df.loc["enumeration", "max |ΔU − ΔU cvxpy|"] < 1e-6
+    assert df.loc["held", "status"] == "infeasible" and not df.loc["held", "ok"]
+    assert df.loc["held", "u(k)"] == 0.3 and df.loc["none", "status"] == "no solution"
+    assert {"Δu(k+0)", "Δu(k+1)", "largest slack ε"} <= set(df.columns)
+    with pytest.raises(ValueError, match="compare_to"):
+        steps_table({"cvxpy": res}, 0.0, compare_to="daqp")

@@ -7,9 +7,13 @@ from __future__ import annotations
 
 import math
 import numbers
+import textwrap
 
 
-__all__ = ["styled", "text", "significant"]
+__all__ = ["styled", "text", "significant", "WIDTH"]
+
+WIDTH = 100
+"""The widest line :func:`text` prints, in characters (a notebook's or terminal's width)."""
 
 HOLDS = "holds"
 FAILS = "does not hold"
@@ -79,8 +83,13 @@ def styled(df, verdicts=(), digits=3, caption=None):
     return sty
 
 
-def text(df, digits=4):
-    """A table as plain text for the command line (numbers to ``digits`` significant digits).
+def text(df, digits=4, width=WIDTH):
+    """A table as plain text for the command line (numbers to ``digits`` significant digits),
+    no line wider than ``width``.
+
+    A table wider than ``width`` is printed in blocks of columns (each block with the row
+    labels, as pandas wraps a wide table); when even one column does not fit, one record per
+    row (``column: value`` lines, long values wrapped).
 
     Parameters
     ----------
@@ -88,10 +97,43 @@ def text(df, digits=4):
         The table.
     digits : int
         Significant digits.
+    width : int
+        The widest line, in characters (at least 40).
 
     Returns
     -------
     str
     """
+    if width < 40:
+        raise ValueError(f"width must be at least 40 characters, got {width}")
     shown = df.map(lambda v: significant(v, digits))
-    return shown.to_string()
+    for out in (shown.to_string(), shown.to_string(line_width=width)):
+        out = "\n".join(line.rstrip() for line in out.splitlines())
+        if _widest(out) <= width:
+            return out
+    return _records(shown, width)
+
+
+def _widest(out):
+    return max((len(line) for line in out.splitlines()), default=0)
+
+
+def _records(shown, width):
+    """One block per row: ``column: value`` lines, values wrapped to ``width``."""
+    pad = max(len(str(c)) for c in shown.columns) + 2
+    if pad > width // 2:
+        pad = 0
+    blocks = []
+    for label, row in shown.iterrows():
+        lines = [f"[{label}]"]
+        for col, value in row.items():
+            head = f"  {col}:"
+            if pad:
+                lines += textwrap.wrap(str(value), width, initial_indent=head.ljust(pad + 2),
+                                       subsequent_indent=" " * (pad + 2)) or [head]
+            else:
+                lines += textwrap.wrap(str(col) + ":", width, initial_indent="  ", subsequent_indent="  ")
+                lines += textwrap.wrap(str(value), width, initial_indent="    ",
+                                       subsequent_indent="    ") or [""]
+        blocks.append("\n".join(lines))
+    return "\n\n".join(blocks)

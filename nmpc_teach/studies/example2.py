@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
+from tqdm.auto import tqdm
 
 from .._checks import as_int, as_real
 from ..controller import NMPC
@@ -334,7 +335,7 @@ STUDY_PLANTS = {
 
 
 def mismatch_study(plants=None, cases=("unconstrained", "output"), steps=1500, start=500, Hh=1,
-                   bias_only=False):
+                   bias_only=False, progress=False):
     """When does the correction help? Post-``start`` metrics with and without it.
 
     Parameters
@@ -348,6 +349,8 @@ def mismatch_study(plants=None, cases=("unconstrained", "output"), steps=1500, s
         Run length, switch-on step and past horizon, as in :func:`run_example2`.
     bias_only : bool
         As in :func:`run_example2`.
+    progress : bool
+        Show a progress bar over the plants and cases (tqdm's notebook bar in a notebook).
 
     Returns
     -------
@@ -372,16 +375,16 @@ def mismatch_study(plants=None, cases=("unconstrained", "output"), steps=1500, s
             raise ValueError(f"plants[{label!r}] = {kw!r}: {exc}") from None
     cases = _check_cases(cases)
     rows = []
-    for label, kw in plants.items():
-        for case in cases:
-            c = compare_correction(ge_li_lee_plant(**kw), case, steps, start, Hh, bias_only)
-            wo, wi = c.without.metrics, c.with_.metrics
-            rows.append(MismatchRow(
-                plant=label, case=case, rho=wo["rho"],
-                rms_without=wo["rms_after"], rms_with=wi["rms_after"],
-                rms_ratio=wi["rms_after"] / wo["rms_after"] if wo["rms_after"] > 0 else np.nan,
-                viol_without=wo["y_violation_after"], viol_with=wi["y_violation_after"],
-                x1_without=wo["x1_max_abs"], x1_with=wi["x1_max_abs"]))
+    pairs = [(label, kw, case) for label, kw in plants.items() for case in cases]
+    for label, kw, case in tqdm(pairs, desc="mismatch study", disable=not progress, leave=False):
+        c = compare_correction(ge_li_lee_plant(**kw), case, steps, start, Hh, bias_only)
+        wo, wi = c.without.metrics, c.with_.metrics
+        rows.append(MismatchRow(
+            plant=label, case=case, rho=wo["rho"],
+            rms_without=wo["rms_after"], rms_with=wi["rms_after"],
+            rms_ratio=wi["rms_after"] / wo["rms_after"] if wo["rms_after"] > 0 else np.nan,
+            viol_without=wo["y_violation_after"], viol_with=wi["y_violation_after"],
+            x1_without=wo["x1_max_abs"], x1_with=wi["x1_max_abs"]))
     return rows
 
 
@@ -401,7 +404,8 @@ def _check_cases(cases):
     return cases
 
 
-def horizon_study(plant=None, case="unconstrained", Hhs=(1, 2, 5, 20), steps=1500, start=500):
+def horizon_study(plant=None, case="unconstrained", Hhs=(1, 2, 5, 20), steps=1500, start=500,
+                  progress=False):
     """Hh = 1 against larger Hh, each with and without the bias-only variant.
 
     Parameters
@@ -414,6 +418,8 @@ def horizon_study(plant=None, case="unconstrained", Hhs=(1, 2, 5, 20), steps=150
         The past-information horizons ``H_h`` of Section IV to compare.
     steps, start : int
         Run length and switch-on step, as in :func:`run_example2`.
+    progress : bool
+        Show a progress bar over the runs (tqdm's notebook bar in a notebook).
 
     Returns
     -------
@@ -435,10 +441,10 @@ def horizon_study(plant=None, case="unconstrained", Hhs=(1, 2, 5, 20), steps=150
         raise ValueError(f"Hhs must be a non-empty sequence of integers ≥ 1, got {Hhs!r}")
     Hhs = [as_int(Hh, "Hhs entry", minimum=1) for Hh in Hhs]
     rows = []
-    for Hh in Hhs:
-        for bias_only in (False, True):
-            run = run_example2(plant, case, True, steps, start, Hh, bias_only)
-            rows.append(HorizonRow(int(Hh), bias_only, run.metrics))
+    variants = [(Hh, bias_only) for Hh in Hhs for bias_only in (False, True)]
+    for Hh, bias_only in tqdm(variants, desc=f"H_h study ({case})", disable=not progress, leave=False):
+        run = run_example2(plant, case, True, steps, start, Hh, bias_only)
+        rows.append(HorizonRow(int(Hh), bias_only, run.metrics))
     return rows
 
 
@@ -754,7 +760,7 @@ def claims_table(claims):
 
 
 def reproduce_fig4_fig5(out_dir=None, fast=False, plant=None, Hh=1, bias_only=False,
-                        soft_output=False, steps=None, start=None, verbose=False):
+                        soft_output=False, steps=None, start=None, verbose=False, progress=False):
     """Reproduce Fig. 4, Fig. 5a and Fig. 5b of Example 2, headless.
 
     Runs the three cases (unconstrained; ``−0.1 ≤ y ≤ 0.5``; ``−0.5 ≤ u ≤ 0.5``), each
@@ -781,6 +787,8 @@ def reproduce_fig4_fig5(out_dir=None, fast=False, plant=None, Hh=1, bias_only=Fa
         Override the run length (1500, fast 300) and switch-on step (500, fast 100).
     verbose : bool
         Print the table (:func:`metrics_table`).
+    progress : bool
+        Show a progress bar over the three cases (tqdm's notebook bar in a notebook).
 
     Returns
     -------
@@ -795,7 +803,7 @@ def reproduce_fig4_fig5(out_dir=None, fast=False, plant=None, Hh=1, bias_only=Fa
     if not 0 < start < steps:
         raise ValueError(f"start must satisfy 0 < start < steps={steps}, got {start}")
     metrics, paths, figures = {}, [], {}
-    for case in CASES:
+    for case in tqdm(CASES, desc="Fig. 4, 5a, 5b", disable=not progress, leave=False):
         c = compare_correction(plant, case, steps, start, Hh, bias_only, soft_output)
         metrics[case] = c.metrics
         figures[case] = case_figure(c, Hh)

@@ -435,7 +435,8 @@ def _controllers(model, settings, x_op, u_op, ftol):
     }
 
 
-def example1_comparison(steps, theta0=2.0, amplitude=4.0, Hp=20, Hu=2, Q=1000.0, R=100.0, ftol=1e-10):
+def example1_comparison(steps, theta0=2.0, amplitude=4.0, Hp=20, Hu=2, Q=1000.0, R=100.0, ftol=1e-10,
+                        progress=False):
     """Example 1 at large angles: NMPC against the linear MPC at the origin and at ``theta0``.
 
     The robot (14) (``ts = 0.01``) is the plant and the prediction model (full-state
@@ -463,6 +464,8 @@ def example1_comparison(steps, theta0=2.0, amplitude=4.0, Hp=20, Hu=2, Q=1000.0,
         The weights of eq. (7) (scalars times the identity).
     ftol : float
         python-control's SLSQP tolerance.
+    progress : bool
+        Show a progress bar per run (tqdm's notebook bar in a notebook).
 
     Returns
     -------
@@ -474,11 +477,11 @@ def example1_comparison(steps, theta0=2.0, amplitude=4.0, Hp=20, Hu=2, Q=1000.0,
     x_op, u_op = robot_equilibrium(theta0)
     ref = float(theta0) + robot_reference(steps, 0.01, amplitude=amplitude, extra=Hp + 1)
     return compare_controllers(model, _controllers(model, settings, x_op, u_op, ftol), ref, steps,
-                               x_op, u_op)
+                               x_op, u_op, progress=progress)
 
 
 def example2_comparison(steps, case="output", y_op=0.5, amplitude=1.0, Hp=3, Hu=2, ftol=1e-10,
-                        plant=None):
+                        plant=None, progress=False):
     """Example 2: NMPC against the linear MPC at the origin and at the equilibrium ``y = y_op``.
 
     The model (15) is the plant (unless ``plant`` is given) and the prediction model, with
@@ -502,6 +505,8 @@ def example2_comparison(steps, case="output", y_op=0.5, amplitude=1.0, Hp=3, Hu=
     plant : callable, optional
         Another plant (e.g. :func:`~nmpc_teach.examples.ge_li_lee_plant`); default the
         model (15) itself.
+    progress : bool
+        Show a progress bar per run (tqdm's notebook bar in a notebook).
 
     Returns
     -------
@@ -523,7 +528,7 @@ def example2_comparison(steps, case="output", y_op=0.5, amplitude=1.0, Hp=3, Hu=
                                _controllers(model, settings, x_op, u_op, ftol),
                                lambda k: amp * ge_li_lee_reference(k), steps, GE_LI_LEE_X0,
                                y_min=settings.y_min, y_max=settings.y_max,
-                               u_min=settings.u_min, u_max=settings.u_max)
+                               u_min=settings.u_min, u_max=settings.u_max, progress=progress)
 
 
 # -- tables and the figure --------------------------------------------------------------------

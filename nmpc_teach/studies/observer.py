@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
+from tqdm.auto import tqdm
 
 from ..examples.robot import flexible_joint_robot, robot_equilibrium
 from ..examples.systems import small_strict_feedback
@@ -174,7 +175,7 @@ _DEFAULTS = {"iterations": 2, "N": None, "noise": 0.0, "initial_guess": 0.1, "wa
              "seed": 0}
 
 
-def observer_table(system, settings, steps=200, ts=0.01):
+def observer_table(system, settings, steps=200, ts=0.01, progress=False):
     """:func:`observer_study` for several settings, one row per setting.
 
     Parameters
@@ -189,6 +190,8 @@ def observer_table(system, settings, steps=200, ts=0.01):
         Length of the run.
     ts : float
         The robot's sampling period, s.
+    progress : bool
+        Show a progress bar over the settings (tqdm's notebook bar in a notebook).
 
     Returns
     -------
@@ -200,7 +203,7 @@ def observer_table(system, settings, steps=200, ts=0.01):
     settings = [dict(kw) for kw in settings]
     keys = list(dict.fromkeys(k for kw in settings for k in kw))
     rows = []
-    for kw in settings:
+    for kw in tqdm(settings, desc=f"observer ({system})", disable=not progress, leave=False):
         st = observer_study(system, steps=steps, ts=ts, **kw)
         row = {k: kw.get(k, _DEFAULTS[k]) for k in keys}
         row.update({f"max |x̂{i + 1} − x{i + 1}|": float(v) for i, v in enumerate(st.max_error)})

@@ -9,7 +9,8 @@ QP (:func:`~nmpc_teach.qp.solve_qp_enumeration` for the hard QP,
 :func:`~nmpc_teach.fastqp.solve_daqp` for the soft one). :func:`feasible_polygon` is the
 set ``A ΔU ≤ b`` in the plane, :func:`constraint_labels` names each row of (11) and
 :func:`constraint_table` lists them. :func:`plot_closed_loop` draws a receding-horizon run
-of :func:`~nmpc_teach.simulate` with its bounds, :func:`closed_loop_table` measures runs.
+of :func:`~nmpc_teach.simulate` with its bounds, :func:`closed_loop_table` measures runs and
+:func:`steps_table` lists single steps solved in different ways side by side.
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from . import _figures
 
 __all__ = ["constraint_labels", "constraint_table", "feasible_polygon", "PlaneSolution",
            "plane_solution", "available_backends", "make_controller", "default_plane_settings",
-           "plot_closed_loop", "closed_loop_table"]
+           "plot_closed_loop", "closed_loop_table", "steps_table"]
 
 
 def _side_labels(n, lo, hi, fmt):
@@ -366,3 +367,49 @@ def closed_loop_table(results, y_bounds):
                    "steps not solved": int(np.sum(~r.ok))}
             for name, r in results.items()}
     return pd.DataFrame.from_dict(rows, orient="index").rename_axis("run")
+
+
+def steps_table(steps, u_prev, compare_to=None):
+    """One QP step solved in several ways, one row per way: status, input and moves.
+
+    Parameters
+    ----------
+    steps : dict of str to StepResult or array_like
+        Name -> a controller's :class:`~nmpc_teach.controller.StepResult`, or a bare
+        ``ΔU`` (for example from :func:`~nmpc_teach.qp.solve_qp_enumeration`; ``None``: no
+        solution).
+    u_prev : float
+        ``u(k−1)``, to give ``u(k)`` of a bare ``ΔU``.
+    compare_to : str, optional
+        A key of ``steps``: add the column ``max |ΔU − ΔU_<name>|``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Per way: the status, whether ``u(k)`` comes from a converged solution, ``u(k)``,
+        each move ``Δu(k+i)`` and the largest output-constraint slack (0 for hard
+        constraints, NaN for a bare ``ΔU``).
+    """
+    if compare_to is not None and compare_to not in steps:
+        raise ValueError(f"compare_to={compare_to!r} is not one of {list(steps)}")
+
+    def parts(v):
+        if isinstance(v, StepResult):
+            return v.status, bool(v.ok), float(v.u), np.asarray(v.dU, float), float(v.slack)
+        if v is None:
+            return "no solution", False, float("nan"), None, float("nan")
+        dU = np.asarray(v, float)
+        return "solved", True, float(u_prev) + float(dU[0]), dU, float("nan")
+
+    got = {name: parts(v) for name, v in steps.items()}
+    rows = {}
+    for name, (status, ok, u, dU, slack) in got.items():
+        row = {"status": status, "ok": ok, "u(k)": u}
+        row.update({f"Δu(k+{i})": float(d) for i, d in enumerate([] if dU is None else dU)})
+        row["largest slack ε"] = slack
+        if compare_to is not None:
+            ref = got[compare_to][3]
+            row[f"max |ΔU − ΔU {compare_to}|"] = (float(np.max(np.abs(dU - ref)))
+                                                  if dU is not None and ref is not None else float("nan"))
+        rows[name] = row
+    return pd.DataFrame.from_dict(rows, orient="index").rename_axis("solved by")
