@@ -62,8 +62,9 @@ def _page_problems(nb, cells=None):
             for line in _shown_text(out).splitlines():
                 if len(line) > WIDTH:
                     found.append(f"cell {i} prints a line of {len(line)} > {WIDTH} characters: {line[:80]!r}")
-        if DRAWS.search(cell.source) and not any("image/png" in d for d in data):
-            found.append(f"cell {i} draws a figure but displays no image/png")
+        images = sum("image/png" in d for d in data)
+        if DRAWS.search(cell.source) and images < max(1, len(re.findall(r"\bshow\(", cell.source))):
+            found.append(f"cell {i} draws a figure but displays {images} image/png output(s)")
         tables = sum("<table" in str(d.get("text/html", "")) for d in data)
         if tables < cell.source.count("styled("):
             found.append(f"cell {i} shows {cell.source.count('styled(')} table(s) but {tables} HTML table(s)")
