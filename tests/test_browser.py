@@ -135,6 +135,13 @@ def _run_all_and_move_slider(browser, lab, name, shots):
     page.wait_for_function(
         "(old) => { const i = document.querySelector('img[data-test=figure]'); return i && i.src !== old; }",
         arg=before_src, timeout=60_000)
+    # the callback sets the image before the text: wait for the text too (a while), then read it
+    try:
+        page.wait_for_function(
+            "(old) => { const h = document.querySelector('[data-test=numbers]');"
+            " return !h || h.innerText !== old; }", arg=before_text, timeout=15_000)
+    except playwright_api.TimeoutError:
+        pass  # unchanged: the assertion below reports it
     after_text = html.inner_text() if html.count() else ""
     page.screenshot(path=str(shots / f"{name}-after.png"), full_page=False)
     errors = page.locator(f"{PANEL} .jp-OutputArea-output[data-mime-type='application/vnd.jupyter.stderr']")
