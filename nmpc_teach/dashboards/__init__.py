@@ -11,7 +11,13 @@ would not fail a notebook run.
 The figure is created by :func:`nmpc_teach.studies._figures.new_figure` and rendered by
 :func:`nmpc_teach.studies._figures.png` into an ``ipywidgets.Image``, so the plot that
 changes is an ordinary widget value (a browser test can watch it) and no matplotlib
-backend is needed.
+backend is needed. The axes are cleared and redrawn inside the collection's one figure
+style (:func:`nmpc_teach.studies._figures.style`), and the image is shown at the PNG's own
+pixel width (``figsize[0] · dpi``, 900 px by default), so the browser does not rescale it.
+
+Controls are made by :func:`slider`, :func:`int_slider`, :func:`checkbox` and
+:func:`dropdown`: each is wide enough for its label and its track (a long description does
+not squeeze a slider to a stub, a checkbox's label is not cut).
 """
 
 from __future__ import annotations
@@ -26,8 +32,16 @@ import numpy as np
 
 from ..studies import _figures
 
-__all__ = ["Dashboard", "control_extremes", "check_control_value", "slider", "int_slider", "plain_text",
-           "fixed_layout"]
+__all__ = ["Dashboard", "control_extremes", "check_control_value", "slider", "int_slider", "checkbox",
+           "dropdown", "plain_text", "fixed_layout"]
+
+_TRACK_PX = 190     # a slider's track and readout, in pixels, besides its label
+_CHAR_PX = 7.5      # the width of one character of a label, in pixels (13 px sans-serif)
+
+
+def _width_for(description):
+    """A CSS width that fits the label ``description`` and a slider's track."""
+    return f"{int(_CHAR_PX * len(description) + _TRACK_PX + 20)}px"
 
 
 def slider(value, min, max, step, description, readout_format=".3g", width=None):
@@ -46,17 +60,17 @@ def slider(value, min, max, step, description, readout_format=".3g", width=None)
     readout_format : str
         The format of the shown value.
     width : str, optional
-        The whole widget's CSS width (e.g. ``"420px"``), for a long description that would
-        squeeze the slider's track; default: ipywidgets' width.
+        The whole widget's CSS width (e.g. ``"420px"``); default: wide enough for the
+        description and a full track.
 
     Returns
     -------
     ipywidgets.FloatSlider
     """
-    layout = {} if width is None else {"layout": widgets.Layout(width=width)}
     return widgets.FloatSlider(value=value, min=min, max=max, step=step, description=description,
                                continuous_update=False, readout_format=readout_format,
-                               style={"description_width": "initial"}, **layout)
+                               style={"description_width": "initial"},
+                               layout=widgets.Layout(width=width or _width_for(description)))
 
 
 def int_slider(value, min, max, description, step=1):
@@ -78,7 +92,49 @@ def int_slider(value, min, max, description, step=1):
     ipywidgets.IntSlider
     """
     return widgets.IntSlider(value=value, min=min, max=max, step=step, description=description,
-                             continuous_update=False, style={"description_width": "initial"})
+                             continuous_update=False, style={"description_width": "initial"},
+                             layout=widgets.Layout(width=_width_for(description)))
+
+
+def checkbox(value, description):
+    """A Checkbox whose label is shown whole (no indent, the width of its label).
+
+    Parameters
+    ----------
+    value : bool
+        The initial state.
+    description : str
+        The label shown next to the box.
+
+    Returns
+    -------
+    ipywidgets.Checkbox
+    """
+    return widgets.Checkbox(value=bool(value), description=description, indent=False,
+                            layout=widgets.Layout(width="auto", margin="2px 16px 2px 4px"))
+
+
+def dropdown(options, value, description):
+    """A Dropdown as wide as its label and its longest option.
+
+    Parameters
+    ----------
+    options : sequence of str
+        The options.
+    value : str
+        The initial option.
+    description : str
+        The label shown before the list.
+
+    Returns
+    -------
+    ipywidgets.Dropdown
+    """
+    options = list(options)
+    longest = max(len(str(o)) for o in options)
+    return widgets.Dropdown(options=options, value=value, description=description,
+                            style={"description_width": "initial"},
+                            layout=widgets.Layout(width=f"{int(_CHAR_PX * (len(description) + longest) + 60)}px"))
 
 
 class Dashboard:
@@ -93,7 +149,8 @@ class Dashboard:
     figsize : tuple
         Figure size in inches.
     dpi : int
-        Resolution of the rendered PNG.
+        Resolution of the rendered PNG; the image is shown at its pixel width
+        ``figsize[0] · dpi``.
     **subplot_kw
         Passed to ``Figure.subplots`` (e.g. ``sharex=True``, ``gridspec_kw``).
 
@@ -109,11 +166,13 @@ class Dashboard:
 
     full_run = None
 
-    def __init__(self, controls, nrows=1, ncols=1, figsize=(9, 4), dpi=90, **subplot_kw):
+    def __init__(self, controls, nrows=1, ncols=1, figsize=(_figures.WIDTH, 4), dpi=_figures.DPI,
+                 **subplot_kw):
         self.controls = dict(controls)
         self.fig, self.axes = _figures.new_figure(figsize, nrows, ncols, **subplot_kw)
         self.dpi = dpi
-        self.image = widgets.Image(format="png")
+        px = _figures.pixel_width(self.fig, dpi)
+        self.image = widgets.Image(format="png", layout=widgets.Layout(width=f"{px}px", height="auto"))
         self.text = widgets.HTML()
         self.summary = ""
         self.progress = False
@@ -176,10 +235,11 @@ class Dashboard:
         for name, value in values.items():
             check_control_value(name, self.controls[name], value)
         vals = {**self.values(), **values}
-        for ax in self.axes:
-            ax.clear()
-        self.summary = self.draw(**vals) or ""
-        self.image.value = _figures.png(self.fig, self.dpi)
+        with _figures.style():          # ax.clear() re-reads rcParams: clear and draw in the style
+            for ax in self.axes:
+                ax.clear()
+            self.summary = self.draw(**vals) or ""
+            self.image.value = _figures.png(self.fig, self.dpi)
         self.text.value = self.summary
         return plain_text(self.summary)
 
@@ -244,7 +304,8 @@ class Dashboard:
             self.update()
             for w in self.controls.values():
                 w.observe(self._on_change, names="value")
-            rows = [widgets.HBox(list(c)) for c in _chunks(list(self.controls.values()), 3)]
+            wrap = widgets.Layout(flex_flow="row wrap", align_items="center")
+            rows = [widgets.HBox(list(c), layout=wrap) for c in _chunks(list(self.controls.values()), 3)]
             if self.full_run:
                 rows += self._full_run_widgets()
             self._box = widgets.VBox(rows + [self.image, self.text])

@@ -3,19 +3,25 @@
 The nominal model is Example 2's model (15); the "plant" is the same model with
 constant, known corrections (Assumption 1 with constant ``Δf``, ``Δg``). The runs are the
 study :func:`nmpc_teach.studies.correction.known_mismatch_run`; :class:`CorrectionDashboard`
-draws the estimated ``Δf_2``, ``Δg_2`` against the true ones and the tracking error with and
-without the correction.
+draws the errors of the estimated ``Δf_2``, ``Δg_2`` (on log axes: they are round-off once
+the past horizon is filled) and the tracking error with and without the correction.
 """
 
 from __future__ import annotations
 
-import ipywidgets as widgets
 import numpy as np
 
+from ..studies import _figures
 from ..studies.correction import known_mismatch_run
-from . import Dashboard, int_slider, slider
+from . import Dashboard, checkbox, int_slider, slider
 
 __all__ = ["CorrectionDashboard"]
+
+FLOOR = 1e-17          # drawn in place of an exact zero on the log axes
+
+
+def _num(v):
+    return f"{v:g}".replace("-", "−")
 
 
 class CorrectionDashboard(Dashboard):
@@ -34,9 +40,9 @@ class CorrectionDashboard(Dashboard):
             "dg2": slider(-0.3, -0.6, 0.6, 0.05, "true Δg₂"),
             "Hh": int_slider(2, 1, 10, "Hh"),
             "start": int_slider(20, 0, self.steps // 2, "switch-on k"),
-            "bias_only": widgets.Checkbox(value=False, description="bias only (Δg = 0)"),
+            "bias_only": checkbox(False, "bias only (Δg = 0)"),
         }
-        super().__init__(controls, nrows=3, ncols=1, figsize=(8, 6.5), sharex=True)
+        super().__init__(controls, nrows=3, ncols=1, figsize=(_figures.WIDTH, 6.5), sharex=True)
 
     def draw(self, df2, dg2, Hh, start, bias_only):
         run = known_mismatch_run(df2, dg2, Hh, start, bias_only, self.steps, True)
@@ -44,21 +50,31 @@ class CorrectionDashboard(Dashboard):
         base = known_mismatch_run(df2, dg2, Hh, start, bias_only, self.steps, False).result
         k = corr.steps
         a_f, a_g, a_e = self.axes
-        a_f.plot(k, corr.delta_f[:, 1], color="tab:blue", label="estimated Δf₂")
-        a_f.axhline(df2, color="k", ls=":", label="true Δf₂")
-        a_g.plot(k, corr.delta_g[:, 1], color="tab:orange", label="estimated Δg₂")
-        a_g.axhline(dg2, color="k", ls=":", label="true Δg₂")
-        a_e.plot(np.arange(base.y.size), base.error, color="tab:red", lw=0.9, label="no correction")
-        a_e.plot(np.arange(res.y.size), res.error, color="tab:blue", lw=0.9, label="corrected")
-        for ax, lab in zip(self.axes, ("Δf₂", "Δg₂", "y − r")):
-            ax.axvline(start, color="green", ls="-.", lw=0.8)
-            ax.set_ylabel(lab)
-            ax.grid(alpha=0.3)
-            ax.legend(loc="upper right", fontsize=7)
-        a_e.set_xlabel("k")
+        # the estimates equal the truth to round-off: their errors, on log axes, not the
+        # estimates on a linear axis (where 1e-13 noise reads as a failure on an offset scale)
+        ef_all = np.abs(corr.delta_f[:, 1] - df2)
+        eg_all = np.abs(corr.delta_g[:, 1] - dg2)
+        a_f.semilogy(k, np.maximum(ef_all, FLOOR), color="C0", label=r"$|\hat{\Delta f}_2 - \Delta f_2|$")
+        a_g.semilogy(k, np.maximum(eg_all, FLOOR), color="C4", label=r"$|\hat{\Delta g}_2 - \Delta g_2|$")
+        a_f.set_ylabel(r"error of $\Delta f_2$")
+        a_g.set_ylabel(r"error of $\Delta g_2$")
+        a_f.set_title(rf"estimates of the true $\Delta f_2$ = {_num(df2)}, $\Delta g_2$ = {_num(dg2)}: "
+                      f"their errors (exact zeros drawn at {FLOOR:.0e})")
+        for ax in (a_f, a_g):
+            ax.set_ylim(FLOOR / 3, 10.0)
+            ax.set_yticks(10.0 ** np.arange(-16, 1, 4))
+            ax.minorticks_off()
+        a_e.plot(np.arange(base.y.size), base.error, color="C1", lw=1.0, label="no correction")
+        a_e.plot(np.arange(res.y.size), res.error, color="C0", lw=1.0, label="corrected")
+        a_e.set_ylabel("tracking error $y - r$")
+        for ax in self.axes:
+            ax.axvline(start, **_figures.SWITCH, label=f"correction on ($k$ = {start})")
+            _figures.integer_ticks(ax, "x")
+            _figures.legend_outside(ax)
+        a_e.set_xlabel("step $k$")
         tail = slice(max(start + Hh + 1, self.steps - 30), self.steps)
-        ef = float(np.nanmax(np.abs(corr.delta_f[tail, 1] - df2)))
-        eg = float(np.nanmax(np.abs(corr.delta_g[tail, 1] - dg2)))
+        ef = float(np.nanmax(ef_all[tail]))
+        eg = float(np.nanmax(eg_all[tail]))
         s = start + 1
         return (f"last 30 steps: max |Δf₂ error| = {ef:.2e}, max |Δg₂ error| = {eg:.2e}<br>"
                 f"RMS(y−r) after k={start}: corrected {res.rms_error(s):.4f}, "

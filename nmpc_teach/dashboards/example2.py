@@ -9,11 +9,10 @@ horizon and case. The runs are the study :mod:`nmpc_teach.studies.example2`.
 
 from __future__ import annotations
 
-import ipywidgets as widgets
-
 from ..examples.ge_li_lee import CASES, ge_li_lee_plant
+from ..studies import _figures
 from ..studies.example2 import plot_case, run_example2, uncorrected_run
-from . import Dashboard, int_slider, slider
+from . import Dashboard, checkbox, dropdown, int_slider, slider
 
 __all__ = ["Example2Dashboard"]
 
@@ -39,15 +38,15 @@ class Example2Dashboard(Dashboard):
         controls = {
             "blend": slider(1.0, 0.0, 1.0, 0.05, "multiplicative blend"),
             "sin_factor": slider(4.0, 0.0, 4.0, 0.25, "factor of sin x₁"),
-            "product_factor": widgets.Checkbox(value=True, description="× x₁x₂ in row 2"),
+            "product_factor": checkbox(True, "× x₁x₂ in row 2"),
             "amplitude": slider(0.1, 0.0, 0.3, 0.01, "amplitude a"),
             "frequency": slider(0.05, 0.0, 3.1416, 0.01, "frequency ω"),
             "Hh": int_slider(1, 1, 10, "Hh"),
-            "bias_only": widgets.Checkbox(value=False, description="bias only"),
-            "case": widgets.Dropdown(options=list(CASES), value="unconstrained", description="case"),
-            "correct": widgets.Checkbox(value=True, description="correction on"),
+            "bias_only": checkbox(False, "bias only"),
+            "case": dropdown(CASES, "unconstrained", "case"),
+            "correct": checkbox(True, "correction on"),
         }
-        super().__init__(controls, nrows=2, ncols=1, figsize=(8, 5.5), sharex=True)
+        super().__init__(controls, nrows=2, ncols=1, figsize=(_figures.WIDTH, 5.5), sharex=True)
 
     def draw(self, blend, sin_factor, product_factor, amplitude, frequency, Hh, bias_only, case,
              correct):
@@ -58,7 +57,8 @@ class Example2Dashboard(Dashboard):
         mwo, mwi = base.metrics, run.metrics
         plot_case(self.axes, {"without": base.result, "with": run.result}, case, self.start)
         self.axes[0].set_title(f"{case}: plant blend={blend:g}, sin factor={sin_factor:g}, "
-                               f"x1x2={product_factor}, a={amplitude:g}, ω={frequency:g}", fontsize=9)
+                               f"$x_1x_2$ term {'on' if product_factor else 'off'}, "
+                               f"a={amplitude:g}, ω={frequency:g}")
         lines = [f"after k={self.start}: RMS error without {mwo['rms_after']:.4f}, "
                  f"with {mwi['rms_after']:.4f}" + ("" if correct else " (correction off)"),
                  f"largest violation of −0.1 ≤ y ≤ 0.5: without {mwo['y_violation_after']:.3f}, "

@@ -12,10 +12,9 @@ from __future__ import annotations
 
 import time
 
-import ipywidgets as widgets
-
+from ..studies import _figures
 from ..studies.linear_comparison import WINDOW, run_window
-from . import Dashboard, int_slider, slider
+from . import Dashboard, checkbox, int_slider, slider
 
 __all__ = ["LinearMPCDashboard"]
 
@@ -41,9 +40,9 @@ class LinearMPCDashboard(Dashboard):
             "k0": int_slider(30, 0, 700, "window start k0", step=10),
             "Hp": int_slider(3, 2, 5, "Hp"),
             "Hu": int_slider(2, 1, 3, "Hu (≤ Hp)"),
-            "bounds": widgets.Checkbox(value=True, description="output bounds −0.1 ≤ y ≤ 0.5"),
+            "bounds": checkbox(True, "output bounds −0.1 ≤ y ≤ 0.5"),
         }
-        super().__init__(controls, nrows=2, ncols=1, figsize=(9, 5.5), sharex=True)
+        super().__init__(controls, nrows=2, ncols=1, figsize=(_figures.WIDTH, 5.5), sharex=True)
 
     def draw(self, y_op, amplitude, k0, Hp, Hu, bounds):
         t0 = time.perf_counter()
@@ -51,21 +50,25 @@ class LinearMPCDashboard(Dashboard):
         s, k = run.settings, run.k
         a, b = run.nmpc, run.linear
         ax_y, ax_u = self.axes
-        ax_y.plot(k, a.r, "k:", label="reference")
+        ax_y.plot(k, a.r, **_figures.REFERENCE, label="reference $r$")
         ax_y.plot(k, a.y, "C0-", label="NMPC (ours)")
-        ax_y.plot(k, b.y, "C3--", label=f"linear MPC @ y={y_op:.2f} (python-control)")
+        ax_y.plot(k, b.y, "C1--", label=f"linear MPC at $y$ = {y_op:.2f}\n(python-control)")
+        label = rf"bounds ${s.y_min:g} \leq y \leq {s.y_max:g}$" if bounds else None
         for lim in (s.y_min, s.y_max):
             if lim is not None:
-                ax_y.axhline(lim, color="0.5", lw=0.8)
+                ax_y.axhline(lim, **_figures.BOUND, label=label)
+                label = None
         bad = ~b.ok
         if bad.any():
-            ax_y.plot(k[bad], b.y[bad], "rx", label="python-control failed (input held)")
-        ax_y.set_ylabel("y")
-        ax_y.legend(fontsize=8, loc="best")
-        ax_u.step(k, a.u, "C0-", where="post", label="NMPC")
-        ax_u.step(k, b.u, "C3--", where="post", label="linear MPC")
-        ax_u.set_ylabel("u")
-        ax_u.set_xlabel("k")
+            ax_y.plot(k[bad], b.y[bad], "x", color="C3", label="python-control failed\n(input held)")
+        ax_y.set_ylabel("output $y$")
+        ax_u.step(k, a.u, "C0-", where="post", label="NMPC (ours)")
+        ax_u.step(k, b.u, "C1--", where="post", label="linear MPC")
+        ax_u.set_ylabel("input $u$")
+        ax_u.set_xlabel("step $k$")
+        for ax in self.axes:
+            _figures.integer_ticks(ax, "x")
+            _figures.legend_outside(ax)
         lo, hi = s.y_min, s.y_max
         rows = []
         for name, res, ms in (("NMPC (ours)", a, run.ms_nmpc), ("linear MPC", b, run.ms_linear)):

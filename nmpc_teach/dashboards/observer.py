@@ -7,11 +7,11 @@ iteration.
 
 from __future__ import annotations
 
-import ipywidgets as widgets
 import numpy as np
 
+from ..studies import _figures
 from ..studies.observer import SYSTEMS, observer_study
-from . import Dashboard, int_slider, slider
+from . import Dashboard, checkbox, dropdown, int_slider, slider
 
 __all__ = ["ObserverDashboard"]
 
@@ -30,14 +30,14 @@ class ObserverDashboard(Dashboard):
     def __init__(self, steps=150):
         self.steps = int(steps)
         controls = {
-            "system": widgets.Dropdown(options=list(SYSTEMS), value="small", description="system"),
+            "system": dropdown(SYSTEMS, "small", "system"),
             "iterations": int_slider(2, 0, 8, "Newton iterations"),
             "extra_N": int_slider(0, 0, 4, "N − m"),
-            "log_noise": slider(-12.0, -12.0, -2.0, 1.0, "log10 noise std (−12: none)", width="420px"),
+            "log_noise": slider(-12.0, -12.0, -2.0, 1.0, "log10 noise std (−12: none)"),
             "initial_guess": slider(0.1, -2.0, 2.0, 0.1, "initial guess"),
-            "warm_start": widgets.Checkbox(value=False, description="warm start"),
+            "warm_start": checkbox(False, "warm start"),
         }
-        super().__init__(controls, nrows=1, ncols=2, figsize=(10, 3.6))
+        super().__init__(controls, nrows=1, ncols=2, figsize=(_figures.WIDTH, 3.8))
 
     def draw(self, system, iterations, extra_N, log_noise, initial_guess, warm_start):
         noise = 0.0 if log_noise <= -12 else 10.0 ** log_noise
@@ -48,14 +48,19 @@ class ObserverDashboard(Dashboard):
         err = np.abs(out.error)
         floor = 1e-17
         for i in range(err.shape[1]):
-            ax.semilogy(out.t, np.maximum(err[:, i], floor), lw=1, label=f"|x̂{i + 1} − x{i + 1}|")
-        ax.set_xlabel("step k")
-        ax.set_title(f"estimation error, {system}")
-        ax.legend(fontsize=7, loc="upper right")
+            ax.semilogy(out.t, np.maximum(err[:, i], floor), lw=1.0,
+                        label=rf"$|\hat x_{i + 1} - x_{i + 1}|$")
+        ax.set_xlabel("step $k$")
+        ax.set_ylabel("estimation error")
+        ax.set_title(f"estimation error, system {system!r} (zeros drawn at {floor:.0e})")
+        _figures.integer_ticks(ax, "x")
+        ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.10), ncol=err.shape[1], borderaxespad=0.0)
         res = np.maximum(out.residuals, floor)
-        ax2.semilogy(np.arange(res.size), res, "o-")
+        ax2.semilogy(np.arange(res.size), res, "o-", color="C0")
         ax2.set_xlabel("Newton iteration")
-        ax2.set_title("residual ‖Y_N − H(x̂)‖ at the last update")
+        ax2.set_ylabel(r"residual $\|Y_N - H(\hat x)\|$")
+        ax2.set_title("residual at the last update")
+        _figures.integer_ticks(ax2, "x")
         me = ", ".join(f"{v:.2e}" for v in out.max_error)
         return (f"max |x̂ − x| per state after start-up: [{me}];<br>median cond(∂H/∂x) = "
                 f"{out.condition:.3g}; statuses: {', '.join(out.statuses)}")

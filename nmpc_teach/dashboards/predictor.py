@@ -6,13 +6,13 @@
 
 from __future__ import annotations
 
-import ipywidgets as widgets
 import numpy as np
 
 from ..examples.systems import TEACHING_SYSTEMS, teaching_system
 from ..predictor import METHODS, predict, simulate_inputs
 from ..studies.predictor import EXACT_TOL, example_dU, measure_accuracy, state_for
-from . import Dashboard, fixed_layout, int_slider, slider
+from ..studies import _figures
+from . import Dashboard, dropdown, fixed_layout, int_slider, slider
 
 __all__ = ["PredictorDashboard"]
 
@@ -42,19 +42,18 @@ class PredictorDashboard(Dashboard):
             raise ValueError(f"unknown system {system!r}; known: {names}")
         self.samples = int(samples)
         controls = {
-            "system": widgets.Dropdown(options=names, value=system, description="system",
-                                       style={"description_width": "initial"}),
+            "system": dropdown(names, system, "system"),
             "Hp": int_slider(6, 1, 15, "Hp"),
             "Hu": int_slider(3, 1, 15, "Hu"),
             "scale": slider(1.0, 0.0, 3.0, 0.1, "ΔU scale"),
             "x1": slider(0.5, -2.0, 2.0, 0.1, "x1(k)"),
             "x2": slider(0.5, -2.0, 2.0, 0.1, "x2(k)"),
             "u_prev": slider(0.2, -2.0, 2.0, 0.1, "u(k-1)"),
-            "method": widgets.Dropdown(options=list(METHODS), value="paper", description="method"),
+            "method": dropdown(METHODS, "paper", "method"),
         }
-        super().__init__(controls, nrows=1, ncols=2, figsize=(10, 3.8))
+        super().__init__(controls, nrows=1, ncols=2, figsize=(_figures.WIDTH, 4))
         # a fixed layout: the constrained-layout pass would double the drawing time
-        fixed_layout(self.fig, self.axes, left=0.07, right=0.98, bottom=0.13, top=0.92, wspace=0.22)
+        fixed_layout(self.fig, self.axes, left=0.075, right=0.985, bottom=0.13, top=0.92, wspace=0.26)
 
     def draw(self, system, Hp, Hu, scale, x1, x2, u_prev, method):
         model = teaching_system(system)
@@ -67,13 +66,15 @@ class PredictorDashboard(Dashboard):
         y0 = model.output(x)
         j = np.arange(Hp + 1)
         ax, ax2 = self.axes
-        ax.plot(j, np.r_[y0, y_sim], "k-o", ms=4, label="simulated y")
-        ax.plot(j, np.r_[y0, pred.outputs(dU)], "C1--s", ms=4, label=f"predicted CΨ+CΩΔU ({method})")
-        ax.plot(j, np.r_[y0, pred.CPsi], ":", color="0.5", label="nominal CΨ (ΔU = 0)")
-        ax.set_xlabel("step j  (k+j)")
-        ax.set_ylabel("y")
-        ax.set_title(f"{model.name}: one ΔU = scale·(1, -1/2, ...)", fontsize=10)
-        ax.legend(fontsize=8)
+        ax.plot(j, np.r_[y0, y_sim], "k-o", ms=4, label="simulated $y$")
+        ax.plot(j, np.r_[y0, pred.outputs(dU)], "C1--s", ms=4,
+                label=rf"predicted $C\Psi + C\Omega\,\Delta U$ ({method})")
+        ax.plot(j, np.r_[y0, pred.CPsi], ":", color="0.5", label=r"nominal $C\Psi$ ($\Delta U = 0$)")
+        ax.set_xlabel("horizon step $j$ (time $k+j$)")
+        ax.set_ylabel("output $y(k+j)$")
+        ax.set_title(f"{model.name}: one ΔU = scale·(1, −1/2, ...)")
+        _figures.integer_ticks(ax, "x")
+        ax.legend(loc="best")
 
         acc = measure_accuracy(model, x, u_prev, Hp, Hu_used, scale, self.samples)
         jj = np.arange(1, Hp + 1)
@@ -83,14 +84,15 @@ class PredictorDashboard(Dashboard):
             lw = 2.5 if key == method else 1.2
             ax2.semilogy(jj, np.maximum(vals, FLOOR), st, color=col, lw=lw, ms=4,
                          label=f"{key}: exact to j={acc.exact[key]}")
-        ax2.axhline(EXACT_TOL, color="0.6", lw=0.8)
+        ax2.axhline(EXACT_TOL, color="0.6", lw=0.8, label=f"tolerance {EXACT_TOL:.0e} (exact below)")
         ax2.set_ylim(FLOOR / 3, 1e2)
         ax2.set_yticks(10.0 ** np.arange(-15, 1, 3))     # few ticks: drawing stays fast
         ax2.minorticks_off()
-        ax2.set_xlabel("step j")
-        ax2.set_ylabel("max |error| over random ΔU")
-        ax2.set_title("prediction error and non-affinity per step", fontsize=10)
-        ax2.legend(fontsize=8, loc="lower right")
+        ax2.set_xlabel("horizon step $j$")
+        ax2.set_ylabel(r"max $|$error$|$ over random $\Delta U$")
+        ax2.set_title("prediction error and non-affinity per step")
+        _figures.integer_ticks(ax2, "x")
+        ax2.legend(loc="best")
         note = "" if Hu_used == int(Hu) else f" (Hu={int(Hu)} clipped to Hp={Hp})"
         err = getattr(acc, method)
         return (f"<b>{model.name}</b>, Hu={Hu_used}{note}:<br>{method} predictor exact up to "

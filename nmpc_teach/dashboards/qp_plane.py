@@ -7,17 +7,18 @@ the optima.
 
 from __future__ import annotations
 
-import ipywidgets as widgets
 import numpy as np
 
 from ..examples.systems import double_integrator
+from ..studies import _figures
 from ..studies.qp_plane import default_plane_settings, feasible_polygon, plane_solution
-from . import Dashboard, fixed_layout, int_slider, slider
+from . import Dashboard, checkbox, fixed_layout, int_slider, slider
 
 __all__ = ["QPPlaneDashboard"]
 
 
 _KIND_COLOURS = {"u": "C0", "y": "C3", "Δ": "C2"}
+_KIND_NAMES = {"u": "$u$ bounds (8)", "y": "$y$ bounds (9)", "Δ": r"$\Delta u$ bounds (10)"}
 
 
 class QPPlaneDashboard(Dashboard):
@@ -52,11 +53,12 @@ class QPPlaneDashboard(Dashboard):
             "Q": slider(1.0, 0.1, 10.0, 0.1, "Q (× I)"),
             "R": slider(0.1, 0.01, 2.0, 0.01, "R (× I)"),
             "Hp": int_slider(5, 2, 10, "Hp"),
-            "soft": widgets.Checkbox(value=False, description="soft output constraints"),
+            "soft": checkbox(False, "soft output constraints"),
         }
-        super().__init__(controls, nrows=1, ncols=2, figsize=(10, 4.2),
-                         gridspec_kw={"width_ratios": [1.25, 1]})
-        fixed_layout(self.fig, self.axes, left=0.07, right=0.98, bottom=0.12, top=0.92, wspace=0.25)
+        super().__init__(controls, nrows=1, ncols=2, figsize=(_figures.WIDTH, 5.2),
+                         gridspec_kw={"width_ratios": [1.15, 1]})
+        # legends under the axes; a fixed layout: constrained layout would double the drawing time
+        fixed_layout(self.fig, self.axes, left=0.08, right=0.985, bottom=0.30, top=0.94, wspace=0.28)
         self.last = None
 
     def settings_for(self, u_max, du_max, y_min, y_max, Q, R, Hp, soft):
@@ -90,6 +92,7 @@ class QPPlaneDashboard(Dashboard):
                 a.text(0.5, 0.5, f"y_min = {y_min:g} is above y_max = {y_max:g}:\n"
                        "MPCSettings refuses it (ValueError)", ha="center", va="center",
                        transform=a.transAxes)
+            self._labels(ax, ax2)
             self.last = None
             return f"<b>no QP</b>: y_min={y_min:g} > y_max={y_max:g} is rejected by MPCSettings."
         s = self.settings_for(u_max, du_max, y_min, y_max, Q, R, Hp, soft)
@@ -97,6 +100,7 @@ class QPPlaneDashboard(Dashboard):
         self.last = sol
         self._draw_plane(ax, sol)
         self._draw_outputs(ax2, sol)
+        self._labels(ax, ax2)
         st = sol.step
         got = (f"ΔU* = ({st.dU[0]:.4f}, {st.dU[1]:.4f})" if st.ok
                else "no solution: input held, Δu(k) = 0")
@@ -135,12 +139,15 @@ class QPPlaneDashboard(Dashboard):
             ax.text(0.5, 0.93, "feasible set of (11) is EMPTY", transform=ax.transAxes,
                     ha="center", color="C3", fontweight="bold",
                     bbox={"facecolor": "white", "edgecolor": "C3"})
+        named = set()
         for a, beta, lab in zip(sol.A, sol.b, sol.labels):
             col = _KIND_COLOURS[lab[0]]
+            name = None if lab[0] in named else _KIND_NAMES[lab[0]]
+            named.add(lab[0])
             if abs(a[1]) > 1e-12 * max(1.0, abs(a[0])):
-                ax.plot(g, (beta - a[0] * g) / a[1], color=col, lw=0.8, alpha=0.7)
+                ax.plot(g, (beta - a[0] * g) / a[1], color=col, lw=0.9, alpha=0.8, label=name)
             elif abs(a[0]) > 0:
-                ax.axvline(beta / a[0], color=col, lw=0.8, alpha=0.7)
+                ax.axvline(beta / a[0], color=col, lw=0.9, alpha=0.8, label=name)
         ax.plot(*zu, "k+", ms=12, mew=2, label="unconstrained optimum")
         st = sol.step
         if st.ok:
@@ -149,24 +156,36 @@ class QPPlaneDashboard(Dashboard):
             ax.plot(0, 0, "x", color="C3", ms=10, mew=2, label=f"{st.status}: ΔU = 0 (held)")
         if sol.dU_check is not None:
             ax.plot(*sol.dU_check[:2], ".", color="k", ms=5, label="independent check")
+        ax.plot([], [], color="0.55", lw=0.7, label="cost contours of (7)")
         ax.set_xlim(x0, x1)
         ax.set_ylim(y0, y1)
-        ax.set_xlabel("Δu(k)")
-        ax.set_ylabel("Δu(k+1)")
-        ax.set_title("ΔU plane: blue u, green Δu, red y constraints", fontsize=10)
-        ax.legend(fontsize=7, loc="lower left")
+        ax.set_title(r"the $\Delta U$ plane: cost and constraints (11)")
+        _below(ax, ncol=2)
 
     def _draw_outputs(self, ax, sol):
         s, pred, st = sol.settings, sol.prediction, sol.step
         j = np.arange(1, s.Hp + 1)
-        ax.plot(j, pred.CPsi, ":", color="0.5", label="CΨ (ΔU = 0)")
+        ax.plot(j, pred.CPsi, ":", color="0.5", label=r"$C\Psi$ ($\Delta U = 0$)")
         if st.ok:
-            ax.plot(j, pred.outputs(st.dU), "C1-o", ms=4, label="predicted y at ΔU*")
-        ax.axhline(self.reference, color="k", lw=0.8, label="reference")
+            ax.plot(j, pred.outputs(st.dU), "C1-o", ms=4, label=r"predicted $y$ at $\Delta U^*$")
+        ax.axhline(self.reference, **_figures.REFERENCE, label="reference $r$")
+        label = "$y$ bounds (9)"
         for v in (s.y_min, s.y_max):
             if v is not None:
-                ax.axhline(v, color="C3", ls="--", lw=0.8)
-        ax.set_xlabel("step j")
-        ax.set_ylabel("y(k+j)")
-        ax.set_title("predicted outputs (6) and the y bounds", fontsize=10)
-        ax.legend(fontsize=7)
+                ax.axhline(v, color=_KIND_COLOURS["y"], ls="--", lw=0.9, label=label)
+                label = None
+        ax.set_title("predicted outputs (6) and the $y$ bounds")
+        _below(ax, ncol=2)
+
+    @staticmethod
+    def _labels(ax, ax2):
+        ax.set_xlabel(r"$\Delta u(k)$")
+        ax.set_ylabel(r"$\Delta u(k+1)$")
+        ax2.set_xlabel("horizon step $j$")
+        ax2.set_ylabel("predicted output $y(k+j)$")
+        _figures.integer_ticks(ax2, "x")
+
+
+def _below(ax, ncol):
+    """The axes' legend under its tick labels and x label."""
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=ncol, borderaxespad=0.0)

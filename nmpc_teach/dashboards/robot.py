@@ -7,11 +7,10 @@ tracking numbers and the linearised loop's spectral radius.
 
 from __future__ import annotations
 
-import ipywidgets as widgets
-
 from ..examples.robot import robot_settings
+from ..studies import _figures
 from ..studies.example1 import example1_metrics, run_example1, worst_spectral_radius
-from . import Dashboard, int_slider, slider
+from . import Dashboard, checkbox, int_slider, slider
 
 __all__ = ["RobotDashboard"]
 
@@ -35,9 +34,9 @@ class RobotDashboard(Dashboard):
             "Hu": int_slider(2, 1, 3, "Hu"),
             "log_Q": slider(3.0, 0.0, 4.0, 0.5, "log10 Q"),
             "log_R": slider(2.0, -4.0, 3.0, 0.5, "log10 R"),
-            "observer": widgets.Checkbox(value=True, description="observer (else full state)"),
+            "observer": checkbox(True, "observer (else full state)"),
         }
-        super().__init__(controls, nrows=2, ncols=1, figsize=(9, 5), sharex=True)
+        super().__init__(controls, nrows=2, ncols=1, figsize=(_figures.WIDTH, 5), sharex=True)
 
     def draw(self, Hp, Hu, log_Q, log_R, observer):
         Hp, Hu = int(Hp), min(int(Hu), int(Hp))
@@ -48,15 +47,15 @@ class RobotDashboard(Dashboard):
         rho = worst_spectral_radius(Hp, Hu, Q, R)
         res = run.result
         a, b = self.axes
-        a.plot(res.t, res.r, "k--", lw=1, label="r")
-        a.plot(res.t, res.y, lw=1.2, label="y")
-        a.set_ylabel("θ_l [rad]")
-        a.legend(loc="upper left", fontsize=8)
+        a.plot(res.t, res.r, **_figures.REFERENCE, label="reference $r$")
+        a.plot(res.t, res.y, color="C0", label="output $y$")
+        a.set_ylabel(r"link angle $\theta_l$ [rad]")
+        _figures.legend_outside(a)
         a.set_title(f"Hp={Hp}, Hu={Hu}, Q={Q:.3g}, R={R:.3g}, "
                     f"{'observer' if observer else 'full-state'} feedback")
-        b.plot(res.t, res.u, lw=1)
-        b.set_ylabel("u [N m]")
-        b.set_xlabel("t [s]")
+        b.plot(res.t, res.u, color="C0")
+        b.set_ylabel("torque $u$ [N m]")
+        b.set_xlabel("time $t$ [s]")
         div = "" if run.diverged_at is None else f" DIVERGED at step {run.diverged_at};"
         return (f"{div} RMS error {m['rms_error']:.3g}, max error {m['max_error']:.3g}, "
                 f"u in [{m['u_min']:.3g}, {m['u_max']:.3g}], max |Δu| {m['du_max_abs']:.3g}; "

@@ -1,29 +1,108 @@
-"""The package's one figure renderer: every study, dashboard and the figures command draw
-on a :func:`new_figure` and show or save it through :func:`png`, :func:`show` or
-:func:`save`.
+"""The package's one figure renderer and its one style: every study, dashboard and the
+figures command draw on a :func:`new_figure`, inside :func:`style`, and show or save it
+through :func:`png`, :func:`show` or :func:`save`.
 
 Figures are ``matplotlib.figure.Figure`` objects with their own Agg canvas: no pyplot, no
 global backend, so the same code renders in a notebook kernel, in a test and on the
 command line, and a figure is never shown as its text repr (``display(fig)`` of a bare
 ``Figure`` in a kernel where pyplot was never used shows only ``<Figure size ...>``).
+
+The style (:data:`STYLE`: font sizes, line widths, a colour-blind-safe colour cycle, grid,
+legend frame, no offset notation, mathtext) is applied with ``matplotlib.rc_context``, never
+to the user's global ``rcParams``. Matplotlib reads most settings when an artist is
+created, so drawing happens inside :func:`style` too: figure functions are decorated with
+``@style()``, and the dashboards clear and redraw their axes inside it. Figures are
+:data:`WIDTH` inches wide and rendered at :data:`DPI`: a PNG of ``WIDTH · DPI`` = 900
+pixels, the width at which JupyterLab shows it in a notebook column (no rescaling).
+
+:func:`problems` lists what can be checked mechanically of what a referee would flag (an
+axis without label, offset notation, fractional ticks on a counting axis, a line the legend
+does not name, a legend over data, text cut at the figure's edge); the tests call it on
+every figure function and dashboard.
 """
 
 from __future__ import annotations
 
 import io
+import re
 from pathlib import Path
 
+import matplotlib as mpl
+import numpy as np
+from cycler import cycler
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.path import Path as MplPath
+from matplotlib.ticker import MaxNLocator
 
-__all__ = ["DPI", "new_figure", "png", "show", "save"]
+__all__ = ["DPI", "WIDTH", "COLORS", "STYLE", "REFERENCE", "BOUND", "SWITCH", "style", "new_figure",
+           "png", "show", "save", "integer_ticks", "legend_outside", "pixel_width", "problems"]
 
 DPI = 100
-"""Resolution of every PNG, in dots per inch."""
+"""Resolution of every PNG, in dots per inch (a :data:`WIDTH`-inch figure is 900 px wide)."""
+
+WIDTH = 9.0
+"""Width of the collection's figures, in inches: ``WIDTH · DPI`` pixels fill a notebook column."""
+
+COLORS = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#7F7F7F", "#F0E442")
+"""The colour cycle (Okabe and Ito's colour-blind-safe palette): ``"C0"`` blue, ``"C1"``
+vermillion, ``"C2"`` green, ``"C3"`` purple, ``"C4"`` orange, ``"C5"`` sky blue."""
+
+STYLE = {
+    "figure.dpi": DPI,
+    "savefig.dpi": DPI,
+    "font.size": 10,
+    "axes.titlesize": 10,
+    "axes.labelsize": 10,
+    "figure.titlesize": 11,
+    "xtick.labelsize": 9,
+    "ytick.labelsize": 9,
+    "legend.fontsize": 8.5,
+    "legend.title_fontsize": 8.5,
+    "legend.framealpha": 0.9,
+    "legend.edgecolor": "0.8",
+    "legend.borderaxespad": 0.4,
+    "lines.linewidth": 1.3,
+    "lines.markersize": 4.5,
+    "axes.linewidth": 0.8,
+    "axes.prop_cycle": cycler(color=COLORS),
+    "axes.grid": True,
+    "grid.alpha": 0.35,
+    "grid.linewidth": 0.6,
+    "axes.formatter.useoffset": False,
+    "axes.formatter.use_mathtext": True,
+    "axes.formatter.limits": (-6, 6),
+    "mathtext.fontset": "dejavusans",
+    "image.cmap": "viridis",
+}
+"""The rcParams of every figure (applied by :func:`style`)."""
+
+REFERENCE = {"color": "black", "ls": ":", "lw": 1.5}
+"""Line style of a reference."""
+
+BOUND = {"color": "0.35", "ls": "--", "lw": 0.9}
+"""Line style of a bound (a constraint's limit)."""
+
+SWITCH = {"color": COLORS[2], "ls": "-.", "lw": 1.0}
+"""Line style of an event in time, such as the step at which the correction is switched on."""
 
 
-def new_figure(figsize=(8, 5), nrows=None, ncols=1, **subplot_kw):
-    """A figure with its own Agg canvas and a constrained layout.
+def style():
+    """The collection's figure style as a context manager (and decorator).
+
+    ``with style(): ...`` applies :data:`STYLE` inside the block only
+    (``matplotlib.rc_context``); the user's global ``rcParams`` are untouched. As a
+    decorator, ``@style()`` wraps a whole figure function.
+
+    Returns
+    -------
+    contextlib.AbstractContextManager
+    """
+    return mpl.rc_context(STYLE)
+
+
+def new_figure(figsize=(WIDTH, 5), nrows=None, ncols=1, **subplot_kw):
+    """A figure with its own Agg canvas and a constrained layout, made in :func:`style`.
 
     Parameters
     ----------
@@ -41,15 +120,33 @@ def new_figure(figsize=(8, 5), nrows=None, ncols=1, **subplot_kw):
     Figure or (Figure, ndarray of Axes)
         The figure; with ``nrows``, also its axes as a flat array.
     """
-    fig = Figure(figsize=figsize, layout="constrained")
-    FigureCanvasAgg(fig)
-    if nrows is None:
-        return fig
-    return fig, fig.subplots(nrows, ncols, squeeze=False, **subplot_kw).ravel()
+    with style():
+        fig = Figure(figsize=figsize, layout="constrained", dpi=DPI)
+        FigureCanvasAgg(fig)
+        if nrows is None:
+            return fig
+        return fig, fig.subplots(nrows, ncols, squeeze=False, **subplot_kw).ravel()
+
+
+def pixel_width(fig, dpi=DPI):
+    """The width in pixels of the figure's PNG at ``dpi``.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    dpi : int
+        Resolution.
+
+    Returns
+    -------
+    int
+    """
+    return int(round(fig.get_figwidth() * dpi))
 
 
 def png(fig, dpi=DPI):
-    """The figure as PNG bytes.
+    """The figure as PNG bytes (rendered in :func:`style`).
 
     Parameters
     ----------
@@ -63,12 +160,13 @@ def png(fig, dpi=DPI):
     bytes
     """
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
+    with style():
+        fig.savefig(buf, format="png", dpi=dpi)
     return buf.getvalue()
 
 
 def show(fig, dpi=DPI):
-    """Display the figure in a notebook as an image (``image/png``).
+    """Display the figure in a notebook as an image (``image/png``) at its pixel size.
 
     Parameters
     ----------
@@ -83,7 +181,7 @@ def show(fig, dpi=DPI):
     """
     from IPython.display import Image, display
 
-    display(Image(data=png(fig, dpi), format="png"))
+    display(Image(data=png(fig, dpi), format="png", width=pixel_width(fig, dpi)))
 
 
 def save(fig, path, dpi=DPI):
@@ -105,5 +203,155 @@ def save(fig, path, dpi=DPI):
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, format="png", dpi=dpi)
+    path.write_bytes(png(fig, dpi))
     return path
+
+
+def integer_ticks(ax, axis="x"):
+    """Ticks at integers only, for an axis that counts (steps, iterations, horizons).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The axes.
+    axis : {"x", "y"}
+        Which of its axes.
+    """
+    getattr(ax, f"{axis}axis").set_major_locator(MaxNLocator(integer=True, steps=[1, 2, 5, 10]))
+
+
+def legend_outside(ax, **kwargs):
+    """The axes' legend to the right of it, top-aligned: it never covers data.
+
+    With the constrained layout of :func:`new_figure` the axes shrink to make room.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The axes.
+    **kwargs
+        Passed to ``Axes.legend`` (``handles``, ``labels``, ``ncol``, ``title``...).
+
+    Returns
+    -------
+    matplotlib.legend.Legend
+    """
+    return ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, **kwargs)
+
+
+# -- what a referee would flag, checked --------------------------------------------------
+_COUNTING = re.compile(r"\b(step|iteration|horizon|steps|samples)\b|^\$?[kj]\$?\b", re.I)
+_MATH = re.compile(r"\$[^$]*\$")
+_RAW_SUBSCRIPT = re.compile(r"[A-Za-zθ]_[A-Za-z0-9{]")
+
+
+def _shares_labelled_x(ax):
+    """An inner panel of a column sharing x: its tick labels hidden, a sibling labelled."""
+    if any(t.get_visible() for t in ax.get_xticklabels()) and ax.xaxis.get_ticklabels():
+        return False
+    return any(o is not ax and o.get_xlabel().strip() for o in ax.get_shared_x_axes().get_siblings(ax))
+
+
+def _line_style(line):
+    return (mpl.colors.to_hex(line.get_color()), line.get_linestyle(), line.get_marker())
+
+
+def _runs(points):
+    finite = np.isfinite(points).all(axis=1)
+    runs, start = [], None
+    for i, ok in enumerate(np.r_[finite, False]):
+        if ok and start is None:
+            start = i
+        elif not ok and start is not None:
+            runs.append(points[start:i])
+            start = None
+    return runs
+
+
+def _covers(line, box):
+    pts = line.get_transform().transform(np.asarray(line.get_xydata(), dtype=float))
+    if line.get_linestyle() in ("None", "", " ") or len(pts) == 1:
+        inside = ((pts[:, 0] >= box.x0) & (pts[:, 0] <= box.x1)
+                  & (pts[:, 1] >= box.y0) & (pts[:, 1] <= box.y1))
+        return bool(inside.any())
+    return any(MplPath(run).intersects_bbox(box, filled=False) for run in _runs(pts) if len(run) > 1)
+
+
+def problems(fig):
+    """What a journal referee would flag that can be checked mechanically.
+
+    The figure is drawn (in :func:`style`) and each visible axes is checked for: an x and a
+    y label (an inner panel of a column that shares x, its tick labels hidden, takes the
+    bottom panel's); offset notation on either axis; ticks at non-integers on an axis that
+    counts (its label names a step, an iteration, a horizon, or is ``k``/``j``); a raw
+    ``_`` subscript outside mathtext in a title or label; a line that neither the axes'
+    legend nor a figure legend names (an unnamed line of the same colour, style and marker as
+    a named one counts as named: the second of two bounds); a legend over a line of any
+    axes; text outside the figure.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure, drawn as it will be shown.
+
+    Returns
+    -------
+    list of str
+        One sentence per problem; empty for a figure fit to print.
+    """
+    with style():
+        fig.canvas.draw()
+        renderer = fig.canvas.get_renderer()
+        found = []
+        axes = [ax for ax in fig.axes if ax.get_visible() and ax.axison]
+        fig_named = {_line_style(h) for leg in fig.legends for h in leg.legend_handles
+                     if isinstance(h, mpl.lines.Line2D)}
+        fig_box = fig.bbox.padded(2)
+        for n, ax in enumerate(axes):
+            name = f"axes {n} ({ax.get_title() or 'untitled'})"
+            if not ax.get_ylabel().strip():
+                found.append(f"{name}: no y label")
+            if not ax.get_xlabel().strip() and not _shares_labelled_x(ax):
+                found.append(f"{name}: no x label")
+            for which, axis in (("x", ax.xaxis), ("y", ax.yaxis)):
+                offset = axis.get_major_formatter().get_offset()
+                if offset:
+                    found.append(f"{name}: offset notation {offset!r} on the {which} axis")
+                label = axis.get_label_text() or (ax.get_xlabel() if which == "x" else "")
+                if axis.get_scale() == "linear" and _COUNTING.search(label):
+                    lo, hi = sorted(axis.get_view_interval())
+                    locs = [v for v in axis.get_majorticklocs() if lo - 1e-9 <= v <= hi + 1e-9]
+                    if any(abs(v - round(v)) > 1e-9 for v in locs):
+                        found.append(f"{name}: non-integer ticks {locs} on the counting {which} "
+                                     f"axis {label!r}")
+            for text in (ax.get_title(), ax.get_xlabel(), ax.get_ylabel()):
+                if _RAW_SUBSCRIPT.search(_MATH.sub("", text)):
+                    found.append(f"{name}: raw subscript in {text!r} (use mathtext)")
+            leg = ax.get_legend()
+            named = set(fig_named)
+            if leg is not None:
+                named |= {_line_style(h) for h in leg.legend_handles if isinstance(h, mpl.lines.Line2D)}
+            lines = [ln for ln in ax.get_lines() if ln.get_visible()]
+            if len(lines) > 1:
+                for ln in lines:
+                    if _line_style(ln) not in named:
+                        found.append(f"{name}: a line ({ln.get_label()!r}, colour "
+                                     f"{_line_style(ln)[0]}) is not named in a legend")
+            tight = ax.get_tightbbox(renderer)
+            if (tight.x0 < fig_box.x0 or tight.x1 > fig_box.x1 or tight.y0 < fig_box.y0
+                    or tight.y1 > fig_box.y1):
+                found.append(f"{name}: text cut at the figure's edge")
+        legends = [ax.get_legend() for ax in axes if ax.get_legend() is not None] + list(fig.legends)
+        for leg in legends:
+            box = leg.get_window_extent(renderer)
+            for n, ax in enumerate(axes):
+                area = ax.get_window_extent(renderer)
+                if not box.overlaps(area):
+                    continue
+                clip = mpl.transforms.Bbox.intersection(box, area)
+                for ln in ax.get_lines():
+                    if ln.get_visible() and _covers(ln, clip):
+                        found.append(f"axes {n} ({ax.get_title() or 'untitled'}): the legend "
+                                     f"covers the line {ln.get_label()!r}")
+                        break
+        return found

@@ -263,13 +263,19 @@ def smallest_stable_horizon(R=100.0, Q=1000.0, Hu=2, Hp_max=40, angles=SEARCH_AN
 
 
 # -- figures ------------------------------------------------------------------------------
+_STATE_NAMES = (r"\theta_l", r"\dot\theta_l", r"\theta_m", r"\dot\theta_m")
+FLOOR = 1e-17
+"""Drawn in place of an exact zero on Fig. 3's log axes."""
+
+
+@_figures.style()
 def draw_fig2(axes, run, full=None):
-    """Fig. 2 on three axes: (a) output vs reference, (b) input, (c) input rate.
+    """Fig. 2 on three axes: (a) output vs reference, (b) input, (c) input move.
 
     Parameters
     ----------
     axes : sequence of three matplotlib.axes.Axes
-        Drawn into, top to bottom.
+        Drawn into, top to bottom (sharing the time axis: the bottom one is labelled).
     run : Example1Run
         The output-feedback run (:func:`run_example1`).
     full : Example1Run, optional
@@ -277,43 +283,63 @@ def draw_fig2(axes, run, full=None):
     """
     res = run.result
     a, b, c = axes
-    a.plot(res.t, res.r, "k--", lw=1, label="reference r")
-    a.plot(res.t, res.y, lw=1.2, label="y (observer feedback)")
+    a.plot(res.t, res.r, **_figures.REFERENCE, label="reference $r$")
+    a.plot(res.t, res.y, color="C0", label="$y$, observer feedback")
     if full is not None:
-        a.plot(full.result.t, full.result.y, lw=1, alpha=0.7, label="y (full-state feedback)")
-    a.set_ylabel("θ_l  [rad]")
-    a.legend(loc="upper right", fontsize=8)
-    a.set_title("(a) output vs reference")
-    b.plot(res.t, res.u, lw=1)
-    b.set_ylabel("u = T  [N m]")
+        a.plot(full.result.t, full.result.y, color="C1", lw=1.0, ls="--",
+               label="$y$, full-state feedback")
+    a.set_ylabel(r"link angle $\theta_l$ [rad]")
+    _figures.legend_outside(a)
+    a.set_title("(a) output and reference")
+    b.plot(res.t, res.u, color="C0", label="observer feedback")
+    if full is not None:
+        b.plot(full.result.t, full.result.u, color="C1", lw=1.0, ls="--", label="full-state feedback")
+        _figures.legend_outside(b)
+    b.set_ylabel("torque $u = T$ [N m]")
     b.set_title("(b) input")
-    c.plot(res.t, res.du, lw=1)
-    c.set_ylabel("Δu  [N m]")
-    c.set_title("(c) input rate")
+    c.plot(res.t, res.du, color="C0")
+    c.set_ylabel(r"move $\Delta u$ [N m]")
+    c.set_title(r"(c) input move $\Delta u(k) = u(k) - u(k-1)$")
+    _time_axis(axes)
+
+
+def _time_axis(axes):
     for ax in axes:
-        ax.set_xlabel("t [s]")
+        ax.set_xlabel("")
+    axes[-1].set_xlabel("time $t$ [s]")
 
 
+@_figures.style()
 def draw_fig3(axes, run):
-    """Fig. 3 on four axes: the estimation errors ``x̂_i − x_i``.
+    """Fig. 3 on four axes: the estimation errors ``|x̂_i − x_i|``, on log axes.
+
+    With the exact model and no noise the errors are round-off (1e-16 ... 1e-12): on a
+    linear axis they would read as noise on an offset scale; exact zeros are drawn at
+    :data:`FLOOR`.
 
     Parameters
     ----------
     axes : sequence of four matplotlib.axes.Axes
-        One per state, top to bottom.
+        One per state, top to bottom (sharing the time axis: the bottom one is labelled).
     run : Example1Run
         An output-feedback run (its ``result.x_hat`` is NaN during the observer's start-up).
     """
     res = run.result
-    est = res.x_hat - res.x[:-1]
+    est = np.abs(res.x_hat - res.x[:-1])
     for i, ax in enumerate(axes):
-        ax.plot(res.t, est[:, i], lw=1)
-        ax.set_ylabel(f"x̂{i + 1} − x{i + 1}  [{_STATE_UNITS[i]}]")
-        ax.set_xlabel("t [s]")
-    axes[0].set_title("estimation errors (NaN during the observer's start-up)")
+        ax.semilogy(res.t, np.maximum(est[:, i], FLOOR), color="C0", lw=1.0,
+                    label=f"$x_{i + 1} = {_STATE_NAMES[i]}$")
+        ax.set_ylabel(rf"$|\hat x_{i + 1} - x_{i + 1}|$ [{_STATE_UNITS[i]}]")
+        ax.set_ylim(bottom=FLOOR / 2)
+        ax.text(0.01, 0.95, f"$x_{i + 1} = {_STATE_NAMES[i]}$", transform=ax.transAxes, va="top",
+                bbox={"facecolor": "white", "edgecolor": "0.8", "alpha": 0.9})
+    axes[0].set_title("estimation errors of the Newton observer (exact zeros drawn at "
+                      f"{FLOOR:.0e}; none during its start-up)")
+    _time_axis(axes)
 
 
-def fig2_figure(run, full=None, title=None, figsize=(8, 7)):
+@_figures.style()
+def fig2_figure(run, full=None, title=None, figsize=(_figures.WIDTH, 7)):
     """Fig. 2 as a figure (:func:`draw_fig2` on a new three-panel figure).
 
     Parameters
@@ -321,7 +347,7 @@ def fig2_figure(run, full=None, title=None, figsize=(8, 7)):
     run : Example1Run
         The output-feedback run.
     full : Example1Run, optional
-        A full-state-feedback run added to panel (a).
+        A full-state-feedback run added to panels (a) and (b).
     title : str, optional
         The figure's title (default: the run's settings).
     figsize : tuple of float
@@ -338,7 +364,8 @@ def fig2_figure(run, full=None, title=None, figsize=(8, 7)):
     return fig
 
 
-def fig3_figure(run, figsize=(8, 7)):
+@_figures.style()
+def fig3_figure(run, figsize=(_figures.WIDTH, 7)):
     """Fig. 3 as a figure (:func:`draw_fig3` on a new four-panel figure).
 
     Parameters

@@ -480,13 +480,21 @@ def x1_escape_drive(sin_factor=4.0, blend=1.0, x_max=3.0, n=30001):
 
 FIGURE_NAMES = {"unconstrained": "fig4", "output": "fig5a", "input": "fig5b"}
 TITLES = {"unconstrained": "Fig. 4: unconstrained",
-          "output": "Fig. 5a: output constraint -0.1 <= y <= 0.5",
-          "input": "Fig. 5b: input constraint -0.5 <= u <= 0.5"}
+          "output": "Fig. 5a: output constraint −0.1 ≤ y ≤ 0.5",
+          "input": "Fig. 5b: input constraint −0.5 ≤ u ≤ 0.5"}
+
+def _bounds_label(bounds, sig):
+    lo, hi = bounds.get(f"{sig}_min"), bounds.get(f"{sig}_max")
+    parts = ([f"{lo:g}"] if lo is not None else []) + [sig] + ([f"{hi:g}"] if hi is not None else [])
+    return "bounds $" + r" \leq ".join(parts) + "$"
 
 
-
+@_figures.style()
 def plot_case(axes, runs, case, start=500):
     """Draw one case with and without correction into two axes.
+
+    Both share the step axis (the bottom one is labelled); each has its legend to its right,
+    naming every line: the reference, both runs, the bounds and the switch-on step.
 
     Parameters
     ----------
@@ -507,34 +515,36 @@ def plot_case(axes, runs, case, start=500):
     top, bottom = axes
     wo, wi = runs["without"], runs["with"]
     k = np.arange(wo.y.size)
-    top.plot(k, wo.r, "k:", lw=1.2, label="$y_d$")
-    top.plot(k, wo.y, color="tab:red", lw=0.9, alpha=0.8, label="y, no correction")
-    top.plot(k, wi.y, color="tab:blue", lw=0.9, label="y, corrected")
+    top.plot(k, wo.r, **_figures.REFERENCE, label="reference $y_d$")
+    top.plot(k, wo.y, color="C1", lw=1.0, label="$y$, no correction")
+    top.plot(k, wi.y, color="C0", lw=1.0, label="$y$, corrected")
     if case == "unconstrained":
-        bottom.plot(k, wo.error, color="tab:red", lw=0.9, alpha=0.8, label="no correction")
-        bottom.plot(k, wi.error, color="tab:blue", lw=0.9, label="corrected")
-        bottom.set_ylabel("$y - y_d$")
+        bottom.plot(k, wo.error, color="C1", lw=1.0, label="no correction")
+        bottom.plot(k, wi.error, color="C0", lw=1.0, label="corrected")
+        bottom.set_ylabel("tracking error $y - y_d$")
     else:
-        bottom.plot(k, wo.u, color="tab:red", lw=0.9, alpha=0.8, label="no correction")
-        bottom.plot(k, wi.u, color="tab:blue", lw=0.9, label="corrected")
-        bottom.set_ylabel("u")
+        bottom.plot(k, wo.u, color="C1", lw=1.0, label="no correction")
+        bottom.plot(k, wi.u, color="C0", lw=1.0, label="corrected")
+        bottom.set_ylabel("input $u$")
     bounds = CASES.get(case, {})
     for ax, sig in ((top, "y"), (bottom, "u")):
+        label = _bounds_label(bounds, sig)
         for key in (f"{sig}_min", f"{sig}_max"):
             if key in bounds:
-                ax.axhline(bounds[key], color="gray", ls="--", lw=0.8)
+                ax.axhline(bounds[key], **_figures.BOUND, label=label)
+                label = None
     for ax in axes:
-        ax.axvline(start, color="green", ls="-.", lw=0.8)
-        ax.grid(alpha=0.3)
-    top.set_ylabel("y")
-    for ax in axes:
-        ax.set_xlabel("k")
-    top.legend(loc="upper right", fontsize=7, ncol=3)
-    bottom.legend(loc="upper right", fontsize=7, ncol=2)
+        ax.axvline(start, **_figures.SWITCH, label=f"correction on ($k$ = {start})")
+        _figures.integer_ticks(ax, "x")
+        _figures.legend_outside(ax)
+    top.set_ylabel("output $y$")
+    top.set_xlabel("")
+    bottom.set_xlabel("step $k$")
 
 
+@_figures.style()
 def case_figure(comparison, Hh=1):
-    """One case of Fig. 4 / 5a / 5b as a figure (8 × 5 in, the output above the error or input).
+    """One case of Fig. 4 / 5a / 5b as a figure (9 × 5 in, the output above the error or input).
 
     Parameters
     ----------
@@ -548,9 +558,9 @@ def case_figure(comparison, Hh=1):
     matplotlib.figure.Figure
     """
     case, start = comparison.case, comparison.with_.start
-    fig, axes = _figures.new_figure(figsize=(8, 5), nrows=2, ncols=1, sharex=True)
+    fig, axes = _figures.new_figure(figsize=(_figures.WIDTH, 5), nrows=2, ncols=1, sharex=True)
     plot_case(axes, comparison.results, case, start)
-    fig.suptitle(f"Example 2, {TITLES[case]} (correction Hh={Hh} from k={start})")
+    fig.suptitle(f"Example 2, {TITLES[case]} (correction with $H_h$ = {Hh} from $k$ = {start})")
     return fig
 
 

@@ -28,6 +28,7 @@ from ..linear_mpc import FAILED_WARNING, LinearMPC, linearize, operating_point
 from ..models import Model
 from ..settings import MPCSettings
 from ..simulation import SimulationResult, simulate
+from . import _figures
 from ._figures import new_figure
 
 __all__ = ["naive_output_constraint_solve", "MoveAgreement", "move_agreement", "agreement_table",
@@ -591,44 +592,74 @@ def summary_table(comparisons):
     return pd.DataFrame.from_dict(rows, orient="index")
 
 
-_STYLES = {OURS: "C0-", AT_ORIGIN: "C3--", AT_OP: "C2-."}
+_STYLES = {OURS: "C0-", AT_ORIGIN: "C1--", AT_OP: "C2-."}
+
+#: Axis labels (output, input) of a panel whose title starts with the key; other panels are
+#: Example 2's or a teaching system's (dimensionless).
+PANEL_UNITS = {"Example 1": (r"link angle $\theta_l$ [rad]", "torque $u$ [N m]")}
+_DIMENSIONLESS = ("output $y$", "input $u$")
 
 
+def _panel_labels(panel):
+    runs, title, bounds = panel[:3]
+    if len(panel) > 3 and panel[3] is not None:
+        return tuple(panel[3])
+    for prefix, labels in PANEL_UNITS.items():
+        if title.startswith(prefix):
+            return labels
+    return _DIMENSIONLESS
+
+
+@_figures.style()
 def draw_comparison(axes, panels):
     """Notebook 07's figure: outputs (top row) and inputs (bottom row) of each controller.
+
+    One legend, under the figure, names every controller, the reference and the
+    bounds (with :func:`~nmpc_teach.studies._figures.new_figure`'s constrained layout the axes
+    make room for it).
 
     Parameters
     ----------
     axes : ndarray of matplotlib Axes, shape (2, n)
         One column per panel.
-    panels : list of (runs, title, bounds)
+    panels : list of (runs, title, bounds) or (runs, title, bounds, labels)
         ``runs`` maps a controller's name to its :class:`~nmpc_teach.SimulationResult`
         (the ``runs`` of :func:`example1_comparison` / :func:`example2_comparison`);
-        ``bounds`` is ``None`` or the output bounds ``(y_min, y_max)`` to draw.
+        ``bounds`` is ``None`` or the output bounds ``(y_min, y_max)`` to draw; ``labels``,
+        optional, the (output, input) axis labels with units (default: from
+        :data:`PANEL_UNITS` by the title, else dimensionless ``output y`` and ``input u``).
     """
-    for col, (runs, title, bounds) in enumerate(panels):
+    handles = {}
+    for col, panel in enumerate(panels):
+        runs, title, bounds = panel[:3]
+        y_label, u_label = _panel_labels(panel)
         top, bottom = axes[0, col], axes[1, col]
-        top.plot(next(iter(runs.values())).r, "k:", label="reference")
+        top.plot(next(iter(runs.values())).r, **_figures.REFERENCE, label="reference $r$")
         for name, res in runs.items():
             style = _STYLES.get(name, "-")
             top.plot(res.y, style, label=name)
             bottom.step(np.arange(res.u.size), res.u, style, where="post", label=name)
         for b in bounds or ():
-            top.axhline(b, color="0.5", lw=0.8)
+            top.axhline(b, **_figures.BOUND, label="output bounds")
         top.set_title(title)
-        top.set_ylabel("y")
-        top.set_xlabel("k")
-        bottom.set_ylabel("u")
-        bottom.set_xlabel("k")
-    axes[0, 0].legend(fontsize=8)
+        top.set_ylabel(y_label)
+        bottom.set_ylabel(u_label)
+        for ax in (top, bottom):
+            ax.set_xlabel("step $k$")
+            _figures.integer_ticks(ax, "x")
+        for h, lab in zip(*top.get_legend_handles_labels()):
+            handles.setdefault(lab, h)
+    axes[0, 0].figure.legend(handles.values(), handles.keys(), loc="outside lower center",
+                             ncol=min(len(handles), 5))
 
 
-def comparison_figure(panels, figsize=(10, 6.5)):
+@_figures.style()
+def comparison_figure(panels, figsize=(_figures.WIDTH, 6)):
     """Notebook 07's figure on a new figure (see :func:`draw_comparison`).
 
     Parameters
     ----------
-    panels : list of (runs, title, bounds)
+    panels : list of (runs, title, bounds) or (runs, title, bounds, labels)
         One column per panel, as :func:`draw_comparison`.
     figsize : tuple of float
         Width and height in inches.

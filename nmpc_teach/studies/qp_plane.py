@@ -304,8 +304,12 @@ def default_plane_settings(Hp=5, **changes):
     return MPCSettings(**base)
 
 
+@_figures.style()
 def plot_closed_loop(result, settings: MPCSettings, title=""):
-    """Output, input and input rate of a run of :func:`~nmpc_teach.simulate`, with bounds.
+    """Output, input and input move of a run of :func:`~nmpc_teach.simulate`, with bounds.
+
+    The teaching systems are dimensionless; the three panels share the step axis and each
+    has its legend to its right.
 
     Parameters
     ----------
@@ -320,26 +324,35 @@ def plot_closed_loop(result, settings: MPCSettings, title=""):
     -------
     matplotlib.figure.Figure
     """
-    fig, axs = _figures.new_figure((10, 5.5), 3, 1, sharex=True)
+    fig, axs = _figures.new_figure((_figures.WIDTH, 5.5), 3, 1, sharex=True)
     k = np.arange(result.y.size)
-    rows = ((result.y, "y", settings.y_min, settings.y_max),
-            (result.u, "u", settings.u_min, settings.u_max),
-            (result.du, "Δu", settings.du_min, settings.du_max))
-    for ax, (sig, name, lo, hi) in zip(axs, rows):
-        ax.step(k, sig, where="post", color="C0", label=name)
+    rows = ((result.y, "y", "output $y$", settings.y_min, settings.y_max),
+            (result.u, "u", "input $u$", settings.u_min, settings.u_max),
+            (result.du, r"\Delta u", r"move $\Delta u$", settings.du_min, settings.du_max))
+    axs[0].step(k, result.r, where="post", **_figures.REFERENCE, label="reference $r$")
+    for ax, (sig, sym, name, lo, hi) in zip(axs, rows):
+        ax.step(k, sig, where="post", color="C0", label=f"${sym}$")
+        label = _bounds_label(sym, lo, hi)
         for v in (lo, hi):
             if v is not None:
-                ax.axhline(v, color="C3", ls="--", lw=0.8)
+                ax.axhline(v, **_figures.BOUND, label=label)
+                label = None
         ax.set_ylabel(name)
-        ax.set_xlabel("step k")
-    axs[0].plot(k, result.r, "k:", label="r")
+        _figures.integer_ticks(ax, "x")
     bad = ~result.ok
     if bad.any():
-        axs[0].plot(k[bad], result.y[bad], "rx", label="QP not solved (input held)")
-    axs[0].legend(fontsize=8)
+        axs[0].plot(k[bad], result.y[bad], "x", color="C1", label="QP not solved (input held)")
+    for ax in axs:
+        _figures.legend_outside(ax)
+    axs[-1].set_xlabel("step $k$")
     if title:
-        axs[0].set_title(title, fontsize=10)
+        axs[0].set_title(title)
     return fig
+
+
+def _bounds_label(sym, lo, hi):
+    parts = ([f"{lo:g}"] if lo is not None else []) + [sym] + ([f"{hi:g}"] if hi is not None else [])
+    return "bounds $" + r" \leq ".join(parts) + "$"
 
 
 def closed_loop_table(results, y_bounds):
