@@ -49,3 +49,39 @@ def test_update_returns_plain_text_and_the_widget_shows_html():
     text = dash.update()
     assert "<br>" not in text and "\n" in text
     assert "<br>" in dash.text.value
+
+
+def _leaves(box):
+    for child in getattr(box, "children", ()):
+        yield child
+        yield from _leaves(child)
+
+
+def test_the_image_is_shown_at_the_width_it_is_rendered():
+    """No rescaling in the browser: the Image widget is as wide as its PNG, in the HTML too."""
+    from ipywidgets.embed import embed_data
+
+    from nmpc_teach.studies import _figures
+    dash = PredictorDashboard()
+    box = dash.widget()
+    px = int.from_bytes(dash.image.value[16:20], "big")         # the PNG header's width
+    assert px == _figures.pixel_width(dash.fig, dash.dpi) == 900
+    assert dash.image.layout.width == f"{px}px"
+    state = embed_data(views=[box])["manager_state"]["state"]
+    layout_id = dash.image.layout.model_id
+    assert state[layout_id]["state"]["width"] == f"{px}px"
+
+
+def test_controls_are_wide_enough_for_their_labels():
+    from nmpc_teach.dashboards import checkbox, dropdown, int_slider, slider
+    long = slider(-12.0, -12.0, -2.0, 1.0, "log10 noise std (−12: none)")
+    short = int_slider(2, 1, 3, "Hu")
+    assert int(long.layout.width[:-2]) > int(short.layout.width[:-2]) >= 200
+    assert long.style.description_width == "initial"
+    box = checkbox(True, "output bounds −0.1 ≤ y ≤ 0.5")
+    assert box.indent is False and box.layout.width == "auto"       # the label is not cut
+    menu = dropdown(["form (2), nonlinear in x_{m-1}", "b"], "b", "system")
+    assert int(menu.layout.width[:-2]) > 7 * len("form (2), nonlinear in x_{m-1}")
+    rows = [w for w in _leaves(Example2Dashboard(steps=60, start=30).widget())
+            if isinstance(w, widgets.HBox) and w.layout.flex_flow == "row wrap"]
+    assert rows                                                      # rows wrap, never overflow

@@ -6,6 +6,7 @@ import pytest
 
 from nmpc_teach.dashboards import control_extremes
 from nmpc_teach.dashboards.correction import CorrectionDashboard
+from nmpc_teach.studies import _figures
 
 
 def test_correction_dashboard_every_extreme():
@@ -14,6 +15,8 @@ def test_correction_dashboard_every_extreme():
         text = dash.update(**vals)
         assert "RMS" in text
         assert dash.image.value[:4] == b"\x89PNG"
+        # labelled axes, no offset, integer counting axes, legends naming every line off the data
+        assert _figures.problems(dash.fig) == [], vals
 
 
 def test_correction_dashboard_recovers_truth_at_defaults():

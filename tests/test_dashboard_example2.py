@@ -4,6 +4,7 @@ import pytest
 
 from nmpc_teach.dashboards import control_extremes
 from nmpc_teach.dashboards.example2 import Example2Dashboard
+from nmpc_teach.studies import _figures
 
 
 def test_example2_dashboard_every_extreme():
@@ -12,6 +13,8 @@ def test_example2_dashboard_every_extreme():
         text = dash.update(**vals)
         assert "RMS" in text and "violation" in text
         assert dash.image.value[:4] == b"\x89PNG"
+        # labelled axes, no offset, integer counting axes, legends naming every line off the data
+        assert _figures.problems(dash.fig) == [], vals
 
 
 def test_example2_dashboard_rejects_bad_window():

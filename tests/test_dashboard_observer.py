@@ -2,6 +2,7 @@
 
 from nmpc_teach.dashboards import control_extremes
 from nmpc_teach.dashboards.observer import ObserverDashboard
+from nmpc_teach.studies import _figures
 
 
 def test_every_callback_at_the_extremes():
@@ -10,6 +11,8 @@ def test_every_callback_at_the_extremes():
         text = dash.update(**vals)
         assert isinstance(text, str) and text
         assert dash.image.value[:4] == b"\x89PNG"
+        # labelled axes, no offset, integer counting axes, legends naming every line off the data
+        assert _figures.problems(dash.fig) == [], vals
 
 
 def test_default_callback_runs_the_short_window_only():

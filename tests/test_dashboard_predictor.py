@@ -4,6 +4,7 @@ import pytest
 
 from nmpc_teach.dashboards import control_extremes
 from nmpc_teach.dashboards.predictor import PredictorDashboard
+from nmpc_teach.studies import _figures
 
 
 @pytest.fixture(scope="module")
@@ -16,6 +17,8 @@ def test_predictor_dashboard_every_control_extreme(pred_dash):
         text = pred_dash.update(**vals)
         assert "exact up to" in text
         assert pred_dash.image.value[:4] == b"\x89PNG"
+        # labelled axes, no offset, integer counting axes, legends naming every line off the data
+        assert _figures.problems(pred_dash.fig) == [], vals
 
 
 @pytest.mark.parametrize("system, exact", [("linear (double integrator)", 8),

@@ -4,6 +4,7 @@ import pytest
 
 from nmpc_teach.dashboards import control_extremes
 from nmpc_teach.dashboards.qp_plane import QPPlaneDashboard
+from nmpc_teach.studies import _figures
 
 
 @pytest.fixture(scope="module")
@@ -18,6 +19,8 @@ def test_plane_dashboard_every_control_extreme(plane_dash):
         sol = plane_dash.last
         if sol.step.ok and sol.dU_check is not None:
             assert sol.agreement < 1e-6
+        # labelled axes, no offset, integer counting axes, legends naming every line off the data
+        assert _figures.problems(plane_dash.fig) == [], vals
 
 
 def test_plane_dashboard_infeasible_and_soft(plane_dash):

@@ -1,6 +1,7 @@
 """Example 1's study: the runs, the measured findings, the figures and the tables."""
 
 import dataclasses
+import re
 
 import numpy as np
 import pytest
@@ -8,6 +9,7 @@ import pytest
 import nmpc_teach as nt
 from nmpc_teach import analysis
 from nmpc_teach.examples import linearized_robot, robot_settings
+from nmpc_teach.studies import _figures
 from nmpc_teach.studies import example1 as ex1
 from nmpc_teach.studies.example1 import (Example1Run, closed_loop_spectral_radius,
                                          reproduce_fig2_fig3, run_example1,
@@ -92,9 +94,22 @@ def test_figure_functions_label_every_axis(short_runs, make, panels):
     fig = make(short_runs)
     assert fig.canvas is not None                 # the package's renderer (its own Agg canvas)
     assert len(fig.axes) == panels
+    # every axis labelled (the shared time axis under the bottom panel), no offset notation,
+    # every line named, no legend over data, nothing cut
+    assert _figures.problems(fig) == []
+    assert fig.axes[-1].get_xlabel() == "time $t$ [s]"
     for ax in fig.axes:
-        assert ax.get_xlabel() and ax.get_ylabel(), (ax.get_title(), ax.get_xlabel(), ax.get_ylabel())
+        assert re.search(r"\[(rad|rad/s|N m)\]$", ax.get_ylabel()), ax.get_ylabel()
         assert ax.lines
+        for axis in (ax.xaxis, ax.yaxis):
+            assert axis.get_major_formatter().get_offset() == ""
+    assert _figures.pixel_width(fig) == 900
+
+
+def test_fig3_draws_round_off_on_log_axes(short_runs):
+    fig = ex1.fig3_figure(short_runs[0])
+    assert all(ax.get_yscale() == "log" for ax in fig.axes)
+    assert fig.axes[0].get_ylabel() == r"$|\hat x_1 - x_1|$ [rad]"
 
 
 def test_fig2_title_names_the_settings(short_runs):

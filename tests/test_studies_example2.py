@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from nmpc_teach.examples import ge_li_lee_plant
-from nmpc_teach.studies import _tables
+from nmpc_teach.studies import _figures, _tables
 from nmpc_teach.studies import example2 as st
 from nmpc_teach.studies.example2 import reproduce_fig4_fig5
 
@@ -120,14 +120,20 @@ def test_paper_claims_refuses_missing_cases():
         st.paper_claims(m)
 
 
-def test_plot_case_labels_every_axis():
-    for case in ("unconstrained", "input"):
-        fig = st.case_figure(st.compare_correction(case=case, steps=40, start=20))
-        axes = fig.get_axes()
-        assert len(axes) == 2
-        for ax in axes:
-            assert ax.get_xlabel() and ax.get_ylabel(), (case, ax.get_xlabel(), ax.get_ylabel())
-        assert axes[1].get_ylabel() == ("$y - y_d$" if case == "unconstrained" else "u")
+@pytest.mark.parametrize("case", ["unconstrained", "output", "input"])
+def test_plot_case_labels_every_axis(case):
+    fig = st.case_figure(st.compare_correction(case=case, steps=40, start=20))
+    axes = fig.get_axes()
+    assert len(axes) == 2
+    # labelled axes (the shared step axis under the bottom panel), integer steps, no offset,
+    # legends naming the reference, both runs, the bounds and the switch-on line, off the data
+    assert _figures.problems(fig) == []
+    assert axes[1].get_ylabel() == ("tracking error $y - y_d$" if case == "unconstrained" else "input $u$")
+    assert axes[1].get_xlabel() == "step $k$"
+    names = [t.get_text() for t in axes[0].get_legend().get_texts()]
+    assert "reference $y_d$" in names and "correction on ($k$ = 20)" in names
+    assert any(n.startswith("bounds") for n in names) == (case == "output")
+    assert "_" not in fig.get_suptitle().replace("$H_h$", "")
 
 
 def test_runs_are_records_with_their_metrics():

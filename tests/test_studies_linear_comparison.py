@@ -7,7 +7,7 @@ import pytest
 
 import nmpc_teach as nt
 from nmpc_teach.linear_mpc import LinearMPC
-from nmpc_teach.studies import _tables
+from nmpc_teach.studies import _figures, _tables
 from nmpc_teach.studies.linear_comparison import (WINDOW, Comparison, ControllerRow, MoveAgreement, Timed,
                                                   agreement_table, compare_controllers, comparison_figure,
                                                   comparison_table, draw_comparison, example1_comparison,
@@ -106,10 +106,17 @@ def test_draw_comparison_draws_each_controller_and_the_bounds():
 
 def test_comparison_figure_labels_every_axis():
     runs = _runs()
-    fig = comparison_figure([(runs, "a", None), (runs, "b", (-0.1, 0.5))])
-    assert len(fig.axes) == 4
-    for ax in fig.axes:
-        assert ax.get_xlabel() and ax.get_ylabel()
+    fig = comparison_figure([(runs, "Example 1, a", None), (runs, "b", (-0.1, 0.5)),
+                             (runs, "c", None, ("angle [rad]", "torque [N m]"))])
+    assert len(fig.axes) == 6
+    assert _figures.problems(fig) == []           # labels, every line in the one legend, no offset
+    (legend,) = fig.legends
+    names = [t.get_text() for t in legend.get_texts()]
+    assert names == ["reference $r$", "NMPC (ours)", "linear @ origin", "output bounds"]
+    ylabels = [ax.get_ylabel() for ax in fig.axes]
+    assert ylabels[0] == r"link angle $\theta_l$ [rad]" and ylabels[3] == "torque $u$ [N m]"
+    assert ylabels[1] == "output $y$" and ylabels[2] == "angle [rad]" and ylabels[5] == "torque [N m]"
+    assert _figures.pixel_width(fig) == 900
 
 
 def test_run_window_both_controllers_start_from_the_same_equilibrium():

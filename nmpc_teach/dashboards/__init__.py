@@ -238,6 +238,7 @@ class Dashboard:
         with _figures.style():          # ax.clear() re-reads rcParams: clear and draw in the style
             for ax in self.axes:
                 ax.clear()
+                _figures.plain_axes(ax)
             self.summary = self.draw(**vals) or ""
             self.image.value = _figures.png(self.fig, self.dpi)
         self.text.value = self.summary

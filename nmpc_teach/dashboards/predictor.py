@@ -51,9 +51,10 @@ class PredictorDashboard(Dashboard):
             "u_prev": slider(0.2, -2.0, 2.0, 0.1, "u(k-1)"),
             "method": dropdown(METHODS, "paper", "method"),
         }
-        super().__init__(controls, nrows=1, ncols=2, figsize=(_figures.WIDTH, 4))
-        # a fixed layout: the constrained-layout pass would double the drawing time
-        fixed_layout(self.fig, self.axes, left=0.075, right=0.985, bottom=0.13, top=0.92, wspace=0.26)
+        super().__init__(controls, nrows=1, ncols=2, figsize=(_figures.WIDTH, 5))
+        # legends under the axes; a fixed layout: the constrained-layout pass would double the
+        # drawing time
+        fixed_layout(self.fig, self.axes, left=0.075, right=0.985, bottom=0.34, top=0.93, wspace=0.26)
 
     def draw(self, system, Hp, Hu, scale, x1, x2, u_prev, method):
         model = teaching_system(system)
@@ -74,7 +75,7 @@ class PredictorDashboard(Dashboard):
         ax.set_ylabel("output $y(k+j)$")
         ax.set_title(f"{model.name}: one ΔU = scale·(1, −1/2, ...)")
         _figures.integer_ticks(ax, "x")
-        ax.legend(loc="best")
+        _below(ax)
 
         acc = measure_accuracy(model, x, u_prev, Hp, Hu_used, scale, self.samples)
         jj = np.arange(1, Hp + 1)
@@ -92,9 +93,14 @@ class PredictorDashboard(Dashboard):
         ax2.set_ylabel(r"max $|$error$|$ over random $\Delta U$")
         ax2.set_title("prediction error and non-affinity per step")
         _figures.integer_ticks(ax2, "x")
-        ax2.legend(loc="best")
+        _below(ax2)
         note = "" if Hu_used == int(Hu) else f" (Hu={int(Hu)} clipped to Hp={Hp})"
         err = getattr(acc, method)
         return (f"<b>{model.name}</b>, Hu={Hu_used}{note}:<br>{method} predictor exact up to "
                 f"j={acc.exact[method]} (tol 1e-9); largest error at j={Hp}: {err[-1]:.3g};<br>"
                 f"true trajectory affine up to j={acc.exact['nonaffinity']}.")
+
+
+def _below(ax):
+    """The axes' legend under its x label."""
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.15), borderaxespad=0.0)

@@ -11,7 +11,7 @@ The style (:data:`STYLE`: font sizes, line widths, a colour-blind-safe colour cy
 legend frame, no offset notation, mathtext) is applied with ``matplotlib.rc_context``, never
 to the user's global ``rcParams``. Matplotlib reads most settings when an artist is
 created, so drawing happens inside :func:`style` too: figure functions are decorated with
-``@style()``, and the dashboards clear and redraw their axes inside it. Figures are
+``@styled``, and the dashboards clear and redraw their axes inside it. Figures are
 :data:`WIDTH` inches wide and rendered at :data:`DPI`: a PNG of ``WIDTH · DPI`` = 900
 pixels, the width at which JupyterLab shows it in a notebook column (no rescaling).
 
@@ -23,6 +23,7 @@ every figure function and dashboard.
 
 from __future__ import annotations
 
+import functools
 import io
 import re
 from pathlib import Path
@@ -33,10 +34,11 @@ from cycler import cycler
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.path import Path as MplPath
-from matplotlib.ticker import MaxNLocator
+from matplotlib.ticker import MaxNLocator, ScalarFormatter
 
-__all__ = ["DPI", "WIDTH", "COLORS", "STYLE", "REFERENCE", "BOUND", "SWITCH", "style", "new_figure",
-           "png", "show", "save", "integer_ticks", "legend_outside", "pixel_width", "problems"]
+__all__ = ["DPI", "WIDTH", "COLORS", "STYLE", "REFERENCE", "BOUND", "SWITCH", "style", "styled", "new_figure",
+           "png", "show", "save", "integer_ticks", "legend_outside", "pixel_width", "plain_axes",
+           "NoOffsetFormatter", "IntegerLocator", "problems"]
 
 DPI = 100
 """Resolution of every PNG, in dots per inch (a :data:`WIDTH`-inch figure is 900 px wide)."""
@@ -71,7 +73,7 @@ STYLE = {
     "grid.linewidth": 0.6,
     "axes.formatter.useoffset": False,
     "axes.formatter.use_mathtext": True,
-    "axes.formatter.limits": (-6, 6),
+    "axes.formatter.limits": (-4, 5),
     "mathtext.fontset": "dejavusans",
     "image.cmap": "viridis",
 }
@@ -88,11 +90,10 @@ SWITCH = {"color": COLORS[2], "ls": "-.", "lw": 1.0}
 
 
 def style():
-    """The collection's figure style as a context manager (and decorator).
+    """The collection's figure style as a context manager.
 
     ``with style(): ...`` applies :data:`STYLE` inside the block only
-    (``matplotlib.rc_context``); the user's global ``rcParams`` are untouched. As a
-    decorator, ``@style()`` wraps a whole figure function.
+    (``matplotlib.rc_context``); the user's global ``rcParams`` are untouched.
 
     Returns
     -------
@@ -101,8 +102,102 @@ def style():
     return mpl.rc_context(STYLE)
 
 
+def styled(func):
+    """Decorate a figure or draw function: its body runs inside :func:`style`.
+
+    Parameters
+    ----------
+    func : callable
+        The function.
+
+    Returns
+    -------
+    callable
+        The function with the same signature and docstring.
+    """
+    @functools.wraps(func)
+    def in_style(*args, **kwargs):
+        with style():
+            return func(*args, **kwargs)
+    return in_style
+
+
+class NoOffsetFormatter(ScalarFormatter):
+    """Tick labels without offset text: a power of ten goes into every label (``2×10⁻⁷``).
+
+    Matplotlib's default puts an offset or a ``×10⁻⁷`` above the axis, where it is missed
+    or read as part of the title; :data:`STYLE` turns the offset off, and this formatter
+    writes the scale of very small or large values into each tick label.
+    """
+
+    def get_offset(self):
+        """No offset text.
+
+        Returns
+        -------
+        str
+            Always ``""``.
+        """
+        return ""
+
+    def __call__(self, x, pos=None):
+        """The label of the tick at ``x``.
+
+        Parameters
+        ----------
+        x : float
+            The tick's value.
+        pos : int, optional
+            The tick's position (unused).
+
+        Returns
+        -------
+        str
+        """
+        label = super().__call__(x, pos)
+        # the attribute is private from matplotlib 3.11 on, public before
+        oom = vars(self).get("_orderOfMagnitude", vars(self).get("orderOfMagnitude", 0))
+        if not oom or not label or abs(x) < 1e-300:
+            return label
+        power = rf"\times10^{{{oom}}}"
+        return label[:-1] + power + "$" if label.endswith("$") else f"{label}×10^{oom}"
+
+
+class IntegerLocator(MaxNLocator):
+    """Ticks at integers only (also when the view spans less than one: one tick)."""
+
+    def __init__(self):
+        super().__init__(integer=True, steps=[1, 2, 5, 10])
+
+    def __call__(self):
+        """The tick locations.
+
+        Returns
+        -------
+        list of float
+        """
+        lo, hi = sorted(self.axis.get_view_interval())
+        ticks = [v for v in super().__call__() if abs(v - round(v)) < 1e-9]
+        return ticks or [float(round((lo + hi) / 2))]
+
+
+def plain_axes(ax):
+    """Give the axes' linear axes the :class:`NoOffsetFormatter` (after ``ax.clear()`` too).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The axes.
+    """
+    for axis in (ax.xaxis, ax.yaxis):
+        if axis.get_scale() == "linear":
+            axis.set_major_formatter(NoOffsetFormatter())
+
+
 def new_figure(figsize=(WIDTH, 5), nrows=None, ncols=1, **subplot_kw):
     """A figure with its own Agg canvas and a constrained layout, made in :func:`style`.
+
+    Its axes tick without offset text (:func:`plain_axes`).
 
     Parameters
     ----------
@@ -125,7 +220,10 @@ def new_figure(figsize=(WIDTH, 5), nrows=None, ncols=1, **subplot_kw):
         FigureCanvasAgg(fig)
         if nrows is None:
             return fig
-        return fig, fig.subplots(nrows, ncols, squeeze=False, **subplot_kw).ravel()
+        axes = fig.subplots(nrows, ncols, squeeze=False, **subplot_kw).ravel()
+        for ax in axes:
+            plain_axes(ax)
+        return fig, axes
 
 
 def pixel_width(fig, dpi=DPI):
@@ -217,7 +315,7 @@ def integer_ticks(ax, axis="x"):
     axis : {"x", "y"}
         Which of its axes.
     """
-    getattr(ax, f"{axis}axis").set_major_locator(MaxNLocator(integer=True, steps=[1, 2, 5, 10]))
+    getattr(ax, f"{axis}axis").set_major_locator(IntegerLocator())
 
 
 def legend_outside(ax, **kwargs):
@@ -299,6 +397,8 @@ def problems(fig):
     list of str
         One sentence per problem; empty for a figure fit to print.
     """
+    if not hasattr(fig.canvas, "get_renderer"):
+        FigureCanvasAgg(fig)
     with style():
         fig.canvas.draw()
         renderer = fig.canvas.get_renderer()

@@ -268,7 +268,7 @@ FLOOR = 1e-17
 """Drawn in place of an exact zero on Fig. 3's log axes."""
 
 
-@_figures.style()
+@_figures.styled
 def draw_fig2(axes, run, full=None):
     """Fig. 2 on three axes: (a) output vs reference, (b) input, (c) input move.
 
@@ -309,7 +309,7 @@ def _time_axis(axes):
     axes[-1].set_xlabel("time $t$ [s]")
 
 
-@_figures.style()
+@_figures.styled
 def draw_fig3(axes, run):
     """Fig. 3 on four axes: the estimation errors ``|x̂_i − x_i|``, on log axes.
 
@@ -338,7 +338,7 @@ def draw_fig3(axes, run):
     _time_axis(axes)
 
 
-@_figures.style()
+@_figures.styled
 def fig2_figure(run, full=None, title=None, figsize=(_figures.WIDTH, 7)):
     """Fig. 2 as a figure (:func:`draw_fig2` on a new three-panel figure).
 
@@ -364,7 +364,7 @@ def fig2_figure(run, full=None, title=None, figsize=(_figures.WIDTH, 7)):
     return fig
 
 
-@_figures.style()
+@_figures.styled
 def fig3_figure(run, figsize=(_figures.WIDTH, 7)):
     """Fig. 3 as a figure (:func:`draw_fig3` on a new four-panel figure).
 

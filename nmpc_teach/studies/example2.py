@@ -489,7 +489,7 @@ def _bounds_label(bounds, sig):
     return "bounds $" + r" \leq ".join(parts) + "$"
 
 
-@_figures.style()
+@_figures.styled
 def plot_case(axes, runs, case, start=500):
     """Draw one case with and without correction into two axes.
 
@@ -542,7 +542,7 @@ def plot_case(axes, runs, case, start=500):
     bottom.set_xlabel("step $k$")
 
 
-@_figures.style()
+@_figures.styled
 def case_figure(comparison, Hh=1):
     """One case of Fig. 4 / 5a / 5b as a figure (9 × 5 in, the output above the error or input).
 

@@ -610,7 +610,7 @@ def _panel_labels(panel):
     return _DIMENSIONLESS
 
 
-@_figures.style()
+@_figures.styled
 def draw_comparison(axes, panels):
     """Notebook 07's figure: outputs (top row) and inputs (bottom row) of each controller.
 
@@ -653,7 +653,7 @@ def draw_comparison(axes, panels):
                              ncol=min(len(handles), 5))
 
 
-@_figures.style()
+@_figures.styled
 def comparison_figure(panels, figsize=(_figures.WIDTH, 6)):
     """Notebook 07's figure on a new figure (see :func:`draw_comparison`).
 

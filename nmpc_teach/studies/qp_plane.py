@@ -304,7 +304,7 @@ def default_plane_settings(Hp=5, **changes):
     return MPCSettings(**base)
 
 
-@_figures.style()
+@_figures.styled
 def plot_closed_loop(result, settings: MPCSettings, title=""):
     """Output, input and input move of a run of :func:`~nmpc_teach.simulate`, with bounds.
 
