@@ -11,7 +11,9 @@ The style (:data:`STYLE`: font sizes, line widths, a colour-blind-safe colour cy
 legend frame, no offset notation, mathtext) is applied with ``matplotlib.rc_context``, never
 to the user's global ``rcParams``. Matplotlib reads most settings when an artist is
 created, so drawing happens inside :func:`style` too: figure functions are decorated with
-``@styled``, and the dashboards clear and redraw their axes inside it. Figures are
+``@styled``, and the dashboards clear and redraw their axes inside it. Colours named
+``"C0"``, ``"C1"``, ... are looked up when the figure is rendered: render with :func:`png`,
+:func:`show` or :func:`save` (inside the style), not with a bare ``fig.savefig``. Figures are
 :data:`WIDTH` inches wide and rendered at :data:`DPI`: a PNG of ``WIDTH · DPI`` = 900
 pixels, the width at which JupyterLab shows it in a notebook column (no rescaling).
 
@@ -128,6 +130,12 @@ class NoOffsetFormatter(ScalarFormatter):
     Matplotlib's default puts an offset or a ``×10⁻⁷`` above the axis, where it is missed
     or read as part of the title; :data:`STYLE` turns the offset off, and this formatter
     writes the scale of very small or large values into each tick label.
+
+    Parameters
+    ----------
+    useOffset, useMathText, useLocale, usetex : bool, optional
+        As ``matplotlib.ticker.ScalarFormatter`` (default: the rcParams, in :func:`style`
+        no offset and mathtext); an offset is never shown.
     """
 
     def get_offset(self):
@@ -227,18 +235,19 @@ def new_figure(figsize=(WIDTH, 5), nrows=None, ncols=1, **subplot_kw):
 
 
 def pixel_width(fig, dpi=DPI):
-    """The width in pixels of the figure's PNG at ``dpi``.
+    """The width in pixels of the figure's PNG at ``dpi`` (the width to show it at).
 
     Parameters
     ----------
     fig : matplotlib.figure.Figure
-        The figure.
+        A figure of :func:`new_figure` or a dashboard's.
     dpi : int
-        Resolution.
+        Dots per inch of the PNG.
 
     Returns
     -------
     int
+        ``figwidth · dpi``, rounded.
     """
     return int(round(fig.get_figwidth() * dpi))
 
