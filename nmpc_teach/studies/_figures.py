@@ -81,8 +81,8 @@ STYLE = {
 }
 """The rcParams of every figure (applied by :func:`style`)."""
 
-REFERENCE = {"color": "black", "ls": ":", "lw": 1.5}
-"""Line style of a reference."""
+REFERENCE = {"color": "black", "ls": ":", "lw": 1.5, "zorder": 2.5}
+"""Line style of a reference (drawn over the lines that track it)."""
 
 BOUND = {"color": "0.35", "ls": "--", "lw": 0.9}
 """Line style of a bound (a constraint's limit)."""
