@@ -17,7 +17,7 @@ import math
 import sys
 from pathlib import Path
 
-from .studies import _tables
+from .studies import _figures, _tables
 from .studies.example2 import (claim_thresholds, claims_table, fold_threshold, paper_claims,
                                thresholds_table)
 
@@ -83,7 +83,7 @@ def figures(out, fast=False):
         dash = _load(dotted)()
         _quiet(dash.update)
         path = out / f"{stem}.png"
-        dash.fig.savefig(path, dpi=100)
+        _figures.save(dash.fig, path, dpi=dash.dpi)
         paths.append(str(path))
     return metrics, paths
 

@@ -4,6 +4,7 @@ import pytest
 
 from nmpc_teach.dashboards import control_extremes
 from nmpc_teach.dashboards.full_nmpc import FullNMPCDashboard
+from nmpc_teach.studies import _figures
 
 
 def test_every_callback_at_the_extremes():
@@ -12,7 +13,7 @@ def test_every_callback_at_the_extremes():
         text = dash.update(**vals)
         assert "RMS error" in text and "exact NMPC" in text
         assert dash.image.value[:4] == b"\x89PNG"
-        assert all(ax.get_ylabel() for ax in dash.axes) and dash.axes[-1].get_xlabel()
+        assert _figures.problems(dash.fig) == []
 
 
 def test_bad_window_is_refused():

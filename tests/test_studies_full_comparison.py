@@ -5,6 +5,7 @@ import pytest
 
 import nmpc_teach as nt
 from nmpc_teach.full_nmpc import FullNMPC
+from nmpc_teach.studies import _figures
 from nmpc_teach.studies import full_comparison as fc
 from systems_for_tests import model15, robot_like
 
@@ -80,3 +81,16 @@ def test_comparison_figure_labels_every_axis():
     assert fig.axes[-1].get_xlabel()
     labels = [t.get_text() for t in fig.legends[0].get_texts()]
     assert "reference r" in labels and fc.PAPER in labels and fc.FULL in labels
+    _figures.png(fig)
+    assert _figures.problems(fig) == []
+
+
+def test_iteration_study_converges_for_gauss_newton_only():
+    study = fc.iteration_study(model15(), nt.MPCSettings(Hp=3, Hu=2, Q=1.0, R=0.1, u_min=-0.5, u_max=0.5),
+                               [0.8, -0.5], 0.2, [0.6, -0.4, 0.7], n_max=8)
+    assert study.linearized[-1] < 1e-6 < study.paper[-1]
+    assert np.all(np.diff(study.linearized[2:]) < 0)
+    fig = fc.iteration_figure(study)
+    _figures.png(fig)
+    assert _figures.problems(fig) == []
+    assert list(fc.iteration_table(study).index) == list(range(1, 9))

@@ -5,16 +5,16 @@ sliders. The runs are :func:`nmpc_teach.studies.full_comparison.window_compariso
 
 from __future__ import annotations
 
-import ipywidgets as widgets
 import numpy as np
 
 from ..examples.ge_li_lee import CASES, ge_li_lee_settings
 from ..studies.full_comparison import FULL, PAPER, iterated, window_comparison
-from . import Dashboard, int_slider, slider
+from ..studies import _figures
+from . import Dashboard, checkbox, dropdown, int_slider, slider
 
 __all__ = ["FullNMPCDashboard"]
 
-_STYLE = {PAPER: ("C0", "-"), FULL: ("k", "--")}
+_STYLE = {PAPER: (_figures.COLORS[0], "-"), FULL: ("black", "--")}
 
 
 def _bounds(case):
@@ -43,35 +43,35 @@ class FullNMPCDashboard(Dashboard):
             "Hp": int_slider(3, 2, 8, "horizon Hp"),
             "amplitude": slider(1.0, 0.25, 2.0, 0.05, "reference amplitude"),
             "iterations": int_slider(3, 1, 6, "QPs per step"),
-            "case": widgets.Dropdown(options=list(CASES), value="input", description="case"),
-            "correct": widgets.Checkbox(value=True, description="Section IV correction",
-                                        layout=widgets.Layout(width="auto")),
+            "case": dropdown(CASES, "input", "case"),
+            "correct": checkbox(True, "Section IV correction"),
         }
-        super().__init__(controls, nrows=2, ncols=1, figsize=(9, 5), sharex=True)
+        super().__init__(controls, nrows=2, ncols=1, figsize=(_figures.WIDTH, 5), sharex=True)
 
     def draw(self, Hp, amplitude, iterations, case, correct):
         cmp = window_comparison(self.steps, Hp, amplitude, iterations, case, correct, self.start)
         top, bottom = self.axes
         first = next(iter(cmp.runs.values()))
-        top.plot(first.r, color="0.6", lw=2.5, label="reference r")
+        top.plot(first.r, label="reference r", **_figures.REFERENCE)
         bounds = [b for b in _bounds(case) if b is not None]
         for j, b in enumerate(bounds):
-            top.axhline(b, color="C3", lw=0.9, ls="--", label="output bound" if j == 0 else None)
+            top.axhline(b, label="output bound" if j == 0 else None, **_figures.BOUND)
         if correct:
             for ax in self.axes:
-                ax.axvline(self.start, color="C2", lw=0.9, ls="-.",
-                           label=f"correction on (k = {self.start})" if ax is top else None)
+                ax.axvline(self.start, label=f"correction on (k = {self.start})" if ax is top else None,
+                           **_figures.SWITCH)
         for name, res in cmp.runs.items():
-            colour, ls = _STYLE.get(name, ("C1", ":"))
+            colour, ls = _STYLE.get(name, (_figures.COLORS[1], ":"))
             top.plot(res.y, color=colour, ls=ls, label=name)
             bottom.step(np.arange(res.u.size), res.u, color=colour, ls=ls, where="post", label=name)
-        top.set_ylabel("output y")
-        bottom.set_ylabel("input u")
-        bottom.set_xlabel("step k")
+        top.set_ylabel("output $y$")
+        bottom.set_ylabel("input $u$")
+        bottom.set_xlabel("step $k$")
+        _figures.integer_ticks(bottom)
         for old in list(self.fig.legends):           # one legend, outside the axes
             old.remove()
-        self.fig.legend(*top.get_legend_handles_labels(), loc="outside right upper", fontsize=8)
-        top.set_title(f"Example 2, printed plant, case {case}, Hp = {Hp}", fontsize=9)
+        self.fig.legend(*top.get_legend_handles_labels(), loc="outside right upper")
+        top.set_title(f"Example 2, printed plant, case {case}, $H_p$ = {Hp}")
         qp, it, ex = (cmp.row(n) for n in (PAPER, iterated(iterations), FULL))
         return "<br>".join([
             f"RMS error after k={self.start}: paper's QP {qp.rms_error:.4f}, "

@@ -35,6 +35,7 @@ from ..settings import MPCSettings
 from ..examples import (GE_LI_LEE_X0, flexible_joint_robot, ge_li_lee_model, ge_li_lee_plant,
                         ge_li_lee_reference, ge_li_lee_settings, robot_equilibrium, robot_reference,
                         robot_settings)
+from . import _figures
 from ._figures import new_figure
 from .linear_comparison import compare_controllers
 
@@ -382,10 +383,11 @@ def speed_table(comparisons):
                          for example, cmp in comparisons.items()})
 
 
-_STYLES = {PAPER: ("C0", "-"), FULL: ("k", "--"), DO_MPC: ("C3", ":")}
+_STYLES = {PAPER: (_figures.COLORS[0], "-"), FULL: ("black", "--"), DO_MPC: (_figures.COLORS[1], ":")}
 
 
-def comparison_figure(runs, title, y_bounds=None, u_bounds=None, names=None, figsize=(9, 5.5),
+@_figures.styled
+def comparison_figure(runs, title, y_bounds=None, u_bounds=None, names=None, figsize=(_figures.WIDTH, 5.5),
                       unit=""):
     """Output (top) and input (bottom) of each controller of one comparison.
 
@@ -418,26 +420,27 @@ def comparison_figure(runs, title, y_bounds=None, u_bounds=None, names=None, fig
     if missing:
         raise KeyError(f"no runs for {missing}; the comparison has {list(runs)}")
     fig, (top, bottom) = new_figure(figsize, nrows=2, sharex=True)
-    top.plot(runs[names[0]].r, color="0.6", lw=2.5, label="reference r")
+    top.plot(runs[names[0]].r, label="reference r", **_figures.REFERENCE)
     for i, name in enumerate(names):
         res = runs[name]
-        colour, ls = _STYLES.get(name, (f"C{(i + 1) % 10}", "-."))
+        colour, ls = _STYLES.get(name, (_figures.COLORS[(i + 2) % len(_figures.COLORS)], "-."))
         top.plot(res.y, color=colour, ls=ls, lw=1.2, label=name)
         bottom.step(np.arange(res.u.size), res.u, color=colour, ls=ls, lw=1.2, where="post")
     for ax, bounds, what in ((top, y_bounds, "output bound"), (bottom, u_bounds, "input bound")):
         for j, b in enumerate(bounds or ()):
-            ax.axhline(b, color="C2", lw=0.9, ls="--", label=what if j == 0 else None)
+            ax.axhline(b, label=what if j == 0 else None, **_figures.BOUND)
     suffix = f" [{unit}]" if unit else ""
-    top.set_ylabel(f"output y{suffix}")
-    bottom.set_ylabel("input u")
-    bottom.set_xlabel("step k")
+    top.set_ylabel(f"output $y${suffix}")
+    bottom.set_ylabel("input $u$")
+    bottom.set_xlabel("step $k$")
+    _figures.integer_ticks(bottom)
     top.set_title(title)
     handles, labels = [], []
     for ax in (top, bottom):
         h, lab = ax.get_legend_handles_labels()
         handles += h
         labels += lab
-    fig.legend(handles, labels, loc="outside right upper", fontsize=8)
+    fig.legend(handles, labels, loc="outside right upper")
     return fig
 
 
@@ -588,7 +591,8 @@ def iteration_table(study):
                         ).set_index("QPs per step")
 
 
-def iteration_figure(study, floor=1e-16, figsize=(7, 3.6)):
+@_figures.styled
+def iteration_figure(study, floor=1e-16, figsize=(_figures.WIDTH, 3.6)):
     """The distance of the iterated QP's first move from the exact NMPC's, log scale.
 
     Parameters
@@ -608,10 +612,10 @@ def iteration_figure(study, floor=1e-16, figsize=(7, 3.6)):
     for name, vals, style in (("paper's coefficients", study.paper, "o-"),
                               ("linearized (Gauss–Newton SQP)", study.linearized, "s--")):
         ax.semilogy(study.iterations, np.maximum(vals, floor), style, label=name)
-    ax.set_xlabel("QPs per step n")
+    ax.set_xlabel("QPs per step $n$")
     ax.set_ylabel(r"$|\Delta u_n - \Delta u_{\mathrm{exact}}|$")
-    ax.xaxis.get_major_locator().set_params(integer=True)
-    fig.legend(loc="outside upper center", ncols=2, fontsize=8)
+    _figures.integer_ticks(ax)
+    fig.legend(loc="outside upper center", ncols=2)
     return fig
 
 
