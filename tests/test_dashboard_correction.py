@@ -4,19 +4,13 @@ import re
 
 import pytest
 
-from nmpc_teach.dashboards import control_extremes
 from nmpc_teach.dashboards.correction import CorrectionDashboard
-from nmpc_teach.studies import _figures
+from dashboard_checks import assert_every_extreme_draws
 
 
 def test_correction_dashboard_every_extreme():
     dash = CorrectionDashboard(steps=60)
-    for vals in control_extremes(dash):
-        text = dash.update(**vals)
-        assert "RMS" in text
-        assert dash.image.value[:4] == b"\x89PNG"
-        # labelled axes, no offset, integer counting axes, legends naming every line off the data
-        assert _figures.problems(dash.fig) == [], vals
+    assert_every_extreme_draws(dash, ("RMS",))
 
 
 def test_correction_dashboard_recovers_truth_at_defaults():

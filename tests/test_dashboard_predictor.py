@@ -2,9 +2,8 @@
 
 import pytest
 
-from nmpc_teach.dashboards import control_extremes
 from nmpc_teach.dashboards.predictor import PredictorDashboard
-from nmpc_teach.studies import _figures
+from dashboard_checks import assert_every_extreme_draws
 
 
 @pytest.fixture(scope="module")
@@ -13,12 +12,7 @@ def pred_dash():
 
 
 def test_predictor_dashboard_every_control_extreme(pred_dash):
-    for vals in control_extremes(pred_dash):
-        text = pred_dash.update(**vals)
-        assert "exact up to" in text
-        assert pred_dash.image.value[:4] == b"\x89PNG"
-        # labelled axes, no offset, integer counting axes, legends naming every line off the data
-        assert _figures.problems(pred_dash.fig) == [], vals
+    assert_every_extreme_draws(pred_dash, ("exact up to",))
 
 
 @pytest.mark.parametrize("system, exact", [("linear (double integrator)", 8),

@@ -1,0 +1,27 @@
+"""Checks every dashboard test module asks of its dashboard (kept in one place)."""
+
+from nmpc_teach.dashboards import control_extremes
+from nmpc_teach.studies import _figures
+
+
+def assert_every_extreme_draws(dash, must_contain=()):
+    """Call the slider callback at the ends of every control's range: each call returns a
+    summary (containing ``must_contain``), renders a PNG, and the figure passes
+    :func:`nmpc_teach.studies._figures.problems` (labelled axes, no offset, integer counting
+    axes, legends naming every line off the data)."""
+    for vals in control_extremes(dash):
+        text = dash.update(**vals)
+        assert isinstance(text, str) and text
+        for part in must_contain:
+            assert part in text, (part, vals)
+        assert dash.image.value[:4] == b"\x89PNG"
+        assert _figures.problems(dash.fig) == [], vals
+
+
+def assert_short_window(dash, limit=300):
+    """What keeps the callback short is its window: the default redraw simulates
+    ``dash.steps`` samples, not a full-length run (speed itself is measured by
+    benchmarks/bench.py, not here)."""
+    assert dash.steps <= limit
+    dash.update()
+    assert dash.axes[0].lines[0].get_xdata().size == dash.steps
