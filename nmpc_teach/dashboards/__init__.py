@@ -16,6 +16,7 @@ backend is needed.
 
 from __future__ import annotations
 
+import base64
 import html
 import math
 import numbers
@@ -250,9 +251,15 @@ class Dashboard:
             self._box = widgets.VBox(rows + [self.image, self.text])
         return self._box
 
-    def _ipython_display_(self):
-        from IPython.display import display
-        display(self.widget())
+    def _repr_mimebundle_(self, include=None, exclude=None):
+        """The widget's output, plus a PNG of its current figure.
+
+        JupyterLab shows the live widget; a page without a kernel (the documentation site,
+        nbconvert) cannot, and shows the image instead.
+        """
+        data = dict(self.widget()._repr_mimebundle_())
+        data["image/png"] = base64.b64encode(self.image.value).decode("ascii")
+        return data
 
 
 def fixed_layout(fig, axes, **pars):
