@@ -143,3 +143,42 @@ def test_slider_redraws_the_figure_in_jupyterlab(browser, lab, name, tmp_path):
     before, after, errors = _run_all_and_move_slider(browser, lab, name, tmp_path)
     assert "Traceback" not in errors and "Error" not in errors, errors
     assert before != after, "the printed numbers did not change when the slider moved"
+
+
+# -- the documentation site (built once by tests/test_docs.py, fast mode) -------------------
+
+def _site_page(browser, url, shots, name):
+    """Open a page of the built site with every request off this machine refused."""
+    page = browser.new_page(viewport={"width": 1280, "height": 900})
+    page.route("**/*", lambda route: route.continue_() if route.request.url.startswith("file:")
+               else route.abort())
+    page.goto(url)
+    page.wait_for_load_state("load")
+    page.screenshot(path=str(shots / f"{name}.png"), full_page=False)
+    return page
+
+
+def _shown_figures(page):
+    """The notebook outputs' PNG images that the browser decoded and lays out."""
+    return page.evaluate("""() => Array.from(document.querySelectorAll('.cell_output img'))
+        .filter(i => i.src.endsWith('.png') && i.complete && i.naturalWidth > 100
+                     && i.getBoundingClientRect().width > 100)
+        .map(i => i.getAttribute('src'))""")
+
+
+def test_the_built_site_shows_the_notebooks_figures(browser, tmp_path):
+    from test_docs import built_site   # the one build of the session
+    site = built_site()[0]
+    page = _site_page(browser, (site / "index.html").as_uri(), tmp_path, "site-index")
+    assert "nmpc-teach" in page.title()
+    page.locator("article a[href='notebooks/01-predictor.html']").first.click()
+    page.wait_for_load_state("load")
+    page.locator(".cell_output img").last.scroll_into_view_if_needed()
+    page.screenshot(path=str(tmp_path / "site-01.png"), full_page=False)
+    assert page.url.endswith("notebooks/01-predictor.html")
+    assert _shown_figures(page), "the notebook page shows no figure"
+    page.close()
+    page = _site_page(browser, (site / "notebooks" / "05-example1-flexible-joint-robot.html").as_uri(),
+                      tmp_path, "site-05")
+    assert len(_shown_figures(page)) >= 2
+    page.close()
