@@ -11,7 +11,6 @@ runs). The API pages (``docs/api/``) are generated here from the package: one pa
 public module. Both folders are generated and not stored.
 """
 
-import os
 import shutil
 import sys
 from pathlib import Path

@@ -25,17 +25,7 @@ def _routine_or_class(obj):
 
 
 def public_modules(package=PACKAGE):
-    """The dotted names of the package's public modules, the package first.
-
-    Parameters
-    ----------
-    package : str
-        The top-level package.
-
-    Returns
-    -------
-    list of str
-    """
+    """The dotted names of the package's public modules, the package first."""
     pkg = importlib.import_module(package)
     names = [package]
     for info in pkgutil.walk_packages(pkg.__path__, package + "."):
@@ -47,17 +37,7 @@ def public_modules(package=PACKAGE):
 
 def public_names(modname):
     """The public names of a module: its ``__all__``, else the functions and classes
-    defined in it whose names do not start with an underscore.
-
-    Parameters
-    ----------
-    modname : str
-        The module's dotted name.
-
-    Returns
-    -------
-    list of str
-    """
+    defined in it whose names do not start with an underscore."""
     mod = importlib.import_module(modname)
     if hasattr(mod, "__all__"):
         return list(mod.__all__)
@@ -69,19 +49,7 @@ def public_names(modname):
 def home(modname, name):
     """Where ``modname.name`` is documented: ``("mod", target)`` for a module, ``("obj",
     dotted name)`` for an object defined in another module, ``None`` when it is defined
-    (and documented) in ``modname`` itself.
-
-    Parameters
-    ----------
-    modname : str
-        The module that exports the name.
-    name : str
-        The exported name.
-
-    Returns
-    -------
-    tuple of (str, str) or None
-    """
+    (and documented) in ``modname`` itself."""
     mod = importlib.import_module(modname)
     obj = getattr(mod, name)
     if inspect.ismodule(obj):
@@ -93,17 +61,7 @@ def home(modname, name):
 
 
 def undocumented_data(modname):
-    """The exported constants of a module that have no docstring.
-
-    Parameters
-    ----------
-    modname : str
-        The module's dotted name.
-
-    Returns
-    -------
-    list of str
-    """
+    """The exported constants of a module that have no docstring."""
     mod = importlib.import_module(modname)
     documented = {name for (scope, name) in ModuleAnalyzer.for_module(modname).find_attr_docs()
                   if scope == ""}
@@ -113,17 +71,7 @@ def undocumented_data(modname):
 
 
 def page(modname):
-    """The reStructuredText of one module's page.
-
-    Parameters
-    ----------
-    modname : str
-        The module's dotted name.
-
-    Returns
-    -------
-    str
-    """
+    """The reStructuredText of one module's page."""
     lines = [modname, "=" * len(modname), "",
              f".. automodule:: {modname}", "   :members:", "   :undoc-members:", ""]
     # autodoc skips a constant without a docstring even with :undoc-members:
@@ -146,18 +94,7 @@ def page(modname):
 
 def write_pages(folder):
     """Write ``index.rst`` and one ``<module>.rst`` per public module into ``folder``
-    (a file is rewritten only when its text changes; pages of removed modules go).
-
-    Parameters
-    ----------
-    folder : pathlib.Path
-        The output folder (``docs/api``).
-
-    Returns
-    -------
-    list of str
-        The modules written.
-    """
+    (a file is rewritten only when its text changes; pages of removed modules go)."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     mods = public_modules()
