@@ -8,9 +8,11 @@ dashboards' first figure too) and no widget or figure as its text repr; an API p
 public module listing each of its public names; no broken internal link or anchor.
 """
 
+import atexit
 import functools
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -30,6 +32,7 @@ NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9][0-9]-*.ipynb"))
 @functools.lru_cache(maxsize=None)
 def _build():
     out = Path(tempfile.mkdtemp(prefix="nmpc-teach-site-"))
+    atexit.register(shutil.rmtree, out, ignore_errors=True)
     warnings = out / "warnings.txt"
     env = {**os.environ, "NMPC_TEACH_FAST": "1"}
     env.pop("MPLBACKEND", None)
