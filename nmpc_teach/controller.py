@@ -37,6 +37,7 @@ __all__ = ["NMPC", "StepResult", "RecedingHorizonController", "Solution", "Contr
 
 OK_STATUSES = ("optimal",)
 BACKENDS = ("daqp", "cvxpy")
+"""Who solves NMPC's QP: DAQP on the explicit matrices (fast, the default) or cvxpy."""
 
 
 def psd_factor(W):

@@ -38,6 +38,7 @@ __all__ = ["Linearization", "as_iosystem", "linearize", "operating_point", "velo
            "MoveBlocking", "LinearMPC", "FAILED_WARNING"]
 
 FAILED_WARNING = "unable to solve optimal control problem"
+"""The text of python-control's warning on a failed solve (caught and turned into a status)."""
 
 
 # -- 1. linearisation ------------------------------------------------------------------

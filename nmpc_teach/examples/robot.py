@@ -40,6 +40,7 @@ __all__ = ["RobotParameters", "ROBOT_TABLE_I", "robot_constants", "flexible_join
            "linearized_robot", "robot_equilibrium"]
 
 GRAVITY = 9.81
+"""Gravitational acceleration, m/s² (not in Table I)."""
 
 
 @dataclass(frozen=True)
@@ -102,6 +103,7 @@ class RobotParameters:
 
 
 ROBOT_TABLE_I = RobotParameters()
+"""Table I of the paper as :class:`RobotParameters`."""
 
 
 def robot_constants(params: RobotParameters = ROBOT_TABLE_I):

@@ -130,6 +130,7 @@ TEACHING_SYSTEMS = {
     "form (2), nonlinear in x_1": lambda: form2_example(1),
     "model (15) of Example 2": example2_model,
 }
+"""The teaching systems of notebooks 01-02 by name (each a function returning the model)."""
 
 
 def teaching_system(name):

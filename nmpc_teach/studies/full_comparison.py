@@ -49,8 +49,11 @@ __all__ = ["PAPER", "FULL", "DO_MPC", "iterated", "DoMPC", "controllers", "examp
            "iteration_figure", "formulation_table"]
 
 PAPER = "paper's QP"
+"""The name of the paper's one QP per step (:class:`~nmpc_teach.NMPC`) in the tables."""
 FULL = "exact NMPC (IPOPT)"
+"""The name of :class:`~nmpc_teach.full_nmpc.FullNMPC` in the tables."""
 DO_MPC = "do-mpc"
+"""The name of :class:`DoMPC` in the tables."""
 
 
 def iterated(n):
