@@ -458,7 +458,7 @@ def example1_comparison(steps, theta0=2.0, amplitude=4.0, Hp=20, Hu=2, Q=1000.0,
 
     ``Hp = 20`` replaces the paper's ``Hp = 3``: at ``Hp = 3`` the input reaches the link only
     through ``ts³ c5 c10`` and the unconstrained loop's spectral radius is 0.99997 (see
-    :func:`~nmpc_teach.examples.closed_loop_spectral_radius`), so nobody tracks anything in a
+    :func:`~nmpc_teach.studies.example1.closed_loop_spectral_radius`), so nobody tracks anything in a
     short run. The weights are the paper's.
 
     Parameters
