@@ -7,7 +7,7 @@ from nmpc_teach.studies._tables import FAILS, HOLDS, significant, styled, text
 
 
 @pytest.mark.parametrize("value, shown", [(0.67123, "0.671"), (3, "3"), (2.0, "2"), (1.5e-13, "1.5e-13"),
-                                          (float("nan"), "nan"), (True, "True"), ("a", "a")])
+                                          (float("nan"), "—"), (True, "True"), ("a", "a")])
 def test_significant(value, shown):
     assert significant(value) == shown
 

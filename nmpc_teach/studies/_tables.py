@@ -17,6 +17,8 @@ WIDTH = 100
 
 HOLDS = "holds"
 FAILS = "does not hold"
+NOT_A_VALUE = "—"
+"""How a table shows NaN: no value (the case has no such bound, no factor fails, ...)."""
 _COLOURS = {True: "background-color: #d9f2d9", False: "background-color: #f8d7d7"}
 
 
@@ -33,11 +35,14 @@ def significant(value, digits=3):
     Returns
     -------
     str
+        ``"—"`` for NaN (no value: the case has no such bound, no factor fails, ...).
     """
     if isinstance(value, (bool, str)) or not isinstance(value, numbers.Real):
         return str(value)
     if isinstance(value, numbers.Integral):
         return str(int(value))
+    if math.isnan(value):
+        return NOT_A_VALUE
     if not math.isfinite(value):
         return str(value)
     if value == int(value) and abs(value) < 1e6:
