@@ -194,7 +194,10 @@ def test_claims_map_checks_the_claims_exactly_as_paper_claims():
     assert printed.claim("Fig. 5b").holds                    # the input bound is respected
     table = st.claims_map_table(cmap)
     assert len(table) == 4 and set(st.MAP_VERDICT_COLUMNS) <= set(table.columns)
-    assert table["factor of x1x2"].tolist() == ["off", "off", "1 (printed)", "1 (printed)"]
+    assert table.index.get_level_values("factor of x1x2").tolist() == ["off", "off", "1 (printed)",
+                                                                        "1 (printed)"]
+    assert table[("all three", "")].tolist() == [_tables.HOLDS if q.all_hold else _tables.FAILS
+                                                 for q in cmap.points]
     _tables.styled(table, verdicts=list(st.MAP_VERDICT_COLUMNS)).to_html()
     fig = st.claims_map_figure(cmap)
     assert len(fig.axes) == 4 and "printed plant" in fig.get_suptitle()
