@@ -196,8 +196,8 @@ def test_claims_map_checks_the_claims_exactly_as_paper_claims():
     assert len(table) == 4 and set(st.MAP_VERDICT_COLUMNS) <= set(table.columns)
     assert table.index.get_level_values("factor of x1x2").tolist() == ["off", "off", "1 (printed)",
                                                                         "1 (printed)"]
-    assert table[("all three", "")].tolist() == [_tables.HOLDS if q.all_hold else _tables.FAILS
-                                                 for q in cmap.points]
+    assert table[("Fig. 5a: y-violation", "reduced")].tolist() == [
+        _tables.HOLDS if q.claim("Fig. 5a").holds else _tables.FAILS for q in cmap.points]
     _tables.styled(table, verdicts=list(st.MAP_VERDICT_COLUMNS)).to_html()
     fig = st.claims_map_figure(cmap)
     assert len(fig.axes) == 4 and "printed plant" in fig.get_suptitle()

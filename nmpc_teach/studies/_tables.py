@@ -80,7 +80,8 @@ def styled(df, verdicts=(), digits=3, caption=None):
     missing = [c for c in verdicts if c not in df.columns]
     if missing:
         raise ValueError(f"verdict columns {missing} are not in the table's columns {list(df.columns)}")
-    sty = df.style.format(lambda v: significant(v, digits))
+    sty = df.style.format(lambda v: significant(v, digits)).format_index(
+        lambda v: significant(v, digits), axis=0)
     if verdicts:
         sty = sty.map(_verdict_colour, subset=list(verdicts))
     if caption:

@@ -1295,7 +1295,8 @@ def claims_map_table(cmap):
         Indexed by the factors (of ``sin x1``, of ``x1x2``); columns grouped by claim
         (a two-level header): the values without and with the correction and the verdict
         (:data:`~nmpc_teach.studies._tables.HOLDS` / ``FAILS``), Fig. 4's RMS ratio and its
-        reading at :data:`SIGNIFICANT_RATIO`, and whether all three claims hold.
+        reading at :data:`SIGNIFICANT_RATIO` (whether all three hold:
+        :attr:`ClaimsPoint.all_hold`).
     """
     def verdict(ok):
         return _tables.HOLDS if ok else _tables.FAILS
@@ -1304,19 +1305,18 @@ def claims_map_table(cmap):
     for p in cmap.points:
         f4, f5a, f5b = (p.claim(f) for f in CLAIM_CASES)
         index.append((p.sin_factor, _product_label(p.product_factor)))
-        rows.append({("Fig. 4: RMS error after the switch-on", "without"): f4.without,
-                     ("Fig. 4: RMS error after the switch-on", "with"): f4.with_,
-                     ("Fig. 4: RMS error after the switch-on", "with / without"): p.rms_ratio,
-                     ("Fig. 4: RMS error after the switch-on", "reduced"): verdict(f4.holds),
-                     ("Fig. 4: RMS error after the switch-on", f"ratio ≤ {SIGNIFICANT_RATIO:g}"):
+        rows.append({("Fig. 4: RMS error", "without"): f4.without,
+                     ("Fig. 4: RMS error", "with"): f4.with_,
+                     ("Fig. 4: RMS error", "with / without"): p.rms_ratio,
+                     ("Fig. 4: RMS error", "reduced"): verdict(f4.holds),
+                     ("Fig. 4: RMS error", f"ratio ≤ {SIGNIFICANT_RATIO:g}"):
                          verdict(p.holds(MAP_CLAIMS[1])),
-                     ("Fig. 5a: largest y-violation after", "without"): f5a.without,
-                     ("Fig. 5a: largest y-violation after", "with"): f5a.with_,
-                     ("Fig. 5a: largest y-violation after", "reduced"): verdict(f5a.holds),
+                     ("Fig. 5a: y-violation", "without"): f5a.without,
+                     ("Fig. 5a: y-violation", "with"): f5a.with_,
+                     ("Fig. 5a: y-violation", "reduced"): verdict(f5a.holds),
                      ("Fig. 5b: largest |u|", "without"): f5b.without,
                      ("Fig. 5b: largest |u|", "with"): f5b.with_,
-                     ("Fig. 5b: largest |u|", "≤ 0.5"): verdict(f5b.holds),
-                     ("all three", ""): verdict(p.all_hold)})
+                     ("Fig. 5b: largest |u|", "≤ 0.5"): verdict(f5b.holds)})
     table = pd.DataFrame(rows, index=pd.MultiIndex.from_tuples(
         index, names=["factor of sin x1", "factor of x1x2"]))
     table.columns = pd.MultiIndex.from_tuples(table.columns)
@@ -1324,10 +1324,10 @@ def claims_map_table(cmap):
 
 
 #: The verdict columns of :func:`claims_map_table` (for ``_tables.styled(df, verdicts=...)``).
-MAP_VERDICT_COLUMNS = (("Fig. 4: RMS error after the switch-on", "reduced"),
-                       ("Fig. 4: RMS error after the switch-on", f"ratio ≤ {SIGNIFICANT_RATIO:g}"),
-                       ("Fig. 5a: largest y-violation after", "reduced"),
-                       ("Fig. 5b: largest |u|", "≤ 0.5"), ("all three", ""))
+MAP_VERDICT_COLUMNS = (("Fig. 4: RMS error", "reduced"),
+                       ("Fig. 4: RMS error", f"ratio ≤ {SIGNIFICANT_RATIO:g}"),
+                       ("Fig. 5a: y-violation", "reduced"),
+                       ("Fig. 5b: largest |u|", "≤ 0.5"))
 
 
 def thresholds_table(thresholds, fold=None):
