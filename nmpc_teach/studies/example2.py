@@ -1404,11 +1404,12 @@ def claims_map_figure(cmap, thresholds=None):
         ax.set_xticks(range(len(sins)), [f"{s:g}" for s in sins])
         ax.set_yticks(range(len(prods)), [_product_label(p) for p in prods])
     for ax in axes[2:]:
-        ax.set_xlabel("factor of sin x1 (printed: 4)")
+        ax.set_xlabel(r"factor of $\sin x_1$ (printed: 4)")
     for ax in axes[::2]:
-        ax.set_ylabel("factor of x1x2")
-    fig.suptitle(f"Example 2: where the paper's claims hold (green: holds, red: does not), {cmap.steps} "
-                 f"steps, correction from k={cmap.start}; framed: the printed plant", fontsize=10)
+        ax.set_ylabel(r"factor of $x_1 x_2$")
+    fig.suptitle(f"Example 2: where the paper's claims hold (green: holds, red: does not)\n"
+                 f"{cmap.steps} steps, correction from $k$ = {cmap.start}; framed: the printed plant",
+                 fontsize=10)
     return fig
 
 
