@@ -20,16 +20,13 @@ import numpy as np
 from casadi import vertcat as ca_vertcat
 
 from .._checks import as_real
+from ..estimators import _import_do_mpc
 from ..models import Model
 from ..predictor import simulate_inputs
 from ..qp import objective
 from ..settings import MPCSettings
 from .base import CorrectionParameters, RecedingHorizonController, Solution
 from .full_nmpc import symbolic_step
-
-with warnings.catch_warnings():          # do-mpc announces its optional features on import
-    warnings.simplefilter("ignore")
-    import do_mpc
 
 __all__ = ["DoMPC"]
 
@@ -108,6 +105,7 @@ class DoMPC(CorrectionParameters, RecedingHorizonController):
         if s.nu > 1 or s.ny > 1:
             return self._build_channels()
         q, r = _scalar_weight(s.Qm, "Q"), _scalar_weight(s.Rm, "R")
+        do_mpc = _import_do_mpc()           # imported when a controller is built (1–2 s)
         dm = do_mpc.model.Model("discrete", "SX")
         x = dm.set_variable("_x", "x", shape=(m, 1))
         u = dm.set_variable("_u", "u")
@@ -160,6 +158,7 @@ class DoMPC(CorrectionParameters, RecedingHorizonController):
         R = _step_weight(s.Rm, nu, s.Hp, "R")
         if not np.allclose(R, np.diag(np.diag(R))):
             raise ValueError(f"do-mpc's set_rterm takes one factor per input: R must be diagonal, got {R!r}")
+        do_mpc = _import_do_mpc()           # imported when a controller is built (1–2 s)
         dm = do_mpc.model.Model("discrete", "SX")
         x = dm.set_variable("_x", "x", shape=(m, 1))
         u = dm.set_variable("_u", "u", shape=(nu, 1))

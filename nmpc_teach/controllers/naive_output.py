@@ -19,7 +19,12 @@ from ..models import Model
 from ..settings import MPCSettings
 from .linear_mpc import FAILED_WARNING, linearize
 
-__all__ = ["naive_output_constraint_solve"]
+__all__ = ["naive_output_constraint_solve", "MAXITER"]
+
+MAXITER = 30
+"""SLSQP's iteration limit here: a solvable problem of this size converges in a few
+iterations; an infeasible one would otherwise run to scipy's 100 (seconds of finite
+differences) before it reports the failure."""
 
 
 def naive_output_constraint_solve(model: Model, settings: MPCSettings, x, u_prev=0.0, reference=0.0):
@@ -48,7 +53,8 @@ def naive_output_constraint_solve(model: Model, settings: MPCSettings, x, u_prev
     Returns
     -------
     bool
-        ``res.success`` of python-control (the failure warning is caught).
+        ``res.success`` of python-control (the failure warning is caught; SLSQP stops after
+        :data:`MAXITER` iterations).
 
     Raises
     ------
@@ -88,7 +94,7 @@ def naive_output_constraint_solve(model: Model, settings: MPCSettings, x, u_prev
     ocp = control.optimal.OptimalControlProblem(
         sys, np.arange(Hp + 1), stage, terminal_cost=stage,
         trajectory_constraints=[control.optimal.output_range_constraint(sys, [lo], [hi])],
-        minimize_method="SLSQP")
+        minimize_method="SLSQP", minimize_options={"maxiter": MAXITER})
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message=FAILED_WARNING)
         res = ocp.compute_trajectory(np.append(x, u_prev), print_summary=False)

@@ -28,7 +28,6 @@ from functools import lru_cache
 
 import numpy as np
 
-from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
 from .._checks import as_int, as_real
@@ -273,6 +272,7 @@ def robot_plant(ts=0.01, params: RobotParameters = ROBOT_TABLE_I, rtol=1e-8, ato
     ts = _check_ts(ts)
     rtol, atol = as_real(rtol, "rtol", positive=True), as_real(atol, "atol", positive=True)
     rhs = robot_continuous_rhs(_check_params(params))
+    from scipy.integrate import solve_ivp     # here: half a second to import, for this plant only
 
     def plant(x, u, k=None):
         sol = solve_ivp(rhs, (0.0, ts), np.asarray(x, dtype=float), args=(float(u),),

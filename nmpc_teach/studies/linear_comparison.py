@@ -22,7 +22,7 @@ from .._checks import as_int, as_real
 from ..controllers import NMPC, check_controller
 from ..examples import (GE_LI_LEE_X0, flexible_joint_robot, ge_li_lee_model, ge_li_lee_reference,
                         ge_li_lee_settings, robot_equilibrium, robot_reference, robot_settings)
-from ..controllers.linear_mpc import LinearMPC, operating_point
+from .. import controllers as ctl        # python-control loads with the first LinearMPC
 from ..settings import MPCSettings
 from ..simulation import SimulationResult, simulate
 from . import plots
@@ -98,7 +98,7 @@ def move_agreement(model, settings, ftol=1e-10, n=8, seed=0, scale=0.5):
     n = as_int(n, "n", minimum=1)
     scale = as_real(scale, "scale", minimum=0.0)
     ours = NMPC(model, settings)
-    pc = LinearMPC(model, settings, ftol=ftol, warm_start=False)
+    pc = ctl.LinearMPC(model, settings, ftol=ftol, warm_start=False)
     rng = np.random.default_rng(seed)
     worst, t_pc, t_ours, solved = 0.0, 0.0, 0.0, 0
     for _ in range(n):
@@ -364,8 +364,8 @@ OURS, AT_ORIGIN, AT_OP = "NMPC (ours)", "linear @ origin", "linear @ op. point"
 def _controllers(model, settings, x_op, u_op, ftol):
     return {
         OURS: NMPC(model, settings),
-        AT_ORIGIN: LinearMPC(model, settings, ftol=ftol),
-        AT_OP: LinearMPC(model, settings, x_op=x_op, u_op=u_op, ftol=ftol),
+        AT_ORIGIN: ctl.LinearMPC(model, settings, ftol=ftol),
+        AT_OP: ctl.LinearMPC(model, settings, x_op=x_op, u_op=u_op, ftol=ftol),
     }
 
 
@@ -460,7 +460,7 @@ def example2_comparison(steps, case="output", y_op=0.5, amplitude=1.0, Hp=3, Hu=
     """
     model = ge_li_lee_model()
     settings = ge_li_lee_settings(case, Hp=Hp, Hu=Hu)
-    x_op, u_op = operating_point(model, y_op, x_guess=[0.0, y_op])
+    x_op, u_op = ctl.linear_mpc.operating_point(model, y_op, x_guess=[0.0, y_op])
     amp = as_real(amplitude, "amplitude")
     k0 = as_int(k0, "k0", minimum=0)
 
@@ -468,7 +468,7 @@ def example2_comparison(steps, case="output", y_op=0.5, amplitude=1.0, Hp=3, Hu=
         return amp * ge_li_lee_reference(k0 + j)
 
     x0, u0 = (GE_LI_LEE_X0, 0.0) if k0 == 0 else \
-        operating_point(model, reference(0), x_guess=[0.0, reference(0)])
+        ctl.linear_mpc.operating_point(model, reference(0), x_guess=[0.0, reference(0)])
     return compare_controllers(model if plant is None else plant,
                                _controllers(model, settings, x_op, u_op, ftol),
                                reference, steps, x0, u0,
@@ -685,10 +685,10 @@ def run_window(y_op=0.5, amplitude=1.0, k0=30, Hp=3, Hu=2, bounds=True, steps=WI
     def ref(j):
         return amp * ge_li_lee_reference(k0 + j)
 
-    x0, u0 = operating_point(model, ref(0), x_guess=[0.0, ref(0)])
-    x_op, u_op = operating_point(model, y_op, x_guess=[0.0, y_op])
+    x0, u0 = ctl.linear_mpc.operating_point(model, ref(0), x_guess=[0.0, ref(0)])
+    x_op, u_op = ctl.linear_mpc.operating_point(model, y_op, x_guess=[0.0, y_op])
     runs, ms = [], []
-    for ctrl in (NMPC(model, settings), LinearMPC(model, settings, x_op=x_op, u_op=u_op, ftol=ftol)):
+    for ctrl in (NMPC(model, settings), ctl.LinearMPC(model, settings, x_op=x_op, u_op=u_op, ftol=ftol)):
         timed = Timed(ctrl)
         runs.append(simulate(model, timed, ref, steps, x0, u0))
         ms.append(timed.ms_per_step)
