@@ -221,13 +221,17 @@ def bench_qp(Hp, Hu, args):
         print(f"{name:>16} {fmt_t(step_t[name]):>14} {fmt_t(t):>14} {steps:>11d}")
     out = {"Hp": Hp, "Hu": Hu, "step": step_t, "loop": loop_t}
     r_cv = ratio(step_t["cvxpy"], step_t["fast"])
-    print(f"  step: fast is {r_cv:6.1f}x faster than cvxpy   "
-          f"[target ≥ {TARGETS['step_vs_cvxpy']:.0f}x at Hu=2/Hp=3]")
+    at_target = (Hp, Hu) == (3, 2)        # the targets are set for the paper's horizons
+
+    def target(key):
+        return f"[target ≥ {TARGETS[key]:.0f}x]" if at_target else "(no target at these horizons)"
+
+    print(f"  step: fast is {r_cv:6.1f}x faster than cvxpy   {target('step_vs_cvxpy')}")
     out["ratio_cvxpy"] = r_cv
     if "python-control" in ctrls:
         r_pc = ratio(step_t["python-control"], step_t["fast"])
         print(f"  step: fast is {r_pc:6.1f}x faster than python-control   "
-              f"[target ≥ {TARGETS['step_vs_python_control']:.0f}x at Hu=2/Hp=3]")
+              f"{target('step_vs_python_control')}")
         print(f"  step: cvxpy is {ratio(step_t['python-control'], step_t['cvxpy']):6.1f}x faster "
               f"than python-control")
         out["ratio_pc"] = r_pc

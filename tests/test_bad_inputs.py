@@ -561,10 +561,11 @@ def _sqrt_model(drift=0.0):
 
 
 def _backends(model, **kw):
+    from nmpc_teach.controllers.do_mpc import DoMPC
     from nmpc_teach.controllers.full_nmpc import FullNMPC
     s = nt.MPCSettings(Hp=3, Hu=2, u_min=-1.0, u_max=1.0, **kw)
     return {"daqp": nt.NMPC(model, s), "cvxpy": nt.NMPC(model, s, backend="cvxpy"), "FullNMPC": FullNMPC(model, s),
-            "iterated": nt.NMPC(model, s.replace(method="linearized"), iterations=3)}
+            "iterated": nt.NMPC(model, s.replace(method="linearized"), iterations=3), "DoMPC": DoMPC(model, s)}
 
 
 def _drifting_plant(x, u, k):
@@ -599,7 +600,7 @@ def test_a_step_where_the_model_is_not_finite_is_the_same_held_step_on_every_bac
         with np.errstate(invalid="ignore"):
             res = ctrl.step(x, 0.2, 0.3)
         assert (res.u, res.du, res.ok, res.status) == (0.2, 0.0, False, status), name
-        np.testing.assert_array_equal(res.dU, np.zeros(2))
+        np.testing.assert_array_equal(res.dU, np.zeros(3 if name == "DoMPC" else 2))   # do-mpc: Hp moves
 
 
 def test_a_model_error_raises_with_on_infeasible_raise():

@@ -72,6 +72,7 @@ def test_05_dashboard_has_the_controls_and_lines_the_text_names():
     assert "torque" in bottom.get_ylabel()
     for what in ("RMS error", "max error", "u in [", "max |Δu|", "spectral radius"):
         assert what in numbers, what
+    assert re.search(r"RMS error \S+ rad, max error \S+ rad, u in \[.*\] N m, max \|Δu\| \S+ N m", numbers)
 
 
 def test_05_runs_table_has_the_move_columns_the_text_compares():

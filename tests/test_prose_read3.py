@@ -18,7 +18,7 @@ import pytest
 from nmpc_teach.studies import plots, tables
 from prose_checks import markdown as _markdown, lines as _lines
 
-BLUE, VERMILLION, GREEN = plots.COLORS[:3]
+BLUE, VERMILLION, GREEN, REDDISH_PURPLE = plots.COLORS[:4]
 
 
 def _is(line, colour, style=None, marker=None):
@@ -117,9 +117,11 @@ def test_08_dashboard_draws_the_colours_styles_and_bounds_its_text_names():
     dash = FullNMPCDashboard(steps=20, start=8)
     numbers = dash.update()
     lines = _lines(dash.fig)
-    assert "The paper's QP is blue, the iterated QP vermillion dotted, the exact NMPC black dashed" in text
+    assert "The paper's QP is blue, the iterated QP reddish purple dash-dotted" in text
     assert _is(lines[fc.PAPER], BLUE, "-")
-    assert _is(lines[fc.iterated(3)], VERMILLION, ":")
+    assert _is(lines[fc.iterated(3)], REDDISH_PURPLE, "-.")
+    # the notebook's figures draw the iterated QP the same way
+    assert fc.line_style(fc.iterated(5)) == (REDDISH_PURPLE, "-.")
     assert _is(lines[fc.FULL], "black", "--")
     switch = next(v for k, v in lines.items() if k.startswith("correction on"))
     assert "the green dash-dotted line" in text and _is(switch, GREEN, "-.")

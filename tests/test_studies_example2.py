@@ -89,7 +89,10 @@ def test_paper_claims_verdicts_follow_the_numbers():
     assert c[2].with_ == 0.7
     table = st.claims_table(c)
     assert list(table.columns) == ["figure", "the paper's words", "measure", "without correction",
-                                   "with correction", "nominal plant", "verdict"]
+                                   "with correction", "verdict"]    # no nominal given: no column of "—"
+    with_nominal = st.claims_table(st.paper_claims(_metrics(), nominal=nominal))
+    assert with_nominal.columns.tolist()[5] == "nominal plant"
+    assert with_nominal["nominal plant"].notna().tolist() == [False, False, False, True, False]
     assert table["verdict"].tolist() == [tables.FAILS, tables.HOLDS, tables.FAILS, tables.FAILS, tables.FAILS]
     assert table["the paper's words"][0] == "'tracking error is reduced significantly'"
     assert table["the paper's words"][4] == "(our measure, not a claim of the paper)"

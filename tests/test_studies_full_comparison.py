@@ -36,6 +36,21 @@ def test_comparison_figure_labels_every_axis():
     assert figure_problems(fig) == []
 
 
+def test_every_figure_draws_each_controller_in_its_one_style():
+    from matplotlib.colors import to_hex
+    cmp = fc.example2_comparison(12, "nominal", False, start=4, iterations=(2, 5), do_mpc_too=False)
+    expected = {fc.PAPER: (plots.COLORS[0], "-"), fc.FULL: ("black", "--"),
+                fc.iterated(2): (plots.COLORS[3], "-."), fc.iterated(5): (plots.COLORS[4], "-.")}
+    two = fc.comparison_figure(cmp.runs, "Example 2")
+    diff = fc.comparison_figure(cmp.runs, "Example 2", relative_to=fc.FULL)
+    for fig, label in ((two, lambda n: n), (diff, lambda n: n if n == fc.FULL else f"{n} − {fc.FULL}")):
+        lines = {ln.get_label(): ln for ax in fig.axes for ln in ax.get_lines()}
+        for name, (colour, ls) in expected.items():
+            ln = lines[label(name)]
+            assert (to_hex(ln.get_color()), ln.get_linestyle()) == (to_hex(colour), ls), name
+    assert fc.line_style(fc.DO_MPC) == (plots.COLORS[1], ":")
+
+
 def test_iteration_study_converges_for_gauss_newton_only():
     study = fc.iteration_study(model15(), nt.MPCSettings(Hp=3, Hu=2, Q=1.0, R=0.1, u_min=-0.5, u_max=0.5),
                                [0.8, -0.5], 0.2, [0.6, -0.4, 0.7], n_max=8)

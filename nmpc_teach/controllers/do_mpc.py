@@ -10,6 +10,10 @@ notebook 08): no control horizon — every input of the horizon is free, with th
 penalty on every stage (the paper: ``Hu`` moves, the input held after them); no bound on
 ``Δu``; output constraints (``set_nl_cons``) act on the states ``x(k) … x(k+Hp−1)``, the
 current one included, instead of on ``y(k+1) … y(k+Hp)``.
+
+A failed solve is never applied; its status is the exact NMPC's
+(:func:`~nmpc_teach.controllers.full_nmpc.failure_status`): ``model_error`` where the model
+is not finite along the nominal prediction or IPOPT met an invalid number, else IPOPT's.
 """
 
 from __future__ import annotations
@@ -26,7 +30,7 @@ from ..predictor import simulate_inputs
 from ..qp import objective
 from ..settings import MPCSettings
 from .base import CorrectionParameters, RecedingHorizonController, Solution
-from .full_nmpc import symbolic_step
+from .full_nmpc import failure_status, symbolic_step
 
 __all__ = ["DoMPC"]
 
@@ -223,7 +227,7 @@ class DoMPC(CorrectionParameters, RecedingHorizonController):
             mpc.x0, mpc.u0 = x, up
             mpc.set_initial_guess()
             y0 = (simulate_inputs(model, x, u_prev, np.zeros(nu * s.Hu), s.Hp) @ C.T).reshape(-1)
-            return Solution(None, status, y0)
+            return Solution(None, failure_status(model, x, u_prev, s.Hp, status), y0)
         y_pred = np.concatenate([C @ np.asarray(mpc.opt_x_num["_x", j, 0, -1], dtype=float).reshape(-1)
                                  for j in range(1, s.Hp + 1)])
         return Solution(dU, "optimal", y_pred, objective(s, y_pred, reference, dU))
@@ -263,7 +267,7 @@ class DoMPC(CorrectionParameters, RecedingHorizonController):
             mpc.x0, mpc.u0 = x, np.array([[u_prev]])
             mpc.set_initial_guess()                     # do not warm-start from a failed solve
             y0 = simulate_inputs(model, x, u_prev, np.zeros(s.Hu), s.Hp) @ model.C
-            return Solution(None, status, y0)
+            return Solution(None, failure_status(model, x, u_prev, s.Hp, status), y0)
         y_pred = np.array([float(model.C @ np.asarray(mpc.opt_x_num["_x", j, 0, -1]).reshape(-1))
                            for j in range(1, s.Hp + 1)])
         return Solution(dU, "optimal", y_pred, objective(s, y_pred, reference, dU))

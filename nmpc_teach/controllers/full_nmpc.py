@@ -32,13 +32,45 @@ from ..qp import objective, range_rows
 from ..settings import MPCSettings
 from .base import MODEL_ERROR, CorrectionParameters, RecedingHorizonController, Solution, nominal_model_error
 
-__all__ = ["FullNMPC", "IPOPT_SUCCESS", "IPOPT_INVALID_NUMBER", "symbolic_step"]
+__all__ = ["FullNMPC", "IPOPT_SUCCESS", "IPOPT_INVALID_NUMBER", "failure_status", "symbolic_step"]
 
 IPOPT_SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 """IPOPT's return statuses that count as solved (``"optimal"`` in the StepResult)."""
 IPOPT_INVALID_NUMBER = ("Invalid_Number_Detected",)
 """IPOPT's return status when the model returned NaN or inf at a trial point: a
 ``model_error`` status (see :class:`~nmpc_teach.controllers.base.RecedingHorizonController`)."""
+
+
+def failure_status(model, x, u_prev, Hp, status):
+    """The status of a failed IPOPT solve, as the paper's NMPC would name it.
+
+    A model that is not finite along the nominal prediction from ``x(k)`` gives the
+    ``model_error`` status of :func:`~nmpc_teach.controllers.base.nominal_model_error`;
+    IPOPT's ``Invalid_Number_Detected`` (the model returned NaN or inf at a trial point)
+    gives a ``model_error`` naming the state; any other failure keeps IPOPT's status.
+
+    Parameters
+    ----------
+    model : Model
+        The prediction model.
+    x : ndarray (m,)
+        The state ``x(k)`` (checked).
+    u_prev : float or ndarray (nu,)
+        ``u(k−1)``.
+    Hp : int
+        The prediction horizon.
+    status : str
+        IPOPT's return status.
+
+    Returns
+    -------
+    str
+    """
+    error = nominal_model_error(model, x, u_prev, Hp)
+    if error is None and status in IPOPT_INVALID_NUMBER:
+        error = (f"{MODEL_ERROR}: {model.name} returned a non-finite value along IPOPT's trial "
+                 f"moves from x={format_vector(x)} ({status})")
+    return error or status
 
 
 def symbolic_step(model, x, u, df, dg):
@@ -322,11 +354,8 @@ class FullNMPC(CorrectionParameters, RecedingHorizonController):
         if status not in IPOPT_SUCCESS or not all_finite(z):
             self._guess = np.zeros(self._nz)
             zero = np.zeros(Hu)
-            error = nominal_model_error(model, x, u_prev, self.settings.Hp)   # as NMPC's prediction
-            if error is None and status in IPOPT_INVALID_NUMBER:
-                error = (f"{MODEL_ERROR}: {model.name} returned a non-finite value along IPOPT's trial "
-                         f"moves from x={format_vector(x)} ({status})")
-            return Solution(None, error or status, np.asarray(self._outputs(zero, p), float).reshape(-1))
+            return Solution(None, failure_status(model, x, u_prev, self.settings.Hp, status),
+                            np.asarray(self._outputs(zero, p), float).reshape(-1))
         dU = z[:Hu].copy()
         self._guess = np.r_[dU[nu:], np.zeros(nu), z[Hu:]]
         y_pred = np.asarray(self._outputs(dU, p), float).reshape(-1)

@@ -8,13 +8,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..examples.ge_li_lee import CASES, ge_li_lee_settings
-from ..studies.full_comparison import FULL, PAPER, iterated, window_comparison
+from ..studies.full_comparison import FULL, PAPER, iterated, line_style, window_comparison
 from ..studies import plots
 from . import Dashboard, checkbox, dropdown, int_slider, slider
 
 __all__ = ["FullNMPCDashboard"]
-
-_STYLE = {PAPER: (plots.COLORS[0], "-"), FULL: ("black", "--")}
 
 
 def _bounds(case):
@@ -69,7 +67,7 @@ class FullNMPCDashboard(Dashboard):
                 ax.axvline(self.start, label=f"correction on (k = {self.start})" if ax is top else None,
                            **plots.SWITCH)
         for name, res in cmp.runs.items():
-            colour, ls = _STYLE.get(name, (plots.COLORS[1], ":"))
+            colour, ls = line_style(name)       # as in the notebook's figures
             top.plot(res.y, color=colour, ls=ls, label=name)
             bottom.step(np.arange(res.u.size), res.u, color=colour, ls=ls, where="post", label=name)
         top.set_ylabel("output $y$")

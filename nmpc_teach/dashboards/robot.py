@@ -57,6 +57,6 @@ class RobotDashboard(Dashboard):
         b.set_ylabel("torque $u$ [N m]")
         b.set_xlabel("time $t$ [s]")
         div = "" if run.diverged_at is None else f" DIVERGED at step {run.diverged_at};"
-        return (f"{div} RMS error {m['rms_error']:.3g}, max error {m['max_error']:.3g}, "
-                f"u in [{m['u_min']:.3g}, {m['u_max']:.3g}], max |Δu| {m['du_max_abs']:.3g}; "
+        return (f"{div} RMS error {m['rms_error']:.3g} rad, max error {m['max_error']:.3g} rad, "
+                f"u in [{m['u_min']:.3g}, {m['u_max']:.3g}] N m, max |Δu| {m['du_max_abs']:.3g} N m; "
                 f"linearised loop's spectral radius {rho:.5f}")

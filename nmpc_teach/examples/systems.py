@@ -103,7 +103,7 @@ def form2_example(nonlinear_in=2, a=0.5):
         return A, np.array([0.0, 0.0, 1.0])
 
     return StrictFeedbackModel(f, g, [1.0, 0.0, 0.0], linear=L, jacobian=jac,
-                               name=f"form (2), nonlinear in x{nonlinear_in}")
+                               name="form (2), nonlinear in " + ("x₂ = xₘ₋₁" if nonlinear_in == 2 else "x₁"))
 
 
 def example2_model():

@@ -553,7 +553,7 @@ def paper_claims(metrics, u_bound=0.5, figures=None, nominal=None):
     if "Fig. 5a" in figures:
         w, c = pair("output", "y_violation_after")
         out.append(Claim("Fig. 5a", "reduces the violation of the output constraint",
-                         "largest violation of -0.1 <= y <= 0.5 after the switch-on",
+                         "largest violation of −0.1 ≤ y ≤ 0.5 after the switch-on",
                          w, c, c < w))
     if "Fig. 5b" in figures:
         amp = [max(abs(float(metrics["input"][run]["u_min"])), abs(float(metrics["input"][run]["u_max"])))
@@ -567,8 +567,8 @@ def paper_claims(metrics, u_bound=0.5, figures=None, nominal=None):
         against = "the uncorrected run's" + (" and the nominal plant's" if nominal is not None else "")
         ok = c <= UNAFFECTED_RATIO * w and (nominal is None or c <= UNAFFECTED_RATIO * n)
         out.append(Claim("Fig. 5b", "model uncertainty does not affect the control input signal",
-                         f"input roughness mean |u(k) - u(k-1)| after the switch-on (holds: at most "
-                         f"{UNAFFECTED_RATIO:g} x {against})", w, c, bool(ok), reading="unaffected",
+                         f"input roughness mean |u(k) − u(k−1)| after the switch-on (holds: at most "
+                         f"{UNAFFECTED_RATIO:g} × {against})", w, c, bool(ok), reading="unaffected",
                          nominal=n))
         w, c = pair("input", "rms_after")
         out.append(Claim("Fig. 5b", "(our measure, not a claim of the paper)",
@@ -590,14 +590,17 @@ def claims_table(claims):
     pandas.DataFrame
         Columns ``figure``, ``the paper's words``, ``measure``, ``without correction``,
         ``with correction``, ``nominal plant`` (the measure on model (15) as the plant, where
-        compared; NaN elsewhere) and ``verdict`` (:data:`~nmpc_teach.studies.tables.HOLDS` or
+        compared; NaN elsewhere; left out when no claim was compared with it) and ``verdict`` (:data:`~nmpc_teach.studies.tables.HOLDS` or
         :data:`~nmpc_teach.studies.tables.FAILS`; show it with
         ``tables.styled(df, verdicts=["verdict"])``).
     """
-    return pd.DataFrame([{"figure": c.figure, "the paper's words": c.words if c.ours else repr(c.words),
-                          "measure": c.measure, "without correction": c.without,
-                          "with correction": c.with_, "nominal plant": c.nominal,
-                          "verdict": tables.HOLDS if c.holds else tables.FAILS} for c in claims])
+    df = pd.DataFrame([{"figure": c.figure, "the paper's words": c.words if c.ours else repr(c.words),
+                        "measure": c.measure, "without correction": c.without,
+                        "with correction": c.with_, "nominal plant": c.nominal,
+                        "verdict": tables.HOLDS if c.holds else tables.FAILS} for c in claims])
+    if not df.empty and df["nominal plant"].isna().all():      # no claim compared with it
+        df = df.drop(columns="nominal plant")
+    return df
 
 
 def reproduce_fig4_fig5(out_dir=None, fast=False, plant=None, Hh=1, bias_only=False,

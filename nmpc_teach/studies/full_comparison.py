@@ -38,7 +38,7 @@ from .linear_comparison import compare_controllers
 
 __all__ = ["PAPER", "FULL", "DO_MPC", "iterated", "controllers", "example1_comparison",
            "example2_comparison", "window_comparison", "table", "speed_table", "verdict_table",
-           "comparison_figure", "IterationStudy", "iteration_study", "iteration_table",
+           "comparison_figure", "line_style", "IterationStudy", "iteration_study", "iteration_table",
            "iteration_figure", "formulation_table"]
 
 PAPER = "paper's QP"
@@ -234,6 +234,29 @@ def speed_table(comparisons):
 
 
 _STYLES = {PAPER: (plots.COLORS[0], "-"), FULL: ("black", "--"), DO_MPC: (plots.COLORS[1], ":")}
+_OTHER_COLOURS = (plots.COLORS[3], plots.COLORS[4], plots.COLORS[5], plots.COLORS[2])
+
+
+def line_style(name, index=0):
+    """The colour and line style of a controller in this study's figures and dashboard.
+
+    The paper's QP is blue solid, the exact NMPC black dashed, do-mpc vermillion dotted;
+    every other controller (the iterated QPs) is dash-dotted, the first reddish purple, the
+    next orange, sky blue and green.
+
+    Parameters
+    ----------
+    name : str
+        The controller's name (:data:`PAPER`, :data:`FULL`, :data:`DO_MPC`, :func:`iterated`).
+    index : int
+        Its place among the other controllers of the figure (0 for the first).
+
+    Returns
+    -------
+    tuple of (str, str)
+        Colour and matplotlib line style.
+    """
+    return _STYLES.get(name, (_OTHER_COLOURS[index % len(_OTHER_COLOURS)], "-."))
 
 
 @plots.styled
@@ -282,9 +305,10 @@ def comparison_figure(runs, title, y_bounds=None, u_bounds=None, names=None, fig
         return _difference_figure(runs, title, names, relative_to, figsize, unit, u_unit)
     fig, (top, bottom) = new_figure(figsize, nrows=2, sharex=True)
     top.plot(runs[names[0]].r, label="reference r", **plots.REFERENCE)
-    for i, name in enumerate(names):
+    others = [n for n in names if n not in _STYLES]
+    for name in names:
         res = runs[name]
-        colour, ls = _STYLES.get(name, (plots.COLORS[(i + 2) % len(plots.COLORS)], "-."))
+        colour, ls = line_style(name, others.index(name) if name in others else 0)
         top.plot(res.y, color=colour, ls=ls, lw=1.2, label=name)
         bottom.step(np.arange(res.u.size), res.u, color=colour, ls=ls, lw=1.2, where="post")
     for ax, bounds, what in ((top, y_bounds, "output bound"), (bottom, u_bounds, "input bound")):
@@ -310,11 +334,12 @@ def _difference_figure(runs, title, names, ref, figsize, unit, u_unit):
     fig, (top, mid, bottom) = new_figure((figsize[0], figsize[1] * 1.3), nrows=3, sharex=True)
     base = runs[ref]
     top.plot(base.r, label="reference r", **plots.REFERENCE)
-    colour, ls = _STYLES.get(ref, ("black", "--"))
+    others = [n for n in names if n not in _STYLES]
+    colour, ls = line_style(ref, others.index(ref) if ref in others else 0)
     top.plot(base.y, color=colour, ls=ls, lw=1.2, label=ref)
-    for i, name in enumerate(n for n in names if n != ref):
+    for name in (n for n in names if n != ref):
         res = runs[name]
-        colour, ls = _STYLES.get(name, (plots.COLORS[(i + 2) % len(plots.COLORS)], "-."))
+        colour, ls = line_style(name, others.index(name) if name in others else 0)
         n = min(res.y.size, base.y.size)
         mid.plot(res.y[:n] - base.y[:n], color=colour, ls=ls, lw=1.2, label=f"{name} − {ref}")
         bottom.step(np.arange(n), res.u[:n] - base.u[:n], color=colour, ls=ls, lw=1.2, where="post")
