@@ -452,8 +452,10 @@ def draw_estimators(axes, runs):
     ay.set_ylabel(r"tracking error $\theta_l - r$ [rad]")
     ay.set_xlabel("time [s]")
     a2.set_title(f"Example 1, payload {PAYLOAD:g} kg (model 1 kg), output noise σ = {runs[0].noise_std:g}")
-    for ax in axes:
-        plots.legend_outside(ax)
+    fig = a2.figure
+    for old in list(fig.legends):                   # one legend for the three panels
+        old.remove()
+    fig.legend(*ay.get_legend_handles_labels(), loc="outside right upper")
 
 
 def verdicts(table, sweep, estimators, offsets=None):
