@@ -1,19 +1,32 @@
 """``python -m nmpc_teach figures``: the headless reproduction an instructor runs."""
 
 import json
-import subprocess
+import os
 import sys
+from pathlib import Path
 
 import pytest
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "docs" / "_ext"))
+import findings  # noqa: E402  (docs/_ext: the site's findings, which run this same command)
+
 
 @pytest.fixture(scope="module")
-def run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("figures")
-    proc = subprocess.run([sys.executable, "-m", "nmpc_teach", "figures", "--out", str(out), "--fast", "--json"],
-                          capture_output=True, text=True, timeout=600)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    return out, json.loads(proc.stdout, parse_constant=_no_nan)
+def run():
+    """``python -m nmpc_teach figures --out docs/_generated/figures --json --fast``, run once for
+    this test and the suite's site build (docs/_ext/findings.py runs it, one process at a time,
+    and keeps its output under a key of the package's source: a code change runs it again;
+    a failing command raises with its stderr)."""
+    saved = os.environ.get("NMPC_TEACH_FAST")
+    os.environ["NMPC_TEACH_FAST"] = "1"
+    try:
+        text = findings.figures_text()
+    finally:
+        if saved is None:
+            os.environ.pop("NMPC_TEACH_FAST")
+        else:
+            os.environ["NMPC_TEACH_FAST"] = saved
+    return findings.OUT / "figures", json.loads(text, parse_constant=_no_nan)
 
 
 def _no_nan(name):

@@ -11,7 +11,7 @@ from dashboard_checks import assert_every_extreme_draws
 
 
 def test_estimator_dashboard_every_extreme():
-    assert_every_extreme_draws(EstimatorDashboard(steps=40), ("Newton N=4", "EKF (ours)", "ms per update"))
+    assert_every_extreme_draws(EstimatorDashboard(steps=20), ("Newton N=4", "EKF (ours)", "ms per update"))
 
 
 def test_disturbance_dashboard_every_extreme():

@@ -16,6 +16,7 @@ directive ``{benchmark-report}`` inserts the benchmark's report as a literal blo
 No number on those pages is typed by hand.
 """
 
+import fcntl
 import hashlib
 import json
 import os
@@ -45,27 +46,37 @@ def _key(*sources):
 
 
 def _cached(name, key, command):
-    """Run ``command`` (from the root) unless ``OUT/name`` holds the output of this key."""
+    """Run ``command`` (from the root) unless ``OUT/name`` holds the output of this key.
+
+    One process at a time (a lock file beside the output): the suite's test of the figures
+    command (``tests/test_cli.py``) and its site build ask for the same run, and the second
+    one reads the first one's output."""
     out, stamp = OUT / name, OUT / f"{name}.key"
-    if out.exists() and stamp.exists() and stamp.read_text() == key:
-        return out.read_text(encoding="utf-8")
     OUT.mkdir(parents=True, exist_ok=True)
-    env = {**os.environ, "MPLBACKEND": "Agg", "NMPC_TEACH_PROGRESS": "0"}
-    proc = subprocess.run(command, cwd=ROOT, env=env, capture_output=True, text=True)
-    if proc.returncode != 0:
-        raise RuntimeError(f"{' '.join(command)} failed:\n{proc.stderr[-3000:]}")
-    out.write_text(proc.stdout, encoding="utf-8")
-    stamp.write_text(key)
-    return proc.stdout
+    with open(OUT / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if out.exists() and stamp.exists() and stamp.read_text() == key:
+            return out.read_text(encoding="utf-8")
+        env = {**os.environ, "MPLBACKEND": "Agg", "NMPC_TEACH_PROGRESS": "0"}
+        proc = subprocess.run(command, cwd=ROOT, env=env, capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise RuntimeError(f"{' '.join(command)} failed:\n{proc.stderr[-3000:]}")
+        out.write_text(proc.stdout, encoding="utf-8")
+        stamp.write_text(key)
+        return proc.stdout
+
+
+def figures_text():
+    """The figures command's printed JSON, as text (run once per code change and mode)."""
+    cmd = [sys.executable, "-m", "nmpc_teach", "figures", "--out", str(OUT / "figures"), "--json"]
+    if _fast():
+        cmd.append("--fast")
+    return _cached("figures.json", _key(ROOT / "nmpc_teach"), cmd)
 
 
 def figures_json():
     """The figures command's JSON (run once per code change and mode)."""
-    cmd = [sys.executable, "-m", "nmpc_teach", "figures", "--out", str(OUT / "figures"), "--json"]
-    if _fast():
-        cmd.append("--fast")
-    text = _cached("figures.json", _key(ROOT / "nmpc_teach"), cmd)
-    return json.loads(text)
+    return json.loads(figures_text())
 
 
 def benchmark_report():
