@@ -102,8 +102,9 @@ def form2_example(nonlinear_in=2, a=0.5):
         A = A + np.diag([a1 * np.cos(x[0]), a2 * np.cos(x[1]), 0.0])
         return A, np.array([0.0, 0.0, 1.0])
 
+    where = "x₂ = xₘ₋₁" if nonlinear_in == 2 else "x₁"       # m = 3
     return StrictFeedbackModel(f, g, [1.0, 0.0, 0.0], linear=L, jacobian=jac,
-                               name="form (2), nonlinear in " + ("x₂ = xₘ₋₁" if nonlinear_in == 2 else "x₁"))
+                               name=f"form (2), nonlinear in {where}")
 
 
 def example2_model():

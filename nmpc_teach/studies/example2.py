@@ -590,9 +590,9 @@ def claims_table(claims):
     pandas.DataFrame
         Columns ``figure``, ``the paper's words``, ``measure``, ``without correction``,
         ``with correction``, ``nominal plant`` (the measure on model (15) as the plant, where
-        compared; NaN elsewhere; left out when no claim was compared with it) and ``verdict`` (:data:`~nmpc_teach.studies.tables.HOLDS` or
-        :data:`~nmpc_teach.studies.tables.FAILS`; show it with
-        ``tables.styled(df, verdicts=["verdict"])``).
+        compared; NaN elsewhere; left out when no claim was compared with it) and ``verdict``
+        (:data:`~nmpc_teach.studies.tables.HOLDS` or :data:`~nmpc_teach.studies.tables.FAILS`;
+        show it with ``tables.styled(df, verdicts=["verdict"])``).
     """
     df = pd.DataFrame([{"figure": c.figure, "the paper's words": c.words if c.ours else repr(c.words),
                         "measure": c.measure, "without correction": c.without,
