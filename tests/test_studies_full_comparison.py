@@ -51,6 +51,20 @@ def test_every_figure_draws_each_controller_in_its_one_style():
     assert fc.line_style(fc.DO_MPC) == (plots.COLORS[1], ":")
 
 
+def test_the_switch_on_is_drawn_in_both_panels_as_the_text_of_notebook_08_says():
+    from matplotlib.colors import to_hex
+    from prose_checks import markdown
+    cmp = fc.example2_comparison(12, "printed", True, start=4, iterations=(), do_mpc_too=False)
+    fig = fc.comparison_figure(cmp.runs, "Example 2", switch=4)
+    for ax in fig.axes:
+        (line,) = [ln for ln in ax.get_lines() if list(ln.get_xdata()) == [4, 4]]
+        assert (to_hex(line.get_color()), line.get_linestyle()) == (to_hex(plots.SWITCH["color"]), "-.")
+    assert "correction on (k = 4)" in [t.get_text() for t in fig.legends[0].get_texts()]
+    assert figure_problems(fig) == []
+    assert "the switch-on as the green dash-dotted line" in markdown("08-full-nmpc-comparison.ipynb")
+    assert to_hex(plots.SWITCH["color"]) == to_hex(plots.COLORS[2])          # green
+
+
 def test_iteration_study_converges_for_gauss_newton_only():
     study = fc.iteration_study(model15(), nt.MPCSettings(Hp=3, Hu=2, Q=1.0, R=0.1, u_min=-0.5, u_max=0.5),
                                [0.8, -0.5], 0.2, [0.6, -0.4, 0.7], n_max=8)

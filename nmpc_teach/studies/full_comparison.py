@@ -261,7 +261,7 @@ def line_style(name, index=0):
 
 @plots.styled
 def comparison_figure(runs, title, y_bounds=None, u_bounds=None, names=None, figsize=(plots.WIDTH, 5.5),
-                      unit="", u_unit="", relative_to=None):
+                      unit="", u_unit="", relative_to=None, switch=None):
     """Output (top) and input (bottom) of each controller of one comparison.
 
     With ``relative_to`` (a controller's name) the figure has three panels: that
@@ -287,6 +287,9 @@ def comparison_figure(runs, title, y_bounds=None, u_bounds=None, names=None, fig
         The unit of ``u`` for the axis label (e.g. ``"N·m"``).
     relative_to : str, optional
         Draw the other controllers' differences from this one's run.
+    switch : int, optional
+        The step at which Section IV's correction is switched on: drawn as a green dash-dotted
+        line in every panel (two-panel figure only).
 
     Returns
     -------
@@ -314,6 +317,9 @@ def comparison_figure(runs, title, y_bounds=None, u_bounds=None, names=None, fig
     for ax, bounds, what in ((top, y_bounds, "output bound"), (bottom, u_bounds, "input bound")):
         for j, b in enumerate(bounds or ()):
             ax.axhline(b, label=what if j == 0 else None, **plots.BOUND)
+    if switch is not None:
+        for ax in (top, bottom):
+            ax.axvline(switch, label=f"correction on (k = {switch})" if ax is top else None, **plots.SWITCH)
     suffix = f" [{unit}]" if unit else ""
     top.set_ylabel(f"output $y${suffix}")
     bottom.set_ylabel("input $u$" + (f" [{u_unit}]" if u_unit else ""))
