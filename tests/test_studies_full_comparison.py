@@ -55,12 +55,13 @@ def test_the_switch_on_is_drawn_in_both_panels_as_the_text_of_notebook_08_says()
     from matplotlib.colors import to_hex
     from prose_checks import markdown
     cmp = fc.example2_comparison(12, "printed", True, start=4, iterations=(), do_mpc_too=False)
-    fig = fc.comparison_figure(cmp.runs, "Example 2", switch=4)
-    for ax in fig.axes:
-        (line,) = [ln for ln in ax.get_lines() if list(ln.get_xdata()) == [4, 4]]
-        assert (to_hex(line.get_color()), line.get_linestyle()) == (to_hex(plots.SWITCH["color"]), "-.")
-    assert "correction on (k = 4)" in [t.get_text() for t in fig.legends[0].get_texts()]
-    assert figure_problems(fig) == []
+    for fig in (fc.comparison_figure(cmp.runs, "Example 2", switch=4),
+                fc.comparison_figure(cmp.runs, "Example 2", switch=4, relative_to=fc.FULL)):
+        for ax in fig.axes:
+            (line,) = [ln for ln in ax.get_lines() if list(ln.get_xdata()) == [4, 4]]
+            assert (to_hex(line.get_color()), line.get_linestyle()) == (to_hex(plots.SWITCH["color"]), "-.")
+        assert "correction on (k = 4)" in [t.get_text() for t in fig.legends[0].get_texts()]
+    assert figure_problems(fig_two := fc.comparison_figure(cmp.runs, "Example 2", switch=4)) == [], fig_two
     assert "the switch-on as the green dash-dotted line" in markdown("08-full-nmpc-comparison.ipynb")
     assert to_hex(plots.SWITCH["color"]) == to_hex(plots.COLORS[2])          # green
 

@@ -289,7 +289,7 @@ def comparison_figure(runs, title, y_bounds=None, u_bounds=None, names=None, fig
         Draw the other controllers' differences from this one's run.
     switch : int, optional
         The step at which Section IV's correction is switched on: drawn as a green dash-dotted
-        line in every panel (two-panel figure only).
+        line in every panel.
 
     Returns
     -------
@@ -305,7 +305,7 @@ def comparison_figure(runs, title, y_bounds=None, u_bounds=None, names=None, fig
     if missing:
         raise KeyError(f"no runs for {missing}; the comparison has {list(runs)}")
     if relative_to is not None:
-        return _difference_figure(runs, title, names, relative_to, figsize, unit, u_unit)
+        return _difference_figure(runs, title, names, relative_to, figsize, unit, u_unit, switch)
     fig, (top, bottom) = new_figure(figsize, nrows=2, sharex=True)
     top.plot(runs[names[0]].r, label="reference r", **plots.REFERENCE)
     others = [n for n in names if n not in _STYLES]
@@ -317,9 +317,7 @@ def comparison_figure(runs, title, y_bounds=None, u_bounds=None, names=None, fig
     for ax, bounds, what in ((top, y_bounds, "output bound"), (bottom, u_bounds, "input bound")):
         for j, b in enumerate(bounds or ()):
             ax.axhline(b, label=what if j == 0 else None, **plots.BOUND)
-    if switch is not None:
-        for ax in (top, bottom):
-            ax.axvline(switch, label=f"correction on (k = {switch})" if ax is top else None, **plots.SWITCH)
+    _draw_switch((top, bottom), switch)
     suffix = f" [{unit}]" if unit else ""
     top.set_ylabel(f"output $y${suffix}")
     bottom.set_ylabel("input $u$" + (f" [{u_unit}]" if u_unit else ""))
@@ -335,7 +333,15 @@ def comparison_figure(runs, title, y_bounds=None, u_bounds=None, names=None, fig
     return fig
 
 
-def _difference_figure(runs, title, names, ref, figsize, unit, u_unit):
+def _draw_switch(axes, switch):
+    """The correction's switch-on step as a vertical line in every panel (labelled once)."""
+    if switch is not None:
+        for ax in axes:
+            ax.axvline(switch, label=f"correction on (k = {switch})" if ax is axes[0] else None,
+                       **plots.SWITCH)
+
+
+def _difference_figure(runs, title, names, ref, figsize, unit, u_unit, switch=None):
     """The three-panel variant of :func:`comparison_figure` (differences from ``ref``)."""
     fig, (top, mid, bottom) = new_figure((figsize[0], figsize[1] * 1.3), nrows=3, sharex=True)
     base = runs[ref]
@@ -349,6 +355,7 @@ def _difference_figure(runs, title, names, ref, figsize, unit, u_unit):
         n = min(res.y.size, base.y.size)
         mid.plot(res.y[:n] - base.y[:n], color=colour, ls=ls, lw=1.2, label=f"{name} − {ref}")
         bottom.step(np.arange(n), res.u[:n] - base.u[:n], color=colour, ls=ls, lw=1.2, where="post")
+    _draw_switch((top, mid, bottom), switch)
     mid.axhline(0.0, color="0.5", lw=0.6)
     bottom.axhline(0.0, color="0.5", lw=0.6)
     y_suffix = f" [{unit}]" if unit else ""
