@@ -89,3 +89,24 @@ def test_plant_factory_refuses_a_non_bool_product_factor():
     from nmpc_teach.examples import ge_li_lee_plant
     with pytest.raises(ValueError, match="product_factor must be a bool, got 'yes'"):
         ge_li_lee_plant(product_factor="yes")
+
+
+def test_plant_perturbation_is_reproducible_from_its_seed_and_zero_by_default():
+    from nmpc_teach.examples import ge_li_lee_plant
+    x, u = np.array([0.3, -0.2]), 0.1
+    printed = ge_li_lee_plant()(x, u, 7)
+    a, b = ge_li_lee_plant(perturbation=1e-3, seed=4), ge_li_lee_plant(perturbation=1e-3, seed=4)
+    assert np.array_equal(a(x, u, 7), b(x, u, 7))
+    assert 0 < np.abs(a(x, u, 7) - printed).max() < 1e-2
+    assert not np.array_equal(a(x, u, 7), ge_li_lee_plant(perturbation=1e-3, seed=5)(x, u, 7))
+    assert np.allclose(a(x, u, 7) - printed, a.noise(7), rtol=0, atol=1e-15)
+    assert np.array_equal(ge_li_lee_plant(perturbation=0.0, seed=3)(x, u, 7), printed)
+
+
+@pytest.mark.parametrize("kw, word", [({"perturbation": -1e-3}, "perturbation"),
+                                      ({"perturbation": float("nan")}, "perturbation"),
+                                      ({"seed": -1}, "seed"), ({"seed": 1.5}, "seed")])
+def test_plant_perturbation_refuses_a_bad_size_or_seed(kw, word):
+    from nmpc_teach.examples import ge_li_lee_plant
+    with pytest.raises(ValueError, match=word):
+        ge_li_lee_plant(**kw)

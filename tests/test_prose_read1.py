@@ -24,21 +24,27 @@ def _flat(text):
 # -- 00 ----------------------------------------------------------------------------------------
 
 def test_00_exercise_2_no_threshold_claimed_for_blend_1():
-    """Exercise 2: with blend 0 the correction helps at a slow ω and hurts at a fast one; with
-    blend 1 it hurts at ω = 2.5 too, so the text must not say that it never happens there."""
+    """Exercise 2: with blend 0 the correction helps at a slow ω and hurts at a fast one, in every
+    run; with blend 1 the closed loop is chaotic, so the text gives no ω at which it hurts: runs
+    10⁻¹³ a step apart end far apart, and at one ω the correction helps in some and hurts in others."""
     from nmpc_teach.examples import ge_li_lee_plant
     from nmpc_teach.studies import example2
     text = _flat(_markdown("00-start-here.ipynb"))
-    assert "does not happen" not in text
-    assert "blend 1, there is no such threshold" in text and "for example 2.5" in text
+    assert "does not happen" not in text and "for example 2.5" not in text
+    assert "blend 1, there is no such threshold" in text
+    assert "helps in some runs and hurts in others" in text and "10⁻¹³ a step" in text
 
-    def worse_with_correction(blend, frequency):   # the demo's window: 300 steps, from k = 150
-        c = example2.compare_correction(ge_li_lee_plant(frequency=frequency, blend=blend),
-                                        "unconstrained", 300, 150)
-        return c.with_.metrics["rms_after"] > c.without.metrics["rms_after"]
+    def ratio_and_y(blend, frequency, seed):   # the demo's window: 300 steps, from k = 150
+        plant = ge_li_lee_plant(frequency=frequency, blend=blend, perturbation=1e-13, seed=seed)
+        c = example2.compare_correction(plant, "unconstrained", 300, 150)
+        return c.with_.metrics["rms_after"] / c.without.metrics["rms_after"], c.without.result.y
 
-    assert not worse_with_correction(0.0, 0.5) and worse_with_correction(0.0, 1.5)
-    assert worse_with_correction(1.0, 2.5)
+    for seed in (1, 2):      # blend 0: the same outcome in every run
+        assert ratio_and_y(0.0, 0.5, seed)[0] < 1 < ratio_and_y(0.0, 1.5, seed)[0]
+    runs = [ratio_and_y(1.0, 2.5, seed) for seed in range(1, 17)]
+    ratios = [r for r, _ in runs]
+    assert min(ratios) < 1 < max(ratios), ratios
+    assert np.abs(runs[0][1] - runs[1][1]).max() > 0.1
 
 
 def test_00_accuracy_table_has_the_columns_the_text_reads():

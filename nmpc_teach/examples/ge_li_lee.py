@@ -97,6 +97,15 @@ class GeLiLeePlant:
         the additive terms remain ("additive-only"); in between: a convex blend.
     product_scale : float
         The factor in front of ``x1(k) x2(k)`` when ``product_factor`` is on (printed: 1).
+    perturbation : float
+        The size of a per-step perturbation added to ``x(k+1)`` (0: none, the printed plant).
+        The printed plant's closed loop is chaotic once ``x1`` first bursts, so two runs that
+        differ by round-off part to order-one differences; runs with a tiny perturbation
+        (``1e-13``) and different seeds are the members of an ensemble.
+    seed : int
+        The perturbation's seed: step ``k`` adds ``perturbation · w`` with ``w`` the two
+        standard normal numbers of ``numpy.random.default_rng((seed, k))``, so the plant stays
+        a function of ``(x, u, k)`` and a run is reproducible from its seed.
     """
 
     sin_factor: float = 4.0
@@ -105,12 +114,35 @@ class GeLiLeePlant:
     frequency: float = 0.05
     blend: float = 1.0
     product_scale: float = 1.0
+    perturbation: float = 0.0
+    seed: int = 0
 
     def __post_init__(self):
-        for name in ("sin_factor", "amplitude", "frequency", "blend", "product_scale"):
+        for name in ("sin_factor", "amplitude", "frequency", "blend", "product_scale", "perturbation"):
             as_real(getattr(self, name), name)
         if not isinstance(self.product_factor, (bool, np.bool_)):
             raise ValueError(f"product_factor must be a bool, got {self.product_factor!r}")
+        if self.perturbation < 0:
+            raise ValueError(f"perturbation must be >= 0, got {self.perturbation!r}")
+        if isinstance(self.seed, (bool, np.bool_)) or not isinstance(self.seed, (int, np.integer)) \
+                or self.seed < 0:
+            raise ValueError(f"seed must be a non-negative integer, got {self.seed!r}")
+
+    def noise(self, k):
+        """The perturbation added to ``x(k+1)`` at step ``k`` (zeros when ``perturbation`` is 0).
+
+        Parameters
+        ----------
+        k : int
+            The time step.
+
+        Returns
+        -------
+        ndarray, shape (2,)
+        """
+        if self.perturbation == 0:
+            return np.zeros(2)
+        return self.perturbation * np.random.default_rng((int(self.seed), int(k))).standard_normal(2)
 
     def multipliers(self, x):
         """The multiplicative factors ``(M1, M2)`` at the state ``x``.
@@ -168,7 +200,8 @@ class GeLiLeePlant:
         f1, f2 = _f_hat(x)
         m1, m2 = self.multipliers(x)
         d = self.disturbance(x, k)
-        return np.array([f1 * m1 + 0.3 * x[1] - d, f2 * m2 + u + d])
+        nxt = np.array([f1 * m1 + 0.3 * x[1] - d, f2 * m2 + u + d])
+        return nxt + self.noise(k) if self.perturbation else nxt
 
     def mismatch(self, x, u, k):
         """``plant(x, u, k) − model.step(x, u)``: the true ``Δf`` of Assumption 1
@@ -192,7 +225,7 @@ class GeLiLeePlant:
 
 
 def ge_li_lee_plant(sin_factor=4.0, product_factor=True, amplitude=0.1, frequency=0.05,
-                    blend=1.0, product_scale=1.0):
+                    blend=1.0, product_scale=1.0, perturbation=0.0, seed=0):
     """The "actual plant" of Example 2 (defaults: as printed). See :class:`GeLiLeePlant`.
 
     Parameters
@@ -209,6 +242,11 @@ def ge_li_lee_plant(sin_factor=4.0, product_factor=True, amplitude=0.1, frequenc
         1: the printed multiplicative mismatch; 0: additive terms only.
     product_scale : float
         The factor in front of ``x1(k) x2(k)`` (printed: 1; used when ``product_factor``).
+    perturbation : float
+        A per-step perturbation of ``x(k+1)`` of this size (0: the printed plant); see
+        :class:`GeLiLeePlant`.
+    seed : int
+        The perturbation's seed (a non-negative integer).
 
     Returns
     -------
@@ -217,7 +255,8 @@ def ge_li_lee_plant(sin_factor=4.0, product_factor=True, amplitude=0.1, frequenc
     """
     return GeLiLeePlant(as_real(sin_factor, "sin_factor"), product_factor, as_real(amplitude, "amplitude"),
                         as_real(frequency, "frequency"), as_real(blend, "blend"),
-                        as_real(product_scale, "product_scale"))
+                        as_real(product_scale, "product_scale"), as_real(perturbation, "perturbation"),
+                        seed)
 
 
 def ge_li_lee_reference(k):
