@@ -40,14 +40,19 @@ HIDDEN = "hidden test "
 
 
 def inject(source, values):
-    """``source`` with the line ``name = ...`` of every ``name`` in ``values`` set to its value.
+    """``source`` with the line ``name = ...`` of every ``name`` in ``values`` set to its value;
+    a value that is a whole function (``def name(...):``) replaces the stub's ``def`` block.
 
     Raises
     ------
     ValueError
-        When a name has no such line, or more than one.
+        When a name has no such line (or block), or more than one.
     """
     for name, value in values.items():
+        if autograder.is_function_answer(value):
+            start, end = autograder.function_block(source, name)
+            source = source[:start] + value.strip() + source[end:]
+            continue
         pattern = re.compile(rf"^{re.escape(name)} = .*$", re.MULTILINE)
         found = pattern.findall(source)
         if len(found) != 1:
@@ -206,7 +211,12 @@ def test_every_listed_notebook_exists():
 def test_stored_cell_leaves_the_answers_open_and_uses_the_check_helper(ex):
     nb = nbformat.read(NB_DIR / ex.notebook, as_version=4)
     (cell,) = [c for c in nb.cells if c.get("id") == ex.cell_id]
-    for name in ex.right:
+    for name, value in ex.right.items():
+        if autograder.is_function_answer(value):     # a stub that raises until it is written
+            start, end = autograder.function_block(cell.source, name)
+            assert "raise NotImplementedError" in cell.source[start:end], f"{ex.label}: stub {name}"
+            assert re.match(rf"def {re.escape(name)}\(", value.strip()), f"{ex.label}: answer {name}"
+            continue
         (line,) = re.findall(rf"^{re.escape(name)} = .*$", cell.source, re.MULTILINE)
         assert re.match(rf"{re.escape(name)} = None\b", line), f"{ex.label}: stored {line!r} (must be None)"
     assert f'check("{shown_label(ex)}"' in cell.source, f"{ex.label}: the cell does not end in check(...)"
@@ -214,6 +224,32 @@ def test_stored_cell_leaves_the_answers_open_and_uses_the_check_helper(ex):
     for values in ex.equivalent + tuple(w for w, _ in ex.wrongs):
         assert set(values) <= set(ex.right) and values, f"{ex.label}: an answer names unknown variables"
     assert ex.equivalent and ex.wrongs, f"{ex.label}: needs an equivalent and a wrong answer"
+
+
+def test_inject_replaces_a_stub_function_by_the_answer_and_keeps_the_rest():
+    src = ("# write it\ndef my_f(x):\n    # a hint\n\n    raise NotImplementedError('write my_f')\n\n\n"
+           "if True:\n    print(my_f(2))")
+    got = inject(src, {"my_f": "def my_f(x):\n    return 2 * x\n"})
+    assert got == "# write it\ndef my_f(x):\n    return 2 * x\n\n\nif True:\n    print(my_f(2))"
+    namespace = {}
+    exec(got, namespace)
+    assert namespace["my_f"](3) == 6
+    with pytest.raises(ValueError, match="0 top-level 'def my_g"):
+        inject(src, {"my_g": "def my_g():\n    pass"})
+
+
+def test_the_master_notebook_keeps_the_stub_for_the_student_and_the_function_as_solution():
+    src = "def my_f(x):\n    raise NotImplementedError('write my_f')\n\nprint(1)"
+    ex = Exercise("01-x.ipynb", "i", "exercise_1", {"my_f": "def my_f(x):\n    return 2 * x"}, (), (), "", "")
+    from otter.assign.solutions import replace_solutions
+    master = autograder._answered(src, ex)
+    namespace = {}
+    exec(master, namespace)                        # the master (solutions) version runs the answer
+    assert namespace["my_f"](3) == 6
+    student = "\n".join(replace_solutions(master.split("\n"), "python"))
+    assert student == src                          # the student version is the stub again
+    with pytest.raises(ValueError, match="triple quotes"):
+        autograder._answered('def my_f(x):\n    """doc"""\n    raise NotImplementedError', ex)
 
 
 def test_inject_replaces_exactly_one_line():

@@ -52,3 +52,13 @@ def test_links_point_to_existing_notebooks(path):
     text = _markdown(_load(path))
     for target in re.findall(r"\]\(([^)#\s]+\.ipynb)", text):
         assert (NB_DIR / target).exists(), f"{path.name} links to missing {target}"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_every_cell_has_a_unique_id(path):
+    """nbformat warns of a cell without an ``id`` (MissingIDFieldWarning, "will become a hard
+    error"); the exercises and the autograder find their cells by id."""
+    cells = json.loads(path.read_text(encoding="utf-8"))["cells"]
+    ids = [c.get("id") for c in cells]
+    assert None not in ids, f"cells {[i for i, c in enumerate(ids) if c is None]} have no id"
+    assert len(set(ids)) == len(ids), "two cells share an id"

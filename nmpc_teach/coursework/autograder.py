@@ -131,10 +131,74 @@ def exercise_notebooks(folder=NOTEBOOKS):
     return [p for p in paths if exercise_cells(nbformat.read(p, as_version=4))]
 
 
+def function_block(source, name):
+    """Where the top-level ``def name(...):`` block of a cell's source starts and ends.
+
+    A function exercise's cell holds a stub ``def my_name(...):`` (its body raises
+    ``NotImplementedError``); its answer in the key is a whole ``def my_name(...):`` block.
+    The block is the ``def`` line and every following line that is indented or blank, up to
+    (not including) trailing blank lines.
+
+    Parameters
+    ----------
+    source : str
+        The cell's source.
+    name : str
+        The function's name.
+
+    Returns
+    -------
+    tuple of int
+        ``(start, end)`` character offsets of the block in ``source``.
+
+    Raises
+    ------
+    ValueError
+        If ``source`` has no top-level ``def name(`` line, or more than one.
+    """
+    starts = [m.start() for m in re.finditer(rf"^def {re.escape(name)}\(", source, re.MULTILINE)]
+    if len(starts) != 1:
+        raise ValueError(f"{len(starts)} top-level 'def {name}(' blocks in the cell (need exactly 1)")
+    lines = source[starts[0]:].split("\n")
+    last = 0
+    for i, line in enumerate(lines[1:], start=1):
+        if line.strip() and not line[:1].isspace():
+            break
+        if line.strip():
+            last = i
+    end = starts[0] + len("\n".join(lines[:last + 1]))
+    return starts[0], end
+
+
+def is_function_answer(value):
+    """Is a key's answer a whole function (a ``def`` block) rather than a one-line value?
+
+    Parameters
+    ----------
+    value : str
+        The answer's source, as the key holds it.
+
+    Returns
+    -------
+    bool
+    """
+    return value.lstrip().startswith("def ")
+
+
 def _answered(source, exercise):
     """The exercise cell's source with each answer line kept for the student (a prompt) and
-    the key's solution after it (removed from the student version)."""
+    the key's solution after it (removed from the student version). A function answer (a
+    ``def`` block) replaces the stub's block in the same way."""
     for var, value in exercise.right.items():
+        if is_function_answer(value):
+            start, end = function_block(source, var)
+            stub = source[start:end]
+            if '"""' in stub:
+                raise ValueError(f"{exercise.label}: the stub of {var!r} holds triple quotes "
+                                 "(write its explanation as comments)")
+            source = (source[:start] + f'""" # BEGIN PROMPT\n{stub}\n"""  # END PROMPT\n'
+                      f"# BEGIN SOLUTION NO PROMPT\n{value.strip()}\n# END SOLUTION" + source[end:])
+            continue
         pattern = re.compile(rf"^{re.escape(var)} = .*$", re.MULTILINE)
         found = pattern.findall(source)
         if len(found) != 1:
