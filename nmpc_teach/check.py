@@ -21,7 +21,8 @@ import textwrap
 
 import numpy as np
 
-__all__ = ["Off", "check", "as_array", "as_labels", "as_bool", "as_integer", "as_number"]
+__all__ = ["Off", "check", "check_function", "as_array", "as_labels", "as_bool", "as_integer",
+           "as_number", "matches", "near"]
 
 PASSED = "check: True"
 FAILED = "check: False"
@@ -211,3 +212,119 @@ def as_number(answer, name="your answer"):
             or not np.isfinite(answer):
         raise Off(f"{name} must be a finite number, got {answer!r}")
     return float(answer)
+
+
+def matches(got, want, name="your answer", rtol=1e-8, atol=1e-10):
+    """Does ``got`` equal the array ``want`` to a tolerance? Says what is off, never ``want``.
+
+    The message names the shape when it differs, else the worst entry, by how much it is off
+    (absolutely and relative to the size of ``want``) and how many entries are off, so a
+    student learns where to look without being shown the answer.
+
+    Parameters
+    ----------
+    got : array_like
+        The student's result.
+    want : array_like
+        The reference (never printed).
+    name : str
+        What the result is, for the message (``"Ω"``).
+    rtol, atol : float
+        Relative and absolute tolerance, as in :func:`numpy.allclose`.
+
+    Returns
+    -------
+    bool
+        True when every entry is within the tolerance.
+
+    Raises
+    ------
+    Off
+        When the shape differs, an entry is not finite, or an entry is off.
+    """
+    want = np.asarray(want, dtype=float)
+    try:
+        got = np.asarray(got, dtype=float)
+    except (TypeError, ValueError) as err:
+        raise Off(f"{name} must be an array of numbers ({err})") from None
+    if got.shape != want.shape:
+        raise Off(f"{name} has shape {got.shape}, expected {want.shape}")
+    if not np.all(np.isfinite(got)):
+        raise Off(f"{name} has {int(np.sum(~np.isfinite(got)))} entries that are not finite")
+    err = np.abs(got - want)
+    bad = err > atol + rtol * np.abs(want)
+    if not bad.any():
+        return True
+    worst = np.unravel_index(int(np.argmax(np.where(bad, err, -1.0))), err.shape)
+    size = float(np.abs(want).max()) or 1.0
+    where = f"{name}[{', '.join(str(int(i)) for i in worst)}]" if want.ndim else name
+    raise Off(f"{where} is off by {err[worst]:.2e} ({100 * err[worst] / size:.2g} % of the largest "
+              f"entry); {int(bad.sum())} of {bad.size} entries are off")
+
+
+def near(answer, want, name="your answer", rtol=0.02):
+    """Is the number ``answer`` within ``rtol`` of ``want``? Says "too high" or "too low" and
+    by how many per cent, never ``want``.
+
+    Parameters
+    ----------
+    answer : float
+        The student's number.
+    want : float
+        The reference (never printed).
+    name : str
+        What the number is, for the message.
+    rtol : float
+        The relative tolerance (0.02: within 2 %).
+
+    Returns
+    -------
+    bool
+        True when within the tolerance.
+
+    Raises
+    ------
+    Off
+        When it is not a finite number, or is off (the message says which way and by how much).
+    """
+    value = as_number(answer, name)
+    want = float(want)
+    scale = abs(want) or 1.0
+    if abs(value - want) <= rtol * scale:
+        return True
+    way = "too high" if value > want else "too low"
+    raise Off(f"{name} is {way}: off by {100 * abs(value - want) / scale:.3g} %")
+
+
+def check_function(label, test, name="your function"):
+    """:func:`check` for an exercise that asks for a function: quiet while it is a stub.
+
+    While the student's function still raises ``NotImplementedError`` the cell prints one
+    line saying so (not a verdict); once it is written, ``test`` is run as :func:`check`
+    runs it (a wrong result, a wrong shape or an exception is a ``check: False`` with what
+    is off).
+
+    Parameters
+    ----------
+    label : str
+        The exercise's name, e.g. ``"Exercise 2"``.
+    test : callable
+        As for :func:`check`; it calls the student's function.
+    name : str
+        The function's name, for the line printed while it is a stub.
+
+    Returns
+    -------
+    bool or None
+        The verdict, or None while the function is not written.
+    """
+    try:
+        outcome = test()
+    except NotImplementedError:
+        print(f"{label}: {name} is not written yet (it raises NotImplementedError)")
+        return None
+    except Exception as err:  # noqa: BLE001 - reported by check, as a wrong answer
+        def again(err=err):
+            raise err
+        return check(label, again)
+    return check(label, lambda: outcome)

@@ -72,3 +72,54 @@ def test_scalar_readers(reader, good, value, bad):
     assert got == value and type(got) is type(value)
     with pytest.raises(c.Off, match="my_x must be"):
         reader(bad, "my_x")
+
+
+def test_matches_names_the_shape_the_worst_entry_and_never_the_reference():
+    from nmpc_teach.check import Off, matches
+    want = np.array([[1.0, 2.0], [3.0, 40.0]])
+    assert matches(want + 1e-12, want, "Ω")
+    with pytest.raises(Off, match=r"Ω has shape \(2,\), expected \(2, 2\)"):
+        matches([1.0, 2.0], want, "Ω")
+    got = want.copy()
+    got[1, 0] += 0.5
+    got[0, 1] += 0.1
+    with pytest.raises(Off) as err:
+        matches(got, want, "Ω")
+    msg = str(err.value)
+    assert "Ω[1, 0] is off by 5.00e-01" in msg and "2 of 4 entries are off" in msg
+    assert "40" not in msg and "3.0" not in msg                 # the reference is not shown
+    with pytest.raises(Off, match="not finite"):
+        matches([[1, 2], [np.nan, 4]], want, "Ω")
+
+
+def test_near_says_which_way_and_by_how_much():
+    from nmpc_teach.check import Off, near
+    assert near(1.01, 1.0, "the ratio")
+    with pytest.raises(Off, match=r"the ratio is too high: off by 20 %"):
+        near(1.2, 1.0, "the ratio")
+    with pytest.raises(Off, match="too low"):
+        near(0.5, 1.0)
+    with pytest.raises(Off, match="finite number"):
+        near("1", 1.0)
+
+
+def test_check_function_is_quiet_on_a_stub_and_a_check_once_written(capsys):
+    from nmpc_teach.check import FAILED, PASSED, check_function, matches
+
+    def stub(x):
+        raise NotImplementedError("write it")
+
+    assert check_function("Exercise 2", lambda: matches(stub(1), [1.0]), "my_f") is None
+    out = capsys.readouterr().out
+    assert "my_f is not written yet" in out and "check:" not in out
+    assert check_function("Exercise 2", lambda: matches([1.0], [1.0]), "my_f") is True
+    assert PASSED in capsys.readouterr().out
+    assert check_function("Exercise 2", lambda: matches([2.0], [1.0]), "my_f") is False
+    assert FAILED in capsys.readouterr().out
+
+    def broken(x):
+        return x["a"]
+
+    assert check_function("Exercise 2", lambda: broken(1), "my_f") is False
+    out = capsys.readouterr().out
+    assert FAILED in out and "TypeError" in out
