@@ -37,6 +37,48 @@ def pytest_unconfigure(config):
         shutil.rmtree(config._nmpc_teach_shared, ignore_errors=True)
 
 
+#: The suite's tiers by file: the quick loop is
+#: ``pytest -m "not slow and not notebook and not site and not browser"``; a plain ``pytest``
+#: (the README's command, CI's) runs every tier. Single slow tests elsewhere carry
+#: ``@pytest.mark.slow`` in their own files.
+TIERS = {
+    "test_notebook_outputs.py": "notebook",   # every notebook run in a kernel, with its exercises
+    "test_docs.py": "site",                   # the Sphinx build and its checks
+    "test_browser.py": "browser",             # JupyterLab and the site in headless Chromium
+}
+SLOW_FILES = {"test_cli.py", "test_coursework_autograder.py"}   # figures --fast, otter's grading
+#: Single tests of 10 s or more on a busy 2-core machine (each dashboard's every-extreme
+#: smoke test, whole studies), by file and function name.
+SLOW_TESTS = {
+    "test_dashboard_correction.py": {"test_correction_dashboard_every_extreme"},
+    "test_dashboard_alternatives.py": {"test_estimator_dashboard_every_extreme",
+                                       "test_disturbance_dashboard_every_extreme"},
+    "test_dashboard_linear_mpc.py": {"test_every_callback_at_the_ends_of_its_range"},
+    "test_dashboard_observer.py": {"test_every_callback_at_the_extremes"},
+    "test_dashboard_example2.py": {"test_example2_dashboard_every_extreme"},
+    "test_dashboard_qp_plane.py": {"test_plane_dashboard_every_control_extreme"},
+    "test_dashboard_full_nmpc.py": {"test_every_callback_at_the_extremes"},
+    "test_dashboard_robot.py": {"test_every_callback_at_the_extremes"},
+    "test_dashboard_predictor.py": {"test_predictor_dashboard_every_control_extreme"},
+    "test_dashboard_mimo.py": {"test_every_callback_at_the_extremes"},
+    "test_dashboard_base.py": {"test_full_run_runs_the_full_length_then_returns_to_the_window"},
+    "test_studies_claims_map.py": {"test_claim_thresholds_locate_every_change_to_the_tolerance"},
+    "test_studies_claims_scan.py": {"test_fine_scan_of_significance_agrees_with_a_uniform_scan_fast"},
+    "test_studies_linear_comparison.py": {"test_example_comparisons_run_and_the_linearisation_matters"},
+    "test_studies_example1.py": {"test_reproduce_writes_figures_and_returns_numbers"},
+    "test_prose_read1.py": {"test_00_exercise_2_no_threshold_claimed_for_blend_1"},
+}
+
+
+def _tier_marks(items):
+    for item in items:
+        name = item.path.name
+        if name in TIERS:
+            item.add_marker(getattr(pytest.mark, TIERS[name]))
+        if name in SLOW_FILES or getattr(item, "originalname", item.name) in SLOW_TESTS.get(name, ()):
+            item.add_marker(pytest.mark.slow)
+
+
 def pytest_collection_modifyitems(config, items):
     """The longest work first, so that pytest-xdist's workers finish together. pytest-xdist
     hands out the largest groups first (the site's, then the JupyterLab tests); then come
@@ -49,4 +91,5 @@ def pytest_collection_modifyitems(config, items):
             return 0
         group = item.get_closest_marker("xdist_group")
         return 3 if group is None else {"lab": 1, "site": 2}.get(group.args[0], 3)
+    _tier_marks(items)
     items.sort(key=rank)

@@ -176,3 +176,21 @@ def test_every_package_module_has_a_test_module():
         if want not in tests:
             missing.append((module, want))
     assert not missing, f"modules without their test module: {missing}"
+
+
+def test_the_suite_tiers_are_registered_and_name_existing_tests():
+    """The quick loop (``-m "not slow and not notebook and not site and not browser"``) rests
+    on conftest.py's lists: every file and test they name exists, every marker is registered."""
+    import ast
+    import conftest
+    root = Path(__file__).resolve().parents[1]
+    text = (root / "pyproject.toml").read_text(encoding="utf-8")
+    for marker in ("slow", "notebook", "site", "browser"):
+        assert f'"{marker}: ' in text, marker
+    assert "no:cacheprovider" not in text, "--lf and --ff need the cache provider"
+    for name in set(conftest.TIERS) | conftest.SLOW_FILES | set(conftest.SLOW_TESTS):
+        assert (root / "tests" / name).exists(), name
+    for name, tests in conftest.SLOW_TESTS.items():
+        tree = ast.parse((root / "tests" / name).read_text(encoding="utf-8"))
+        defined = {n.name for n in ast.walk(tree) if isinstance(n, ast.FunctionDef)}
+        assert tests <= defined, (name, tests - defined)
