@@ -53,6 +53,21 @@ It prints, measured in this run on this machine:
    the first move from the exact NMPC's (python-control on the first few states only: it
    takes seconds a step).
 
+9. Every slider once (``--only sliders``): each control of each dashboard moved one step from
+   its default (a slider by its step, a dropdown to its next option, a checkbox toggled), the
+   time from the change to the new image, per dashboard the median and the worst, against the
+   target of 0.5 s scaled by the machine gauge.
+10. Each notebook's Run All at full length (``--only notebooks``): every notebook executed top to
+   bottom in a fresh kernel (nbclient, ``NMPC_TEACH_FAST=0``), its total and its slowest cells,
+   against the target of 20 s scaled by the gauge.
+
+Every section prints the machine gauge before and after it: the best of five runs of
+``sum(range(10**6))`` (about 26 ms when these 2-core machines run at their normal speed, up to
+several times that when they are throttled). A section whose gauge moved by more than 30 %
+while it ran is run once more, and the steadier run is reported, so that the two halves of a
+ratio are measured at one machine speed. Targets in seconds are scaled by the gauge against
+its normal reading (:data:`NORMAL_GAUGE_MS`).
+
 8. A fine scan of the claims on all cores against one core (``--only scan``): the same
    :func:`nmpc_teach.studies.claims_scan.fine_scan` run with ``n_jobs=1`` and with
    ``n_jobs=-1`` (joblib), its wall times, the speed-up and whether the numbers agree.
@@ -82,7 +97,44 @@ TARGETS = {
 }
 
 
+#: The gauge on these machines at their normal speed (ms); targets in seconds scale with it.
+NORMAL_GAUGE_MS = 26.0
+SLIDER_TARGET_S = 0.5          # change -> new image, every control of every dashboard
+NOTEBOOK_TARGET_S = 20.0       # a notebook's Run All at full length
+
+
 # -- helpers ----------------------------------------------------------------------------
+def gauge():
+    """The machine gauge: the best of five runs of ``sum(range(10**6))``, in milliseconds."""
+    import timeit
+    return 1e3 * min(timeit.repeat("sum(range(10**6))", number=1, repeat=5))
+
+
+def scaled(target_s, gauge_ms):
+    """A target in seconds at the normal gauge, scaled to a slower machine (never tightened)."""
+    return target_s * max(1.0, gauge_ms / NORMAL_GAUGE_MS)
+
+
+def gauged(name, section, args):
+    """Run ``section(args)`` between two gauges; once more if the gauge moved by over 30 %.
+
+    Returns the section's result; prints the gauges (and the re-run, if any)."""
+    runs = []
+    for attempt in range(2):
+        before = gauge()
+        out = section(args)
+        after = gauge()
+        moved = max(before, after) / min(before, after) - 1.0
+        runs.append((moved, before, after, out))
+        print(f"  [gauge {name}: {before:.1f} ms before, {after:.1f} ms after"
+              + (f"; moved {100 * moved:.0f} % > 30 %: run again]" if moved > 0.3 and attempt == 0
+                 else "]"))
+        if moved <= 0.3:
+            break
+    moved, before, after, out = min(runs, key=lambda r: r[0])
+    if isinstance(out, dict):
+        out = {**out, "gauge_ms": (before, after)}
+    return out
 def median_time(fn, repeats):
     """Median wall time of ``fn()`` over ``repeats`` calls (seconds)."""
     times = []
@@ -456,9 +508,11 @@ def bench_dashboards(args):
             dash.update()
             times.append(time.perf_counter() - t0)
         rows.append((stem, float(np.median(times))))
-    print("\n== Slider callbacks at their defaults (median redraw; target: well under 1 s) ==")
+    target = scaled(SLIDER_TARGET_S, gauge())
+    print(f"\n== Slider callbacks at their defaults (median redraw; target {SLIDER_TARGET_S} s at the "
+          f"normal gauge, {target:.2f} s now) ==")
     for name, t in rows:
-        print(f"  {name:<52} {fmt_t(t)}")
+        print(f"  {name:<52} {fmt_t(t)}  {verdict(t <= target)}")
     return dict(rows)
 
 
@@ -658,23 +712,112 @@ def bench_scan(args):
     return {"one_core": t_one, "all_cores": t_all, "speedup": t_one / t_all, "same": same, "pool_start": t_pool}
 
 
+def _moved(widget):
+    """A control's value one step from its current one (the next option, the toggle, a slider
+    step up, or down at its maximum)."""
+    if hasattr(widget, "options") and widget.options:
+        opts = [o[1] if isinstance(o, tuple) else o for o in widget.options]
+        return opts[(opts.index(widget.value) + 1) % len(opts)]
+    if isinstance(widget.value, bool):
+        return not widget.value
+    step = getattr(widget, "step", None) or (widget.max - widget.min) / 10
+    up = widget.value + step
+    return up if up <= widget.max else widget.value - step
+
+
+def bench_sliders(args):
+    """Every control of every dashboard moved once: change -> new image, median and worst."""
+    from nmpc_teach.__main__ import DASHBOARDS, _load
+
+    g = gauge()
+    target = scaled(SLIDER_TARGET_S, g)
+    rows = {}
+    print(f"\n== Every slider once: change to new image (target {SLIDER_TARGET_S} s at the normal "
+          f"gauge, {target:.2f} s at {g:.1f} ms) ==")
+    for stem, dotted in DASHBOARDS:
+        dash = _load(dotted)()
+        dash.update()                       # the first draw, outside the timing
+        defaults = dash.values()
+        times = {}
+        for name, widget in dash.controls.items():
+            values = {**defaults, name: _moved(widget)}
+            t0 = time.perf_counter()
+            dash.update(**values)
+            times[name] = time.perf_counter() - t0
+            dash.update(**defaults)         # back, outside the timing
+        worst = max(times, key=times.get)
+        med = float(np.median(list(times.values())))
+        rows[stem] = {"median": med, "worst": times[worst], "worst_control": worst,
+                      "meets": times[worst] <= target}
+        print(f"  {stem:<20} median {fmt_t(med)}  worst {fmt_t(times[worst])} ({worst})  "
+              f"{verdict(times[worst] <= target)}")
+    return rows
+
+
+def bench_notebooks(args):
+    """Each notebook's Run All at full length in a fresh kernel: total and slowest cells."""
+    import os
+    from pathlib import Path
+
+    import nbformat
+    from nbclient import NotebookClient
+
+    folder = Path(__file__).resolve().parents[1] / "notebooks"
+    g = gauge()
+    target = scaled(NOTEBOOK_TARGET_S, g)
+    print(f"\n== Run All at full length (target {NOTEBOOK_TARGET_S:.0f} s at the normal gauge, "
+          f"{target:.1f} s at {g:.1f} ms) ==")
+    env = {**os.environ, "NMPC_TEACH_FAST": "0", "NMPC_TEACH_PROGRESS": "0"}
+    env.pop("MPLBACKEND", None)
+    rows = {}
+    saved = dict(os.environ)
+    os.environ.clear()
+    os.environ.update(env)                  # the kernel inherits this process's environment
+    try:
+        for path in sorted(folder.glob("[0-9][0-9]-*.ipynb")):
+            nb = nbformat.read(path, as_version=4)
+            client = NotebookClient(nb, timeout=600, kernel_name="python3",
+                                    resources={"metadata": {"path": str(folder)}})
+            t0 = time.perf_counter()
+            client.execute()
+            total = time.perf_counter() - t0
+            cells = []
+            for i, cell in enumerate(nb.cells):
+                ex = cell.get("metadata", {}).get("execution", {})
+                if "shell.execute_reply" in ex and "iopub.execute_input" in ex:
+                    from datetime import datetime
+                    t = (datetime.fromisoformat(ex["shell.execute_reply"].replace("Z", "+00:00"))
+                         - datetime.fromisoformat(ex["iopub.execute_input"].replace("Z", "+00:00")))
+                    cells.append((t.total_seconds(), i))
+            cells.sort(reverse=True)
+            rows[path.stem] = {"total": total, "slowest": cells[:3], "meets": total <= target}
+            slow = ", ".join(f"cell {i} {t:.1f} s" for t, i in cells[:3])
+            print(f"  {path.stem:<36} {total:6.1f} s  {verdict(total <= target)}  (slowest: {slow})")
+    finally:
+        os.environ.clear()
+        os.environ.update(saved)
+    return rows
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--quick", action="store_true", help="fewer samples and shorter runs")
     p.add_argument("--no-python-control", action="store_true", help="skip python-control's MPC")
     p.add_argument("--only", choices=("qp", "examples", "blocks", "dashboards", "nmpc", "estimators", "mimo",
-                                        "scan"),
-                   help="run one part only")
+                                        "scan", "sliders", "notebooks"),
+                   help="run one part only (sliders and notebooks run only when asked)")
     args = p.parse_args(argv)
     import cvxpy
     import daqp  # noqa: F401
     import control
     print(f"nmpc_teach {nt.__version__}, cvxpy {cvxpy.__version__}, control {control.__version__}, "
           f"numpy {np.__version__}, python {sys.version.split()[0]}")
+    print(f"machine gauge (best of 5 x sum(range(10**6))): {gauge():.1f} ms; normal here: "
+          f"{NORMAL_GAUGE_MS:.0f} ms")
     warnings.simplefilter("ignore", category=UserWarning)   # python-control's failed-solve warning
     summary = {}
     if args.only in (None, "qp"):
-        summary["qp"] = [bench_qp(3, 2, args), bench_qp(30, 10, args)]
+        summary["qp"] = gauged("qp", lambda a: [bench_qp(3, 2, a), bench_qp(30, 10, a)], args)
         small = summary["qp"][0]
         print("\n== Targets at Hu = 2, Hp = 3 ==")
         print(f"  fast vs cvxpy:          {small['ratio_cvxpy']:6.1f}x  "
@@ -684,19 +827,23 @@ def main(argv=None):
                   f"({verdict(small['ratio_pc'] >= TARGETS['step_vs_python_control'])}, "
                   f"≥ {TARGETS['step_vs_python_control']:.0f}x)")
     if args.only in (None, "examples"):
-        summary.update(bench_examples(args))
+        summary.update(gauged("examples", bench_examples, args))
     if args.only in (None, "blocks"):
-        summary["blocks"] = bench_blocks(args)
+        summary["blocks"] = gauged("blocks", bench_blocks, args)
     if args.only in (None, "dashboards"):
-        summary["dashboards"] = bench_dashboards(args)
+        summary["dashboards"] = gauged("dashboards", bench_dashboards, args)
     if args.only in (None, "nmpc"):
-        summary["nmpc"] = bench_nmpc(args)
+        summary["nmpc"] = gauged("nmpc", bench_nmpc, args)
     if args.only in (None, "estimators"):
-        summary["estimators"] = bench_estimators(args)
+        summary["estimators"] = gauged("estimators", bench_estimators, args)
     if args.only in (None, "mimo"):
-        summary["mimo"] = bench_mimo(args)
+        summary["mimo"] = gauged("mimo", bench_mimo, args)
     if args.only in (None, "scan"):
-        summary["scan"] = bench_scan(args)
+        summary["scan"] = gauged("scan", bench_scan, args)
+    if args.only == "sliders":
+        summary["sliders"] = gauged("sliders", bench_sliders, args)
+    if args.only == "notebooks":
+        summary["notebooks"] = gauged("notebooks", bench_notebooks, args)
     return summary
 
 
