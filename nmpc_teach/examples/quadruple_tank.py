@@ -66,10 +66,7 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass, replace
 
-import casadi as ca
 import numpy as np
-import scipy.integrate
-import scipy.linalg
 
 from .._checks import as_real
 from ..models import Model
@@ -393,6 +390,8 @@ def transmission_zeros(A, B, C):
                          f"A {A.shape}, B {B.shape}, C {C.shape}")
     M = np.block([[A, B], [-C, np.zeros((m, m))]])
     N = np.block([[np.eye(n), np.zeros((n, m))], [np.zeros((m, n + m))]])
+    import scipy.linalg
+
     w = scipy.linalg.eigvals(M, N)
     w = w[np.isfinite(w) & (np.abs(w) < 1e12)]
     return w[np.argsort(w.real)]
@@ -421,15 +420,27 @@ def zero_closed_form(h, p):
 
 
 # -- the sampled model ------------------------------------------------------------------
+def _casadi(z):
+    """CasADi when ``z`` is one of its symbols or matrices, else None. CasADi is imported only
+    here, for a symbol that already exists (``import`` of this module does not load it)."""
+    if type(z).__module__.split(".")[0] != "casadi":
+        return None
+    import casadi
+
+    return casadi
+
+
 def _pos(z):
     """``max(z, 0)`` on a number or a CasADi symbol (the model's functions take both)."""
-    if isinstance(z, (ca.SX, ca.MX, ca.DM)):
+    ca = _casadi(z)
+    if ca is not None:
         return ca.fmax(z, 0)
     return max(z, 0.0)
 
 
 def _inv_sqrt(h):
-    if isinstance(h, (ca.SX, ca.MX, ca.DM)):
+    ca = _casadi(h)
+    if ca is not None:
         return 1 / ca.sqrt(ca.fmax(h, H_FLOOR))
     return 1 / np.sqrt(max(h, H_FLOOR))
 
@@ -448,7 +459,7 @@ def _G(x, p, ts, split="secant"):
     return np.array([[d[0], 0.0, G13, 0.0],
                      [0.0, d[1], 0.0, G24],
                      [0.0, 0.0, d[2], 0.0],
-                     [0.0, 0.0, 0.0, d[3]]], dtype=object if isinstance(d[0], ca.SX) else float)
+                     [0.0, 0.0, 0.0, d[3]]], dtype=object if _casadi(d[0]) is not None else float)
 
 
 def _G_numeric(x, p, ts, split):
@@ -631,6 +642,8 @@ def discretisation_error(setting="P-", ts=TS, duration=200.0, v=None):
     v = np.array(op["v"]) + 0.5 if v is None else _voltages(v)
     n = int(round(duration / ts))
     t = ts * np.arange(n + 1)
+    import scipy.integrate
+
     sol = scipy.integrate.solve_ivp(lambda _t, h: continuous_rhs(np.maximum(h, 0), v, p),
                                     (0, t[-1]), h0, t_eval=t, rtol=1e-10, atol=1e-10)
     h, hs = h0.copy(), [h0]
