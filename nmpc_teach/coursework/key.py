@@ -331,8 +331,8 @@ EXERCISES = [
              {"my_zero": "float(qt.zero_closed_form(qt.steady_state([3.15, 3.15], qt.tank_parameters('P+')),"
                          " qt.tank_parameters('P+')).real.max())"},
              ({"my_zero": "0.01276"}, {"my_zero": "np.float64(0.0128)"}),
-             (({"my_zero": "-0.0562"}, "it is positive"), ({"my_zero": "0.013"}, "above the linearisation's"),
-              ({"my_zero": "0.0125"}, "below the linearisation's"), ({"my_zero": "'0.0128'"}, "must be a finite number")),
+             (({"my_zero": "-0.0562"}, "it is positive"), ({"my_zero": "0.013"}, "too high"),
+              ({"my_zero": "0.0125"}, "too low"), ({"my_zero": "'0.0128'"}, "must be a finite number")),
              '''def test_exercise_2(my_zero, qt):
     from nmpc_teach.check import as_number
     p = qt.tank_parameters("P+")
@@ -355,6 +355,53 @@ EXERCISES = [
     assert np.all(np.abs(h[:2] - 14.0) < 1e-3), "the steady state of these voltages is not 14 cm in both tanks"''',
              "1e-3 cm on the steady levels: five significant digits of the voltages pass, three (3.28, 3.07) "
              "miss by 0.018 cm"),
+    # 09 ex. 4: the one-step weight (a number, a per-channel vector or a channels x channels matrix) on
+    # every step of a time-major stack is I_H kron W (the package's stacked_weight); channel-major
+    # stacking (W kron I_H) puts channel 1's weight on the first H entries instead.
+    Exercise("09-several-inputs-and-outputs.ipynb", "a09e0004", "exercise_4",
+             {"my_stack_weights": """def my_stack_weights(W, channels, H):
+    W = np.asarray(W, dtype=float)
+    if W.ndim == 0:
+        W = W * np.eye(channels)
+    elif W.ndim == 1:
+        W = np.diag(W)
+    return np.kron(np.eye(H), W)
+"""},
+             ({"my_stack_weights": """def my_stack_weights(W, channels, H):
+    W = np.asarray(W, dtype=float)
+    block = np.diag(W) if W.ndim == 1 else W * np.eye(channels) if W.ndim == 0 else W
+    n = channels * H
+    out = np.zeros((n, n))
+    for j in range(0, n, channels):
+        out[j:j + channels, j:j + channels] = block
+    return out
+"""},),
+             (({"my_stack_weights": """def my_stack_weights(W, channels, H):
+    W = np.asarray(W, dtype=float)
+    block = np.diag(W) if W.ndim == 1 else W * np.eye(channels) if W.ndim == 0 else W
+    return np.kron(block, np.eye(H))
+"""}, "entries are off"),
+              ({"my_stack_weights": """def my_stack_weights(W, channels, H):
+    W = np.asarray(W, dtype=float)
+    return np.diag(W) if W.ndim == 1 else W * np.eye(channels) if W.ndim == 0 else W
+"""}, "has shape")),
+             '''def test_exercise_4(my_stack_weights):
+    import numpy as np
+    from nmpc_teach.settings import stacked_weight
+    rng = np.random.default_rng(2026)
+    for _ in range(5):
+        c, H = int(rng.integers(2, 5)), int(rng.integers(2, 6))
+        M = rng.normal(size=(c, c))
+        for W in (float(rng.uniform(0.1, 3.0)), rng.uniform(0.1, 3.0, c), M @ M.T + 0.1 * np.eye(c)):
+            try:
+                got = np.asarray(my_stack_weights(W, c, H), dtype=float)
+            except NotImplementedError:
+                raise AssertionError("my_stack_weights raises NotImplementedError: write it first") from None
+            want = stacked_weight(W, c, H, "W")
+            assert got.shape == want.shape, f"shape {got.shape} for {c} channels over {H} steps, not {want.shape}"
+            assert np.allclose(got, want, rtol=1e-12, atol=1e-14), f"not the stacked weight ({c} channels, H = {H})"''',
+             "a matrix of sums and products of the weights: equal to round-off (relative 1e-12), on 15 weights "
+             "of 2-4 channels over 2-5 steps drawn from seed 2026 (the notebook uses 2 channels)"),
     # 10 ex. 1: rho_0.5(w) = 1 at cos w = 1 - 0.5/2: w* = arccos(0.75) = 0.7227 rad/step. Measured one-step
     # prediction-error ratios at w* -/+ 0.2 on the additive plant: 0.833, 1.111 (160 steps from k = 80),
     # 0.832, 1.105 (300 from k = 150); theory 0.834, 1.107. pi/3 (the alpha = 1 edge) gives rho 1.155.
