@@ -454,6 +454,56 @@ EXERCISES = [
     assert names[plain(my_estimator)] == t3["RMS error x4"].idxmin(), "not the smallest RMS error of x4"''',
              "a name: exactly the estimator with the smallest RMS error of x4 in the three runs re-measured at "
              "sigma = 1e-3 on the notebook's run length (spaces and case ignored, EKF for EKF (ours))"),
+    # 10 ex. 4: z = x(k) - F(x(k-1), u(k-1)), d <- d + alpha pinv(E) (z - E d) (DisturbanceEstimator,
+    # kind="state"); forgetting pinv(E) (E' instead) is right only for an orthonormal E, forgetting
+    # the filter (d = pinv(E) z) only for alpha = 1.
+    Exercise("10-textbook-alternatives.ipynb", "a10e0004", "exercise_4",
+             {"my_offset_free_update": """def my_offset_free_update(model, d_hat, x, x_prev, u_prev, alpha, E):
+    z = np.asarray(x, dtype=float) - model.step(x_prev, u_prev)
+    return d_hat + alpha * np.linalg.pinv(E) @ (z - E @ d_hat)
+"""},
+             ({"my_offset_free_update": """def my_offset_free_update(model, d_hat, x, x_prev, u_prev, alpha, E):
+    z = x - model.step(x_prev, u_prev)
+    fit = np.linalg.lstsq(E, z, rcond=None)[0]        # E+ z: the least-squares disturbance
+    return (1 - alpha) * d_hat + alpha * fit
+"""},),
+             (({"my_offset_free_update": """def my_offset_free_update(model, d_hat, x, x_prev, u_prev, alpha, E):
+    z = x - model.step(x_prev, u_prev)
+    return np.linalg.pinv(E) @ z
+"""}, "is off by"),
+              ({"my_offset_free_update": """def my_offset_free_update(model, d_hat, x, x_prev, u_prev, alpha, E):
+    return d_hat + alpha * (x - model.step(x_prev, u_prev) - d_hat)
+"""}, "has shape")),
+             '''def test_exercise_4(my_offset_free_update):
+    import numpy as np
+    import nmpc_teach as nt
+    rng = np.random.default_rng(2026)
+    for trial in range(4):
+        m = int(rng.integers(2, 5))
+        A = rng.normal(size=(m, m))
+        A *= 0.9 / np.max(np.abs(np.linalg.eigvals(A)))
+        a = rng.uniform(0.1, 0.4, m)
+        f = lambda x, a=a: a * np.sin(x)
+        g = lambda x, m=m: np.r_[np.full(m - 1, 0.5), 1.0 + 0.2 * np.cos(x[0])]
+        model = (nt.LinearModel(A, rng.normal(size=m), rng.normal(size=m)) if trial % 2 else
+                 nt.StrictFeedbackModel(f=f, g=g, C=np.eye(m)[0], linear=0.5 * np.tril(A)))
+        E = (np.eye(m), np.eye(m)[:, [m - 1]], rng.normal(size=(m, 2)), rng.normal(size=(m, 1)))[trial]
+        alpha = float(rng.uniform(0.1, 1.5))
+        pkg = nt.DisturbanceEstimator(model, gain=alpha, direction=E)
+        xs, us = rng.normal(size=(8, m)), rng.normal(size=8)
+        d = pkg.d_hat.copy()
+        for k in range(8):
+            pkg.update(xs[k], us[k - 1] if k else 0.0, k)
+            if k:
+                try:
+                    d = np.asarray(my_offset_free_update(model, d, xs[k], xs[k - 1], us[k - 1], alpha, E), float)
+                except NotImplementedError:
+                    raise AssertionError("my_offset_free_update raises NotImplementedError: write it first") from None
+                assert d.shape == pkg.d_hat.shape, f"d_hat has shape {d.shape}, not {pkg.d_hat.shape} (E is {E.shape})"
+                assert np.allclose(d, pkg.d_hat, rtol=1e-9, atol=1e-12), f"d_hat({k}) is off (m = {m}, E {E.shape})"''',
+             "sums and products of the residual: equal to round-off (relative 1e-9), on four models (2-4 states, "
+             "linear and strict-feedback), directions (all rows, one row, random m x 2 and m x 1), gains and "
+             "random states drawn from seed 2026; the notebook uses model (15) with E = I and E = e2, gain 0.3"),
 ]
 
 
