@@ -455,8 +455,8 @@ EXERCISES = [
              "a name: exactly the estimator with the smallest RMS error of x4 in the three runs re-measured at "
              "sigma = 1e-3 on the notebook's run length (spaces and case ignored, EKF for EKF (ours))"),
     # 10 ex. 4: z = x(k) - F(x(k-1), u(k-1)), d <- d + alpha pinv(E) (z - E d) (DisturbanceEstimator,
-    # kind="state"); forgetting pinv(E) (E' instead) is right only for an orthonormal E, forgetting
-    # the filter (d = pinv(E) z) only for alpha = 1.
+    # kind="state"). The wrongs: no filter (d = pinv(E) z, right only for alpha = 1) and E ignored
+    # (right only for E = I: with E = e2 the estimate has the state's shape).
     Exercise("10-textbook-alternatives.ipynb", "a10e0004", "exercise_4",
              {"my_offset_free_update": """def my_offset_free_update(model, d_hat, x, x_prev, u_prev, alpha, E):
     z = np.asarray(x, dtype=float) - model.step(x_prev, u_prev)
