@@ -331,8 +331,8 @@ EXERCISES = [
              {"my_zero": "float(qt.zero_closed_form(qt.steady_state([3.15, 3.15], qt.tank_parameters('P+')),"
                          " qt.tank_parameters('P+')).real.max())"},
              ({"my_zero": "0.01276"}, {"my_zero": "np.float64(0.0128)"}),
-             (({"my_zero": "-0.0562"}, "it is positive"), ({"my_zero": "0.013"}, "above the linearisation's"),
-              ({"my_zero": "0.0125"}, "below the linearisation's"), ({"my_zero": "'0.0128'"}, "must be a finite number")),
+             (({"my_zero": "-0.0562"}, "it is positive"), ({"my_zero": "0.013"}, "too high"),
+              ({"my_zero": "0.0125"}, "too low"), ({"my_zero": "'0.0128'"}, "must be a finite number")),
              '''def test_exercise_2(my_zero, qt):
     from nmpc_teach.check import as_number
     p = qt.tank_parameters("P+")
@@ -355,6 +355,53 @@ EXERCISES = [
     assert np.all(np.abs(h[:2] - 14.0) < 1e-3), "the steady state of these voltages is not 14 cm in both tanks"''',
              "1e-3 cm on the steady levels: five significant digits of the voltages pass, three (3.28, 3.07) "
              "miss by 0.018 cm"),
+    # 09 ex. 4: the one-step weight (a number, a per-channel vector or a channels x channels matrix) on
+    # every step of a time-major stack is I_H kron W (the package's stacked_weight); channel-major
+    # stacking (W kron I_H) puts channel 1's weight on the first H entries instead.
+    Exercise("09-several-inputs-and-outputs.ipynb", "a09e0004", "exercise_4",
+             {"my_stack_weights": """def my_stack_weights(W, channels, H):
+    W = np.asarray(W, dtype=float)
+    if W.ndim == 0:
+        W = W * np.eye(channels)
+    elif W.ndim == 1:
+        W = np.diag(W)
+    return np.kron(np.eye(H), W)
+"""},
+             ({"my_stack_weights": """def my_stack_weights(W, channels, H):
+    W = np.asarray(W, dtype=float)
+    block = np.diag(W) if W.ndim == 1 else W * np.eye(channels) if W.ndim == 0 else W
+    n = channels * H
+    out = np.zeros((n, n))
+    for j in range(0, n, channels):
+        out[j:j + channels, j:j + channels] = block
+    return out
+"""},),
+             (({"my_stack_weights": """def my_stack_weights(W, channels, H):
+    W = np.asarray(W, dtype=float)
+    block = np.diag(W) if W.ndim == 1 else W * np.eye(channels) if W.ndim == 0 else W
+    return np.kron(block, np.eye(H))
+"""}, "entries are off"),
+              ({"my_stack_weights": """def my_stack_weights(W, channels, H):
+    W = np.asarray(W, dtype=float)
+    return np.diag(W) if W.ndim == 1 else W * np.eye(channels) if W.ndim == 0 else W
+"""}, "has shape")),
+             '''def test_exercise_4(my_stack_weights):
+    import numpy as np
+    from nmpc_teach.settings import stacked_weight
+    rng = np.random.default_rng(2026)
+    for _ in range(5):
+        c, H = int(rng.integers(2, 5)), int(rng.integers(2, 6))
+        M = rng.normal(size=(c, c))
+        for W in (float(rng.uniform(0.1, 3.0)), rng.uniform(0.1, 3.0, c), M @ M.T + 0.1 * np.eye(c)):
+            try:
+                got = np.asarray(my_stack_weights(W, c, H), dtype=float)
+            except NotImplementedError:
+                raise AssertionError("my_stack_weights raises NotImplementedError: write it first") from None
+            want = stacked_weight(W, c, H, "W")
+            assert got.shape == want.shape, f"shape {got.shape} for {c} channels over {H} steps, not {want.shape}"
+            assert np.allclose(got, want, rtol=1e-12, atol=1e-14), f"not the stacked weight ({c} channels, H = {H})"''',
+             "a matrix of sums and products of the weights: equal to round-off (relative 1e-12), on 15 weights "
+             "of 2-4 channels over 2-5 steps drawn from seed 2026 (the notebook uses 2 channels)"),
     # 10 ex. 1: rho_0.5(w) = 1 at cos w = 1 - 0.5/2: w* = arccos(0.75) = 0.7227 rad/step. Measured one-step
     # prediction-error ratios at w* -/+ 0.2 on the additive plant: 0.833, 1.111 (160 steps from k = 80),
     # 0.832, 1.105 (300 from k = 150); theory 0.834, 1.107. pi/3 (the alpha = 1 edge) gives rho 1.155.
@@ -407,6 +454,56 @@ EXERCISES = [
     assert names[plain(my_estimator)] == t3["RMS error x4"].idxmin(), "not the smallest RMS error of x4"''',
              "a name: exactly the estimator with the smallest RMS error of x4 in the three runs re-measured at "
              "sigma = 1e-3 on the notebook's run length (spaces and case ignored, EKF for EKF (ours))"),
+    # 10 ex. 4: z = x(k) - F(x(k-1), u(k-1)), d <- d + alpha pinv(E) (z - E d) (DisturbanceEstimator,
+    # kind="state"). The wrongs: no filter (d = pinv(E) z, right only for alpha = 1) and E ignored
+    # (right only for E = I: with E = e2 the estimate has the state's shape).
+    Exercise("10-textbook-alternatives.ipynb", "a10e0004", "exercise_4",
+             {"my_offset_free_update": """def my_offset_free_update(model, d_hat, x, x_prev, u_prev, alpha, E):
+    z = np.asarray(x, dtype=float) - model.step(x_prev, u_prev)
+    return d_hat + alpha * np.linalg.pinv(E) @ (z - E @ d_hat)
+"""},
+             ({"my_offset_free_update": """def my_offset_free_update(model, d_hat, x, x_prev, u_prev, alpha, E):
+    z = x - model.step(x_prev, u_prev)
+    fit = np.linalg.lstsq(E, z, rcond=None)[0]        # E+ z: the least-squares disturbance
+    return (1 - alpha) * d_hat + alpha * fit
+"""},),
+             (({"my_offset_free_update": """def my_offset_free_update(model, d_hat, x, x_prev, u_prev, alpha, E):
+    z = x - model.step(x_prev, u_prev)
+    return np.linalg.pinv(E) @ z
+"""}, "is off by"),
+              ({"my_offset_free_update": """def my_offset_free_update(model, d_hat, x, x_prev, u_prev, alpha, E):
+    return d_hat + alpha * (x - model.step(x_prev, u_prev) - d_hat)
+"""}, "has shape")),
+             '''def test_exercise_4(my_offset_free_update):
+    import numpy as np
+    import nmpc_teach as nt
+    rng = np.random.default_rng(2026)
+    for trial in range(4):
+        m = int(rng.integers(2, 5))
+        A = rng.normal(size=(m, m))
+        A *= 0.9 / np.max(np.abs(np.linalg.eigvals(A)))
+        a = rng.uniform(0.1, 0.4, m)
+        f = lambda x, a=a: a * np.sin(x)
+        g = lambda x, m=m: np.r_[np.full(m - 1, 0.5), 1.0 + 0.2 * np.cos(x[0])]
+        model = (nt.LinearModel(A, rng.normal(size=m), rng.normal(size=m)) if trial % 2 else
+                 nt.StrictFeedbackModel(f=f, g=g, C=np.eye(m)[0], linear=0.5 * np.tril(A)))
+        E = (np.eye(m), np.eye(m)[:, [m - 1]], rng.normal(size=(m, 2)), rng.normal(size=(m, 1)))[trial]
+        alpha = float(rng.uniform(0.1, 1.5))
+        pkg = nt.DisturbanceEstimator(model, gain=alpha, direction=E)
+        xs, us = rng.normal(size=(8, m)), rng.normal(size=8)
+        d = pkg.d_hat.copy()
+        for k in range(8):
+            pkg.update(xs[k], us[k - 1] if k else 0.0, k)
+            if k:
+                try:
+                    d = np.asarray(my_offset_free_update(model, d, xs[k], xs[k - 1], us[k - 1], alpha, E), float)
+                except NotImplementedError:
+                    raise AssertionError("my_offset_free_update raises NotImplementedError: write it first") from None
+                assert d.shape == pkg.d_hat.shape, f"d_hat has shape {d.shape}, not {pkg.d_hat.shape} (E is {E.shape})"
+                assert np.allclose(d, pkg.d_hat, rtol=1e-9, atol=1e-12), f"d_hat({k}) is off (m = {m}, E {E.shape})"''',
+             "sums and products of the residual: equal to round-off (relative 1e-9), on four models (2-4 states, "
+             "linear and strict-feedback), directions (all rows, one row, random m x 2 and m x 1), gains and "
+             "random states drawn from seed 2026; the notebook uses model (15) with E = I and E = e2, gain 0.3"),
 ]
 
 
