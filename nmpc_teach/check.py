@@ -315,16 +315,23 @@ def check_function(label, test, name="your function"):
 
     Returns
     -------
-    bool or None
-        The verdict, or None while the function is not written.
+    None
+        The verdict is printed only (a cell that ends in this call shows no ``True`` after
+        it); ``check_function.last`` holds it (None while the function is not written).
     """
     try:
         outcome = test()
     except NotImplementedError:
         print(f"{label}: {name} is not written yet (it raises NotImplementedError)")
+        check_function.last = None
         return None
     except Exception as err:  # noqa: BLE001 - reported by check, as a wrong answer
         def again(err=err):
             raise err
-        return check(label, again)
-    return check(label, lambda: outcome)
+        check_function.last = check(label, again)
+        return None
+    check_function.last = check(label, lambda: outcome)
+    return None
+
+
+check_function.last = None

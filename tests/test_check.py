@@ -111,15 +111,16 @@ def test_check_function_is_quiet_on_a_stub_and_a_check_once_written(capsys):
 
     assert check_function("Exercise 2", lambda: matches(stub(1), [1.0]), "my_f") is None
     out = capsys.readouterr().out
-    assert "my_f is not written yet" in out and "check:" not in out
-    assert check_function("Exercise 2", lambda: matches([1.0], [1.0]), "my_f") is True
-    assert PASSED in capsys.readouterr().out
-    assert check_function("Exercise 2", lambda: matches([2.0], [1.0]), "my_f") is False
-    assert FAILED in capsys.readouterr().out
+    assert "my_f is not written yet" in out and "check:" not in out and check_function.last is None
+    assert check_function("Exercise 2", lambda: matches([1.0], [1.0]), "my_f") is None
+    assert PASSED in capsys.readouterr().out and check_function.last is True
+    check_function("Exercise 2", lambda: matches([2.0], [1.0]), "my_f")
+    assert FAILED in capsys.readouterr().out and check_function.last is False
 
     def broken(x):
         return x["a"]
 
-    assert check_function("Exercise 2", lambda: broken(1), "my_f") is False
+    check_function("Exercise 2", lambda: broken(1), "my_f")
     out = capsys.readouterr().out
+    assert check_function.last is False
     assert FAILED in out and "TypeError" in out

@@ -194,3 +194,15 @@ def test_the_suite_tiers_are_registered_and_name_existing_tests():
         tree = ast.parse((root / "tests" / name).read_text(encoding="utf-8"))
         defined = {n.name for n in ast.walk(tree) if isinstance(n, ast.FunctionDef)}
         assert tests <= defined, (name, tests - defined)
+
+
+def test_the_examples_load_neither_casadi_nor_scipy_integrate_until_used():
+    """The README's first import (Example 2's model) stays light: CasADi and SciPy's
+    integrators load only for the model that uses them."""
+    import subprocess
+    import sys
+    code = ("import sys, nmpc_teach; from nmpc_teach.examples import ge_li_lee_model; "
+            "print(sorted(m for m in ('casadi', 'scipy.integrate', 'do_mpc', 'control') "
+            "if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]", out.stdout
