@@ -276,3 +276,67 @@ def test_the_built_site_renders_its_maths_offline(browser, tmp_path):
         page.screenshot(path=str(tmp_path / (name.replace("/", "_") + ".png")), full_page=False)
         page.close()
     assert not problems, "\n".join(problems)
+
+
+# JavaScript run on a built page: the raw TeX left in the article's rendered text (outside
+# code), the maths that holds prose, and every element that sticks out of the article without
+# a scroll container between them.
+_PAGE_PROBLEMS = r"""() => {
+  const article = document.querySelector('article') || document.body;
+  const found = [];
+  const walker = document.createTreeWalker(article, NodeFilter.SHOW_TEXT);
+  const raw = /\\\(|\\\[|\$\$|_\{|\^\{|\\mathrm/;
+  for (let n = walker.nextNode(); n; n = walker.nextNode()) {
+    const el = n.parentElement;
+    if (el.closest('pre, code, .highlight, mjx-container, script, style, .cell_input')) continue;
+    if (raw.test(n.textContent)) found.push('raw TeX: ' + n.textContent.trim().slice(0, 80));
+  }
+  for (const m of article.querySelectorAll('mjx-container')) {
+    const tex = (m.querySelector('mjx-assistive-mml math') || {}).textContent || '';
+    const src = m.getAttribute('data-tex') || '';
+    // prose inside maths: four or more words of three letters or more in a row, as
+    // MathJax typesets them (single italic letters), i.e. long runs of mi elements
+    const letters = [...m.querySelectorAll('mjx-mi')].map(x => x.textContent).join('');
+    if (/[a-z]{4,}\s+[a-z]{4,}\s+[a-z]{4,}/i.test(src) || letters.length > 40)
+      found.push('prose in maths: ' + (src || tex).slice(0, 80));
+  }
+  const box = article.getBoundingClientRect();
+  for (const el of article.querySelectorAll('*')) {
+    const r = el.getBoundingClientRect();
+    if (r.width === 0 || r.right <= box.right + 1) continue;
+    let scrolled = false;
+    for (let p = el.parentElement; p && p !== article; p = p.parentElement) {
+      const o = getComputedStyle(p).overflowX;
+      if (o === 'auto' || o === 'scroll' || o === 'hidden') { scrolled = true; break; }
+    }
+    const own = getComputedStyle(el).overflowX;
+    if (!scrolled && !(own === 'auto' || own === 'scroll'))
+      found.push('too wide: <' + el.tagName.toLowerCase() + ' class="' + el.className + '"> '
+                 + Math.round(r.right - box.right) + ' px past the column');
+  }
+  return [...new Set(found)].slice(0, 12);
+}"""
+
+
+@SITE
+@pytest.mark.parametrize("width", [1280, 390])
+def test_every_built_page_renders_its_maths_and_fits_its_column(browser, tmp_path, width):
+    """Every notebook page, the findings page and every API page, at a desktop (1280 px) and
+    a phone (390 px) width: no raw TeX in the rendered text, no maths span holding prose, no
+    element wider than the article unless inside a scroll container."""
+    from test_docs import built_site
+    site = built_site()[0]
+    pages = ["findings.html", *[f"notebooks/{p.name}" for p in sorted((site / "notebooks").glob("*.html"))],
+             *[f"api/{p.name}" for p in sorted((site / "api").glob("*.html"))]]
+    problems = []
+    for name in pages:
+        page = browser.new_page(viewport={"width": width, "height": 900})
+        page.goto((site / name).as_uri())
+        page.wait_for_load_state("load")
+        page.wait_for_function("() => !window.MathJax || (MathJax.startup && MathJax.startup.promise)",
+                               timeout=30_000)
+        page.evaluate("() => window.MathJax ? MathJax.startup.promise : null")
+        for problem in page.evaluate(_PAGE_PROBLEMS):
+            problems.append(f"{name} at {width} px: {problem}")
+        page.close()
+    assert not problems, "\n".join(problems)

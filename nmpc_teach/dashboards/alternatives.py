@@ -63,7 +63,8 @@ class EstimatorDashboard(Dashboard):
 
 
 class DisturbanceDashboard(Dashboard):
-    """Sliders: the mismatch's frequency ω, the estimator's gain α, Section IV's ``H_h``, the case.
+    """Three sliders (the mismatch's frequency ω, the estimator's gain α, Section IV's ``H_h``)
+    and a menu (the case).
 
     Parameters
     ----------
