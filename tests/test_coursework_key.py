@@ -8,7 +8,7 @@ import nbformat
 import pytest
 
 from nmpc_teach.coursework import key
-from nmpc_teach.coursework.autograder import exercise_cells, exercise_notebooks
+from nmpc_teach.coursework.autograder import exercise_cells, exercise_notebooks, is_function_answer
 
 NB_DIR = Path(__file__).resolve().parents[1] / "notebooks"
 
@@ -42,7 +42,7 @@ def test_the_hidden_test_is_one_function_of_the_answer_variables(ex):
     assert ex.tolerance and ex.points > 0
     for source in [*ex.right.values(), *(v for d in ex.equivalent for v in d.values()),
                    *(v for d, _ in ex.wrongs for v in d.values())]:
-        ast.parse(source, mode="eval")
+        ast.parse(source, mode="exec" if is_function_answer(source) else "eval")   # a def, or a value
 
 
 @pytest.mark.parametrize("ex", key.EXERCISES, ids=lambda e: e.label)

@@ -114,6 +114,126 @@ EXERCISES = [
              "'about 4' and 'about 2': the ratio of an O(s^2) and an O(s) error up to the next order's "
              "share at these scales (measured 4.03 and 2.00); the bands 3.5-4.5 and 1.7-2.3 keep the two "
              "orders apart"),
+    # 01 ex. 4: Ψ and Ω by the sensitivity recursion (the right answer) or by products of the frozen
+    # A_j (the equivalent one); the hidden test draws three models (a linear one, two strict-feedback
+    # ones the notebook never shows), states and horizons from a seed and compares with nt.predict.
+    Exercise("01-predictor.ipynb", "ex4-my-psi-omega", "exercise_4",
+             {"my_psi_omega": '''def my_psi_omega(model, x, u_prev, Hp, Hu):
+    m = model.m
+    xbar, S = np.asarray(x, dtype=float), np.zeros((m, Hu))
+    Psi, Omega = [], []
+    for j in range(Hp):
+        T_j = np.zeros(Hu)
+        T_j[: min(j, Hu - 1) + 1] = 1.0
+        f, A, b = model.coefficients(xbar)
+        S = A @ S + np.outer(b, T_j)
+        xbar = f + A @ xbar + b * u_prev
+        Psi.append(xbar)
+        Omega.append(S)
+    return np.concatenate(Psi), np.vstack(Omega)
+'''},
+             ({"my_psi_omega": '''def my_psi_omega(model, x, u_prev, Hp, Hu):
+    xs, As, bs = [np.asarray(x, dtype=float)], [], []
+    for j in range(Hp):
+        f, A, b = model.coefficients(xs[-1])
+        As.append(A)
+        bs.append(b)
+        xs.append(f + A @ xs[-1] + b * u_prev)
+    m = xs[0].size
+    Omega = np.zeros((Hp * m, Hu))
+    for j in range(1, Hp + 1):
+        for p in range(j):
+            g = bs[p]
+            for i in range(p + 1, j):
+                g = As[i] @ g
+            Omega[(j - 1) * m : j * m, : min(p, Hu - 1) + 1] += g[:, None]
+    return np.concatenate(xs[1:]), Omega
+'''},),
+             (({"my_psi_omega": '''def my_psi_omega(model, x, u_prev, Hp, Hu):
+    m = model.m
+    xbar, S = np.asarray(x, dtype=float), np.zeros((m, Hu))
+    Psi, Omega = [], []
+    for j in range(Hp):
+        T_j = np.zeros(Hu)
+        T_j[min(j, Hu - 1)] = 1.0
+        f, A, b = model.coefficients(xbar)
+        S = A @ S + np.outer(b, T_j)
+        xbar = f + A @ xbar + b * u_prev
+        Psi.append(xbar)
+        Omega.append(S)
+    return np.concatenate(Psi), np.vstack(Omega)
+'''}, "linear: Ω[7, 0] is off by"),
+              ({"my_psi_omega": '''def my_psi_omega(model, x, u_prev, Hp, Hu):
+    m = model.m
+    xbar, S = np.asarray(x, dtype=float), np.zeros((m, Hu))
+    Psi, Omega = [], []
+    for j in range(Hp):
+        T_j = np.zeros(Hu)
+        T_j[: min(j, Hu - 1) + 1] = 1.0
+        f, A, b = model.coefficients(x)
+        S = A @ S + np.outer(b, T_j)
+        xbar = f + A @ xbar + b * u_prev
+        Psi.append(xbar)
+        Omega.append(S)
+    return np.concatenate(Psi), np.vstack(Omega)
+'''}, "form (2), nonlinear in xₘ₋₁: Ψ[10] is off by"),
+              ({"my_psi_omega": '''def my_psi_omega(model, x, u_prev, Hp, Hu):
+    m = model.m
+    xbar, S = np.asarray(x, dtype=float), np.zeros((m, Hu))
+    Psi, Omega = [], []
+    for j in range(Hp):
+        T_j = np.zeros(Hu)
+        T_j[: min(j, Hu - 1) + 1] = 1.0
+        f, A, b = model.coefficients(xbar)
+        S = A @ S + np.outer(b, T_j)
+        xbar = f + A @ xbar + b * u_prev
+        Psi.append(xbar)
+        Omega.append(S)
+    return np.concatenate(Psi), np.array(Omega)
+'''}, "linear: Ω has shape (4, 2, 2), expected (8, 2)"),
+              ({"my_psi_omega": '''def my_psi_omega(model, x, u_prev, Hp, Hu):
+    m = model.m
+    xbar, S = np.asarray(x, dtype=float), np.zeros((m, Hu))
+    Psi, Omega = [], []
+    for j in range(Hp):
+        T_j = np.zeros(Hu)
+        T_j[: min(j, Hu - 1) + 1] = 1.0
+        f, A, b = model.coefficients(xbar)
+        S = A @ S + np.outer(b, T_j)
+        xbar = f + A @ xbar
+        Psi.append(xbar)
+        Omega.append(S)
+    return np.concatenate(Psi), np.vstack(Omega)
+'''}, "linear: Ψ[7] is off by")),
+             '''def test_exercise_4(my_psi_omega):
+    import numpy as np
+    import nmpc_teach as nt
+    rng = np.random.default_rng(2026)
+    A = rng.normal(size=(3, 3))
+    A *= 0.9 / np.max(np.abs(np.linalg.eigvals(A)))
+    a, c = rng.uniform(0.3, 0.9, 4), rng.uniform(0.5, 1.5, 4)
+    models = [
+        nt.LinearModel(A, rng.normal(size=3), rng.normal(size=3)),
+        nt.StrictFeedbackModel(lambda x: a * np.sin(x + np.roll(x, 1)), lambda x: c * (1 + 0.3 * np.cos(x)),
+                               C=[1.0, 0.0, 0.0, 0.0], linear=0.5 * np.eye(4)),
+        nt.StrictFeedbackModel(lambda x: np.array([0.8 * np.tanh(x[0] * x[1]), 0.3 * x[0] ** 2]),
+                               lambda x: np.array([0.7, 1.0 + 0.2 * x[0]]), C=[0.0, 1.0]),
+    ]
+    for model in models:
+        Hp = int(rng.integers(3, 8))
+        for Hu in (1, Hp, int(rng.integers(2, Hp))):
+            x, u_prev = rng.uniform(-1, 1, model.m), float(rng.uniform(-1, 1))
+            try:
+                Psi, Omega = my_psi_omega(model, x, u_prev, Hp, Hu)
+            except NotImplementedError:
+                raise AssertionError("my_psi_omega raises NotImplementedError: write it first") from None
+            want = nt.predict(model, x, u_prev, Hp, Hu)
+            where = f"a {model.m}-state {model.name} model with Hp = {Hp}, Hu = {Hu}"
+            for got, ref, name in ((Psi, want.Psi, "Ψ"), (Omega, want.Omega, "Ω")):
+                assert np.shape(got) == ref.shape, f"{name} has shape {np.shape(got)} on {where}"
+                assert np.allclose(got, ref, rtol=1e-8, atol=1e-10), f"{name} is wrong on {where}"''',
+             "Ψ and Ω are sums of matrix products: equal to round-off (relative 1e-8) on every drawn system; "
+             "a function that returns this notebook's numbers fails on the drawn ones"),
     # 02 ex. 1: with |du| <= 2 the input bound replaces the rate bound (measured with plane_solution).
     Exercise("02-constrained-qp.ipynb", "ce1c96e3", "exercise_1", {"my_active": '["u(k) ≤ 1", "y(k+5) ≤ 1.2"]'},
              ({"my_active": '("y(k+5)<=1.2", "u(k+0) <= 1")'}, {"my_active": '"u(k)<=1, y(k+5) <= 1.2"'}),
