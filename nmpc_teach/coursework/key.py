@@ -69,6 +69,42 @@ class Exercise:
 
 _BOOL = "a yes/no answer: exactly the measured verdict"
 
+# The answers of the function exercises 01 ex. 4 and 02 ex. 4; their wrong answers in the list
+# below are small edits of them (each one mistake a student makes).
+_PSI_OMEGA = '''def my_psi_omega(model, x, u_prev, Hp, Hu):
+    m = model.m
+    xbar, S = np.asarray(x, dtype=float), np.zeros((m, Hu))
+    Psi, Omega = [], []
+    for j in range(Hp):
+        T_j = np.zeros(Hu)
+        T_j[: min(j, Hu - 1) + 1] = 1.0
+        f, A, b = model.coefficients(xbar)
+        S = A @ S + np.outer(b, T_j)
+        xbar = f + A @ xbar + b * u_prev
+        Psi.append(xbar)
+        Omega.append(S)
+    return np.concatenate(Psi), np.vstack(Omega)
+'''
+_STACKED_ROWS = '''def my_stacked_constraints(st, CPsi, COmega, u_prev):
+    Hp, Hu = COmega.shape
+    L = np.tril(np.ones((Hu, Hu)))
+    A, b = [], []
+
+    def rows(M, offset, lo, hi):
+        for i in range(M.shape[0]):
+            if lo is not None:
+                A.append(-M[i])
+                b.append(-(lo - offset[i]))
+            if hi is not None:
+                A.append(M[i])
+                b.append(hi - offset[i])
+
+    rows(L, np.full(Hu, u_prev), st.u_min, st.u_max)
+    rows(COmega, CPsi, st.y_min, st.y_max)
+    rows(np.eye(Hu), np.zeros(Hu), st.du_min, st.du_max)
+    return np.array(A).reshape(-1, Hu), np.array(b, dtype=float)
+'''
+
 EXERCISES = [
     # 00: measured on the demo's window (300 steps from k = 150): violation 0.069 without, 0.039 with.
     Exercise("00-start-here.ipynb", "e3b133ef", "exercise_1", {"my_answer": "True"},
@@ -118,20 +154,7 @@ EXERCISES = [
     # A_j (the equivalent one); the hidden test draws three models (a linear one, two strict-feedback
     # ones the notebook never shows), states and horizons from a seed and compares with nt.predict.
     Exercise("01-predictor.ipynb", "ex4-my-psi-omega", "exercise_4",
-             {"my_psi_omega": '''def my_psi_omega(model, x, u_prev, Hp, Hu):
-    m = model.m
-    xbar, S = np.asarray(x, dtype=float), np.zeros((m, Hu))
-    Psi, Omega = [], []
-    for j in range(Hp):
-        T_j = np.zeros(Hu)
-        T_j[: min(j, Hu - 1) + 1] = 1.0
-        f, A, b = model.coefficients(xbar)
-        S = A @ S + np.outer(b, T_j)
-        xbar = f + A @ xbar + b * u_prev
-        Psi.append(xbar)
-        Omega.append(S)
-    return np.concatenate(Psi), np.vstack(Omega)
-'''},
+             {"my_psi_omega": _PSI_OMEGA},
              ({"my_psi_omega": '''def my_psi_omega(model, x, u_prev, Hp, Hu):
     xs, As, bs = [np.asarray(x, dtype=float)], [], []
     for j in range(Hp):
@@ -149,62 +172,14 @@ EXERCISES = [
             Omega[(j - 1) * m : j * m, : min(p, Hu - 1) + 1] += g[:, None]
     return np.concatenate(xs[1:]), Omega
 '''},),
-             (({"my_psi_omega": '''def my_psi_omega(model, x, u_prev, Hp, Hu):
-    m = model.m
-    xbar, S = np.asarray(x, dtype=float), np.zeros((m, Hu))
-    Psi, Omega = [], []
-    for j in range(Hp):
-        T_j = np.zeros(Hu)
-        T_j[min(j, Hu - 1)] = 1.0
-        f, A, b = model.coefficients(xbar)
-        S = A @ S + np.outer(b, T_j)
-        xbar = f + A @ xbar + b * u_prev
-        Psi.append(xbar)
-        Omega.append(S)
-    return np.concatenate(Psi), np.vstack(Omega)
-'''}, "linear: Ω[7, 0] is off by"),
-              ({"my_psi_omega": '''def my_psi_omega(model, x, u_prev, Hp, Hu):
-    m = model.m
-    xbar, S = np.asarray(x, dtype=float), np.zeros((m, Hu))
-    Psi, Omega = [], []
-    for j in range(Hp):
-        T_j = np.zeros(Hu)
-        T_j[: min(j, Hu - 1) + 1] = 1.0
-        f, A, b = model.coefficients(x)
-        S = A @ S + np.outer(b, T_j)
-        xbar = f + A @ xbar + b * u_prev
-        Psi.append(xbar)
-        Omega.append(S)
-    return np.concatenate(Psi), np.vstack(Omega)
-'''}, "form (2), nonlinear in xₘ₋₁: Ψ[10] is off by"),
-              ({"my_psi_omega": '''def my_psi_omega(model, x, u_prev, Hp, Hu):
-    m = model.m
-    xbar, S = np.asarray(x, dtype=float), np.zeros((m, Hu))
-    Psi, Omega = [], []
-    for j in range(Hp):
-        T_j = np.zeros(Hu)
-        T_j[: min(j, Hu - 1) + 1] = 1.0
-        f, A, b = model.coefficients(xbar)
-        S = A @ S + np.outer(b, T_j)
-        xbar = f + A @ xbar + b * u_prev
-        Psi.append(xbar)
-        Omega.append(S)
-    return np.concatenate(Psi), np.array(Omega)
-'''}, "linear: Ω has shape (4, 2, 2), expected (8, 2)"),
-              ({"my_psi_omega": '''def my_psi_omega(model, x, u_prev, Hp, Hu):
-    m = model.m
-    xbar, S = np.asarray(x, dtype=float), np.zeros((m, Hu))
-    Psi, Omega = [], []
-    for j in range(Hp):
-        T_j = np.zeros(Hu)
-        T_j[: min(j, Hu - 1) + 1] = 1.0
-        f, A, b = model.coefficients(xbar)
-        S = A @ S + np.outer(b, T_j)
-        xbar = f + A @ xbar
-        Psi.append(xbar)
-        Omega.append(S)
-    return np.concatenate(Psi), np.vstack(Omega)
-'''}, "linear: Ψ[7] is off by")),
+             (({"my_psi_omega": _PSI_OMEGA.replace("T_j[: min(j, Hu - 1) + 1]", "T_j[min(j, Hu - 1)]")},
+               "linear: Ω[7, 0] is off by"),                    # Δu(k+q) moves only u(k+q)
+              ({"my_psi_omega": _PSI_OMEGA.replace("coefficients(xbar)", "coefficients(x)")},
+               "form (2), nonlinear in xₘ₋₁: Ψ[10] is off by"),  # coefficients frozen at x(k)
+              ({"my_psi_omega": _PSI_OMEGA.replace("np.vstack(Omega)", "np.array(Omega)")},
+               "linear: Ω has shape (4, 2, 2), expected (8, 2)"),
+              ({"my_psi_omega": _PSI_OMEGA.replace("A @ xbar + b * u_prev", "A @ xbar")},
+               "linear: Ψ[7] is off by")),                      # the nominal inputs at 0
              '''def test_exercise_4(my_psi_omega):
     import numpy as np
     import nmpc_teach as nt
@@ -237,7 +212,9 @@ EXERCISES = [
     # 02 ex. 1: with |du| <= 2 the input bound replaces the rate bound (measured with plane_solution).
     Exercise("02-constrained-qp.ipynb", "ce1c96e3", "exercise_1", {"my_active": '["u(k) ≤ 1", "y(k+5) ≤ 1.2"]'},
              ({"my_active": '("y(k+5)<=1.2", "u(k+0) <= 1")'}, {"my_active": '"u(k)<=1, y(k+5) <= 1.2"'}),
-             (({"my_active": '["y(k+5) ≤ 1.2", "Δu(k) ≤ 0.8"]'}, "1 of your 2 labels are active rows"),
+             (({"my_active": '["y(k+5) ≤ 1.2", "Δu(k) ≤ 0.8"]'},
+               "not active at the optimum: Δu(k) ≤ 0.8; 1 active row missing (an input bound (8))"),
+              ({"my_active": "[]"}, "2 active rows missing (an input bound (8), an output bound (9))"),
               ({"my_active": "42"}, "must be a list of strings")),
              '''def test_exercise_1(my_active, plane_solution, model, default_plane_settings, x, u_prev):
     from nmpc_teach.check import as_labels
@@ -265,6 +242,70 @@ EXERCISES = [
     assert d > 1e-4, f"the soft and hard solutions agree (difference {d:.1e})"''',
              "an exact penalty reproduces the hard solution to the solver's accuracy (1e-9 measured); "
              "a difference above 1e-4 is a different solution"),
+    # 02 ex. 4: the rows of (11) in the order of qp.stacked_constraints (a loop over elements, or
+    # stacked blocks interleaved); the hidden test draws six settings (horizons, bounds present or
+    # absent) and predictions of a linear model from a seed and compares with qp.stacked_constraints.
+    Exercise("02-constrained-qp.ipynb", "ex4-my-stacked-constraints", "exercise_4",
+             {"my_stacked_constraints": _STACKED_ROWS},
+             ({"my_stacked_constraints": '''def my_stacked_constraints(st, CPsi, COmega, u_prev):
+    Hu = COmega.shape[1]
+    blocks = [
+        (np.tril(np.ones((Hu, Hu))), u_prev * np.ones(Hu), st.u_min, st.u_max),
+        (COmega, CPsi, st.y_min, st.y_max),
+        (np.eye(Hu), np.zeros(Hu), st.du_min, st.du_max),
+    ]
+    A, b = np.zeros((0, Hu)), np.zeros(0)
+    for M, offset, lo, hi in blocks:
+        sides = [(-1.0, lo), (1.0, hi)]
+        sides = [(sign, v) for sign, v in sides if v is not None]
+        if not sides:
+            continue
+        Ms = np.stack([sign * M for sign, _ in sides], axis=1).reshape(-1, Hu)
+        bs = np.stack([sign * (v - offset) for sign, v in sides], axis=1).reshape(-1)
+        A, b = np.vstack([A, Ms]), np.concatenate([b, bs])
+    return A, b
+'''},),
+             (({"my_stacked_constraints": _STACKED_ROWS.replace("np.tril(np.ones((Hu, Hu)))", "np.eye(Hu)")},
+               "section 1: A[2, 0] is off by"),                 # u(k+i) taken as Δu(k+i)
+              ({"my_stacked_constraints": _STACKED_ROWS.replace("A.append(-M[i])", "A.append(M[i])")},
+               "section 1: A[12, 0] is off by"),                # lower rows not negated
+              ({"my_stacked_constraints": _STACKED_ROWS.replace("COmega, CPsi,", "COmega, np.zeros(Hp),")},
+               "y_min = 0.5 (section 3): b[12] is off by"),     # the output rows without CΨ
+              ({"my_stacked_constraints": _STACKED_ROWS.replace("np.array(A).reshape(-1, Hu)", "np.array(A).T")},
+               "section 1: A has shape (2, 18), expected (18, 2)")),
+             '''def test_exercise_4(my_stacked_constraints):
+    import numpy as np
+    import nmpc_teach as nt
+    from nmpc_teach import qp
+    rng = np.random.default_rng(2026)
+    A = rng.normal(size=(3, 3))
+    A *= 0.95 / np.max(np.abs(np.linalg.eigvals(A)))
+    model = nt.LinearModel(A, rng.normal(size=3), rng.normal(size=3))
+    for trial in range(6):
+        Hp = int(rng.integers(2, 9))
+        Hu = int(rng.integers(1, Hp + 1))
+        bounds = {}
+        for lo, hi in (("u_min", "u_max"), ("y_min", "y_max"), ("du_min", "du_max")):
+            if trial == 0 or rng.uniform() < 0.75:
+                bounds[lo] = float(-rng.uniform(0.1, 2.0))
+            if trial == 0 or rng.uniform() < 0.75:
+                bounds[hi] = float(rng.uniform(0.1, 2.0))
+        st = nt.MPCSettings(Hp=Hp, Hu=Hu, Q=1.0, R=0.1, **bounds)
+        x, u_prev = rng.uniform(-1, 1, 3), float(rng.uniform(-1, 1))
+        pred = nt.predict(model, x, u_prev, Hp, Hu)
+        try:
+            A_got, b_got = my_stacked_constraints(st, pred.CPsi, pred.COmega, u_prev)
+        except NotImplementedError:
+            raise AssertionError("my_stacked_constraints raises NotImplementedError: write it first") from None
+        A_want, b_want = qp.stacked_constraints(st, pred, u_prev)
+        where = f"Hp = {Hp}, Hu = {Hu}, bounds {sorted(bounds)}"
+        assert np.shape(A_got) == A_want.shape, f"A has shape {np.shape(A_got)} with {where}"
+        assert np.shape(b_got) == b_want.shape, f"b has shape {np.shape(b_got)} with {where}"
+        assert np.allclose(A_got, A_want, rtol=1e-9, atol=1e-12), f"A is wrong with {where}"
+        assert np.allclose(b_got, b_want, rtol=1e-9, atol=1e-12), f"b is wrong with {where}"''',
+             "A and b are sums and differences of the prediction's entries: equal to round-off "
+             "(relative 1e-9) on every drawn setting; a function that returns this notebook's rows fails "
+             "on the drawn ones"),
     # 03 ex. 1: max error at 5, 6, 7 iterations: 2.1e-6, 3.8e-12, 2.3e-14 (150 steps); 1.8e-4, 9.5e-9 (600).
     Exercise("03-newton-observer.ipynb", "5d07da14", "exercise_1", {"my_iterations": "6"},
              ({"my_iterations": "6.0"},),

@@ -22,6 +22,7 @@ import pandas as pd
 
 from ..controllers import NMPC, StepResult
 from ..controllers.nmpc import BACKENDS
+from ..check import as_labels
 from ..controllers.fastqp import solve_daqp
 from ..predictor import Prediction
 from ..qp import QPData, qp_matrices, solve_qp_enumeration, stacked_constraints
@@ -30,7 +31,7 @@ from . import plots
 
 __all__ = ["constraint_labels", "constraint_table", "feasible_polygon", "PlaneSolution",
            "plane_solution", "available_backends", "make_controller", "default_plane_settings",
-           "plot_closed_loop", "closed_loop_table", "steps_table"]
+           "plot_closed_loop", "closed_loop_table", "steps_table", "check_active_rows"]
 
 
 def _step(i):
@@ -290,6 +291,59 @@ def plane_solution(model, settings: MPCSettings, x, u_prev, reference, controlle
         active = [lab for lab, v in zip(constraint_labels(s), slack) if v > -1e-7]
     return PlaneSolution(s, pred, data, A, b, constraint_labels(s), z_unc, step, z_chk, name,
                          active, z_hard is not None, others)
+
+
+_KINDS = {"u": "an input bound (8)", "y": "an output bound (9)", "d": "a rate bound (10)"}
+
+
+def check_active_rows(model, settings: MPCSettings, x, u_prev, reference, answer):
+    """Are ``answer``'s labels the rows of (11) active at the constrained optimum?
+
+    The check of notebook 02's exercise 1, which keeps the active set out of the notebook's
+    cell: the message names the answer's labels that are not active rows and counts the
+    active rows the answer misses, by kind (input, output or rate bound), never naming them.
+
+    Parameters
+    ----------
+    model : Model
+        The prediction model.
+    settings : MPCSettings
+        Horizons and bounds.
+    x : array_like (m,)
+        The state ``x(k)``.
+    u_prev : float
+        ``u(k−1)``.
+    reference : float or array_like (Hp,)
+        ``r(k+1) ... r(k+Hp)``.
+    answer : list of str or str
+        The labels, as :func:`nmpc_teach.check.as_labels` reads them (``<=`` for ``≤``,
+        ``du`` for ``Δu``, spaces ignored).
+
+    Returns
+    -------
+    ok : bool
+        True when the labels are exactly the active rows.
+    message : str
+        What is off ("" when ok).
+
+    Raises
+    ------
+    nmpc_teach.check.Off
+        When ``answer`` is not a list of strings (or one comma-separated string).
+    """
+    mine = as_labels(answer, "my_active")
+    given = answer.split(",") if isinstance(answer, str) else list(answer)
+    active = set(as_labels(plane_solution(model, settings, x, u_prev, reference,
+                                          compare_backends=False).active))
+    extra = [str(g).strip() for g in given if as_labels([g])[0] not in active]
+    missing = sorted(active - set(mine))
+    parts = []
+    if extra:
+        parts.append("not active at the optimum: " + ", ".join(extra))
+    if missing:
+        kinds = ", ".join(sorted({_KINDS.get(label[0], "a bound") for label in missing}))
+        parts.append(f"{len(missing)} active row{'s' if len(missing) > 1 else ''} missing ({kinds})")
+    return not parts, "; ".join(parts)
 
 
 def default_plane_settings(Hp=5, **changes):
