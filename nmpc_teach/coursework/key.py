@@ -69,7 +69,7 @@ class Exercise:
 
 _BOOL = "a yes/no answer: exactly the measured verdict"
 
-# The answers of the function exercises 01 ex. 4 and 02 ex. 4; their wrong answers in the list
+# The answers of the function exercises 01, 02 and 03 ex. 4; their wrong answers in the list
 # below are small edits of them (each one mistake a student makes).
 _PSI_OMEGA = '''def my_psi_omega(model, x, u_prev, Hp, Hu):
     m = model.m
@@ -103,6 +103,17 @@ _STACKED_ROWS = '''def my_stacked_constraints(st, CPsi, COmega, u_prev):
     rows(COmega, CPsi, st.y_min, st.y_max)
     rows(np.eye(Hu), np.zeros(Hu), st.du_min, st.du_max)
     return np.array(A).reshape(-1, Hu), np.array(b, dtype=float)
+'''
+_NEWTON_STEP = '''def my_newton_step(model, Y, inputs, x0):
+    x, Phi = np.asarray(x0, dtype=float), np.eye(model.m)
+    H, J = [model.C @ x], [model.C @ Phi]
+    for u in inputs:
+        A, _ = model.jacobian(x, u)
+        x, Phi = model.step(x, u), A @ Phi
+        H.append(model.C @ x)
+        J.append(model.C @ Phi)
+    r = np.asarray(Y, dtype=float) - np.array(H)
+    return x0 + np.linalg.lstsq(np.array(J), r, rcond=None)[0]
 '''
 
 EXERCISES = [
@@ -326,6 +337,70 @@ EXERCISES = [
     assert e4(n) > 1 > e4(n / 2), "the x4 error must pass 1 rad/s between half your noise and your noise"''',
              "'to within a factor of 2', as the exercise asks: the x4 error passes 1 rad/s between "
              "half the answer and the answer, measured on the same run length"),
+    # 03 ex. 4: one Newton step with the chain-rule Jacobian (the right answer) or central differences
+    # of the whole H and a pseudo-inverse (the equivalent: measured within 1e-10 on the small system,
+    # 3e-7 (relative 5e-8) on the ill-conditioned robot); the hidden test draws three models, windows
+    # with N = m and N = m + 2, and guesses from a seed.
+    Exercise("03-newton-observer.ipynb", "ex4-my-newton-step", "exercise_4",
+             {"my_newton_step": _NEWTON_STEP},
+             ({"my_newton_step": '''def my_newton_step(model, Y, inputs, x0):
+    def H(z):
+        out = [model.C @ z]
+        for u in inputs:
+            z = model.step(z, u)
+            out.append(model.C @ z)
+        return np.array(out)
+
+    x0 = np.asarray(x0, dtype=float)
+    J = np.zeros((len(inputs) + 1, x0.size))
+    for i in range(x0.size):
+        e = np.zeros(x0.size)
+        e[i] = 1e-5 * max(1.0, abs(x0[i]))
+        J[:, i] = (H(x0 + e) - H(x0 - e)) / (2 * e[i])
+    return x0 + np.linalg.pinv(J) @ (np.asarray(Y, dtype=float) - H(x0))
+'''},),
+             (({"my_newton_step": _NEWTON_STEP.replace("x0 + np.linalg", "x0 - np.linalg")},
+               "small system, N = 3: x0[0] is off by"),          # the step's sign
+              ({"my_newton_step": _NEWTON_STEP.replace("lstsq(np.array(J), r, rcond=None)[0]",
+                                                       "solve(np.array(J), r)")},
+               "could not be checked (LinAlgError"),              # an inverse: N > m fails
+              ({"my_newton_step": _NEWTON_STEP.replace("A @ Phi", "Phi")},
+               "small system, N = 3: x0[1] is off by"),           # no chain rule
+              ({"my_newton_step": _NEWTON_STEP.replace("return x0 +", "return x +")},
+               "small system, N = 3: x0[2] is off by")),          # steps from x(k), not x(k-N+1)
+             '''def test_exercise_4(my_newton_step):
+    import numpy as np
+    import nmpc_teach as nt
+    rng = np.random.default_rng(2026)
+    A = rng.normal(size=(3, 3))
+    A *= 0.9 / np.max(np.abs(np.linalg.eigvals(A)))
+    a, c = rng.uniform(0.2, 0.6, 4), rng.uniform(0.5, 1.0, 4)
+    models = [
+        nt.LinearModel(A, rng.normal(size=3), rng.normal(size=3)),
+        nt.StrictFeedbackModel(lambda x: a * np.sin(x + np.roll(x, -1)), lambda x: c * (1 + 0.2 * np.cos(x)),
+                               C=[1.0, 0.0, 0.0, 0.0], linear=0.6 * np.eye(4)),
+        nt.StrictFeedbackModel(lambda x: np.array([0.5 * np.tanh(x[1]) + 0.2 * x[0], 0.3 * np.sin(x[0])]),
+                               lambda x: np.array([0.8 + 0.1 * np.cos(x[0]), 1.0]), C=[1.0, 0.0]),
+    ]
+    for model in models:
+        for N in (model.m, model.m + 2):
+            x = rng.uniform(-1, 1, model.m)
+            inputs = rng.uniform(-1, 1, N - 1)
+            Y = [model.output(x)]
+            for u in inputs:
+                x = model.step(x, u)
+                Y.append(model.output(x))
+            x0 = rng.uniform(-1, 1, model.m)
+            try:
+                got = my_newton_step(model, np.array(Y), inputs, x0)
+            except NotImplementedError:
+                raise AssertionError("my_newton_step raises NotImplementedError: write it first") from None
+            want = nt.NewtonObserver(model, N=N, iterations=1).solve(np.array(Y), inputs, x0)[0]
+            where = f"a {model.m}-state {model.name} model with N = {N}"
+            assert np.shape(got) == want.shape, f"the step has shape {np.shape(got)} on {where}"
+            assert np.allclose(got, want, rtol=1e-6, atol=1e-8), f"the step is wrong on {where}"''',
+             "one least-squares step: a Jacobian by central differences moves it by less than the relative "
+             "1e-6 accepted (5e-8 measured on the robot); a wrong Jacobian, sign or start by order 1"),
     # 04 ex. 1: constant reference 0.3: RMS 3.8e-3 with, 7.2e-2 without the correction.
     Exercise("04-past-information-correction.ipynb", "ex1-constant-reference", "exercise_1",
              {"my_reference": "0.3", "my_answer": "True"}, ({"my_reference": "np.float64(0.3)"},),
