@@ -65,7 +65,8 @@ def test_the_student_version_is_the_notebook_without_solutions_or_tests(made, na
     for ex in key.for_notebook(name):
         assert f"def test_{ex.name}" not in text, f"{ex.label}: the hidden test is in the student version"
         for var, value in ex.right.items():
-            assert f"{var} = {value}" not in text, f"{ex.label}: the solution is in the student version"
+            solution = value.strip() if autograder.is_function_answer(value) else f"{var} = {value}"
+            assert solution not in text, f"{ex.label}: the solution is in the student version"
 
 
 def test_the_autograder_notebook_holds_the_solutions(made):
@@ -74,7 +75,7 @@ def test_the_autograder_notebook_holds_the_solutions(made):
     text = "\n".join(c.source for c in solved.cells)
     for ex in key.for_notebook(GRADED):
         for var, value in ex.right.items():
-            assert f"{var} = {value}" in text
+            assert (value.strip() if autograder.is_function_answer(value) else f"{var} = {value}") in text
 
 
 def _grade(path):
