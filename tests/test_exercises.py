@@ -219,7 +219,8 @@ def test_stored_cell_leaves_the_answers_open_and_uses_the_check_helper(ex):
             continue
         (line,) = re.findall(rf"^{re.escape(name)} = .*$", cell.source, re.MULTILINE)
         assert re.match(rf"{re.escape(name)} = None\b", line), f"{ex.label}: stored {line!r} (must be None)"
-    assert f'check("{shown_label(ex)}"' in cell.source, f"{ex.label}: the cell does not end in check(...)"
+    assert f'check("{shown_label(ex)}"' in cell.source or f'check_function("{shown_label(ex)}"' in cell.source, \
+        f"{ex.label}: the cell does not end in check(...) or check_function(...)"
     assert "assert " not in cell.source, f"{ex.label}: a bare assert answers with a traceback"
     for values in ex.equivalent + tuple(w for w, _ in ex.wrongs):
         assert set(values) <= set(ex.right) and values, f"{ex.label}: an answer names unknown variables"

@@ -197,6 +197,80 @@ EXERCISES = [
     assert dg2 < -0.6, "inside the slider's range"
     assert known_mismatch_run(dg2=dg2, Hh=2, start=20, steps=STEPS).correction.guard_count > 0''',
              "the exercise's two conditions: below -0.6 and at least one step on which the guard acted"),
+    # 04 ex. 4: Section IV's least squares of every row (a function). Exact (lstsq on exact data):
+    # the key's function equals PastInformationCorrection (guard off) to round-off on the hidden
+    # systems and recovers their constant corrections for Hh >= 2; u as every row's channel, or every
+    # stored transition instead of the last Hh, is off at Hh = 1 (the minimum-norm split).
+    Exercise("04-past-information-correction.ipynb", "ex4-ls-correction", "exercise_4",
+             {"my_ls_correction": '''def my_ls_correction(model, xs, us, Hh):
+    xs, us = np.asarray(xs, dtype=float), np.asarray(us, dtype=float).reshape(-1)
+    k, m = len(xs) - 1, xs.shape[1]
+    newest = range(k, k - Hh, -1)
+    A = np.array([xs[j] - model.step(xs[j - 1], us[j - 1]) for j in newest])
+    C = np.array([np.append(xs[j - 1][1:], us[j - 1]) for j in newest])
+    df, dg = np.empty(m), np.empty(m)
+    for i in range(m):
+        B = np.column_stack([np.ones(Hh), C[:, i]])
+        df[i], dg[i] = np.linalg.lstsq(B, A[:, i], rcond=None)[0]
+    return df, dg'''},
+             ({"my_ls_correction": '''def my_ls_correction(model, xs, us, Hh):
+    # the pseudo-inverse gives the same minimum-norm solution; the channels from model.channel
+    pairs = [(xs[j], xs[j - 1], us[j - 1]) for j in range(len(xs) - 1, len(xs) - 1 - Hh, -1)]
+    A = np.array([x - model.step(xp, u) for x, xp, u in pairs])
+    C = np.array([model.channel(xp, u) for x, xp, u in pairs])
+    X = [np.linalg.pinv(np.column_stack([np.ones(Hh), C[:, i]])) @ A[:, i] for i in range(A.shape[1])]
+    return np.array([x[0] for x in X]), np.array([x[1] for x in X])'''},),
+             (({"my_ls_correction": '''def my_ls_correction(model, xs, us, Hh):
+    # wrong: u as the channel of every row
+    newest = range(len(xs) - 1, len(xs) - 1 - Hh, -1)
+    A = np.array([xs[j] - model.step(xs[j - 1], us[j - 1]) for j in newest])
+    B = np.column_stack([np.ones(Hh), [us[j - 1] for j in newest]])
+    X = np.linalg.lstsq(B, A, rcond=None)[0]
+    return X[0], X[1]'''}, "off by"),
+              ({"my_ls_correction": '''def my_ls_correction(model, xs, us, Hh):
+    # wrong: every stored transition, not the last Hh
+    pairs = [(xs[j], xs[j - 1], us[j - 1]) for j in range(1, len(xs))]
+    A = np.array([x - model.step(xp, u) for x, xp, u in pairs])
+    C = np.array([model.channel(xp, u) for x, xp, u in pairs])
+    X = [np.linalg.lstsq(np.column_stack([np.ones(len(C)), C[:, i]]), A[:, i], rcond=None)[0]
+         for i in range(A.shape[1])]
+    return np.array([x[0] for x in X]), np.array([x[1] for x in X])'''}, "(Hh = 1)"),
+              ({"my_ls_correction": "def my_ls_correction(model, xs, us, Hh):\n    return 0.1, -0.3\n"},
+               "could not be checked")),
+             '''def test_exercise_4(my_ls_correction):
+    import numpy as np
+    import nmpc_teach as nt
+    from nmpc_teach.correction import PastInformationCorrection
+    from nmpc_teach.examples.systems import form2_example, small_strict_feedback
+    rng = np.random.default_rng(2026)
+    A4 = rng.normal(size=(4, 4))
+    A4 *= 0.9 / np.max(np.abs(np.linalg.eigvals(A4)))
+    systems = [small_strict_feedback(), form2_example(1, a=0.3),
+               nt.LinearModel(A4, rng.normal(size=4), [1.0, 0.0, 0.0, 0.0])]
+    for model in systems:
+        m = model.m
+        df, dg = rng.uniform(-0.2, 0.2, m), rng.uniform(-0.2, 0.2, m)
+        plant = model.corrected(df, dg)
+        xs, us = [rng.uniform(-0.5, 0.5, m)], rng.uniform(-1.0, 1.0, 7)
+        for u in us:
+            xs.append(plant.step(xs[-1], u))
+        for Hh in (1, 3, 6):
+            ref = PastInformationCorrection(model, Hh=Hh, gain_floor=None, gain_ceiling=None)
+            for j, x in enumerate(xs):
+                ref.observe(x, us[j - 1] if j else 0.0)
+            want = np.concatenate(ref.estimate()[:2])
+            try:
+                got = my_ls_correction(model, list(xs), us.copy(), Hh)
+            except NotImplementedError:
+                raise AssertionError("my_ls_correction raises NotImplementedError: write it first") from None
+            got = np.concatenate([np.reshape(got[0], -1), np.reshape(got[1], -1)])
+            assert got.shape == want.shape, f"{model.name}: (df, dg) must have {m} entries each"
+            assert np.allclose(got, want, rtol=1e-8, atol=1e-10), f"{model.name}, Hh = {Hh}: off"
+            if Hh > 1:   # constant corrections and varied channels: the truth, recovered
+                assert np.allclose(got, np.concatenate([df, dg]), atol=1e-8), f"{model.name}: not recovered"''',
+             "a function, compared with PastInformationCorrection (guard off) to 1e-8 relative on three "
+             "systems, corrections and states the notebook never shows (seed 2026), at Hh = 1, 3 and 6, and "
+             "the known constant corrections recovered to 1e-8 for Hh >= 2"),
     # 05 ex. 1: continuous plant, Hp = 16: RMS 4.3e-4 (1000 steps), 6.7e-4 (6000 steps).
     Exercise("05-example1-flexible-joint-robot.ipynb", "72a7cdbb", "exercise_1", {"my_answer": "True"},
              ({"my_answer": "np.True_"},),
