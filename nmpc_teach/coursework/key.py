@@ -306,6 +306,99 @@ EXERCISES = [
     assert np.isclose(float(my_coefficient(c, ts)), CO[3, 0] - CO[3, 1], rtol=0.1)''',
              "the exercise asks for the main term t_s^4 c4 c10 'plus a smaller term': within 10 % of the "
              "entry of C Omega (the main term alone is within 10 %, the y(k+3) coefficient is not)"),
+    # 05 ex. 4: the closed loop with observer and correction (a function). Exact: the key's loop gives
+    # nt.simulate's inputs to round-off on the hidden cases (Example 2's model with a known mismatch and
+    # input bounds; notebook 03's three-state system with the observer; the double integrator whose
+    # output bound makes the QP infeasible from step 16 on, where the input is held). A loop that never
+    # asks the correction, or starts the reference window at r(k), is off.
+    Exercise("05-example1-flexible-joint-robot.ipynb", "ex4-closed-loop", "exercise_4",
+             {"my_closed_loop": '''def my_closed_loop(plant, mpc, reference, steps, x0, observer=None, correction=None):
+    x, u_prev, us = np.asarray(x0, dtype=float), 0.0, []
+    for k in range(steps):
+        y = plant.output(x)
+        x_hat = x if observer is None else observer.update(y, u_prev)
+        u = u_prev
+        if x_hat is not None:
+            model = None if correction is None else correction.update(x_hat, u_prev, k)
+            res = mpc.step(x_hat, u_prev, reference[k + 1 : k + 1 + mpc.Hp], model=model)
+            if res.ok:
+                u = res.u
+        us.append(u)
+        x, u_prev = plant.step(x, u), u
+    return np.array(us)'''},
+             ({"my_closed_loop": '''def my_closed_loop(plant, mpc, reference, steps, x0, observer=None, correction=None):
+    # the same loop with the controller's own hold (StepResult.u is u(k-1) when not solved)
+    x, u, us = np.array(x0, dtype=float), 0.0, np.zeros(steps)
+    for k in range(steps):
+        x_hat = observer.update(plant.output(x), u) if observer else x
+        if x_hat is not None:
+            kw = {}
+            if correction:
+                kw["model"] = correction.update(x_hat, u, k)
+            u = mpc.step(x_hat, u, reference[k + 1 : k + 1 + mpc.Hp], **kw).u
+        us[k] = u
+        x = plant.step(x, u)
+    return us'''},),
+             (({"my_closed_loop": '''def my_closed_loop(plant, mpc, reference, steps, x0, observer=None, correction=None):
+    # wrong: the correction is never asked
+    x, u_prev, us = np.asarray(x0, dtype=float), 0.0, []
+    for k in range(steps):
+        x_hat = x if observer is None else observer.update(plant.output(x), u_prev)
+        u = u_prev
+        if x_hat is not None:
+            res = mpc.step(x_hat, u_prev, reference[k + 1 : k + 1 + mpc.Hp])
+            u = res.u if res.ok else u_prev
+        us.append(u)
+        x, u_prev = plant.step(x, u), u
+    return np.array(us)'''}, "off by"),
+              ({"my_closed_loop": '''def my_closed_loop(plant, mpc, reference, steps, x0, observer=None, correction=None):
+    # wrong: the reference window starts at r(k), not r(k+1)
+    x, u_prev, us = np.asarray(x0, dtype=float), 0.0, []
+    for k in range(steps):
+        x_hat = x if observer is None else observer.update(plant.output(x), u_prev)
+        u = u_prev
+        if x_hat is not None:
+            model = None if correction is None else correction.update(x_hat, u_prev, k)
+            res = mpc.step(x_hat, u_prev, reference[k : k + mpc.Hp], model=model)
+            u = res.u if res.ok else u_prev
+        us.append(u)
+        x, u_prev = plant.step(x, u), u
+    return np.array(us)'''}, "off by"),
+              ({"my_closed_loop": "def my_closed_loop(plant, mpc, reference, steps, x0, observer=None, "
+                                   "correction=None):\n    return np.zeros(steps + 1)\n"}, "has shape")),
+             '''def test_exercise_4(my_closed_loop):
+    import numpy as np
+    import nmpc_teach as nt
+    from nmpc_teach.correction import PastInformationCorrection
+    from nmpc_teach.examples import ge_li_lee_model, ge_li_lee_settings
+    from nmpc_teach.examples.systems import double_integrator, small_strict_feedback
+    rng = np.random.default_rng(2026)
+    m2, m3, di = ge_li_lee_model(), small_strict_feedback(), double_integrator(0.1)
+    cases = [  # plant, model, settings, observer?, correction Hh (or None), steps, reference
+        (m2.corrected(rng.uniform(-0.1, 0.1, 2), [0.0, rng.uniform(-0.3, 0.3)]), m2,
+         ge_li_lee_settings("input"), False, 1, 40, 0.5 * np.sin(np.arange(60) / 6.0)),
+        (m3.corrected(rng.uniform(-0.05, 0.05, 3), [0.0, 0.0, rng.uniform(-0.2, 0.2)]), m3,
+         nt.MPCSettings(Hp=4, Hu=2, Q=1.0, R=0.1, u_min=-1.0, u_max=1.0), True, 2, 40,
+         0.3 * np.cos(np.arange(60) / 5.0)),
+        (di, di, nt.MPCSettings(Hp=3, Hu=2, Q=1.0, R=0.01, du_min=-0.1, du_max=0.1, y_max=1.0),
+         False, None, 30, np.ones(40)),
+    ]
+    for plant, model, s, observe, Hh, steps, r in cases:
+        x0 = rng.uniform(-0.2, 0.2, model.m)
+        def blocks():
+            return {"observer": nt.NewtonObserver(model) if observe else None,
+                    "correction": None if Hh is None else PastInformationCorrection(model, Hh=Hh, start=5)}
+        want = nt.simulate(plant, nt.NMPC(model, s), r, steps, x0, **blocks()).u
+        try:
+            got = my_closed_loop(plant, nt.NMPC(model, s), r, steps, x0, **blocks())
+        except NotImplementedError:
+            raise AssertionError("my_closed_loop raises NotImplementedError: write it first") from None
+        got = np.asarray(got, dtype=float).reshape(-1)
+        assert got.shape == want.shape, f"{model.name}: {steps} inputs expected, got {got.shape}"
+        assert np.allclose(got, want, rtol=1e-8, atol=1e-10), f"{model.name}: not the inputs of nt.simulate"''',
+             "a function, compared with nt.simulate's inputs to 1e-8 relative on three systems, settings and "
+             "initial states the notebook never shows (seed 2026): with and without the observer, with and "
+             "without Section IV's correction, and with infeasible steps where the input is held"),
     # 06 ex. 1: with blend 0 the RMS ratio with/without follows rho = 2 sin(w/2) and crosses 1 near w = 0.97
     # on the dashboard's window (200 steps from k = 100 fast, 400 from k = 200): 0.94 at 0.88, 1.09 at 1.08.
     Exercise("06-example2-model-correction.ipynb", "7ad37c16", "exercise_1", {"my_frequency": "1.0"},
