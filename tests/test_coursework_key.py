@@ -42,7 +42,7 @@ def test_the_hidden_test_is_one_function_of_the_answer_variables(ex):
     assert ex.tolerance and ex.points > 0
     for source in [*ex.right.values(), *(v for d in ex.equivalent for v in d.values()),
                    *(v for d, _ in ex.wrongs for v in d.values())]:
-        ast.parse(source, mode="eval")
+        ast.parse(source, mode="exec" if source.lstrip().startswith("def ") else "eval")   # a function answer
 
 
 @pytest.mark.parametrize("ex", key.EXERCISES, ids=lambda e: e.label)
