@@ -145,3 +145,24 @@ def test_a_function_returning_the_notebooks_own_inputs_scores_zero():
 
     with pytest.raises(AssertionError):
         _hidden(cheat)
+
+
+def test_the_hidden_test_meets_infeasible_steps_where_the_input_is_held():
+    solution = _function(EXERCISE.right["my_closed_loop"])
+    failures = []
+
+    def spy(plant, mpc, reference, steps, x0, observer=None, correction=None):
+        original, count = mpc.step, [0]
+
+        def step(*args, **kwargs):
+            res = original(*args, **kwargs)
+            count[0] += not res.ok
+            return res
+
+        mpc.step = step
+        out = solution(plant, mpc, reference, steps, x0, observer, correction)
+        failures.append(count[0])
+        return out
+
+    _hidden(spy)
+    assert len(failures) == 3 and failures[-1] > 0, failures

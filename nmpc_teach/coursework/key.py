@@ -309,8 +309,8 @@ EXERCISES = [
     # 05 ex. 4: the closed loop with observer and correction (a function). Exact: the key's loop gives
     # nt.simulate's inputs to round-off on the hidden cases (Example 2's model with a known mismatch and
     # input bounds; notebook 03's three-state system with the observer; the double integrator whose
-    # output bound makes the QP infeasible from step 16 on, where the input is held). A loop that never
-    # asks the correction, or starts the reference window at r(k), is off.
+    # output bound makes the QP infeasible on some steps, where the input is held: tests/test_build_it_05.py
+    # counts them). A loop that never asks the correction, or starts the reference window at r(k), is off.
     Exercise("05-example1-flexible-joint-robot.ipynb", "ex4-closed-loop", "exercise_4",
              {"my_closed_loop": '''def my_closed_loop(plant, mpc, reference, steps, x0, observer=None, correction=None):
     x, u_prev, us = np.asarray(x0, dtype=float), 0.0, []
