@@ -433,6 +433,80 @@ EXERCISES = [
     assert dg2 < -0.6, "inside the slider's range"
     assert known_mismatch_run(dg2=dg2, Hh=2, start=20, steps=STEPS).correction.guard_count > 0''',
              "the exercise's two conditions: below -0.6 and at least one step on which the guard acted"),
+    # 04 ex. 4: Section IV's least squares of every row (a function). Exact (lstsq on exact data):
+    # the key's function equals PastInformationCorrection (guard off) to round-off on the hidden
+    # systems and recovers their constant corrections for Hh >= 2; u as every row's channel, or every
+    # stored transition instead of the last Hh, is off at Hh = 1 (the minimum-norm split).
+    Exercise("04-past-information-correction.ipynb", "ex4-ls-correction", "exercise_4",
+             {"my_ls_correction": '''def my_ls_correction(model, xs, us, Hh):
+    xs, us = np.asarray(xs, dtype=float), np.asarray(us, dtype=float).reshape(-1)
+    k, m = len(xs) - 1, xs.shape[1]
+    newest = range(k, k - Hh, -1)
+    A = np.array([xs[j] - model.step(xs[j - 1], us[j - 1]) for j in newest])
+    C = np.array([np.append(xs[j - 1][1:], us[j - 1]) for j in newest])
+    df, dg = np.empty(m), np.empty(m)
+    for i in range(m):
+        B = np.column_stack([np.ones(Hh), C[:, i]])
+        df[i], dg[i] = np.linalg.lstsq(B, A[:, i], rcond=None)[0]
+    return df, dg'''},
+             ({"my_ls_correction": '''def my_ls_correction(model, xs, us, Hh):
+    # the pseudo-inverse gives the same minimum-norm solution; the channels from model.channel
+    pairs = [(xs[j], xs[j - 1], us[j - 1]) for j in range(len(xs) - 1, len(xs) - 1 - Hh, -1)]
+    A = np.array([x - model.step(xp, u) for x, xp, u in pairs])
+    C = np.array([model.channel(xp, u) for x, xp, u in pairs])
+    X = [np.linalg.pinv(np.column_stack([np.ones(Hh), C[:, i]])) @ A[:, i] for i in range(A.shape[1])]
+    return np.array([x[0] for x in X]), np.array([x[1] for x in X])'''},),
+             (({"my_ls_correction": '''def my_ls_correction(model, xs, us, Hh):
+    # wrong: u as the channel of every row
+    newest = range(len(xs) - 1, len(xs) - 1 - Hh, -1)
+    A = np.array([xs[j] - model.step(xs[j - 1], us[j - 1]) for j in newest])
+    B = np.column_stack([np.ones(Hh), [us[j - 1] for j in newest]])
+    X = np.linalg.lstsq(B, A, rcond=None)[0]
+    return X[0], X[1]'''}, "off by"),
+              ({"my_ls_correction": '''def my_ls_correction(model, xs, us, Hh):
+    # wrong: every stored transition, not the last Hh
+    pairs = [(xs[j], xs[j - 1], us[j - 1]) for j in range(1, len(xs))]
+    A = np.array([x - model.step(xp, u) for x, xp, u in pairs])
+    C = np.array([model.channel(xp, u) for x, xp, u in pairs])
+    X = [np.linalg.lstsq(np.column_stack([np.ones(len(C)), C[:, i]]), A[:, i], rcond=None)[0]
+         for i in range(A.shape[1])]
+    return np.array([x[0] for x in X]), np.array([x[1] for x in X])'''}, "(Hh = 1)"),
+              ({"my_ls_correction": "def my_ls_correction(model, xs, us, Hh):\n    return 0.1, -0.3\n"},
+               "could not be checked")),
+             '''def test_exercise_4(my_ls_correction):
+    import numpy as np
+    import nmpc_teach as nt
+    from nmpc_teach.correction import PastInformationCorrection
+    from nmpc_teach.examples.systems import form2_example, small_strict_feedback
+    rng = np.random.default_rng(2026)
+    A4 = rng.normal(size=(4, 4))
+    A4 *= 0.9 / np.max(np.abs(np.linalg.eigvals(A4)))
+    systems = [small_strict_feedback(), form2_example(1, a=0.3),
+               nt.LinearModel(A4, rng.normal(size=4), [1.0, 0.0, 0.0, 0.0])]
+    for model in systems:
+        m = model.m
+        df, dg = rng.uniform(-0.2, 0.2, m), rng.uniform(-0.2, 0.2, m)
+        plant = model.corrected(df, dg)
+        xs, us = [rng.uniform(-0.5, 0.5, m)], rng.uniform(-1.0, 1.0, 7)
+        for u in us:
+            xs.append(plant.step(xs[-1], u))
+        for Hh in (1, 3, 6):
+            ref = PastInformationCorrection(model, Hh=Hh, gain_floor=None, gain_ceiling=None)
+            for j, x in enumerate(xs):
+                ref.observe(x, us[j - 1] if j else 0.0)
+            want = np.concatenate(ref.estimate()[:2])
+            try:
+                got = my_ls_correction(model, list(xs), us.copy(), Hh)
+            except NotImplementedError:
+                raise AssertionError("my_ls_correction raises NotImplementedError: write it first") from None
+            got = np.concatenate([np.reshape(got[0], -1), np.reshape(got[1], -1)])
+            assert got.shape == want.shape, f"{model.name}: (df, dg) must have {m} entries each"
+            assert np.allclose(got, want, rtol=1e-8, atol=1e-10), f"{model.name}, Hh = {Hh}: off"
+            if Hh > 1:   # constant corrections and varied channels: the truth, recovered
+                assert np.allclose(got, np.concatenate([df, dg]), atol=1e-8), f"{model.name}: not recovered"''',
+             "a function, compared with PastInformationCorrection (guard off) to 1e-8 relative on three "
+             "systems, corrections and states the notebook never shows (seed 2026), at Hh = 1, 3 and 6, and "
+             "the known constant corrections recovered to 1e-8 for Hh >= 2"),
     # 05 ex. 1: continuous plant, Hp = 16: RMS 4.3e-4 (1000 steps), 6.7e-4 (6000 steps).
     Exercise("05-example1-flexible-joint-robot.ipynb", "72a7cdbb", "exercise_1", {"my_answer": "True"},
              ({"my_answer": "np.True_"},),
@@ -468,6 +542,99 @@ EXERCISES = [
     assert np.isclose(float(my_coefficient(c, ts)), CO[3, 0] - CO[3, 1], rtol=0.1)''',
              "the exercise asks for the main term t_s^4 c4 c10 'plus a smaller term': within 10 % of the "
              "entry of C Omega (the main term alone is within 10 %, the y(k+3) coefficient is not)"),
+    # 05 ex. 4: the closed loop with observer and correction (a function). Exact: the key's loop gives
+    # nt.simulate's inputs to round-off on the hidden cases (Example 2's model with a known mismatch and
+    # input bounds; notebook 03's three-state system with the observer; the double integrator whose
+    # output bound makes the QP infeasible on some steps, where the input is held: tests/test_build_it_05.py
+    # counts them). A loop that never asks the correction, or starts the reference window at r(k), is off.
+    Exercise("05-example1-flexible-joint-robot.ipynb", "ex4-closed-loop", "exercise_4",
+             {"my_closed_loop": '''def my_closed_loop(plant, mpc, reference, steps, x0, observer=None, correction=None):
+    x, u_prev, us = np.asarray(x0, dtype=float), 0.0, []
+    for k in range(steps):
+        y = plant.output(x)
+        x_hat = x if observer is None else observer.update(y, u_prev)
+        u = u_prev
+        if x_hat is not None:
+            model = None if correction is None else correction.update(x_hat, u_prev, k)
+            res = mpc.step(x_hat, u_prev, reference[k + 1 : k + 1 + mpc.Hp], model=model)
+            if res.ok:
+                u = res.u
+        us.append(u)
+        x, u_prev = plant.step(x, u), u
+    return np.array(us)'''},
+             ({"my_closed_loop": '''def my_closed_loop(plant, mpc, reference, steps, x0, observer=None, correction=None):
+    # the same loop with the controller's own hold (StepResult.u is u(k-1) when not solved)
+    x, u, us = np.array(x0, dtype=float), 0.0, np.zeros(steps)
+    for k in range(steps):
+        x_hat = observer.update(plant.output(x), u) if observer else x
+        if x_hat is not None:
+            kw = {}
+            if correction:
+                kw["model"] = correction.update(x_hat, u, k)
+            u = mpc.step(x_hat, u, reference[k + 1 : k + 1 + mpc.Hp], **kw).u
+        us[k] = u
+        x = plant.step(x, u)
+    return us'''},),
+             (({"my_closed_loop": '''def my_closed_loop(plant, mpc, reference, steps, x0, observer=None, correction=None):
+    # wrong: the correction is never asked
+    x, u_prev, us = np.asarray(x0, dtype=float), 0.0, []
+    for k in range(steps):
+        x_hat = x if observer is None else observer.update(plant.output(x), u_prev)
+        u = u_prev
+        if x_hat is not None:
+            res = mpc.step(x_hat, u_prev, reference[k + 1 : k + 1 + mpc.Hp])
+            u = res.u if res.ok else u_prev
+        us.append(u)
+        x, u_prev = plant.step(x, u), u
+    return np.array(us)'''}, "off by"),
+              ({"my_closed_loop": '''def my_closed_loop(plant, mpc, reference, steps, x0, observer=None, correction=None):
+    # wrong: the reference window starts at r(k), not r(k+1)
+    x, u_prev, us = np.asarray(x0, dtype=float), 0.0, []
+    for k in range(steps):
+        x_hat = x if observer is None else observer.update(plant.output(x), u_prev)
+        u = u_prev
+        if x_hat is not None:
+            model = None if correction is None else correction.update(x_hat, u_prev, k)
+            res = mpc.step(x_hat, u_prev, reference[k : k + mpc.Hp], model=model)
+            u = res.u if res.ok else u_prev
+        us.append(u)
+        x, u_prev = plant.step(x, u), u
+    return np.array(us)'''}, "off by"),
+              ({"my_closed_loop": "def my_closed_loop(plant, mpc, reference, steps, x0, observer=None, "
+                                   "correction=None):\n    return np.zeros(steps + 1)\n"}, "has shape")),
+             '''def test_exercise_4(my_closed_loop):
+    import numpy as np
+    import nmpc_teach as nt
+    from nmpc_teach.correction import PastInformationCorrection
+    from nmpc_teach.examples import ge_li_lee_model, ge_li_lee_settings
+    from nmpc_teach.examples.systems import double_integrator, small_strict_feedback
+    rng = np.random.default_rng(2026)
+    m2, m3, di = ge_li_lee_model(), small_strict_feedback(), double_integrator(0.1)
+    cases = [  # plant, model, settings, observer?, correction Hh (or None), steps, reference
+        (m2.corrected(rng.uniform(-0.1, 0.1, 2), [0.0, rng.uniform(-0.3, 0.3)]), m2,
+         ge_li_lee_settings("input"), False, 1, 40, 0.5 * np.sin(np.arange(60) / 6.0)),
+        (m3.corrected(rng.uniform(-0.05, 0.05, 3), [0.0, 0.0, rng.uniform(-0.2, 0.2)]), m3,
+         nt.MPCSettings(Hp=4, Hu=2, Q=1.0, R=0.1, u_min=-1.0, u_max=1.0), True, 2, 40,
+         0.3 * np.cos(np.arange(60) / 5.0)),
+        (di, di, nt.MPCSettings(Hp=3, Hu=2, Q=1.0, R=0.01, du_min=-0.1, du_max=0.1, y_max=1.0),
+         False, None, 30, np.ones(40)),
+    ]
+    for plant, model, s, observe, Hh, steps, r in cases:
+        x0 = rng.uniform(-0.2, 0.2, model.m)
+        def blocks():
+            return {"observer": nt.NewtonObserver(model) if observe else None,
+                    "correction": None if Hh is None else PastInformationCorrection(model, Hh=Hh, start=5)}
+        want = nt.simulate(plant, nt.NMPC(model, s), r, steps, x0, **blocks()).u
+        try:
+            got = my_closed_loop(plant, nt.NMPC(model, s), r, steps, x0, **blocks())
+        except NotImplementedError:
+            raise AssertionError("my_closed_loop raises NotImplementedError: write it first") from None
+        got = np.asarray(got, dtype=float).reshape(-1)
+        assert got.shape == want.shape, f"{model.name}: {steps} inputs expected, got {got.shape}"
+        assert np.allclose(got, want, rtol=1e-8, atol=1e-10), f"{model.name}: not the inputs of nt.simulate"''',
+             "a function, compared with nt.simulate's inputs to 1e-8 relative on three systems, settings and "
+             "initial states the notebook never shows (seed 2026): with and without the observer, with and "
+             "without Section IV's correction, and with infeasible steps where the input is held"),
     # 06 ex. 1: with blend 0 the RMS ratio with/without follows rho = 2 sin(w/2) and crosses 1 near w = 0.97
     # on the dashboard's window (200 steps from k = 100 fast, 400 from k = 200): 0.94 at 0.88, 1.09 at 1.08.
     Exercise("06-example2-model-correction.ipynb", "7ad37c16", "exercise_1", {"my_frequency": "1.0"},
