@@ -6,7 +6,11 @@ notebook's dashboard at its default settings) as PNG files, and prints one table
 metrics the notebooks report, so an instructor can check the collection without opening a
 notebook, the paper's Example 2 claims with their verdicts, and for each claim the largest
 factor of sin x1 in the printed plant at which it still holds (notebook 06's thresholds).
-``--json`` prints the same numbers (claims and thresholds) as JSON instead of the table.
+The printed plant's closed loop is chaotic while x1 bursts, so each claim is also checked on
+an ensemble of runs that differ only by a 1e-13 per-step plant perturbation (20 members, 8
+with ``--fast``): its share of members holding, a 95 % Wilson interval and the verdict over
+the ensemble ("holds" from 90 %, "does not hold" up to 10 %, else "depends on the run").
+``--json`` prints the same numbers (claims with their ensemble, thresholds) as JSON instead.
 
 ``assignments`` writes, for every notebook with exercises, otter-grader's student version and
 autograder; ``grade`` grades one completed notebook locally and prints the score per exercise
@@ -23,10 +27,18 @@ import math
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from .coursework import autograder
 from .studies import plots, tables
 from .studies.claims_map import claim_thresholds, fold_threshold, thresholds_table
-from .studies.example2 import claims_table, paper_claims
+from .studies.claims_scan import claim_name
+from .studies.ensemble import claims_share_table, perturbed_ensemble
+from .studies.example2 import nominal_input_metrics, paper_claims
+from .studies.sensitivity import PERTURBATION
+
+#: Members of the perturbed ensemble of the claims: at the paper's length, and with --fast.
+ENSEMBLE_MEMBERS = {False: 20, True: 8}
 
 # (name, dotted path of a function taking out_dir=, fast=, and returning
 #  {"metrics": {...}, "paths": [...]})
@@ -122,20 +134,25 @@ def _unflatten(flat):
     return nested
 
 
-def claims(metrics):
-    """The paper's Example 2 claims checked on the metrics of :func:`figures`.
+def claims(metrics, fast=False):
+    """The paper's Example 2 claims checked on the metrics of :func:`figures` (Fig. 5b's
+    unaffected reading against the uncorrected run and the nominal plant, as notebook 06 and
+    the ensemble check it).
 
     Parameters
     ----------
     metrics : dict
         The first value :func:`figures` returns.
+    fast : bool
+        The window of ``metrics`` (300 steps from 100, or the paper's 1500 from 500).
 
     Returns
     -------
     list of nmpc_teach.studies.example2.Claim
         See :func:`nmpc_teach.studies.example2.paper_claims`.
     """
-    return paper_claims(_unflatten(metrics["example2_fig4_fig5"]))
+    steps, start = (300, 100) if fast else (1500, 500)
+    return paper_claims(_unflatten(metrics["example2_fig4_fig5"]), nominal=nominal_input_metrics(steps, start))
 
 
 def thresholds(fast=False):
@@ -163,6 +180,61 @@ def thresholds(fast=False):
                  "changes": len(t.changes), "note": t.note} for fig, t in found.items()}
     out.update(fold=fold_threshold(), steps=steps, start=start)
     return out, found
+
+
+def ensemble(fast=False, n_jobs=-1):
+    """The paper's Example 2 claims over an ensemble of perturbed runs of the printed plant.
+
+    Parameters
+    ----------
+    fast : bool
+        Short runs (300 steps, correction from 100) and :data:`ENSEMBLE_MEMBERS` ``[True]``
+        members instead of the paper's 1500 and 500 and ``[False]``.
+    n_jobs : int
+        1: serial; -1: all cores (joblib; the same numbers).
+
+    Returns
+    -------
+    Ensemble
+        :func:`nmpc_teach.studies.ensemble.perturbed_ensemble` (seeds 0 … n − 1, perturbation
+        :data:`~nmpc_teach.studies.example2.PERTURBATION`).
+    """
+    steps, start = (300, 100) if fast else (1500, 500)
+    return perturbed_ensemble(ENSEMBLE_MEMBERS[bool(fast)], 0, PERTURBATION, steps, start, n_jobs=n_jobs)
+
+
+def ensemble_summary(claim, ens):
+    """One claim's share in the ensemble, as the JSON carries it.
+
+    Parameters
+    ----------
+    claim : Claim
+        A claim of :func:`claims`.
+    ens : Ensemble
+        :func:`ensemble`.
+
+    Returns
+    -------
+    dict
+        ``members``, ``holding``, ``share``, ``interval`` (95 % Wilson, ``[low, high]``),
+        ``verdict``, and the median and range of the values without and with the correction.
+    """
+    name = claim_name(claim)
+    sh = ens.count(name)
+    vs = ens.verdicts["paper's QP", name]
+
+    def spread(i):                              # NaN values (none compared) left out: strict JSON
+        v = np.array([float(x[i]) for x in vs])
+        v = v[np.isfinite(v)]
+        if not v.size:
+            return {"median": None, "lowest": None, "highest": None}
+        return {"median": float(np.median(v)), "lowest": float(v.min()), "highest": float(v.max())}
+
+    m = ens.members[0]
+    return {"name": name, "members": sh.n, "holding": sh.k, "share": sh.share,
+            "interval": list(sh.interval), "verdict": sh.verdict, "without": spread(1), "with": spread(2),
+            "perturbation": m.perturbation, "seeds": [x.seed for x in ens.members],
+            "steps": m.steps, "start": m.start}
 
 
 def _table(metrics):
@@ -208,18 +280,21 @@ def main(argv=None):
     if args.command == "grade":
         return _grade(args.notebook, args.json, fast=not args.full)
     metrics, paths = figures(args.out, fast=args.fast)
-    checked = claims(metrics)
+    checked = claims(metrics, fast=args.fast)
+    ens = _quiet(ensemble, fast=args.fast)
     limits, found = _quiet(thresholds, fast=args.fast)
     if args.json:
         def strict(claim):                      # a measure not compared (NaN) is null in strict JSON
             return {k: None if isinstance(v, float) and math.isnan(v) else v
-                    for k, v in dataclasses.asdict(claim).items()}
+                    for k, v in {**dataclasses.asdict(claim), "ensemble": ensemble_summary(claim, ens)}.items()}
         print(json.dumps({"metrics": metrics, "claims": [strict(c) for c in checked],
                           "paths": paths, "thresholds": limits}, indent=2))
     else:
         print(_table(metrics))
-        print("\nExample 2, the paper's claims:")
-        print(tables.text(claims_table(checked)))
+        m = ens.members[0]
+        print(f"\nExample 2, the paper's claims: this run, and over {len(ens.members)} runs that differ "
+              f"by {m.perturbation:g} per step")
+        print(tables.text(claims_share_table(checked, ens)))
         print(f"\nExample 2, where each claim holds: the largest factor of sin x1 (printed: 4) "
               f"at which it still holds ({limits['steps']} steps, correction from k={limits['start']}):")
         print(tables.text(thresholds_table(found, limits["fold"])))

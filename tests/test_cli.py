@@ -68,11 +68,29 @@ def test_claims_are_printed_with_verdicts_that_follow_the_metrics(run):
     _, data = run
     ex2 = data["metrics"]["example2_fig4_fig5"]
     figs = [c["figure"] for c in data["claims"]]
-    assert figs == ["Fig. 4", "Fig. 5a", "Fig. 5b", "Fig. 5b", "Fig. 5b"]
+    assert figs == ["Fig. 4", "Fig. 5a", "Fig. 5b", "Fig. 5b", "Fig. 5b", "Fig. 4"]
+    assert data["claims"][-1]["reading"] == "significantly"
     fig4, fig5a = data["claims"][0], data["claims"][1]
     assert fig4["without"] == ex2["unconstrained.without.rms_after"] and fig4["with_"] == ex2["unconstrained.with.rms_after"]
     assert fig4["holds"] == (fig4["with_"] < fig4["without"])
     assert fig5a["holds"] == (ex2["output.with.y_violation_after"] < ex2["output.without.y_violation_after"])
+
+
+def test_every_claim_carries_its_share_over_the_perturbed_ensemble(run):
+    from nmpc_teach.__main__ import ENSEMBLE_MEMBERS
+    from nmpc_teach.studies.ensemble import ensemble_verdict, wilson_interval
+    _, data = run
+    for c in data["claims"]:
+        e = c["ensemble"]
+        assert e["members"] == ENSEMBLE_MEMBERS[True] == len(e["seeds"]) and (e["steps"], e["start"]) == (300, 100)
+        assert 0 <= e["holding"] <= e["members"] and e["share"] == e["holding"] / e["members"]
+        assert e["interval"] == list(wilson_interval(e["holding"], e["members"]))
+        assert e["verdict"] == ensemble_verdict(e["holding"], e["members"])
+        assert e["perturbation"] == 1e-13 and len(set(e["seeds"])) == e["members"]
+        assert e["without"]["lowest"] <= e["without"]["median"] <= e["without"]["highest"]
+    # the Fig. 4 readings share their values: the ratio reading can only hold where the plain one does
+    plain, ratio = data["claims"][0]["ensemble"], data["claims"][-1]["ensemble"]
+    assert plain["with"] == ratio["with"] and ratio["holding"] <= plain["holding"]
 
 
 def test_unflatten_inverts_flatten():

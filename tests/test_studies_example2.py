@@ -73,9 +73,10 @@ def _metrics(rms=(0.6, 0.3), viol=(0.1, 0.9), u=((-0.5, 0.5), (-0.5, 0.5)), rms_
 
 def test_paper_claims_verdicts_follow_the_numbers():
     c = st.paper_claims(_metrics())
-    assert [x.figure for x in c] == ["Fig. 4", "Fig. 5a", "Fig. 5b", "Fig. 5b", "Fig. 5b"]
-    assert [x.reading for x in c[2:4]] == ["bound", "unaffected"]
-    assert [x.holds for x in c] == [True, False, True, True, True] and [x.ours for x in c] == [False] * 4 + [True]
+    assert [x.figure for x in c] == ["Fig. 4", "Fig. 5a", "Fig. 5b", "Fig. 5b", "Fig. 5b", "Fig. 4"]
+    assert [x.reading for x in c[2:4]] == ["bound", "unaffected"] and c[5].reading == "significantly"
+    assert [x.holds for x in c] == [True, False, True, True, True, True]      # 0.3 / 0.6: halved
+    assert [x.ours for x in c] == [False] * 4 + [True, False]
     assert (c[0].without, c[0].with_) == (0.6, 0.3) and (c[1].without, c[1].with_) == (0.1, 0.9)
     # the unaffected reading: at most UNAFFECTED_RATIO x the uncorrected run and the nominal plant
     nominal = {"input_roughness_after": 0.005}
@@ -85,15 +86,16 @@ def test_paper_claims_verdicts_follow_the_numbers():
     assert not st.paper_claims(_metrics(rough=(0.01, 0.021)))[3].holds
     c = st.paper_claims(_metrics(rms=(0.3, 0.6), viol=(0.9, 0.1), u=((-0.5, 0.5), (-0.2, 0.7)),
                                   rms_in=(0.2, 0.4), rough=(0.01, 0.3)))
-    assert [x.holds for x in c] == [False, True, False, False, False]
+    assert [x.holds for x in c] == [False, True, False, False, False, False]
     assert c[2].with_ == 0.7
     table = st.claims_table(c)
     assert list(table.columns) == ["figure", "the paper's words", "measure", "without correction",
                                    "with correction", "verdict"]    # no nominal given: no column of "—"
     with_nominal = st.claims_table(st.paper_claims(_metrics(), nominal=nominal))
     assert with_nominal.columns.tolist()[5] == "nominal plant"
-    assert with_nominal["nominal plant"].notna().tolist() == [False, False, False, True, False]
-    assert table["verdict"].tolist() == [tables.FAILS, tables.HOLDS, tables.FAILS, tables.FAILS, tables.FAILS]
+    assert with_nominal["nominal plant"].notna().tolist() == [False, False, False, True, False, False]
+    assert table["verdict"].tolist() == [tables.FAILS, tables.HOLDS, tables.FAILS, tables.FAILS, tables.FAILS,
+                                         tables.FAILS]
     assert table["the paper's words"][0] == "'tracking error is reduced significantly'"
     assert table["the paper's words"][4] == "(our measure, not a claim of the paper)"
     assert table["with correction"].tolist() == [x.with_ for x in c]
@@ -151,3 +153,13 @@ def test_a_rate_bound_is_respected_and_smooths_the_corrected_input():
     assert np.max(np.abs(bounded.result.du[bounded.result.ok])) <= 0.05 + 1e-9
     assert np.max(np.abs(free.result.du)) > 0.05                      # the bound is active
     assert bounded.metrics["input_roughness_after"] <= 0.05 + 1e-9
+
+
+
+def test_the_significantly_reading_is_the_last_claim():
+    m = _metrics(rms=(0.4, 0.2))
+    c = st.paper_claims(m)
+    assert [x.reading for x in c][-1] == "significantly" and c[-1].figure == "Fig. 4"
+    assert c[-1].holds and not st.paper_claims(_metrics(rms=(0.4, 0.21)))[-1].holds
+    assert not st.paper_claims(_metrics(rms=(0.0, 0.0)))[-1].holds    # nothing to halve
+    assert [x.reading for x in st.paper_claims(m, figures=("Fig. 5a",))] == [""]

@@ -26,22 +26,51 @@ import numpy as np
 from .._checks import as_int, as_real
 from ..examples.ge_li_lee import ge_li_lee_plant
 from .engine import check_engine, run_tasks
-from .example2 import CLAIM_CASES, nominal_input_metrics, paper_claims, run_example2
+from .example2 import (CLAIM_CASES, SIGNIFICANT_RATIO, nominal_input_metrics, paper_claims,
+                       run_example2)
 
-__all__ = ["SIGNIFICANT_RATIO", "MAP_CLAIMS", "CLAIM_CASE", "claims_plant", "case_metrics",
+__all__ = ["SIGNIFICANT_RATIO", "MAP_CLAIMS", "OURS_CLAIM", "CLAIM_NAMES", "CLAIM_CASE", "claim_name",
+           "claims_plant", "case_metrics",
            "claim_holds", "ClaimScan", "FineScan", "fine_scan", "SCAN_FACTORS"]
-
-#: Fig. 4's "reduced significantly", read as a number: the RMS error after the switch-on
-#: with the correction at most this share of the one without (at least halved).
-SIGNIFICANT_RATIO = 0.5
 
 #: The claims a map, a scan and the thresholds report: the paper's three (Fig. 5b in its
 #: bound reading), Fig. 4 read as "significantly", Fig. 5b read as "the input unaffected".
 MAP_CLAIMS = ("Fig. 4", f"Fig. 4, RMS ratio ≤ {SIGNIFICANT_RATIO:g}", "Fig. 5a", "Fig. 5b",
               "Fig. 5b, input unaffected")
 
-#: The case each claim of :data:`MAP_CLAIMS` is checked on.
-CLAIM_CASE = {name: CLAIM_CASES[name[:7].rstrip(",")] for name in MAP_CLAIMS}
+#: Our own measure of Fig. 5b (the RMS error after the switch-on lower with the correction).
+OURS_CLAIM = "Fig. 5b, RMS error (our measure)"
+
+#: Every claim :func:`~nmpc_teach.studies.example2.paper_claims` checks, by name: the map's
+#: five and our own measure (an ensemble reports them all).
+CLAIM_NAMES = MAP_CLAIMS + (OURS_CLAIM,)
+
+#: The case each claim of :data:`CLAIM_NAMES` is checked on.
+CLAIM_CASE = {name: CLAIM_CASES[name[:7].rstrip(",")] for name in CLAIM_NAMES}
+
+# name -> (figure, reading, ours) of the Claim it picks out of paper_claims' list
+_WHICH = {MAP_CLAIMS[0]: ("Fig. 4", "", False), MAP_CLAIMS[1]: ("Fig. 4", "significantly", False),
+          MAP_CLAIMS[2]: ("Fig. 5a", "", False), MAP_CLAIMS[3]: ("Fig. 5b", "bound", False),
+          MAP_CLAIMS[4]: ("Fig. 5b", "unaffected", False), OURS_CLAIM: ("Fig. 5b", "", True)}
+
+
+def claim_name(claim):
+    """The name in :data:`CLAIM_NAMES` of one :class:`~nmpc_teach.studies.example2.Claim`.
+
+    Parameters
+    ----------
+    claim : Claim
+        A claim of :func:`~nmpc_teach.studies.example2.paper_claims`.
+
+    Returns
+    -------
+    str
+    """
+    key = (claim.figure, claim.reading, bool(claim.ours))
+    for name, which in _WHICH.items():
+        if which == key:
+            return name
+    raise ValueError(f"no claim name for {key!r}")
 
 #: The default grid of :func:`fine_scan`: 0 to 5 in steps of 0.25.
 SCAN_FACTORS = tuple(round(0.25 * i, 2) for i in range(21))
@@ -90,14 +119,14 @@ def case_metrics(sin_factor, product_factor, case, steps, start):
 
 
 def claim_holds(claims, name):
-    """The verdict of one of :data:`MAP_CLAIMS` among the claims of :func:`paper_claims`.
+    """The verdict of one of :data:`CLAIM_NAMES` among the claims of :func:`paper_claims`.
 
     Parameters
     ----------
     claims : sequence of Claim
         As :func:`~nmpc_teach.studies.example2.paper_claims` returns them (with the claim's figure).
     name : str
-        A claim of :data:`MAP_CLAIMS`.
+        A claim of :data:`CLAIM_NAMES`.
 
     Returns
     -------
@@ -105,18 +134,20 @@ def claim_holds(claims, name):
         The verdict and the values without and with the correction (Fig. 4's ratio reading:
         the RMS errors; its verdict compares their ratio with :data:`SIGNIFICANT_RATIO`).
     """
-    if name not in MAP_CLAIMS:
-        raise ValueError(f"name must be one of {MAP_CLAIMS}, got {name!r}")
-    fig = name[:7].rstrip(",")
-    reading = "unaffected" if name == MAP_CLAIMS[4] else None
+    if name not in CLAIM_NAMES:
+        raise ValueError(f"name must be one of {CLAIM_NAMES}, got {name!r}")
+    fig, reading, ours = _WHICH[name]
+    plain = None
     for c in claims:
-        if c.figure != fig or c.ours or (reading is not None and c.reading != reading) or \
-                (reading is None and c.reading == "unaffected"):
+        if c.figure != fig or bool(c.ours) != ours:
             continue
-        if name == MAP_CLAIMS[1]:
-            ratio = c.with_ / c.without if c.without > 0 else float("nan")
-            return bool(ratio <= SIGNIFICANT_RATIO), c.without, c.with_
-        return bool(c.holds), c.without, c.with_
+        if c.reading == reading:
+            return bool(c.holds), c.without, c.with_
+        if c.reading == "" and plain is None:
+            plain = c
+    if name == MAP_CLAIMS[1] and plain is not None:       # a list without the ratio reading
+        ratio = plain.with_ / plain.without if plain.without > 0 else float("nan")
+        return bool(ratio <= SIGNIFICANT_RATIO), plain.without, plain.with_
     raise ValueError(f"the claims hold no claim of {fig!r} ({name!r})")
 
 

@@ -1,7 +1,15 @@
-"""Ensembles, not single windows: Example 2's comparisons over many runs that vary what the
-paper leaves open — the run length, the switch-on step, the reference's phase and the
-initial state — reported per claim and per controller as the share of runs in which it holds
-(with a 95 % Wilson interval) and the medians and spreads of the metrics.
+"""Ensembles, not single runs: Example 2's comparisons over many runs, reported per claim and
+per controller as the share of runs in which it holds (with a 95 % Wilson interval) and the
+medians and ranges of the metrics.
+
+Two things vary from member to member. What the paper leaves open — the run length, the
+switch-on step, the reference's phase and the initial state — and, because the printed
+plant's closed loop is chaotic while ``x1`` bursts (two runs 1e-13 apart per step part to
+order-one differences, :func:`~nmpc_teach.studies.example2.sensitivity`), a tiny per-step
+perturbation of the plant with its own seed (``perturbation=``; :func:`perturbed_members`
+keeps the paper's window and varies only that). A verdict is then a share:
+:func:`ensemble_verdict` says "holds" only where at least 90 % of the members hold it, "does
+not hold" where at most 10 % do, and "depends on the run" in between.
 
 :func:`ensemble_members` draws the members from a seed; :func:`claims_ensemble` (notebook 06)
 checks the paper's claims on each, :func:`controllers_ensemble` (notebook 08) compares the
@@ -24,14 +32,19 @@ from ..correction import PastInformationCorrection
 from ..examples.ge_li_lee import (CASES, ge_li_lee_model, ge_li_lee_plant, ge_li_lee_reference,
                                   ge_li_lee_settings)
 from ..simulation import simulate
-from .claims_scan import MAP_CLAIMS, claim_holds
+from .claims_scan import CLAIM_NAMES, claim_holds, claim_name
 from .engine import check_engine, run_tasks
-from .example2 import paper_claims, run_metrics
+from .example2 import claims_table, paper_claims, run_metrics
 from .full_comparison import FULL, PAPER
+from .sensitivity import PERTURBATION
+from .shares import DEPENDS, FAILS_UP_TO, HOLDS_FROM, Share, ensemble_verdict, wilson_interval
 
-__all__ = ["Member", "ensemble_members", "wilson_interval", "member_run", "claims_member",
-           "claims_ensemble", "controllers_member", "controllers_ensemble", "Ensemble",
-           "CONTROLLER_CLAIMS", "REFERENCE_PERIOD"]
+__all__ = ["Member", "ensemble_members", "perturbed_members", "wilson_interval", "member_run",
+           "member_case", "claims_member", "claims_ensemble", "perturbed_ensemble", "controllers_member",
+           "controllers_ensemble", "Ensemble", "Share", "ensemble_verdict", "claims_share_table",
+           "MAGNITUDES", "HOLDS_FROM", "FAILS_UP_TO", "DEPENDS", "CONTROLLER_CLAIMS",
+           "REFERENCE_PERIOD", "PERTURBATION"]
+
 
 #: One period of the reference ``0.5 sin(k/120) + 0.5 sin(k/60)``: ``2π · 120`` steps.
 REFERENCE_PERIOD = 2 * np.pi * 120
@@ -51,6 +64,10 @@ class Member:
         The reference is ``y_d(k + phase)``.
     x0 : tuple of float
         The initial state.
+    perturbation : float
+        The size of the plant's per-step perturbation of ``x(k+1)`` (0: none).
+    seed : int
+        The perturbation's seed (see :class:`~nmpc_teach.examples.ge_li_lee.GeLiLeePlant`).
     """
 
     index: int
@@ -58,9 +75,30 @@ class Member:
     start: int
     phase: int
     x0: tuple
+    perturbation: float = 0.0
+    seed: int = 0
+
+    def plant(self, plant_kw=None):
+        """The member's actual plant: :func:`~nmpc_teach.examples.ge_li_lee.ge_li_lee_plant`
+        with ``plant_kw`` and the member's perturbation and seed.
+
+        Parameters
+        ----------
+        plant_kw : dict, optional
+            Keywords of the plant (not ``perturbation`` or ``seed``; default: the printed plant).
+
+        Returns
+        -------
+        GeLiLeePlant
+        """
+        kw = dict(plant_kw or {})
+        if "perturbation" in kw or "seed" in kw:
+            raise ValueError("plant_kw must not set perturbation or seed (they are the member's)")
+        return ge_li_lee_plant(**kw, perturbation=self.perturbation, seed=self.seed)
 
 
-def ensemble_members(n=20, seed=0, steps=(1200, 1800), start=(300, 700), phase=True, x0=0.2):
+def ensemble_members(n=20, seed=0, steps=(1200, 1800), start=(300, 700), phase=True, x0=0.2,
+                     perturbation=0.0):
     """``n`` members drawn from ``seed`` (the same seed, the same members).
 
     Parameters
@@ -76,6 +114,10 @@ def ensemble_members(n=20, seed=0, steps=(1200, 1800), start=(300, 700), phase=T
         Draw the reference's phase over one period (False: the paper's, 0).
     x0 : float
         The initial state is drawn uniformly from ``(0.1, 0.1) ± x0`` (0: the paper's).
+    perturbation : float
+        The plant's per-step perturbation (0: none); member ``i`` perturbs with the seed
+        ``seed + i``, so member ``i`` is reproduced by
+        ``ge_li_lee_plant(perturbation=perturbation, seed=seed + i)``.
 
     Returns
     -------
@@ -92,6 +134,9 @@ def ensemble_members(n=20, seed=0, steps=(1200, 1800), start=(300, 700), phase=T
         return int(rng_.integers(lo, hi + 1))
 
     x0 = as_real(x0, "x0")
+    perturbation = as_real(perturbation, "perturbation")
+    if perturbation < 0:
+        raise ValueError(f"perturbation must be >= 0, got {perturbation!r}")
     out = []
     for i in range(n):
         s, k0 = draw(rng, steps, "steps"), draw(rng, start, "start")
@@ -99,33 +144,31 @@ def ensemble_members(n=20, seed=0, steps=(1200, 1800), start=(300, 700), phase=T
             raise ValueError(f"start must lie inside the run: drew start={k0} for steps={s}")
         ph = int(rng.integers(0, int(REFERENCE_PERIOD))) if phase else 0
         x = tuple(float(v) for v in 0.1 + rng.uniform(-x0, x0, 2)) if x0 > 0 else (0.1, 0.1)
-        out.append(Member(i, s, k0, ph, x))
+        out.append(Member(i, s, k0, ph, x, perturbation, int(seed) + i if perturbation > 0 else 0))
     return tuple(out)
 
 
-def wilson_interval(k, n, z=1.96):
-    """The Wilson score interval of a share ``k / n`` (95 % for ``z = 1.96``).
+def perturbed_members(n=20, seed=0, perturbation=PERTURBATION, steps=1500, start=500):
+    """``n`` members with the paper's window, phase and initial state, that differ only by the
+    plant's per-step perturbation (member ``i``: seed ``seed + i``).
 
     Parameters
     ----------
-    k, n : int
-        Successes and trials (``0 ≤ k ≤ n``, ``n ≥ 1``).
-    z : float
-        The normal quantile.
+    n, seed : int
+        How many, and the first perturbation seed.
+    perturbation : float
+        The perturbation's size (positive; default 1e-13, a few round-offs).
+    steps, start : int
+        Run length and switch-on step (the paper: 1500, 500).
 
     Returns
     -------
-    tuple of float
-        ``(low, high)``.
+    tuple of Member
     """
-    k, n = as_int(k, "k", minimum=0), as_int(n, "n", minimum=1)
-    if k > n:
-        raise ValueError(f"k must be at most n={n}, got {k}")
-    p = k / n
-    den = 1 + z * z / n
-    mid = (p + z * z / (2 * n)) / den
-    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
-    return float(max(0.0, mid - half)), float(min(1.0, mid + half))
+    if as_real(perturbation, "perturbation") <= 0:
+        raise ValueError(f"perturbation must be positive, got {perturbation!r}")
+    return ensemble_members(n, seed, as_int(steps, "steps", minimum=2), as_int(start, "start", minimum=1),
+                            phase=False, x0=0.0, perturbation=perturbation)
 
 
 def _reference(member, Hp=3):
@@ -154,34 +197,80 @@ def member_run(member, controller, plant, correct, case="input"):
     dict
         :func:`run_metrics`.
     """
+    return run_metrics(*_member_result(member, controller, plant, correct), member.start)
+
+
+def _member_result(member, controller, plant, correct):
     corr = PastInformationCorrection(controller.model, Hh=1,
                                      start=member.start if correct else member.steps + 1)
-    res = simulate(plant, controller, _reference(member), member.steps, member.x0, correction=corr)
-    return run_metrics(res, corr, member.start)
+    return simulate(plant, controller, _reference(member), member.steps, member.x0, correction=corr), corr
 
 
-def claims_member(member, plant_kw=None):
+def member_case(member, case, plant_kw=None, keep=False):
+    """One case of a member, run with and without the correction (one task of an ensemble).
+
+    Parameters
+    ----------
+    member : Member
+        The run (its window, and its plant's perturbation and seed).
+    case : {"unconstrained", "output", "input"}
+        Fig. 4, 5a, 5b.
+    plant_kw : dict, optional
+        Keywords of :func:`ge_li_lee_plant` (default: the printed plant).
+    keep : bool
+        Also return the two runs.
+
+    Returns
+    -------
+    metrics : dict
+        ``{"without": metrics, "with": metrics}`` (:func:`run_metrics`).
+    runs : dict or None
+        ``{"without": SimulationResult, "with": SimulationResult}`` when ``keep``.
+    """
+    if case not in CASES:
+        raise ValueError(f"case must be one of {tuple(CASES)}, got {case!r}")
+    model, plant = ge_li_lee_model(), member.plant(plant_kw)
+    metrics, runs = {}, {}
+    for label, correct in (("without", False), ("with", True)):
+        res, corr = _member_result(member, NMPC(model, ge_li_lee_settings(case)), plant, correct)
+        metrics[label], runs[label] = run_metrics(res, corr, member.start), res
+    return metrics, (runs if keep else None)
+
+
+def claims_member(member, plant_kw=None, nominal=None):
     """The paper's claims on one member: the three cases with and without the correction, and
     the nominal plant in the Fig. 5b case.
 
     Parameters
     ----------
     member : Member
-        The run.
+        The run (its window, and its plant's perturbation and seed).
     plant_kw : dict, optional
         Keywords of :func:`ge_li_lee_plant` (default: the printed plant).
+    nominal : dict, optional
+        :func:`~nmpc_teach.studies.example2.run_metrics` of the nominal plant on the member's
+        window, if already run (it has no perturbation: members of one window share it).
 
     Returns
     -------
-    dict of str to tuple
-        Claim of :data:`MAP_CLAIMS` -> (holds, value without, value with).
+    verdicts : dict of str to tuple
+        Claim of :data:`~nmpc_teach.studies.claims_scan.CLAIM_NAMES` -> (holds, value without,
+        value with).
+    metrics : dict
+        ``{case: {"without": metrics, "with": metrics}}`` (:func:`run_metrics`).
     """
-    model, plant = ge_li_lee_model(), ge_li_lee_plant(**(plant_kw or {}))
-    metrics = {case: {label: member_run(member, NMPC(model, ge_li_lee_settings(case)), plant, correct, case)
-                      for label, correct in (("without", False), ("with", True))} for case in CASES}
-    nominal = member_run(member, NMPC(model, ge_li_lee_settings("input")), model, False)
-    claims = paper_claims(metrics, nominal=nominal)
-    return {name: claim_holds(claims, name) for name in MAP_CLAIMS}
+    metrics = {case: member_case(member, case, plant_kw)[0] for case in CASES}
+    return _verdicts(member, metrics, nominal), metrics
+
+
+def _nominal(member):
+    model = ge_li_lee_model()
+    return member_run(member, NMPC(model, ge_li_lee_settings("input")), model, False)
+
+
+def _verdicts(member, metrics, nominal=None):
+    claims = paper_claims(metrics, nominal=_nominal(member) if nominal is None else nominal)
+    return {name: claim_holds(claims, name) for name in CLAIM_NAMES}
 
 
 #: The claims :func:`controllers_ensemble` checks per controller (on the Fig. 5b case).
@@ -205,10 +294,35 @@ def controllers_member(member, controllers=(PAPER, FULL)):
     dict
         ``{name: {"without": metrics, "with": metrics}}``.
     """
-    model, settings, plant = ge_li_lee_model(), ge_li_lee_settings("input"), ge_li_lee_plant()
+    model, settings, plant = ge_li_lee_model(), ge_li_lee_settings("input"), member.plant()
     make = {PAPER: lambda: NMPC(model, settings), FULL: lambda: FullNMPC(model, settings)}
     return {name: {label: member_run(member, make[name](), plant, correct)
                    for label, correct in (("without", False), ("with", True))} for name in controllers}
+
+
+def _ratio(pair, key):
+    wo, wi = float(pair["without"][key]), float(pair["with"][key])
+    return wi / wo if wo > 0 else float("nan")
+
+
+#: The magnitudes an ensemble of :func:`claims_ensemble` reports with their spread
+#: (:meth:`Ensemble.magnitudes`): name -> a function of one member's metrics
+#: ``{case: {"without": m, "with": m}}`` (:func:`~nmpc_teach.studies.example2.run_metrics`).
+MAGNITUDES = {
+    "Fig. 4: RMS error after, with / without": lambda m: _ratio(m["unconstrained"], "rms_after"),
+    "Fig. 5a: largest y-violation after, without": lambda m: m["output"]["without"]["y_violation_after"],
+    "Fig. 5a: largest y-violation after, with": lambda m: m["output"]["with"]["y_violation_after"],
+    "Fig. 5a: steps violating y by > 0.01 after, without":
+        lambda m: m["output"]["without"]["y_violation_steps_after"],
+    "Fig. 5a: steps violating y by > 0.01 after, with": lambda m: m["output"]["with"]["y_violation_steps_after"],
+    "Fig. 5a: share of steps with |x1| > 1 after, without":
+        lambda m: m["output"]["without"]["burst_fraction_after"],
+    "Fig. 5a: share of steps with |x1| > 1 after, with": lambda m: m["output"]["with"]["burst_fraction_after"],
+    "Fig. 5b: input roughness after, with / without": lambda m: _ratio(m["input"], "input_roughness_after"),
+    "Fig. 5b: share of steps where Δu flips sign after, with":
+        lambda m: m["input"]["with"]["input_sign_flips_after"],
+    "Fig. 5b: RMS error after, with / without": lambda m: _ratio(m["input"], "rms_after"),
+}
 
 
 @dataclass(frozen=True)
@@ -221,29 +335,38 @@ class Ensemble:
         The runs.
     verdicts : dict
         ``{(controller, claim): [(holds, without, with), ...]}`` one entry per member.
+    metrics : tuple of dict
+        Per member (:func:`claims_ensemble`): ``{case: {"without": m, "with": m}}`` with the
+        metrics of :func:`run_metrics`; empty for :func:`controllers_ensemble`.
+    runs : tuple of dict
+        Per member, when kept (``keep_runs=True``): ``{case: {"without": SimulationResult,
+        "with": SimulationResult}}``; else empty.
     """
 
     members: tuple
     verdicts: dict
+    metrics: tuple = ()
+    runs: tuple = ()
 
-    def table(self):
-        """Per controller and claim: the runs in which it holds, their share with its 95 % Wilson
-        interval, and the median and interquartile range of the values without and with.
+    def count(self, claim, controller=PAPER):
+        """How many members hold ``claim`` for ``controller``.
+
+        Parameters
+        ----------
+        claim : str
+            A claim of the ensemble.
+        controller : str
+            A controller of the ensemble.
 
         Returns
         -------
-        pandas.DataFrame
+        Share
         """
-        rows = []
-        for (ctrl, claim), vs in self.verdicts.items():
-            k, n = sum(bool(v[0]) for v in vs), len(vs)
-            lo, hi = wilson_interval(k, n)
-            w, c = np.array([v[1] for v in vs], float), np.array([v[2] for v in vs], float)
-            rows.append({"controller": ctrl, "claim": claim, "holds in [runs]": f"{k} of {n}",
-                         "share": k / n, "95 % interval, low": lo, "95 % interval, high": hi,
-                         "median without": np.median(w), "IQR without": np.subtract(*np.percentile(w, [75, 25])),
-                         "median with": np.median(c), "IQR with": np.subtract(*np.percentile(c, [75, 25]))})
-        return pd.DataFrame(rows)
+        if (controller, claim) not in self.verdicts:
+            raise ValueError(f"(controller, claim) must be one of {list(self.verdicts)}, got "
+                             f"{(controller, claim)!r}")
+        vs = self.verdicts[controller, claim]
+        return Share(sum(bool(v[0]) for v in vs), len(vs))
 
     def share(self, claim, controller=PAPER):
         """The share of runs in which ``claim`` holds for ``controller``.
@@ -259,11 +382,76 @@ class Ensemble:
         -------
         float
         """
-        vs = self.verdicts[controller, claim]
-        return sum(bool(v[0]) for v in vs) / len(vs)
+        return self.count(claim, controller).share
+
+    def table(self):
+        """Per controller and claim: the runs in which it holds, their share with its 95 % Wilson
+        interval, the verdict (:func:`ensemble_verdict`), and the median and range of the values
+        without and with.
+
+        Returns
+        -------
+        pandas.DataFrame
+        """
+        rows = []
+        for (ctrl, claim), vs in self.verdicts.items():
+            sh = self.count(claim, ctrl)
+            lo, hi = sh.interval
+            w, c = np.array([v[1] for v in vs], float), np.array([v[2] for v in vs], float)
+            rows.append({"controller": ctrl, "claim": claim, "holds in [runs]": f"{sh.k} of {sh.n}",
+                         "share": sh.share, "95 % interval, low": lo, "95 % interval, high": hi,
+                         "verdict": sh.verdict,
+                         "median without": np.median(w), "lowest without": w.min(), "highest without": w.max(),
+                         "median with": np.median(c), "lowest with": c.min(), "highest with": c.max()})
+        return pd.DataFrame(rows)
+
+    def values(self, name):
+        """One of :data:`MAGNITUDES` on every member.
+
+        Parameters
+        ----------
+        name : str
+            A key of :data:`MAGNITUDES`.
+
+        Returns
+        -------
+        ndarray
+        """
+        if name not in MAGNITUDES:
+            raise ValueError(f"name must be one of {list(MAGNITUDES)}, got {name!r}")
+        if not self.metrics:
+            raise ValueError("this ensemble holds no metrics (a claims_ensemble has them)")
+        return np.array([float(MAGNITUDES[name](m)) for m in self.metrics])
+
+    def magnitudes(self, names=None):
+        """The magnitudes of :data:`MAGNITUDES` over the members: median and range.
+
+        Parameters
+        ----------
+        names : sequence of str, optional
+            Keys of :data:`MAGNITUDES` (default: all).
+
+        Returns
+        -------
+        pandas.DataFrame
+            Columns ``quantity``, ``median``, ``lowest``, ``highest``, ``members``.
+        """
+        rows = []
+        for name in (MAGNITUDES if names is None else names):
+            v = self.values(name)
+            v = v[np.isfinite(v)]
+            rows.append({"quantity": name, "median": np.median(v) if v.size else np.nan,
+                         "lowest": v.min() if v.size else np.nan, "highest": v.max() if v.size else np.nan,
+                         "members": int(v.size)})
+        return pd.DataFrame(rows)
 
 
-def claims_ensemble(n=20, seed=0, n_jobs=-1, client=None, progress=False, plant_kw=None, **ranges):
+def _same_window(members):
+    return len({(m.steps, m.start, m.phase, m.x0) for m in members}) == 1
+
+
+def claims_ensemble(n=20, seed=0, n_jobs=-1, client=None, progress=False, plant_kw=None, perturbation=0.0,
+                    nominal=None, keep_runs=False, **ranges):
     """The paper's claims about Example 2 over ``n`` members (:func:`ensemble_members`).
 
     Parameters
@@ -278,6 +466,15 @@ def claims_ensemble(n=20, seed=0, n_jobs=-1, client=None, progress=False, plant_
         A progress bar over the members.
     plant_kw : dict, optional
         Keywords of :func:`ge_li_lee_plant` (default: printed).
+    perturbation : float
+        The plant's per-step perturbation of every member (0: none; member ``i`` has the seed
+        ``seed + i``).
+    nominal : dict, optional
+        The nominal plant's :func:`run_metrics` (Fig. 5b case, no correction) on the members'
+        window, if already run; only when every member has the same window. Default: run
+        once per member, or once for all when their windows are the same.
+    keep_runs : bool
+        Keep every run (:attr:`Ensemble.runs`).
     **ranges
         ``steps``, ``start``, ``phase``, ``x0`` of :func:`ensemble_members`.
 
@@ -285,17 +482,98 @@ def claims_ensemble(n=20, seed=0, n_jobs=-1, client=None, progress=False, plant_
     -------
     Ensemble
         Controller :data:`~nmpc_teach.studies.full_comparison.PAPER`, one entry per claim of
-        :data:`MAP_CLAIMS`.
+        :data:`~nmpc_teach.studies.claims_scan.CLAIM_NAMES`, and every member's metrics.
     """
     check_engine(n_jobs, client)
-    members = ensemble_members(n, seed, **ranges)
-    results = run_tasks(claims_member, [(m, plant_kw) for m in members], n_jobs, client, progress,
-                        "claims ensemble")
-    return Ensemble(members, {(PAPER, name): [r[name] for r in results] for name in MAP_CLAIMS})
+    members = ensemble_members(n, seed, perturbation=perturbation, **ranges)
+    return _claims_over(members, n_jobs, client, progress, plant_kw, nominal, keep_runs)
+
+
+def perturbed_ensemble(n=20, seed=0, perturbation=PERTURBATION, steps=1500, start=500, n_jobs=-1,
+                       client=None, progress=False, plant_kw=None, nominal=None, keep_runs=False):
+    """The paper's claims over ``n`` runs of the paper's window that differ only by a per-step
+    plant perturbation (:func:`perturbed_members`): the spread of the chaotic closed loop.
+
+    Parameters
+    ----------
+    n, seed : int
+        How many members, and the first perturbation seed (member ``i``: ``seed + i``).
+    perturbation : float
+        The perturbation's size (default 1e-13).
+    steps, start : int
+        Run length and switch-on step (the paper: 1500, 500).
+    n_jobs : int
+        1: serial; -1: all cores (joblib).
+    client : dask.distributed.Client, optional
+        Run on this Dask cluster.
+    progress : bool
+        A progress bar over the members.
+    plant_kw : dict, optional
+        Keywords of :func:`ge_li_lee_plant` (default: printed).
+    nominal : dict, optional
+        The nominal plant's :func:`run_metrics` on this window, if already run.
+    keep_runs : bool
+        Keep every run (:attr:`Ensemble.runs`; member ``i``'s corrected runs are the perturbed
+        runs of :func:`~nmpc_teach.studies.sensitivity.sensitivity` with seed ``seed + i``).
+
+    Returns
+    -------
+    Ensemble
+        As :func:`claims_ensemble`.
+    """
+    check_engine(n_jobs, client)
+    return _claims_over(perturbed_members(n, seed, perturbation, steps, start), n_jobs, client, progress,
+                        plant_kw, nominal, keep_runs)
+
+
+def _claims_over(members, n_jobs, client, progress, plant_kw, nominal, keep=False):
+    if nominal is None and len(members) > 1 and _same_window(members):
+        nominal = _nominal(members[0])
+    elif nominal is not None and not _same_window(members):
+        raise ValueError("nominal is one window's run: the members' windows differ")
+    tasks = [(m, case, plant_kw, keep) for m in members for case in CASES]     # one case a task
+    results = iter(run_tasks(member_case, tasks, n_jobs, client, progress, "claims ensemble"))
+    metrics, runs = [], []
+    for _ in members:
+        got = {case: next(results) for case in CASES}
+        metrics.append({case: g[0] for case, g in got.items()})
+        runs.append({case: g[1] for case, g in got.items()})
+    verdicts = [_verdicts(m, mm, nominal) for m, mm in zip(members, metrics)]
+    return Ensemble(members, {(PAPER, name): [v[name] for v in verdicts] for name in CLAIM_NAMES},
+                    tuple(metrics), tuple(runs) if keep else ())
+
+
+def claims_share_table(claims, ens, controller=PAPER):
+    """:func:`~nmpc_teach.studies.example2.claims_table` of one run with each claim's share in an
+    ensemble beside it.
+
+    Parameters
+    ----------
+    claims : list of Claim
+        :func:`~nmpc_teach.studies.example2.paper_claims` of the run (its verdict is the
+        column ``this run``).
+    ens : Ensemble
+        A :func:`claims_ensemble` (its claims are those of the list).
+    controller : str
+        The ensemble's controller.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The columns of ``claims_table`` (``verdict`` renamed ``this run``), then ``holds in
+        [runs]``, ``95 % interval`` (of the share, in per cent) and ``over the ensemble``
+        (:func:`ensemble_verdict`).
+    """
+    df = claims_table(claims).rename(columns={"verdict": "this run"})
+    shares = [ens.count(claim_name(c), controller) for c in claims]
+    df["holds in [runs]"] = [f"{s.k} of {s.n}" for s in shares]
+    df["95 % interval"] = [f"{100 * s.interval[0]:.0f}–{100 * s.interval[1]:.0f} %" for s in shares]
+    df["over the ensemble"] = [s.verdict for s in shares]
+    return df
 
 
 def controllers_ensemble(n=10, seed=0, controllers=(PAPER, FULL), n_jobs=-1, client=None, progress=False,
-                         **ranges):
+                         perturbation=0.0, **ranges):
     """The paper's QP against the exact NMPC on the printed plant over ``n`` members.
 
     Per controller: the correction lowers the RMS error after the switch-on; it leaves the
@@ -314,6 +592,9 @@ def controllers_ensemble(n=10, seed=0, controllers=(PAPER, FULL), n_jobs=-1, cli
         Run on this Dask cluster.
     progress : bool
         A progress bar over the members.
+    perturbation : float
+        The plant's per-step perturbation of every member (0: none; member ``i`` has the seed
+        ``seed + i``).
     **ranges
         ``steps``, ``start``, ``phase``, ``x0`` of :func:`ensemble_members`.
 
@@ -327,7 +608,7 @@ def controllers_ensemble(n=10, seed=0, controllers=(PAPER, FULL), n_jobs=-1, cli
     bad = [c for c in controllers if c not in (PAPER, FULL)]
     if bad or not controllers:
         raise ValueError(f"controllers must be among {(PAPER, FULL)}, got {controllers!r}")
-    members = ensemble_members(n, seed, **ranges)
+    members = ensemble_members(n, seed, perturbation=perturbation, **ranges)
     results = run_tasks(controllers_member, [(m, controllers) for m in members], n_jobs, client, progress,
                         "controllers ensemble")
     verdicts = {}

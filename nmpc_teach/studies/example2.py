@@ -15,8 +15,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-from ..simulation import progress_bar as tqdm  # tqdm.auto's bar; none under the docs build
-
 from .._checks import as_int
 from ..controllers import NMPC
 from ..correction import PastInformationCorrection
@@ -32,7 +30,7 @@ __all__ = ["Example2Run", "Comparison", "innovation_ratio", "run_example2", "unc
            "input_roughness", "input_sign_flips", "run_metrics", "compare_correction",
            "FIGURE_NAMES", "TITLES", "plot_case", "case_figure",
            "METRIC_HEADERS", "TABLE_METRICS", "metrics_table", "UNAFFECTED_RATIO", "CLAIM_CASES",
-           "Claim", "nominal_input_metrics",
+           "Claim", "nominal_input_metrics", "SIGNIFICANT_RATIO",
            "paper_claims", "claims_table", "reproduce_fig4_fig5"]
 
 
@@ -445,6 +443,10 @@ def metrics_table(metrics, columns=TABLE_METRICS):
 #: run's and of the nominal plant's (model (15) as the plant, no mismatch).
 UNAFFECTED_RATIO = 2.0
 
+#: Fig. 4's "reduced significantly", read as a number: the RMS error after the switch-on
+#: with the correction at most this share of the one without (at least halved).
+SIGNIFICANT_RATIO = 0.5
+
 #: The case each claim of the paper is checked on (:func:`paper_claims`).
 CLAIM_CASES = {"Fig. 4": "unconstrained", "Fig. 5a": "output", "Fig. 5b": "input"}
 
@@ -468,7 +470,8 @@ class Claim:
     ours : bool
         True when the measure is our own reading rather than the paper's sentence.
     reading : str
-        Which reading of the paper's sentence (``"bound"``, ``"unaffected"`` for Fig. 5b).
+        Which reading of the paper's sentence (``"significantly"`` for Fig. 4; ``"bound"``,
+        ``"unaffected"`` for Fig. 5b; empty: the plain one).
     nominal : float
         The same measure on the nominal plant (model (15), no mismatch), where it is compared.
     """
@@ -504,7 +507,9 @@ def paper_claims(metrics, u_bound=0.5, figures=None, nominal=None):
     """The paper's claims about Fig. 4, 5a and 5b, each checked on measured metrics.
 
     * Fig. 4, "tracking error is reduced significantly": the RMS tracking error after
-      the switch-on is lower with the correction.
+      the switch-on is lower with the correction; and, in a second reading (the list's last
+      claim, ``reading="significantly"``), at most :data:`SIGNIFICANT_RATIO` times the one
+      without (at least halved).
     * Fig. 5a, the correction "reduces the violation of the output constraint": the
       largest violation of ``−0.1 ≤ y ≤ 0.5`` after the switch-on is lower with it.
     * Fig. 5b, "model uncertainty does not affect the control input signal", in two
@@ -573,6 +578,11 @@ def paper_claims(metrics, u_bound=0.5, figures=None, nominal=None):
         w, c = pair("input", "rms_after")
         out.append(Claim("Fig. 5b", "(our measure, not a claim of the paper)",
                          "RMS error after the switch-on", w, c, c < w, ours=True))
+    if "Fig. 4" in figures:                     # last, so that the list's first places stay
+        w, c = pair("unconstrained", "rms_after")
+        out.append(Claim("Fig. 4", "tracking error is reduced significantly",
+                         f"RMS error after the switch-on (holds: with at most {SIGNIFICANT_RATIO:g} × "
+                         f"without)", w, c, bool(w > 0 and c <= SIGNIFICANT_RATIO * w), reading="significantly"))
     return out
 
 
@@ -662,5 +672,6 @@ def reproduce_fig4_fig5(out_dir=None, fast=False, plant=None, Hh=1, bias_only=Fa
         print(tables.text(metrics_table(metrics)))
     return {"metrics": metrics, "paths": paths, "figures": figures, "comparisons": comparisons,
             "steps": steps, "start": start}
+
 
 
