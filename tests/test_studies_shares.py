@@ -18,7 +18,11 @@ def test_wilson_interval():
 def test_verdicts_say_holds_only_from_90_and_does_not_hold_only_up_to_10_percent():
     assert en.ensemble_verdict(18, 20) == tables.HOLDS and en.ensemble_verdict(17, 20) == en.DEPENDS
     assert en.ensemble_verdict(2, 20) == tables.FAILS and en.ensemble_verdict(3, 20) == en.DEPENDS
-    assert en.ensemble_verdict(1, 1) == tables.HOLDS and en.ensemble_verdict(0, 1) == tables.FAILS
+    assert en.ensemble_verdict(10, 10) == tables.HOLDS and en.ensemble_verdict(0, 10) == tables.FAILS
+    # too few runs to decide: what they measured, never "holds" / "does not hold"
+    assert en.ensemble_verdict(4, 4) == "in all 4 runs" and en.ensemble_verdict(0, 9) == "in none of the 9 runs"
+    assert en.ensemble_verdict(1, 1) == "in the one run" and en.ensemble_verdict(0, 1) == "not in the one run"
+    assert en.ensemble_verdict(3, 4) == en.DEPENDS
     s = en.Share(9, 20)
     assert s.verdict == en.DEPENDS and s.interval == en.wilson_interval(9, 20)
     assert s.text() == "depends on the run: 9 of 20 (45 %, 95 % interval 26–66 %)"

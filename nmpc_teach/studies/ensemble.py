@@ -9,7 +9,8 @@ order-one differences, :func:`~nmpc_teach.studies.example2.sensitivity`), a tiny
 perturbation of the plant with its own seed (``perturbation=``; :func:`perturbed_members`
 keeps the paper's window and varies only that). A verdict is then a share:
 :func:`ensemble_verdict` says "holds" only where at least 90 % of the members hold it, "does
-not hold" where at most 10 % do, and "depends on the run" in between.
+not hold" where at most 10 % do, and "depends on the run" in between (with fewer than ten
+members, what they measured: "in all 4 runs").
 
 :func:`ensemble_members` draws the members from a seed; :func:`claims_ensemble` (notebook 06)
 checks the paper's claims on each, :func:`controllers_ensemble` (notebook 08) compares the
@@ -37,12 +38,13 @@ from .engine import check_engine, run_tasks
 from .example2 import claims_table, paper_claims, run_metrics
 from .full_comparison import FULL, PAPER
 from .sensitivity import PERTURBATION
-from .shares import DEPENDS, FAILS_UP_TO, HOLDS_FROM, Share, ensemble_verdict, wilson_interval
+from .shares import (DEPENDS, FAILS_UP_TO, HOLDS_FROM, MIN_MEMBERS, Share, ensemble_verdict,
+                     wilson_interval)
 
 __all__ = ["Member", "ensemble_members", "perturbed_members", "wilson_interval", "member_run",
            "member_case", "claims_member", "claims_ensemble", "perturbed_ensemble", "controllers_member",
            "controllers_ensemble", "Ensemble", "Share", "ensemble_verdict", "claims_share_table",
-           "MAGNITUDES", "HOLDS_FROM", "FAILS_UP_TO", "DEPENDS", "CONTROLLER_CLAIMS",
+           "MAGNITUDES", "HOLDS_FROM", "FAILS_UP_TO", "DEPENDS", "MIN_MEMBERS", "CONTROLLER_CLAIMS",
            "REFERENCE_PERIOD", "PERTURBATION"]
 
 

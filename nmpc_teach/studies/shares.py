@@ -12,7 +12,8 @@ import numpy as np
 from .._checks import as_int
 from . import tables
 
-__all__ = ["wilson_interval", "ensemble_verdict", "Share", "HOLDS_FROM", "FAILS_UP_TO", "DEPENDS"]
+__all__ = ["wilson_interval", "ensemble_verdict", "Share", "HOLDS_FROM", "FAILS_UP_TO", "DEPENDS",
+           "MIN_MEMBERS"]
 
 #: A claim "holds" over an ensemble where at least this share of its members hold it ...
 HOLDS_FROM = 0.9
@@ -20,6 +21,10 @@ HOLDS_FROM = 0.9
 FAILS_UP_TO = 0.1
 #: The verdict of a share between :data:`FAILS_UP_TO` and :data:`HOLDS_FROM`.
 DEPENDS = "depends on the run"
+#: Fewer members than this decide nothing beyond themselves: a claim that fails in one run in
+#: five holds in all of 4 runs two times in five. Their verdict at the extremes is what they
+#: measured ("in all 4 runs", "in none of the 4 runs"), not "holds" / "does not hold".
+MIN_MEMBERS = 10
 
 
 def wilson_interval(k, n, z=1.96):
@@ -58,13 +63,20 @@ def ensemble_verdict(k, n):
     Returns
     -------
     str
-        ``"holds"`` (share at least :data:`HOLDS_FROM`), ``"does not hold"`` (at most
-        :data:`FAILS_UP_TO`) or :data:`DEPENDS`.
+        With at least :data:`MIN_MEMBERS` members: ``"holds"`` (share at least
+        :data:`HOLDS_FROM`), ``"does not hold"`` (at most :data:`FAILS_UP_TO`) or
+        :data:`DEPENDS`. With fewer: :data:`DEPENDS` for a mixed share, else what they measured,
+        ``"in all n runs"`` or ``"in none of the n runs"``.
     """
     k, n = as_int(k, "k", minimum=0), as_int(n, "n", minimum=1)
     if k > n:
         raise ValueError(f"k must be at most n={n}, got {k}")
     share = k / n
+    if n < MIN_MEMBERS:
+        if 0 < k < n:
+            return DEPENDS
+        return (f"in all {n} runs" if n > 1 else "in the one run") if k == n else \
+            (f"in none of the {n} runs" if n > 1 else "not in the one run")
     return tables.HOLDS if share >= HOLDS_FROM else tables.FAILS if share <= FAILS_UP_TO else DEPENDS
 
 
