@@ -7,7 +7,7 @@ metrics the notebooks report, so an instructor can check the collection without 
 notebook, the paper's Example 2 claims with their verdicts, and for each claim the largest
 factor of sin x1 in the printed plant at which it still holds (notebook 06's thresholds).
 The printed plant's closed loop is chaotic while x1 bursts, so each claim is also checked on
-an ensemble of runs that differ only by a 1e-13 per-step plant perturbation (20 members, 8
+an ensemble of runs that differ only by a 1e-13 per-step plant perturbation (20 members, 10
 with ``--fast``): its share of members holding, a 95 % Wilson interval and the verdict over
 the ensemble ("holds" from 90 %, "does not hold" up to 10 %, else "depends on the run").
 ``--json`` prints the same numbers (claims with their ensemble, thresholds) as JSON instead.
@@ -38,7 +38,7 @@ from .studies.example2 import nominal_input_metrics, paper_claims
 from .studies.sensitivity import PERTURBATION
 
 #: Members of the perturbed ensemble of the claims: at the paper's length, and with --fast.
-ENSEMBLE_MEMBERS = {False: 20, True: 8}
+ENSEMBLE_MEMBERS = {False: 20, True: 10}
 
 # (name, dotted path of a function taking out_dir=, fast=, and returning
 #  {"metrics": {...}, "paths": [...]})
@@ -237,6 +237,30 @@ def ensemble_summary(claim, ens):
             "steps": m.steps, "start": m.start}
 
 
+def ensemble_json(ens):
+    """The ensemble itself, as the JSON carries it: its members and the medians and ranges of
+    :data:`nmpc_teach.studies.ensemble.MAGNITUDES`.
+
+    Parameters
+    ----------
+    ens : Ensemble
+        :func:`ensemble`.
+
+    Returns
+    -------
+    dict
+        ``members``, ``perturbation``, ``seeds``, ``steps``, ``start`` and ``magnitudes``
+        (``{name: {"median", "lowest", "highest"}}``, None where no member has a value).
+    """
+    m = ens.members[0]
+    mags = {}
+    for _, row in ens.magnitudes().iterrows():
+        mags[row["quantity"]] = {k: None if math.isnan(row[k]) else float(row[k])
+                                 for k in ("median", "lowest", "highest")}
+    return {"members": len(ens.members), "perturbation": m.perturbation,
+            "seeds": [x.seed for x in ens.members], "steps": m.steps, "start": m.start, "magnitudes": mags}
+
+
 def _table(metrics):
     lines = []
     for group, values in metrics.items():
@@ -288,7 +312,7 @@ def main(argv=None):
             return {k: None if isinstance(v, float) and math.isnan(v) else v
                     for k, v in {**dataclasses.asdict(claim), "ensemble": ensemble_summary(claim, ens)}.items()}
         print(json.dumps({"metrics": metrics, "claims": [strict(c) for c in checked],
-                          "paths": paths, "thresholds": limits}, indent=2))
+                          "ensemble": ensemble_json(ens), "paths": paths, "thresholds": limits}, indent=2))
     else:
         print(_table(metrics))
         m = ens.members[0]

@@ -113,7 +113,7 @@ def test_the_ensemble_table_and_magnitudes_follow_the_members(perturbed):
     assert list(mags.index) == list(en.MAGNITUDES)
     ratio = [m["unconstrained"]["with"]["rms_after"] / m["unconstrained"]["without"]["rms_after"]
              for m in perturbed.metrics]
-    row = mags.loc["Fig. 4: RMS error after, with / without"]
+    row = mags.loc["Fig. 4: RMS error after, with ÷ without"]
     assert (row["median"], row["lowest"], row["highest"]) == (np.median(ratio), min(ratio), max(ratio))
     with pytest.raises(ValueError, match="name must be one of"):
         perturbed.values("nonsense")
@@ -143,5 +143,5 @@ def test_the_full_length_ensemble_reports_what_independent_runs_measured():
     assert sig.verdict == en.DEPENDS and 0.25 <= sig.share <= 0.9
     lo, hi = sig.interval
     assert lo <= 8 / 11 <= hi or lo <= 20 / 25 <= hi                  # the referee's noisy shares
-    ratio = ens.values("Fig. 4: RMS error after, with / without")
+    ratio = ens.values("Fig. 4: RMS error after, with ÷ without")
     assert 0.42 <= np.median(ratio) <= 0.57

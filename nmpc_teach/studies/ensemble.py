@@ -311,7 +311,7 @@ def _ratio(pair, key):
 #: (:meth:`Ensemble.magnitudes`): name -> a function of one member's metrics
 #: ``{case: {"without": m, "with": m}}`` (:func:`~nmpc_teach.studies.example2.run_metrics`).
 MAGNITUDES = {
-    "Fig. 4: RMS error after, with / without": lambda m: _ratio(m["unconstrained"], "rms_after"),
+    "Fig. 4: RMS error after, with ÷ without": lambda m: _ratio(m["unconstrained"], "rms_after"),
     "Fig. 5a: largest y-violation after, without": lambda m: m["output"]["without"]["y_violation_after"],
     "Fig. 5a: largest y-violation after, with": lambda m: m["output"]["with"]["y_violation_after"],
     "Fig. 5a: steps violating y by > 0.01 after, without":
@@ -320,10 +320,10 @@ MAGNITUDES = {
     "Fig. 5a: share of steps with |x1| > 1 after, without":
         lambda m: m["output"]["without"]["burst_fraction_after"],
     "Fig. 5a: share of steps with |x1| > 1 after, with": lambda m: m["output"]["with"]["burst_fraction_after"],
-    "Fig. 5b: input roughness after, with / without": lambda m: _ratio(m["input"], "input_roughness_after"),
+    "Fig. 5b: input roughness after, with ÷ without": lambda m: _ratio(m["input"], "input_roughness_after"),
     "Fig. 5b: share of steps where Δu flips sign after, with":
         lambda m: m["input"]["with"]["input_sign_flips_after"],
-    "Fig. 5b: RMS error after, with / without": lambda m: _ratio(m["input"], "rms_after"),
+    "Fig. 5b: RMS error after, with ÷ without": lambda m: _ratio(m["input"], "rms_after"),
 }
 
 
