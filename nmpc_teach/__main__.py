@@ -166,7 +166,8 @@ def thresholds(fast=False):
     Returns
     -------
     dict
-        ``{"Fig. 4" | "Fig. 5a" | "Fig. 5b": {"threshold", "fails_from", "changes", "note"},
+        ``{"Fig. 4" | "Fig. 5a" | "Fig. 5b": {"threshold", "fails_from", "changes", "note",
+        "flickers"},
         "fold": float, "steps": int, "start": int}`` (see
         :func:`nmpc_teach.studies.claims_map.claim_thresholds` and
         :func:`~nmpc_teach.studies.claims_map.fold_threshold`); a threshold of None: the
@@ -177,7 +178,9 @@ def thresholds(fast=False):
     found = claim_thresholds(steps=steps, start=start)
     out = {fig: {"threshold": t.threshold,
                  "fails_from": None if math.isnan(t.fails_from) else float(t.fails_from),
-                 "changes": len(t.changes), "note": t.note} for fig, t in found.items()}
+                 "changes": len(t.changes), "note": t.note,
+                 "flickers": [{"from": a, "to": b, "changes": k, "share_holding": x} for a, b, k, x in t.flickers]}
+           for fig, t in found.items()}
     out.update(fold=fold_threshold(), steps=steps, start=start)
     return out, found
 

@@ -106,6 +106,7 @@ def test_thresholds_are_reported_per_claim(run):
     assert (limits["steps"], limits["start"]) == (300, 100)          # --fast
     for fig in ("Fig. 4", "Fig. 5a", "Fig. 5b"):
         t = limits[fig]
-        assert {"threshold", "fails_from", "changes", "note"} <= set(t)
+        assert {"threshold", "fails_from", "changes", "note", "flickers"} <= set(t)
+        assert "holds at all" not in t["note"]
         assert t["threshold"] is None or 0.0 <= t["threshold"] <= 5.0
     assert 1.9 < limits["fold"] < 2.1

@@ -54,6 +54,35 @@ def test_share_and_note_follow_the_points():
     assert scan.holding_intervals == ((0.0, 1.0),) and "holds on 0–1" in scan.note
     flips = tuple((i / 10, i % 2 == 0, 0, 0) for i in range(11))
     assert "changes 10 times" in cs.ClaimScan("Fig. 5a", flips, (0.0, 1.0), 0.1).note
+    held = cs.ClaimScan("Fig. 4", ((0.0, True, 1, 0), (1.0, True, 1, 0)), (0.0, 1.0), 0.01)
+    assert "holds at all" not in held.note and "no change seen" in held.note
+
+
+def test_flicker_regions_are_found_from_the_brackets_alone():
+    # three changes within 0.1 flicker; two do not; a lone change far away stays outside
+    assert cs.flicker_regions([(1.0, 1.01), (1.03, 1.04), (1.07, 1.08), (3.0, 3.01)]) == ((1.0, 1.08, 3),)
+    assert cs.flicker_regions([(1.0, 1.01), (1.05, 1.06)]) == ()
+    assert cs.flicker_regions([(1.0, 1.01), (1.09, 1.10), (1.18, 1.19)]) == ()       # 0.18 apart
+    # a chain of changes 0.04 apart is one region
+    chain = [(2 + 0.04 * i, 2.01 + 0.04 * i) for i in range(6)]
+    assert cs.flicker_regions(chain) == ((2.0, 2.21, 6),)
+    assert cs.flicker_regions([]) == ()
+    with pytest.raises(ValueError, match="increasing"):
+        cs.flicker_regions([(1.0, 1.01), (0.5, 0.51)])
+    with pytest.raises(ValueError, match="width"):
+        cs.flicker_regions([], width=0.0)
+
+
+def test_a_flickering_scan_reports_the_region_and_its_share():
+    # holds on 0-2, flickers on 2.00-2.06 (4 changes 0.02 apart), holds again from 2.06 (step 0.01 near)
+    verdicts = [(0.0, True), (2.0, True), (2.01, False), (2.02, False), (2.03, True), (2.04, False),
+                (2.05, False), (2.06, True), (3.0, True)]
+    scan = cs.ClaimScan("Fig. 4", tuple((s, v, 1.0, 0.4) for s, v in verdicts), (0.0, 3.0), 0.01)
+    (region,) = scan.flickers
+    assert region[:3] == (2.0, 2.06, 4)
+    assert region[3] == pytest.approx(scan.share_between(2.0, 2.06)) and 0 < region[3] < 1
+    assert "flickers between 2 and 2.06: 4 changes seen at 0.01" in scan.note
+    assert "not every change there is located" in scan.note and "located to" not in scan.note
 
 
 def test_fine_scan_refuses_bad_input_before_running():

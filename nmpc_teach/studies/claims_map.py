@@ -332,6 +332,9 @@ class ClaimThreshold:
         The width of every bracket.
     note : str
         What the fine scan found, in words (:attr:`ClaimScan.note`).
+    flickers : tuple of (float, float, int, float)
+        The regions where the verdict flickers: ends, changes seen, share holding
+        (:attr:`~nmpc_teach.studies.claims_scan.ClaimScan.flickers`).
     """
 
     figure: str
@@ -345,6 +348,7 @@ class ClaimThreshold:
     start: int
     tol: float
     note: str
+    flickers: tuple = ()
 
     @classmethod
     def from_scan(cls, scan, steps, start):
@@ -371,7 +375,7 @@ class ClaimThreshold:
             lo, hi = down[0]
         grid = tuple((s, v) for s, v, *_ in pts if s in scan.grid)
         return cls(scan.name, lo, hi, tuple((a, b) for a, b, _ in scan.changes), scan.share_holding, grid,
-                   pts, int(steps), int(start), scan.tol, scan.note)
+                   pts, int(steps), int(start), scan.tol, scan.note, scan.flickers)
 
 
 def claim_thresholds(sin_factors=MAP_SIN_FACTORS, product_factor=PRINTED_PRODUCT_FACTOR, steps=1500,

@@ -31,7 +31,48 @@ from .example2 import (CLAIM_CASES, SIGNIFICANT_RATIO, nominal_input_metrics, pa
 
 __all__ = ["SIGNIFICANT_RATIO", "MAP_CLAIMS", "OURS_CLAIM", "CLAIM_NAMES", "CLAIM_CASE", "claim_name",
            "claims_plant", "case_metrics",
-           "claim_holds", "ClaimScan", "FineScan", "fine_scan", "SCAN_FACTORS"]
+           "claim_holds", "ClaimScan", "FineScan", "fine_scan", "SCAN_FACTORS", "flicker_regions",
+           "FLICKER_WIDTH"]
+
+#: A verdict that changes more than twice within this width of the factor flickers
+#: (:func:`flicker_regions`): a scan reports the region, not every change.
+FLICKER_WIDTH = 0.1
+
+
+def flicker_regions(changes, width=FLICKER_WIDTH):
+    """The regions in which a verdict flickers: it changes more than twice within ``width``.
+
+    Consecutive changes closer than ``width`` to each other form a cluster; a cluster in which
+    three consecutive changes lie within ``width`` flickers, and its region runs from its first
+    change's bracket to its last one's. Pure: it reads the brackets only.
+
+    Parameters
+    ----------
+    changes : sequence of (float, float)
+        The verdict changes, each bracketed ``(a, b)``, increasing (:attr:`ClaimScan.changes`
+        gives them with a third entry, which is ignored).
+    width : float
+        The width (0.1).
+
+    Returns
+    -------
+    tuple of (float, float, int)
+        Per flickering region: its ends and the number of changes in it.
+    """
+    width = as_real(width, "width", positive=True)
+    brackets = [(float(c[0]), float(c[1])) for c in changes]
+    if any(b < a for a, b in brackets) or any(n[0] < p[1] for p, n in zip(brackets, brackets[1:])):
+        raise ValueError(f"changes must be increasing brackets (a, b) with a <= b, got {brackets}")
+    mids = [(a + b) / 2 for a, b in brackets]
+    out, first = [], 0
+    for i in range(1, len(mids) + 1):
+        if i < len(mids) and mids[i] - mids[i - 1] <= width:
+            continue
+        cluster = mids[first:i]
+        if any(cluster[j + 2] - cluster[j] <= width for j in range(len(cluster) - 2)):
+            out.append((brackets[first][0], brackets[i - 1][1], len(cluster)))
+        first = i
+    return tuple(out)
 
 #: The claims a map, a scan and the thresholds report: the paper's three (Fig. 5b in its
 #: bound reading), Fig. 4 read as "significantly", Fig. 5b read as "the input unaffected".
@@ -212,15 +253,49 @@ class ClaimScan:
             out.append((first, last))
         return tuple(out)
 
+    def share_between(self, lo, hi):
+        """The share of ``[lo, hi]`` (two evaluated factors) in which the claim holds.
+
+        Parameters
+        ----------
+        lo, hi : float
+            Factors of the scan, ``lo < hi``.
+
+        Returns
+        -------
+        float
+        """
+        pts = [p for p in self.points if lo <= p[0] <= hi]
+        if len(pts) < 2 or hi <= lo:
+            raise ValueError(f"lo, hi must be two evaluated factors with lo < hi, got {lo!r}, {hi!r}")
+        held = sum((b - a) * (va + vb) / 2 for (a, va, *_), (b, vb, *_) in zip(pts, pts[1:]))
+        return float(held / (hi - lo))
+
+    @property
+    def flickers(self):
+        """The regions where the verdict flickers (:func:`flicker_regions`), each with its share
+        holding: ``(lo, hi, changes, share)``."""
+        return tuple((a, b, k, self.share_between(a, b)) for a, b, k in flicker_regions(self.changes))
+
     @property
     def note(self):
-        """What the scan found, in words."""
+        """What the scan found, in words (a flickering region as a region, never as located
+        changes; no verdict claimed between the factors evaluated)."""
         n = len(self.changes)
         span = f"from {self.lo:g} to {self.hi:g}"
         if n == 0:
             gap = max(b - a for a, b in zip(self.grid, self.grid[1:])) if len(self.grid) > 1 else 0.0
-            return (f"{'holds' if self.points[0][1] else 'fails'} at all {len(self.points)} factors evaluated "
-                    f"{span}; a change between grid factors {gap:g} apart with the same verdict is not seen")
+            return (f"no change seen: {'held' if self.points[0][1] else 'failed'} at each of the "
+                    f"{len(self.points)} factors evaluated {span}; between grid factors {gap:g} apart "
+                    f"it is not measured (a finer scan may find changes)")
+        regions = self.flickers
+        if regions:
+            where = "; ".join(f"flickers between {a:g} and {b:g}: {k} changes seen at {self.tol:g}, "
+                              f"holding on {100 * x:.0f} % of it" for a, b, k, x in regions)
+            rest = n - sum(k for _, _, k, _ in regions)
+            return (f"{where} (not every change there is located: a finer scan may find more)"
+                    + (f"; {rest} other change{'s' if rest != 1 else ''} {span}" if rest else "")
+                    + f"; holds on {100 * self.share_holding:.0f} % of {self.lo:g}–{self.hi:g}")
         where = "; ".join(f"{a:g}–{b:g}" if a != b else f"{a:g}" for a, b in self.holding_intervals) or "nowhere"
         if n > 4:
             return (f"the verdict changes {n} times {span}: holds on {100 * self.share_holding:.0f} % "
