@@ -26,22 +26,92 @@ import numpy as np
 from .._checks import as_int, as_real
 from ..examples.ge_li_lee import ge_li_lee_plant
 from .engine import check_engine, run_tasks
-from .example2 import CLAIM_CASES, nominal_input_metrics, paper_claims, run_example2
+from .example2 import (CLAIM_CASES, SIGNIFICANT_RATIO, nominal_input_metrics, paper_claims,
+                       run_example2)
 
-__all__ = ["SIGNIFICANT_RATIO", "MAP_CLAIMS", "CLAIM_CASE", "claims_plant", "case_metrics",
-           "claim_holds", "ClaimScan", "FineScan", "fine_scan", "SCAN_FACTORS"]
+__all__ = ["SIGNIFICANT_RATIO", "MAP_CLAIMS", "OURS_CLAIM", "CLAIM_NAMES", "CLAIM_CASE", "claim_name",
+           "claims_plant", "case_metrics",
+           "claim_holds", "ClaimScan", "FineScan", "fine_scan", "SCAN_FACTORS", "flicker_regions",
+           "FLICKER_WIDTH"]
 
-#: Fig. 4's "reduced significantly", read as a number: the RMS error after the switch-on
-#: with the correction at most this share of the one without (at least halved).
-SIGNIFICANT_RATIO = 0.5
+#: A verdict that changes more than twice within this width of the factor flickers
+#: (:func:`flicker_regions`): a scan reports the region, not every change.
+FLICKER_WIDTH = 0.1
+
+
+def flicker_regions(changes, width=FLICKER_WIDTH):
+    """The regions in which a verdict flickers: it changes more than twice within ``width``.
+
+    Consecutive changes closer than ``width`` to each other form a cluster; a cluster in which
+    three consecutive changes lie within ``width`` flickers, and its region runs from its first
+    change's bracket to its last one's. Pure: it reads the brackets only.
+
+    Parameters
+    ----------
+    changes : sequence of (float, float)
+        The verdict changes, each bracketed ``(a, b)``, increasing (:attr:`ClaimScan.changes`
+        gives them with a third entry, which is ignored).
+    width : float
+        The width (0.1).
+
+    Returns
+    -------
+    tuple of (float, float, int)
+        Per flickering region: its ends and the number of changes in it.
+    """
+    width = as_real(width, "width", positive=True)
+    brackets = [(float(c[0]), float(c[1])) for c in changes]
+    if any(b < a for a, b in brackets) or any(n[0] < p[1] for p, n in zip(brackets, brackets[1:])):
+        raise ValueError(f"changes must be increasing brackets (a, b) with a <= b, got {brackets}")
+    mids = [(a + b) / 2 for a, b in brackets]
+    out, first = [], 0
+    for i in range(1, len(mids) + 1):
+        if i < len(mids) and mids[i] - mids[i - 1] <= width:
+            continue
+        cluster = mids[first:i]
+        if any(cluster[j + 2] - cluster[j] <= width for j in range(len(cluster) - 2)):
+            out.append((brackets[first][0], brackets[i - 1][1], len(cluster)))
+        first = i
+    return tuple(out)
 
 #: The claims a map, a scan and the thresholds report: the paper's three (Fig. 5b in its
 #: bound reading), Fig. 4 read as "significantly", Fig. 5b read as "the input unaffected".
 MAP_CLAIMS = ("Fig. 4", f"Fig. 4, RMS ratio ≤ {SIGNIFICANT_RATIO:g}", "Fig. 5a", "Fig. 5b",
               "Fig. 5b, input unaffected")
 
-#: The case each claim of :data:`MAP_CLAIMS` is checked on.
-CLAIM_CASE = {name: CLAIM_CASES[name[:7].rstrip(",")] for name in MAP_CLAIMS}
+#: Our own measure of Fig. 5b (the RMS error after the switch-on lower with the correction).
+OURS_CLAIM = "Fig. 5b, RMS error (our measure)"
+
+#: Every claim :func:`~nmpc_teach.studies.example2.paper_claims` checks, by name: the map's
+#: five and our own measure (an ensemble reports them all).
+CLAIM_NAMES = MAP_CLAIMS + (OURS_CLAIM,)
+
+#: The case each claim of :data:`CLAIM_NAMES` is checked on.
+CLAIM_CASE = {name: CLAIM_CASES[name[:7].rstrip(",")] for name in CLAIM_NAMES}
+
+# name -> (figure, reading, ours) of the Claim it picks out of paper_claims' list
+_WHICH = {MAP_CLAIMS[0]: ("Fig. 4", "", False), MAP_CLAIMS[1]: ("Fig. 4", "significantly", False),
+          MAP_CLAIMS[2]: ("Fig. 5a", "", False), MAP_CLAIMS[3]: ("Fig. 5b", "bound", False),
+          MAP_CLAIMS[4]: ("Fig. 5b", "unaffected", False), OURS_CLAIM: ("Fig. 5b", "", True)}
+
+
+def claim_name(claim):
+    """The name in :data:`CLAIM_NAMES` of one :class:`~nmpc_teach.studies.example2.Claim`.
+
+    Parameters
+    ----------
+    claim : Claim
+        A claim of :func:`~nmpc_teach.studies.example2.paper_claims`.
+
+    Returns
+    -------
+    str
+    """
+    key = (claim.figure, claim.reading, bool(claim.ours))
+    for name, which in _WHICH.items():
+        if which == key:
+            return name
+    raise ValueError(f"no claim name for {key!r}")
 
 #: The default grid of :func:`fine_scan`: 0 to 5 in steps of 0.25.
 SCAN_FACTORS = tuple(round(0.25 * i, 2) for i in range(21))
@@ -90,14 +160,14 @@ def case_metrics(sin_factor, product_factor, case, steps, start):
 
 
 def claim_holds(claims, name):
-    """The verdict of one of :data:`MAP_CLAIMS` among the claims of :func:`paper_claims`.
+    """The verdict of one of :data:`CLAIM_NAMES` among the claims of :func:`paper_claims`.
 
     Parameters
     ----------
     claims : sequence of Claim
         As :func:`~nmpc_teach.studies.example2.paper_claims` returns them (with the claim's figure).
     name : str
-        A claim of :data:`MAP_CLAIMS`.
+        A claim of :data:`CLAIM_NAMES`.
 
     Returns
     -------
@@ -105,18 +175,20 @@ def claim_holds(claims, name):
         The verdict and the values without and with the correction (Fig. 4's ratio reading:
         the RMS errors; its verdict compares their ratio with :data:`SIGNIFICANT_RATIO`).
     """
-    if name not in MAP_CLAIMS:
-        raise ValueError(f"name must be one of {MAP_CLAIMS}, got {name!r}")
-    fig = name[:7].rstrip(",")
-    reading = "unaffected" if name == MAP_CLAIMS[4] else None
+    if name not in CLAIM_NAMES:
+        raise ValueError(f"name must be one of {CLAIM_NAMES}, got {name!r}")
+    fig, reading, ours = _WHICH[name]
+    plain = None
     for c in claims:
-        if c.figure != fig or c.ours or (reading is not None and c.reading != reading) or \
-                (reading is None and c.reading == "unaffected"):
+        if c.figure != fig or bool(c.ours) != ours:
             continue
-        if name == MAP_CLAIMS[1]:
-            ratio = c.with_ / c.without if c.without > 0 else float("nan")
-            return bool(ratio <= SIGNIFICANT_RATIO), c.without, c.with_
-        return bool(c.holds), c.without, c.with_
+        if c.reading == reading:
+            return bool(c.holds), c.without, c.with_
+        if c.reading == "" and plain is None:
+            plain = c
+    if name == MAP_CLAIMS[1] and plain is not None:       # a list without the ratio reading
+        ratio = plain.with_ / plain.without if plain.without > 0 else float("nan")
+        return bool(ratio <= SIGNIFICANT_RATIO), plain.without, plain.with_
     raise ValueError(f"the claims hold no claim of {fig!r} ({name!r})")
 
 
@@ -181,15 +253,49 @@ class ClaimScan:
             out.append((first, last))
         return tuple(out)
 
+    def share_between(self, lo, hi):
+        """The share of ``[lo, hi]`` (two evaluated factors) in which the claim holds.
+
+        Parameters
+        ----------
+        lo, hi : float
+            Factors of the scan, ``lo < hi``.
+
+        Returns
+        -------
+        float
+        """
+        pts = [p for p in self.points if lo <= p[0] <= hi]
+        if len(pts) < 2 or hi <= lo:
+            raise ValueError(f"lo, hi must be two evaluated factors with lo < hi, got {lo!r}, {hi!r}")
+        held = sum((b - a) * (va + vb) / 2 for (a, va, *_), (b, vb, *_) in zip(pts, pts[1:]))
+        return float(held / (hi - lo))
+
+    @property
+    def flickers(self):
+        """The regions where the verdict flickers (:func:`flicker_regions`), each with its share
+        holding: ``(lo, hi, changes, share)``."""
+        return tuple((a, b, k, self.share_between(a, b)) for a, b, k in flicker_regions(self.changes))
+
     @property
     def note(self):
-        """What the scan found, in words."""
+        """What the scan found, in words (a flickering region as a region, never as located
+        changes; no verdict claimed between the factors evaluated)."""
         n = len(self.changes)
         span = f"from {self.lo:g} to {self.hi:g}"
         if n == 0:
             gap = max(b - a for a, b in zip(self.grid, self.grid[1:])) if len(self.grid) > 1 else 0.0
-            return (f"{'holds' if self.points[0][1] else 'fails'} at all {len(self.points)} factors evaluated "
-                    f"{span}; a change between grid factors {gap:g} apart with the same verdict is not seen")
+            return (f"no change seen: {'held' if self.points[0][1] else 'failed'} at each of the "
+                    f"{len(self.points)} factors evaluated {span}; between grid factors {gap:g} apart "
+                    f"it is not measured (a finer scan may find changes)")
+        regions = self.flickers
+        if regions:
+            where = "; ".join(f"flickers between {a:g} and {b:g}: {k} changes seen at {self.tol:g}, "
+                              f"holding on {100 * x:.0f} % of it" for a, b, k, x in regions)
+            rest = n - sum(k for _, _, k, _ in regions)
+            return (f"{where} (not every change there is located: a finer scan may find more)"
+                    + (f"; {rest} other change{'s' if rest != 1 else ''} {span}" if rest else "")
+                    + f"; holds on {100 * self.share_holding:.0f} % of {self.lo:g}–{self.hi:g}")
         where = "; ".join(f"{a:g}–{b:g}" if a != b else f"{a:g}" for a, b in self.holding_intervals) or "nowhere"
         if n > 4:
             return (f"the verdict changes {n} times {span}: holds on {100 * self.share_holding:.0f} % "
