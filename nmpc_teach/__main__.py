@@ -1,5 +1,6 @@
 """Command line: ``python -m nmpc_teach figures --out DIR [--fast] [--json]``,
-``assignments --out DIR`` and ``grade NOTEBOOK [--json] [--full]``.
+``assignments --key KEY --out DIR [--roster CSV]`` and
+``grade NOTEBOOK|DIR --key KEY [--json | --csv] [--timeout S] [--full]``.
 
 Writes every paper figure the collection reproduces (Fig. 2-5) and our additions (each
 notebook's dashboard at its default settings) as PNG files, and prints one table of the
@@ -9,9 +10,12 @@ factor of sin x1 in the printed plant at which it still holds (notebook 06's thr
 ``--json`` prints the same numbers (claims and thresholds) as JSON instead of the table.
 
 ``assignments`` writes, for every notebook with exercises, otter-grader's student version and
-autograder; ``grade`` grades one completed notebook locally and prints the score per exercise
-and in total (``--json``: ``{"notebook", "score", "max", "exercises": [{"name", "score", "max"}]}``),
-see :mod:`nmpc_teach.coursework`.
+autograder (with ``--roster``, one variant per student); ``grade`` grades a completed notebook
+(or every notebook of a folder) locally and prints the score and the hidden test's message per
+exercise and the total (``--json``: ``{"notebook", "student", "score", "max", "exercises":
+[{"name", "score", "max", "message"}], "errors"}``; a folder: a list of those, or ``--csv`` one
+table). Both need the answer key, instructor material kept outside the package (``--key`` or
+``NMPC_TEACH_KEY``); see :mod:`nmpc_teach.coursework`.
 """
 
 from __future__ import annotations
@@ -23,7 +27,7 @@ import math
 import sys
 from pathlib import Path
 
-from .coursework import autograder
+from .coursework import autograder, grading, keyfile
 from .studies import plots, tables
 from .studies.claims_map import claim_thresholds, fold_threshold, thresholds_table
 from .studies.example2 import claims_table, paper_claims
@@ -186,7 +190,8 @@ def main(argv=None):
     Returns
     -------
     int
-        The exit status: 0 (1 for ``grade`` of a file that is not a notebook with exercises).
+        The exit status: 0; 1 when ``assignments`` or ``grade`` wrote nothing or refused a file;
+        2 for a missing key or bad arguments.
     """
     parser = argparse.ArgumentParser(prog="python -m nmpc_teach",
                                      description="Reproduce the paper's figures headless; "
@@ -197,16 +202,36 @@ def main(argv=None):
     fig.add_argument("--fast", action="store_true", help="short runs (the CI variant)")
     fig.add_argument("--json", action="store_true", help="print the metrics as JSON")
     asg = sub.add_parser("assignments", help="write each notebook's student version and autograder (otter-grader)")
+    asg.add_argument("--key", help=f"the answer key (instructors/key.py; default: ${keyfile.KEY_ENV})")
     asg.add_argument("--out", required=True, help="folder for the assignments (one subfolder per notebook)")
-    grd = sub.add_parser("grade", help="grade one completed notebook locally, print the score per exercise")
-    grd.add_argument("notebook", help="the completed notebook (.ipynb)")
-    grd.add_argument("--json", action="store_true", help="print the grade as JSON")
+    asg.add_argument("--roster", help="a CSV with the columns id,name: one variant per student")
+    asg.add_argument("--notebooks", help="the notebooks' folder (default: notebooks/ beside the key's folder)")
+    grd = sub.add_parser("grade", help="grade a completed notebook (or a folder of them) locally")
+    grd.add_argument("notebook", help="the completed notebook (.ipynb), or a folder of them")
+    grd.add_argument("--key", help=f"the answer key (instructors/key.py; default: ${keyfile.KEY_ENV})")
+    grd.add_argument("--notebooks", help="the notebooks' folder (default: notebooks/ beside the key's folder)")
+    grd.add_argument("--assignment", help="refuse a notebook of another assignment (a notebook's name)")
+    form = grd.add_mutually_exclusive_group()
+    form.add_argument("--json", action="store_true", help="print the grade as JSON")
+    form.add_argument("--csv", action="store_true", help="print one CSV table (a row per exercise)")
+    grd.add_argument("--timeout", type=float, default=grading.DEFAULT_TIMEOUT,
+                     help=f"seconds a cell may run (default {grading.DEFAULT_TIMEOUT})")
     grd.add_argument("--full", action="store_true", help="run the notebook at full length (default: fast mode)")
     args = parser.parse_args(argv)
-    if args.command == "assignments":
-        return _assignments(args.out)
-    if args.command == "grade":
-        return _grade(args.notebook, args.json, fast=not args.full)
+    if args.command in ("assignments", "grade"):
+        try:
+            key = keyfile.load(args.key, notebooks=args.notebooks)
+        except keyfile.KeyProblem as err:
+            print(f"{args.command}: {err}", file=sys.stderr)
+            return 2
+        if args.command == "assignments":
+            return _assignments(args.out, key, args.roster)
+        if not args.timeout > 0:
+            print(f"grade: --timeout must be a positive number of seconds, got {args.timeout:g}", file=sys.stderr)
+            return 2
+        form = "json" if args.json else "csv" if args.csv else "text"
+        return _grade(args.notebook, key, form, fast=not args.full, timeout=args.timeout,
+                      assignment=args.assignment)
     metrics, paths = figures(args.out, fast=args.fast)
     checked = claims(metrics)
     limits, found = _quiet(thresholds, fast=args.fast)
@@ -229,23 +254,52 @@ def main(argv=None):
     return 0
 
 
-def _assignments(out):
-    """Write every notebook's assignment and list what was written."""
-    made = autograder.assignments(out)
-    for name, paths in made.items():
-        print(f"{name}\n  student:    {paths['student']}\n  autograder: {paths['autograder']}")
-    return 0
-
-
-def _grade(notebook, as_json, fast=True):
-    """Grade one notebook and print the report (a clear message and status 1 for bad input)."""
+def _assignments(out, key, roster=None):
+    """Write every notebook's assignment (per student with a roster) and list what was written."""
     try:
-        report = autograder.grade(notebook, fast=fast)
+        made = autograder.assignments(out, key, roster=roster)
     except ValueError as err:
-        print(f"grade: {err}", file=sys.stderr)
+        print(f"assignments: {err}", file=sys.stderr)
         return 1
-    print(json.dumps(report.as_dict(), indent=2) if as_json else report.text())
+    per_student = made if roster else {None: made}
+    for student, notebooks in per_student.items():
+        for name, paths in notebooks.items():
+            who = f" (student {student})" if student else ""
+            print(f"{name}{who}\n  student:    {paths['student']}\n  autograder: {paths['autograder']}")
     return 0
+
+
+def _grade(target, key, form, **kwargs):
+    """Grade a notebook or a folder and print the report; status 1 for a refused file or nothing graded."""
+    target = Path(target)
+    if target.is_dir():
+        graded = grading.grade_folder(target, key, **kwargs)
+        if not graded:
+            print(f"grade: {target}: no notebook (.ipynb) in this folder", file=sys.stderr)
+            return 1
+    else:
+        try:
+            graded = [grading.grade(target, key, **kwargs)]
+        except grading.Refused as err:
+            print(f"grade: {err}", file=sys.stderr)
+            return 1
+    reports = [g for g in graded if isinstance(g, grading.GradeReport)]
+    for g in graded:
+        if isinstance(g, grading.Refused):
+            print(f"grade: {g}", file=sys.stderr)
+    if form == "csv":
+        import csv
+        writer = csv.DictWriter(sys.stdout, fieldnames=grading.TABLE_COLUMNS, lineterminator="\n")
+        writer.writeheader()
+        writer.writerows(grading.table_rows(graded))
+    elif form == "json":
+        if target.is_dir():
+            print(json.dumps([dict(r.as_dict(), file=r.path) for r in reports], indent=2))
+        else:
+            print(json.dumps(reports[0].as_dict(), indent=2))
+    else:
+        print("\n\n".join(r.text() for r in reports))
+    return 0 if reports and len(reports) == len(graded) else 1
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -1,38 +1,39 @@
-"""Assignments from the notebooks and local grading, in otter-grader's own format.
+"""Assignments from the notebooks, in otter-grader's own format.
 
-:func:`master_notebook` turns a notebook and the answer key (:mod:`.key`) into an otter-grader
-master notebook: each exercise cell becomes a question whose answer lines carry the
-solution (``# SOLUTION NO PROMPT``) after the student's ``None`` (``# BEGIN PROMPT``), with
-the key's hidden test behind it. :func:`assign` runs ``otter assign`` on it, which writes the
-student version (answers at ``None``, no test, no solution) and the autograder (the
-solutions notebook, the test files and the autograder zip). :func:`grade` grades one
-completed notebook on this machine with ``otter run``'s machinery: the notebook is executed
-in a fresh kernel (errors in a cell are recorded, not fatal), then every hidden test runs on
-its namespace. The notebooks' fast mode (``NMPC_TEACH_FAST=1``, the default here) keeps
-that execution short.
+:func:`master_notebook` turns a notebook and the answer key (a :class:`.keyfile.Key`, read
+from the instructors' ``key.py``) into an otter-grader master notebook: each exercise cell
+becomes a question whose answer lines carry the solution (``# SOLUTION NO PROMPT``) after the
+student's ``None`` (``# BEGIN PROMPT``), with the key's hidden test behind it. :func:`assign`
+runs ``otter assign`` on it, which writes the student version (answers at ``None``, no test,
+no solution) and the autograder (the solutions notebook, the test files and the autograder
+zip, whose requirements install this package and its dependencies). With a student and a
+seed (:func:`assignments` with a roster), the student version carries the seed in its
+metadata and the autograder's hidden tests have it written in (:mod:`nmpc_teach.variants`).
 
-The master notebook exists only in a temporary folder: the notebooks and the key stay the
-one source.
+Grading is :mod:`.grading`. The master notebook exists only in a temporary folder: the
+notebooks and the key stay the one source.
 """
 
 from __future__ import annotations
 
 import contextlib
-import os
+import csv
 import re
+import shutil
+import subprocess
 import sys
 import tempfile
-from dataclasses import dataclass, field
+from functools import lru_cache
+from importlib import metadata
 from pathlib import Path
 
 import nbformat
 
-from . import key as answer_key
+from .. import variants
 
-__all__ = ["NOTEBOOKS", "GradeReport", "exercise_cells", "exercise_notebooks", "master_notebook",
-           "assign", "assignments", "grade"]
+__all__ = ["exercise_cells", "exercise_notebooks", "function_block", "is_function_answer",
+           "master_notebook", "requirements", "assign", "assignments", "read_roster"]
 
-NOTEBOOKS = Path(__file__).resolve().parents[2] / "notebooks"
 _EXERCISES_HEADING = re.compile(r"^##\s+(\d+\.\s*)?Exercises\b", re.MULTILINE)
 _REFERENCES_HEADING = re.compile(r"^##\s+(\d+\.\s*)?References\b", re.MULTILINE)
 _CONFIG = """# ASSIGNMENT CONFIG
@@ -43,6 +44,8 @@ export_cell: false
 run_tests: false
 solutions_pdf: false
 template_pdf: false
+requirements: {requirements}
+files: {files}
 generate:
   pdf: false
   show_stdout: true
@@ -50,42 +53,6 @@ tests:
   files: false
   ok_format: false
 """
-
-
-@dataclass
-class GradeReport:
-    """The grade of one notebook.
-
-    Attributes
-    ----------
-    notebook : str
-        The notebook graded (its key name, e.g. ``"01-predictor.ipynb"``).
-    score, max : float
-        Points earned and possible.
-    exercises : list of dict
-        ``{"name", "score", "max"}`` per exercise, in the notebook's order.
-    errors : list of str
-        Exceptions raised in the notebook's cells while it ran (``"cell 12: NameError: ..."``):
-        the grade stands, the list says why an exercise may have no score.
-    """
-
-    notebook: str
-    score: float
-    max: float
-    exercises: list = field(default_factory=list)
-    errors: list = field(default_factory=list)
-
-    def as_dict(self):
-        """The JSON form: ``{"notebook", "score", "max", "exercises": [{"name", "score", "max"}]}``."""
-        return {"notebook": self.notebook, "score": self.score, "max": self.max, "exercises": self.exercises}
-
-    def text(self):
-        """One line per exercise, then the total (what ``grade`` prints without ``--json``)."""
-        lines = [f"{self.notebook}"]
-        lines += [f"  {e['name']:<14s} {e['score']:g} / {e['max']:g}" for e in self.exercises]
-        lines.append(f"  {'total':<14s} {self.score:g} / {self.max:g}")
-        lines += [f"  (a cell raised: {err})" for err in self.errors]
-        return "\n".join(lines)
 
 
 def exercise_cells(nb):
@@ -115,13 +82,13 @@ def exercise_cells(nb):
     return cells
 
 
-def exercise_notebooks(folder=NOTEBOOKS):
+def exercise_notebooks(folder):
     """Every notebook of ``folder`` (``NN-*.ipynb``) with at least one exercise cell, sorted.
 
     Parameters
     ----------
     folder : str or path
-        Where the notebooks are (default: the repository's ``notebooks/``).
+        Where the notebooks are (a key's ``notebooks_folder``).
 
     Returns
     -------
@@ -212,7 +179,7 @@ def _answered(source, exercise):
     return source
 
 
-def master_notebook(nb, name):
+def master_notebook(nb, name, key, seed=None, requirements_file=None, files=()):
     """otter-grader's master notebook for a notebook and its exercises in the key.
 
     Parameters
@@ -220,7 +187,15 @@ def master_notebook(nb, name):
     nb : nbformat.NotebookNode
         The notebook as stored (answers at ``None``).
     name : str
-        Its file name, which selects its exercises in :mod:`.key`.
+        Its file name, which selects its exercises in the key.
+    key : nmpc_teach.coursework.keyfile.Key
+        The answer key.
+    seed : int, optional
+        A student's variant seed, written into the hidden tests (None: no variant).
+    requirements_file : str, optional
+        The autograder's requirements file (its lines are installed where otter grades).
+    files : sequence of str
+        Files put into the autograder zip (``files/...``), relative to the master's folder.
 
     Returns
     -------
@@ -234,13 +209,15 @@ def master_notebook(nb, name):
         If an exercise cell of the notebook has no entry in the key, or the key names a
         cell the notebook does not have.
     """
-    exercises = {e.cell_id: e for e in answer_key.for_notebook(name)}
+    exercises = {e.cell_id: e for e in key.for_notebook(name)}
     cells = {c.get("id") for c in exercise_cells(nb)}
     if cells != set(exercises):
         raise ValueError(f"{name}: exercise cells {sorted(cells)} but the key lists {sorted(exercises)}: "
-                         "every exercise cell needs its answers in nmpc_teach/coursework/key.py")
+                         f"every exercise cell needs its answers in the key ({key.path.name})")
     raw = nbformat.v4.new_raw_cell
-    out = [raw(_CONFIG.format(name=Path(name).stem))]
+    config = _CONFIG.format(name=Path(name).stem, requirements=requirements_file or "null",
+                            files="[" + ", ".join(files) + "]")
+    out = [raw(config)]
     for cell in nb.cells:
         ex = exercises.get(cell.get("id"))
         if ex is None:
@@ -248,12 +225,11 @@ def master_notebook(nb, name):
             continue
         solved = nbformat.v4.new_code_cell(_answered(cell.source, ex))
         solved.id = cell.get("id")
-        test = nbformat.v4.new_code_cell("# HIDDEN\n" + ex.test)
+        test = nbformat.v4.new_code_cell("# HIDDEN\n" + ex.hidden_test(seed))
         out += [raw(f"# BEGIN QUESTION\nname: {ex.name}\npoints: {ex.points}\ncheck_cell: false"),
                 raw("# BEGIN SOLUTION"), solved, raw("# END SOLUTION"),
                 raw("# BEGIN TESTS"), test, raw("# END TESTS"), raw("# END QUESTION")]
-    master = nbformat.v4.new_notebook(cells=out, metadata=nb.metadata)
-    return master
+    return nbformat.v4.new_notebook(cells=out, metadata=nb.metadata)
 
 
 @contextlib.contextmanager
@@ -263,7 +239,60 @@ def _quiet():
         yield
 
 
-def assign(path, out):
+@lru_cache(maxsize=None)
+def _wheel(root):
+    """A wheel of the package built from a clean copy of its source tree ``root`` (the package,
+    ``pyproject.toml`` and the README only: nothing else of the tree, no stale build), once per
+    process."""
+    folder = Path(tempfile.mkdtemp(prefix="nmpc-teach-wheel-"))
+    src = folder / "src"
+    shutil.copytree(Path(root) / "nmpc_teach", src / "nmpc_teach",
+                    ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+    for name in ("pyproject.toml", "README.md"):
+        shutil.copy(Path(root) / name, src / name)
+    proc = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(folder), str(src)],
+                          capture_output=True, text=True)
+    wheels = sorted(folder.glob("nmpc_teach-*.whl"))
+    if proc.returncode != 0 or len(wheels) != 1:
+        raise RuntimeError(f"could not build a wheel of nmpc_teach from {root}: {proc.stderr.strip()[-500:]}")
+    return wheels[0]
+
+
+def _source_root(key):
+    """The package's source tree: the key's repository, else the installed package's checkout."""
+    for root in (key.path.parent.parent, Path(__file__).resolve().parents[2]):
+        pyproject = root / "pyproject.toml"
+        if pyproject.is_file() and re.search(r'^name = "nmpc_teach"', pyproject.read_text(), re.MULTILINE):
+            return root
+    return None
+
+
+def requirements(key):
+    """What the autograder installs where otter grades: this package (a wheel) and its dependencies.
+
+    The wheel is built from the key's repository (the instructors' copy holds the package's
+    source); the version the wheel declares is the one that wrote the assignment. Without a
+    source tree the requirement is ``nmpc_teach==<installed version>`` (an index that has it).
+
+    Parameters
+    ----------
+    key : nmpc_teach.coursework.keyfile.Key
+
+    Returns
+    -------
+    lines : list of str
+        The requirement lines (the wheel as ``files/<wheel>``: where the zip holds it).
+    wheel : pathlib.Path or None
+        The wheel to put into the zip.
+    """
+    root = _source_root(key)
+    if root is None:
+        return [f"nmpc_teach=={metadata.version('nmpc_teach')}"], None
+    wheel = _wheel(root)
+    return [f"./files/{wheel.name}"], wheel
+
+
+def assign(path, out, key, student=None, seed=None, reqs=None):
     """Run ``otter assign`` on the master notebook of ``path``; write to ``out/<stem>/``.
 
     Parameters
@@ -272,6 +301,16 @@ def assign(path, out):
         A notebook with exercises.
     out : str or path
         The folder for the assignment (``<stem>/student/``, ``<stem>/autograder/``).
+    key : nmpc_teach.coursework.keyfile.Key
+        The answer key.
+    student : str, optional
+        A student's id: the student version is that student's variant (its seed, from
+        :func:`nmpc_teach.variants.seed_for` unless ``seed`` is given, in its metadata and in the
+        autograder's hidden tests).
+    seed : int, optional
+        The variant seed (default: the student's).
+    reqs : tuple, optional
+        :func:`requirements` of the key (computed when not given).
 
     Returns
     -------
@@ -283,110 +322,92 @@ def assign(path, out):
     from otter.assign import main as otter_assign
 
     path, out = Path(path), Path(out).resolve() / Path(path).stem
-    master = master_notebook(nbformat.read(path, as_version=4), path.name)
+    if student is not None and seed is None:
+        seed = variants.seed_for(student, path.stem)
+    lines, wheel = reqs if reqs is not None else requirements(key)
     with tempfile.TemporaryDirectory() as tmp:
-        master_path = Path(tmp) / path.name
+        tmp = Path(tmp)
+        files = []
+        if wheel is not None:
+            shutil.copy(wheel, tmp / wheel.name)
+            files.append(wheel.name)
+        (tmp / "requirements.txt").write_text("\n".join(lines) + "\n")
+        master = master_notebook(nbformat.read(path, as_version=4), path.name, key, seed=seed,
+                                 requirements_file="requirements.txt", files=files)
+        master_path = tmp / path.name
         nbformat.write(master, master_path)
-        with _quiet():
+        with _quiet(), contextlib.chdir(tmp):
             otter_assign(str(master_path), str(out), no_pdfs=True, no_run_tests=True)
+    student_path = out / "student" / path.name
+    if seed is not None:
+        nb = nbformat.read(student_path, as_version=4)
+        nb.metadata["nmpc_teach"] = {"variant": {"assignment": path.stem, "student": student, "seed": int(seed)}}
+        nbformat.write(nb, student_path)
     (zip_path,) = sorted((out / "autograder").glob("*.zip"))
-    return {"student": out / "student" / path.name, "autograder": zip_path,
-            "solutions": out / "autograder" / path.name}
+    return {"student": student_path, "autograder": zip_path, "solutions": out / "autograder" / path.name}
 
 
-def assignments(out, folder=NOTEBOOKS):
-    """:func:`assign` for every notebook of ``folder`` with exercises.
-
-    Parameters
-    ----------
-    out : str or path
-        The output folder (one subfolder per notebook).
-    folder : str or path
-        Where the notebooks are.
-
-    Returns
-    -------
-    dict of str to dict
-        Notebook file name -> what :func:`assign` returned.
-    """
-    return {p.name: assign(p, out) for p in exercise_notebooks(folder)}
-
-
-def _key_name(path):
-    """The key's notebook for a submission: its otter assignment name, else its file name's ``NN-``."""
-    nb = nbformat.read(path, as_version=4)
-    stem = nb.metadata.get("otter", {}).get("assignment_name") or Path(path).stem
-    names = answer_key.notebooks()
-    by_stem = {Path(n).stem: n for n in names}
-    if stem in by_stem:
-        return by_stem[stem]
-    number = Path(path).name[:2]
-    match = [n for n in names if n[:2] == number]
-    if len(match) != 1:
-        raise ValueError(f"{path}: cannot tell which notebook this is (name it NN-...ipynb as in notebooks/)")
-    return match[0]
-
-
-def grade(path, folder=NOTEBOOKS, fast=True):
-    """Grade one completed notebook locally with otter-grader (no server, no container).
-
-    The autograder is built from the key (:func:`assign` in a temporary folder), then
-    ``otter run``'s grading executes the notebook in a fresh kernel and runs its hidden tests.
+def read_roster(path):
+    """The students of a roster CSV file (columns ``id`` and ``name``, a header line).
 
     Parameters
     ----------
     path : str or path
-        The completed notebook (a student version or the repository's notebook with answers).
-    folder : str or path
-        Where the repository's notebooks are (the one the submission answers is built from).
-    fast : bool
-        Run the notebook in fast mode (``NMPC_TEACH_FAST=1``): short simulations, the same
-        code paths; the hidden tests measure on the same run lengths as the notebook.
 
     Returns
     -------
-    GradeReport
+    list of dict
+        ``{"id", "name"}`` per student, in the file's order.
 
     Raises
     ------
     ValueError
-        If ``path`` is not a notebook or matches no notebook with exercises.
+        If the file is missing, has no ``id`` column, an empty or repeated id, or no student.
     """
-    from otter.run import main as otter_run
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"the roster {str(path)!r} was not found")
+    with path.open(newline="", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    if not rows or "id" not in rows[0]:
+        raise ValueError(f"the roster {str(path)!r} needs a header line with the columns id,name and a student")
+    ids = [(r.get("id") or "").strip() for r in rows]
+    if not all(ids) or len(set(ids)) != len(ids):
+        raise ValueError(f"the roster {str(path)!r} has an empty or repeated id")
+    if not all(re.fullmatch(r"[\w.@-]+", i) for i in ids):
+        raise ValueError(f"the roster {str(path)!r}: an id may hold letters, digits and . @ _ - only")
+    return [{"id": i, "name": (r.get("name") or "").strip()} for i, r in zip(ids, rows)]
 
-    path = Path(path).resolve()
-    if path.suffix != ".ipynb" or not path.is_file():
-        raise ValueError(f"grade needs a completed notebook (.ipynb), got {str(path)!r}")
-    name = _key_name(path)
-    saved = os.environ.get("NMPC_TEACH_FAST")
-    os.environ["NMPC_TEACH_FAST"] = "1" if fast else "0"
-    try:
-        with tempfile.TemporaryDirectory() as tmp:
-            made = assign(Path(folder) / name, tmp)
-            # the repository's notebook, answered, carries no otter metadata: name its assignment
-            submission = nbformat.read(path, as_version=4)
-            submission.metadata.setdefault("otter", {})["assignment_name"] = Path(name).stem
-            copy = Path(tmp) / "submission" / name
-            copy.parent.mkdir()
-            nbformat.write(submission, copy)
-            with _quiet():
-                results = otter_run(str(copy), autograder=str(made["autograder"]), output_dir=None,
-                                    no_logo=True)
-    finally:
-        if saved is None:
-            os.environ.pop("NMPC_TEACH_FAST", None)
-        else:
-            os.environ["NMPC_TEACH_FAST"] = saved
-    exercises = []
-    for ex in answer_key.for_notebook(name):
-        res = results.results.get(ex.name)
-        exercises.append({"name": ex.name, "score": float(res.score) if res else 0.0,
-                          "max": float(res.possible) if res else float(ex.points)})
-    errors = []
-    executed = getattr(results, "notebook", None)
-    for i, cell in enumerate(executed.cells if executed is not None else []):
-        for o in cell.get("outputs", []):
-            if o.get("output_type") == "error":
-                errors.append(f"cell {i}: {o.get('ename')}: {o.get('evalue')}")
-    return GradeReport(name, sum(e["score"] for e in exercises), sum(e["max"] for e in exercises),
-                       exercises, errors)
+
+def assignments(out, key, roster=None):
+    """:func:`assign` for every notebook with exercises; with a roster, one variant per student.
+
+    Parameters
+    ----------
+    out : str or path
+        The output folder (one subfolder per notebook; with a roster
+        ``<student id>/<notebook stem>/``).
+    key : nmpc_teach.coursework.keyfile.Key
+        The answer key (its ``notebooks_folder`` holds the notebooks).
+    roster : str or path, optional
+        A roster CSV (see :func:`read_roster`).
+
+    Returns
+    -------
+    dict
+        Notebook file name -> what :func:`assign` returned; with a roster, student id -> that.
+
+    Raises
+    ------
+    ValueError
+        If the key's folder holds no notebook with exercises.
+    """
+    paths = exercise_notebooks(key.notebooks_folder)
+    if not paths:
+        raise ValueError(f"no notebook with exercises in {str(key.notebooks_folder)!r}")
+    reqs = requirements(key)
+    if roster is None:
+        return {p.name: assign(p, out, key, reqs=reqs) for p in paths}
+    students = read_roster(roster)
+    return {s["id"]: {p.name: assign(p, Path(out) / s["id"], key, student=s["id"], reqs=reqs) for p in paths}
+            for s in students}

@@ -1,71 +1,30 @@
 """The answer key: every exercise of the notebooks, its solution and its hidden test, once.
 
-The notebooks' exercise cells (the student's view) leave each answer variable at ``None``
-and end with a visible check (:func:`nmpc_teach.check.check`). This module is the one
-place that holds the answers: for every exercise cell, a right answer, equivalent right
-answers written another way, wrong answers with the words the visible check must print
-for them, and the hidden test the autograder runs (an otter-grader test function, written
-here as source: it becomes the autograder's test file and is never in the student version).
+Instructor material: this file lives outside the ``nmpc_teach`` package (students install the
+package, not this folder), is not built into the site and must stay out of any repository the
+students can read (docs/instructors.md: a private copy of the repository).
+``python -m nmpc_teach assignments --key instructors/key.py`` and ``grade --key ...`` read it
+(:func:`nmpc_teach.coursework.keyfile.load`).
 
-Each hidden test reads the answer variables and, where the answer is a measurement, the
-notebook's own objects (the test function's parameters are looked up in the graded
-kernel), so the grade is computed, not copied. Its ``tolerance`` says why the bound is what
-it is. The comments give the measurements the right answers rest on (fast mode and full
-length); ``tests/test_exercises.py`` runs every right, equivalent and wrong answer through
-both the visible check and the hidden test in the suite's one run of each notebook.
+The notebooks' exercise cells (the student's view) leave each answer variable at ``None``
+(or a function stub) and end with a visible check (:func:`nmpc_teach.check.check`). For every
+exercise cell the key holds a right answer, equivalent right answers written another way,
+wrong answers with the words the visible check must print for them, and the hidden test the
+autograder runs (an otter-grader test function, written here as source).
+
+Each hidden test takes only the declared answers (``my_*``) from the graded kernel: it imports
+the package and rebuilds the exercise's system from the exercise's parameters written out
+here, so redefining any other name of the notebook cannot change a grade. Its ``tolerance``
+says why the bound is what it is. ``tests/test_exercises.py`` runs every right, equivalent and
+wrong answer through both the visible check and the hidden test in the suite's one run of each
+notebook.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from nmpc_teach.coursework.keyfile import Exercise
 
-__all__ = ["Exercise", "EXERCISES", "for_notebook", "notebooks"]
-
-
-@dataclass(frozen=True)
-class Exercise:
-    """One exercise cell of a notebook and its answers.
-
-    Attributes
-    ----------
-    notebook : str
-        File name of the notebook (``"01-predictor.ipynb"``).
-    cell_id : str
-        The id of the exercise's code cell.
-    name : str
-        The graded question's name (``"exercise_1"``), unique in its notebook.
-    right : dict of str to str
-        Answer variable -> Python source of a right value (the solution).
-    equivalent : tuple of dict
-        Right answers written another way (a 1-D array for a column, ``<=`` for ``≤``, an
-        integral float for an int, another value that meets the criterion); variables not
-        named keep their right value.
-    wrongs : tuple of (dict, str)
-        Wrong values and a part of the message the visible check must print for them.
-    test : str
-        Source of the hidden test: one function whose parameters are names of the
-        notebook's namespace; it raises ``AssertionError`` for a wrong answer.
-    tolerance : str
-        Why the test accepts what it accepts.
-    points : int
-        The exercise's points.
-    """
-
-    notebook: str
-    cell_id: str
-    name: str
-    right: dict
-    equivalent: tuple
-    wrongs: tuple
-    test: str
-    tolerance: str
-    points: int = 1
-
-    @property
-    def label(self):
-        """``"01 exercise_1"``: the notebook's number and the exercise's name."""
-        return f"{self.notebook[:2]} {self.name}"
-
+__all__ = ["EXERCISES"]
 
 _BOOL = "a yes/no answer: exactly the measured verdict"
 
@@ -409,27 +368,3 @@ EXERCISES = [
              "sigma = 1e-3 on the notebook's run length (spaces and case ignored, EKF for EKF (ours))"),
 ]
 
-
-def for_notebook(name):
-    """The exercises of one notebook, in the order of the key.
-
-    Parameters
-    ----------
-    name : str
-        The notebook's file name (``"01-predictor.ipynb"``).
-
-    Returns
-    -------
-    list of Exercise
-    """
-    return [e for e in EXERCISES if e.notebook == name]
-
-
-def notebooks():
-    """The file names of the notebooks that have exercises, sorted.
-
-    Returns
-    -------
-    list of str
-    """
-    return sorted({e.notebook for e in EXERCISES})

@@ -1,0 +1,167 @@
+"""A variant of an exercise per student: its parameters drawn from a seed of the student's id.
+
+An exercise cell that takes a variant gets its parameters from :func:`parameters`, giving the
+notebook's own values as defaults::
+
+    p = parameters("exercise_1", Hh=1)
+
+Without a variant (the notebooks as stored, the site) that is exactly the defaults. In a
+student's notebook written by ``python -m nmpc_teach assignments --roster roster.csv`` the
+notebook's metadata holds ``{"nmpc_teach": {"variant": {"assignment", "student", "seed"}}}``
+(the seed is :func:`seed_for` the student's id) and the drawn values replace the defaults,
+so a classmate's numbers answer another question. The hidden test does not ask the kernel:
+the grader writes the submission's seed into it and it calls :func:`drawn` itself.
+
+The kernel finds its notebook's variant through the environment variable :data:`VARIANT_ENV`
+(the grader sets it from the graded notebook's metadata), else through the notebook file of
+its Jupyter session (JupyterLab and Notebook 7 name it to the kernel; VS Code too).
+
+:data:`RULES` is every exercise's rule: ``(assignment, exercise) -> function(rng) -> dict``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["RULES", "VARIANT_ENV", "seed_for", "drawn", "current", "parameters"]
+
+VARIANT_ENV = "NMPC_TEACH_VARIANT"
+"""Environment variable holding a variant as JSON ``{"assignment", "seed"}`` (set by the grader)."""
+
+
+def _past_horizon(rng):
+    # 06 exercise 1: the past horizon moves the frequency at which the correction stops helping
+    # (measured on the dashboard's fast window: near 0.97 at Hh = 1, 0.66 at 2, 0.52 at 3)
+    return {"Hh": int(rng.choice([1, 2, 3]))}
+
+
+def _mismatch_frequency(rng):
+    # 00 exercise 1: the additive mismatch's frequency decides whether the correction reduces the
+    # largest violation (measured: it does up to 0.8 rad/step, it does not from 1.2 on)
+    return {"frequency": float(rng.choice([0.05, 0.2, 0.4, 1.5, 2.0, 2.5]))}
+
+
+RULES = {
+    ("00-start-here", "exercise_1"): _mismatch_frequency,
+    ("06-example2-model-correction", "exercise_1"): _past_horizon,
+}
+"""``(assignment, exercise name) -> rule``: a rule draws the exercise's varying parameters
+(a dict) from a :class:`numpy.random.Generator`."""
+
+
+def seed_for(student, assignment):
+    """The variant seed of a student on an assignment (a stable 32-bit integer of both).
+
+    Parameters
+    ----------
+    student : str
+        The student's id (the roster's ``id`` column).
+    assignment : str
+        The assignment's name (the notebook's stem, ``"06-example2-model-correction"``).
+
+    Returns
+    -------
+    int
+    """
+    if not isinstance(student, str) or not student.strip():
+        raise ValueError(f"a student id must be a non-empty string, got {student!r}")
+    digest = hashlib.sha256(f"{assignment}\0{student.strip()}".encode()).digest()
+    return int.from_bytes(digest[:4], "big")
+
+
+def drawn(assignment, exercise, seed):
+    """The parameters a seed draws for an exercise (empty: no variant, or no rule for it).
+
+    Parameters
+    ----------
+    assignment : str
+        The assignment's name (a notebook's stem).
+    exercise : str
+        The exercise's name (``"exercise_1"``).
+    seed : int or None
+        The variant seed; None: no variant.
+
+    Returns
+    -------
+    dict
+    """
+    rule = RULES.get((assignment, exercise))
+    if seed is None or rule is None:
+        return {}
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"a variant seed must be a non-negative integer, got {seed!r}")
+    # one stream per exercise: adding a rule to another exercise changes no drawn value here
+    stream = int.from_bytes(hashlib.sha256(exercise.encode()).digest()[:4], "big")
+    return rule(np.random.default_rng([int(seed), stream]))
+
+
+def _session_notebook():
+    """The notebook file of this kernel's Jupyter session, if the front end names it."""
+    try:
+        from IPython import get_ipython
+        shell = get_ipython()
+    except ImportError:                               # pragma: no cover - IPython is a dependency
+        shell = None
+    names = [os.environ.get("JPY_SESSION_NAME")]
+    if shell is not None:
+        names += [shell.user_ns.get("__session__"), shell.user_ns.get("__vsc_ipynb_file__")]
+    for name in filter(None, names):
+        for path in (Path(name), Path.cwd() / Path(name).name):
+            if path.suffix == ".ipynb" and path.is_file():
+                return path
+    return None
+
+
+def current():
+    """This kernel's variant ``{"assignment", "seed"}``, or None (the notebook's own values).
+
+    Returns
+    -------
+    dict or None
+    """
+    text = os.environ.get(VARIANT_ENV)
+    if text:
+        variant = json.loads(text)
+        return variant if variant.get("seed") is not None else None
+    path = _session_notebook()
+    if path is None:
+        return None
+    try:
+        meta = json.loads(path.read_text(encoding="utf-8")).get("metadata", {})
+    except (OSError, ValueError):
+        return None
+    variant = meta.get("nmpc_teach", {}).get("variant")
+    return variant if isinstance(variant, dict) and variant.get("seed") is not None else None
+
+
+def parameters(exercise, **defaults):
+    """An exercise's parameters: the notebook's own values, or this student's variant of them.
+
+    Parameters
+    ----------
+    exercise : str
+        The exercise's name (``"exercise_1"``).
+    **defaults
+        The notebook's own values (what every parameter is without a variant).
+
+    Returns
+    -------
+    dict
+        ``defaults`` with the drawn values in place; a variant also prints them in one line.
+    """
+    variant = current()
+    if variant is None:
+        return dict(defaults)
+    values = drawn(variant["assignment"], exercise, variant["seed"])
+    unknown = set(values) - set(defaults)
+    if unknown:
+        raise ValueError(f"{exercise}: the variant draws {sorted(unknown)}, which the cell does not name")
+    if values:
+        shown = ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}" for k, v in values.items())
+        print(f"your variant of {exercise.replace('_', ' ')}: {shown}")
+    return {**defaults, **values}
