@@ -35,7 +35,13 @@ EXERCISES = [
                                             ({"my_answer": "'True'"}, "must be True or False")),
              '''def test_exercise_1(my_answer):
     from nmpc_teach.check import as_bool
-    assert as_bool(my_answer) is True, "the correction does reduce the largest violation here"''', _BOOL),
+    from nmpc_teach.examples import ge_li_lee_plant
+    from nmpc_teach.studies import example2
+    from nmpc_teach.variants import drawn
+    p = {"frequency": 0.05, **drawn("00-start-here", "exercise_1", VARIANT_SEED)}
+    c = example2.compare_correction(ge_li_lee_plant(blend=0.0, frequency=p["frequency"]), "output", 300, 150)
+    helps = c.with_.metrics["y_violation_after"] < c.without.metrics["y_violation_after"]
+    assert as_bool(my_answer) is bool(helps), f"the measurement at frequency {p['frequency']:g} says otherwise"''', _BOOL),
     # 01 ex. 1: column 0 of Omega for Hp = 2, Hu = 1 is [B; AB + B] (eq. 5 for a linear model).
     Exercise("01-predictor.ipynb", "67529a6a", "exercise_1",
              {"my_Omega": "np.vstack([B, A @ B + B]).reshape(4, 1)"},
@@ -43,11 +49,14 @@ EXERCISES = [
               {"my_Omega": "(np.vstack([B, A @ B + B])).tolist()"}),
              (({"my_Omega": "np.vstack([B, A @ B]).reshape(4, 1)"}, "block j of column 0"),
               ({"my_Omega": "np.ones(3)"}, "must have 4 entries")),
-             '''def test_exercise_1(my_Omega, A, B):
+             '''def test_exercise_1(my_Omega):
     import numpy as np
     from nmpc_teach.check import as_array
+    from nmpc_teach.examples import systems
+    lin = systems.double_integrator(ts=0.5)          # the notebook's system (cell bd0e2dd2)
+    A, B = lin.A, lin.B
     want = np.vstack([B, A @ B + B])
-    assert np.allclose(as_array(my_Omega, want.shape), want, rtol=1e-9, atol=1e-12)''',
+    assert np.allclose(as_array(my_Omega, want.shape), want, rtol=1e-9, atol=1e-12), "not column 0 of Omega"''',
              "Ω is a sum of matrix products: equal to round-off (relative 1e-9)"),
     # 01 ex. 2: u(k) -> x3(k+1) -> x1(k+2) (linear c13) -> sin x1 in x1(k+3): affine up to 2.
     Exercise("01-predictor.ipynb", "f9049bdb", "exercise_2", {"my_answer": "2"}, ({"my_answer": "2.0"},),
@@ -78,9 +87,13 @@ EXERCISES = [
              ({"my_active": '("y(k+5)<=1.2", "u(k+0) <= 1")'}, {"my_active": '"u(k)<=1, y(k+5) <= 1.2"'}),
              (({"my_active": '["y(k+5) ≤ 1.2", "Δu(k) ≤ 0.8"]'}, "1 of your 2 labels are active rows"),
               ({"my_active": "42"}, "must be a list of strings")),
-             '''def test_exercise_1(my_active, plane_solution, model, default_plane_settings, x, u_prev):
+             '''def test_exercise_1(my_active):
+    import numpy as np
     from nmpc_teach.check import as_labels
-    got = plane_solution(model, default_plane_settings(du_min=-2.0, du_max=2.0), x, u_prev, 1.0).active
+    from nmpc_teach.examples import systems
+    from nmpc_teach.studies.qp_plane import default_plane_settings, plane_solution
+    model = systems.double_integrator(ts=0.5)        # the notebook's system and state (cell 53f6a752)
+    got = plane_solution(model, default_plane_settings(du_min=-2.0, du_max=2.0), np.zeros(2), 0.0, 1.0).active
     assert as_labels(my_active) == as_labels(got), "not the active rows of (11) at the optimum"''',
              "a set of rows: exactly the active set, compared as plain text (<= for ≤, spaces ignored)"),
     # 02 ex. 2: y(k+1) = x1 + 0.5 x2 + 0.125 u >= 1.375 > 1.2 for |u| <= 1.
@@ -88,19 +101,31 @@ EXERCISES = [
              ({"my_x0": "[2, 0]"},),
              (({"my_x0": "np.array([0.0, 0.0])"}, "can still be brought below 1.2"),
               ({"my_x0": "np.zeros(3)"}, "must have 2 entries")),
-             '''def test_exercise_2(my_x0, nt, model, default_plane_settings, ref):
+             '''def test_exercise_2(my_x0):
+    import numpy as np
+    import nmpc_teach as nt
     from nmpc_teach.check import as_array
-    r = nt.NMPC(model, default_plane_settings()).step(as_array(my_x0, (2,)), 0.0, ref)
+    from nmpc_teach.examples import systems
+    from nmpc_teach.studies.qp_plane import default_plane_settings
+    model, s = systems.double_integrator(ts=0.5), default_plane_settings()
+    r = nt.NMPC(model, s).step(as_array(my_x0, (2,)), 0.0, np.ones(s.Hp))
     assert r.status == "infeasible", f"the QP is {r.status!r} from this state"''',
              "the QP's own verdict at the state: infeasible or not"),
     # 02 ex. 3: measured difference 1e-9 at penalty 1 and 10, 0.0104 at 0.01.
     Exercise("02-constrained-qp.ipynb", "4b576e90", "exercise_3", {"my_penalty": "0.01"},
              ({"my_penalty": "1 / 200"},),
              (({"my_penalty": "10.0"}, "still agree"), ({"my_penalty": "'low'"}, "must be a finite number")),
-             '''def test_exercise_3(my_penalty, np, nt, s, model, x, u_prev, ref, res):
+             '''def test_exercise_3(my_penalty):
+    import numpy as np
+    import nmpc_teach as nt
     from nmpc_teach.check import as_number
+    from nmpc_teach.examples import systems
+    from nmpc_teach.studies.qp_plane import default_plane_settings
+    model, s = systems.double_integrator(ts=0.5), default_plane_settings(Hp=5)   # cells 53f6a752, 71139ba3
+    x, u_prev, ref = np.zeros(2), 0.0, np.ones(s.Hp)
+    hard = nt.NMPC(model, s, backend="cvxpy").step(x, u_prev, ref)
     s3 = s.replace(soft_output=True, soft_penalty=as_number(my_penalty))
-    d = np.abs(nt.NMPC(model, s3, backend="cvxpy").step(x, u_prev, ref).dU - res.dU).max()
+    d = np.abs(nt.NMPC(model, s3, backend="cvxpy").step(x, u_prev, ref).dU - hard.dU).max()
     assert d > 1e-4, f"the soft and hard solutions agree (difference {d:.1e})"''',
              "an exact penalty reproduces the hard solution to the solver's accuracy (1e-9 measured); "
              "a difference above 1e-4 is a different solution"),
@@ -117,10 +142,13 @@ EXERCISES = [
     Exercise("03-newton-observer.ipynb", "bff5b8a9", "exercise_3", {"my_noise": "4e-6"},
              ({"my_noise": "np.float64(5e-6)"},),
              (({"my_noise": "1e-6"}, "stays below 1 rad/s"), ({"my_noise": "2e-5"}, "already at half")),
-             '''def test_exercise_3(my_noise, observer_study, STEPS):
+             '''def test_exercise_3(my_noise):
+    import nmpc_teach as nt
     from nmpc_teach.check import as_number
+    from nmpc_teach.studies.observer import observer_study
+    steps = 150 if nt.fast_mode() else 600           # the notebook's STEPS
     n = as_number(my_noise)
-    e4 = lambda s: observer_study("robot", iterations=2, noise=s, steps=STEPS).max_error[3]
+    e4 = lambda s: observer_study("robot", iterations=2, noise=s, steps=steps).max_error[3]
     assert e4(n) > 1 > e4(n / 2), "the x4 error must pass 1 rad/s between half your noise and your noise"''',
              "'to within a factor of 2', as the exercise asks: the x4 error passes 1 rad/s between "
              "half the answer and the answer, measured on the same run length"),
@@ -128,11 +156,14 @@ EXERCISES = [
     Exercise("04-past-information-correction.ipynb", "ex1-constant-reference", "exercise_1",
              {"my_reference": "0.3", "my_answer": "True"}, ({"my_reference": "np.float64(0.3)"},),
              (({"my_answer": "False"}, "say otherwise"), ({"my_reference": "'flat'"}, "must be a finite number")),
-             '''def test_exercise_1(my_reference, my_answer, known_mismatch_run, STEPS):
+             '''def test_exercise_1(my_reference, my_answer):
+    import nmpc_teach as nt
     from nmpc_teach.check import as_bool, as_number
+    from nmpc_teach.studies.correction import known_mismatch_run
+    steps = 80 if nt.fast_mode() else 200            # the notebook's STEPS
     r = as_number(my_reference)
-    with_ = known_mismatch_run(Hh=1, start=20, steps=STEPS, reference=r).result.rms_error(21)
-    without = known_mismatch_run(Hh=1, start=20, steps=STEPS, reference=r, correct=False).result.rms_error(21)
+    with_ = known_mismatch_run(Hh=1, start=20, steps=steps, reference=r).result.rms_error(21)
+    without = known_mismatch_run(Hh=1, start=20, steps=steps, reference=r, correct=False).result.rms_error(21)
     assert as_bool(my_answer) == bool(with_ < without), "the runs at this constant reference say otherwise"''',
              "a yes/no answer, checked against the two runs at the student's constant reference"),
     # 04 ex. 2: Hh = 2 transitions determine constant df, dg; Hh = 1 cannot.
@@ -150,11 +181,14 @@ EXERCISES = [
              ({"my_dg2": "-0.92"},),
              (({"my_dg2": "-0.5"}, "inside the slider's range"), ({"my_dg2": "-0.7"}, "the guard did not act"),
               ({"my_dg2": "'-0.95'"}, "must be a finite number")),
-             '''def test_exercise_3(my_dg2, known_mismatch_run, STEPS):
+             '''def test_exercise_3(my_dg2):
+    import nmpc_teach as nt
     from nmpc_teach.check import as_number
+    from nmpc_teach.studies.correction import known_mismatch_run
+    steps = 80 if nt.fast_mode() else 200            # the notebook's STEPS
     dg2 = as_number(my_dg2)
     assert dg2 < -0.6, "inside the slider's range"
-    assert known_mismatch_run(dg2=dg2, Hh=2, start=20, steps=STEPS).correction.guard_count > 0''',
+    assert known_mismatch_run(dg2=dg2, Hh=2, start=20, steps=steps).correction.guard_count > 0, "the guard did not act"''',
              "the exercise's two conditions: below -0.6 and at least one step on which the guard acted"),
     # 05 ex. 1: continuous plant, Hp = 16: RMS 4.3e-4 (1000 steps), 6.7e-4 (6000 steps).
     Exercise("05-example1-flexible-joint-robot.ipynb", "72a7cdbb", "exercise_1", {"my_answer": "True"},
@@ -169,8 +203,10 @@ EXERCISES = [
              ({"my_R": "np.float64(1 / 2)"},),
              (({"my_R": "1.0"}, "more than 0.001 above"), ({"my_R": "0.1"}, "more than 0.001 above"),
               ({"my_R": "[0.5]"}, "must be a finite number")),
-             '''def test_exercise_2(my_R, np, closed_loop_spectral_radius):
+             '''def test_exercise_2(my_R):
+    import numpy as np
     from nmpc_teach.check import as_number
+    from nmpc_teach.studies.example1 import closed_loop_spectral_radius
     rho = lambda R: max(closed_loop_spectral_radius(3, 2, 1000.0, R, a) for a in (0.0, 1.25))
     best = min(rho(r) for r in np.logspace(-3, 3, 121))
     assert rho(as_number(my_R)) <= best + 1e-3, "the spectral radius is more than 0.001 above the best"''',
@@ -185,10 +221,13 @@ EXERCISES = [
              ({"my_coefficient": 'lambda c, ts: ts**4 * c["c4"] * c["c10"]'},),
              (({"my_coefficient": 'lambda c, ts: ts**3 * c["c5"] * c["c10"]'}, "more than 10 % away"),
               ({"my_coefficient": "3.0"}, "could not be checked")),
-             '''def test_exercise_3(my_coefficient, np, nt, model, robot_constants):
+             '''def test_exercise_3(my_coefficient):
+    import numpy as np
+    import nmpc_teach as nt
+    from nmpc_teach.examples import flexible_joint_robot, robot_constants
     c, ts = robot_constants(), 0.01
-    CO = nt.predict(model, np.zeros(4), 0.0, 4, 4).COmega
-    assert np.isclose(float(my_coefficient(c, ts)), CO[3, 0] - CO[3, 1], rtol=0.1)''',
+    CO = nt.predict(flexible_joint_robot(ts), np.zeros(4), 0.0, 4, 4).COmega
+    assert np.isclose(float(my_coefficient(c, ts)), CO[3, 0] - CO[3, 1], rtol=0.1), "more than 10 % away"''',
              "the exercise asks for the main term t_s^4 c4 c10 'plus a smaller term': within 10 % of the "
              "entry of C Omega (the main term alone is within 10 %, the y(k+3) coefficient is not)"),
     # 06 ex. 1: with blend 0 the RMS ratio with/without follows rho = 2 sin(w/2) and crosses 1 near w = 0.97
@@ -197,14 +236,20 @@ EXERCISES = [
              ({"my_frequency": "0.95"},),
              (({"my_frequency": "0.5"}, "still helps 15 % above"), ({"my_frequency": "2.0"}, "already hurts"),
               ({"my_frequency": "'one'"}, "must be a finite number")),
-             '''def test_exercise_1(my_frequency, study, ge_li_lee_plant, dash):
+             '''def test_exercise_1(my_frequency):
+    import nmpc_teach as nt
     from nmpc_teach.check import as_number
+    from nmpc_teach.examples import ge_li_lee_plant
+    from nmpc_teach.studies import example2 as study
+    from nmpc_teach.variants import drawn
+    p = {"Hh": 1, **drawn("06-example2-model-correction", "exercise_1", VARIANT_SEED)}
+    steps, start = (200, 100) if nt.fast_mode() else (400, 200)      # the dashboard's window
     def ratio(w):
-        c = study.compare_correction(ge_li_lee_plant(blend=0.0, frequency=w), "unconstrained",
-                                     dash.steps, dash.start)
+        c = study.compare_correction(ge_li_lee_plant(blend=0.0, frequency=w), "unconstrained", steps, start,
+                                     Hh=p["Hh"])
         return c.with_.metrics["rms_after"] / c.without.metrics["rms_after"]
     w = as_number(my_frequency)
-    assert ratio(0.85 * w) < 1 < ratio(1.15 * w), "the crossing is not within 15 % of this frequency"''',
+    assert ratio(0.85 * w) < 1 < ratio(1.15 * w), f"the crossing (Hh = {p['Hh']}) is not within 15 % of this frequency"''',
              "within 15 % of the crossing, as the exercise asks: the correction helps at 0.85 w and hurts "
              "at 1.15 w on the dashboard's window"),
     # 06 ex. 2: additive mismatch only: largest violation 0.100 -> 0.023 (300 steps), 0.100 -> 0.005 (1500).
@@ -212,19 +257,28 @@ EXERCISES = [
              ({"my_plant": '{"blend": 0}'},),
              (({"my_plant": "dict()"}, "not below the one without"),
               ({"my_plant": "dict(colour=1)"}, "could not be checked")),
-             '''def test_exercise_2(my_plant, study, ge_li_lee_plant, STEPS, START):
-    c = study.compare_correction(ge_li_lee_plant(**my_plant), "output", STEPS, START)
-    assert c.with_.metrics["y_violation_after"] < c.without.metrics["y_violation_after"]''',
+             '''def test_exercise_2(my_plant):
+    import nmpc_teach as nt
+    from nmpc_teach.examples import ge_li_lee_plant
+    from nmpc_teach.studies import example2 as study
+    steps, start = (300, 100) if nt.fast_mode() else (1500, 500)     # the notebook's STEPS, START
+    c = study.compare_correction(ge_li_lee_plant(**my_plant), "output", steps, start)
+    assert c.with_.metrics["y_violation_after"] < c.without.metrics["y_violation_after"], \
+        "the largest violation with the correction is not below the one without"''',
              "the claim itself: the largest violation with the correction below the one without"),
     # 07 ex. 1: worst difference 2.5e-5 at ftol 1e-8 and 2e-8, 2.7e-3 at 5e-8 and 1e-7, 4.1e-3 at 1e-6.
     Exercise("07-linear-mpc-comparison.ipynb", "1d13197d", "exercise_1", {"my_ftol": "1e-8"},
              ({"my_ftol": "10 ** -8"},),
              (({"my_ftol": "1e-7"}, "do not agree to 1e-4"), ({"my_ftol": "1e-9"}, "still agree at 10 ×"),
               ({"my_ftol": "'1e-8'"}, "must be a finite number")),
-             '''def test_exercise_1(my_ftol, lc, plant, free):
+             '''def test_exercise_1(my_ftol):
+    import nmpc_teach as nt
     from nmpc_teach.check import as_number
+    from nmpc_teach.studies import linear_comparison as lc
+    plant = nt.LinearModel([[1.0, 0.1], [0.0, 1.0]], [0.005, 0.1], [1.0, 0.0], name="double integrator")
+    free = nt.MPCSettings(Hp=10, Hu=3, Q=1.0, R=0.01)                 # the notebook's (cell 2db663e6)
     f = as_number(my_ftol)
-    assert lc.move_agreement(plant, free, ftol=f, n=4).worst < 1e-4 <= \\
+    assert lc.move_agreement(plant, free, ftol=f, n=4).worst < 1e-4 <= \
         lc.move_agreement(plant, free, ftol=10 * f, n=4).worst, "not the largest ftol within a factor of 10"''',
              "'to within a factor of 10', as the exercise asks: agreement to 1e-4 at the answer, none at 10 "
              "times it"),
@@ -234,30 +288,42 @@ EXERCISES = [
              ({"my_settings": "nt.MPCSettings(Hp=3, Hu=2, Q=1, R=0.01, du_min=-0.1, du_max=0.1, y_max=1)"},),
              (({"my_settings": "nt.MPCSettings(Hp=6, Hu=2, Q=1.0, R=0.01)"}, "never failed"),
               ({"my_settings": "'Hp=3'"}, "could not be checked")),
-             '''def test_exercise_2(my_settings, np, nt, plant, LinearMPC):
+             '''def test_exercise_2(my_settings):
+    import numpy as np
+    import nmpc_teach as nt
+    from nmpc_teach.controllers import LinearMPC
+    plant = nt.LinearModel([[1.0, 0.1], [0.0, 1.0]], [0.005, 0.1], [1.0, 0.0], name="double integrator")
     res_pc = nt.simulate(plant, LinearMPC(plant, my_settings), np.ones(60), 30, [0.0, 0.0])
     res_ours = nt.simulate(plant, nt.NMPC(plant, my_settings), np.ones(60), 30, [0.0, 0.0])
     failed = np.array([str(s).startswith("failed") for s in res_pc.status])
-    assert failed.any() and np.all(res_pc.du[failed] == 0)
-    assert np.array_equal(failed, [str(s) == "infeasible" for s in res_ours.status])''',
+    assert failed.any() and np.all(res_pc.du[failed] == 0), "python-control's MPC never failed, or moved there"
+    assert np.array_equal(failed, [str(s) == "infeasible" for s in res_ours.status]), "not the same steps infeasible"''',
              "the exercise's three conditions, each exact: a failure, the input held there, and the same "
              "steps infeasible for our NMPC"),
     # 07 ex. 3: RMS 0.060 at y_op = 0.5 against 0.069 at the origin (60 steps); 0.188 vs 0.212 (100).
     Exercise("07-linear-mpc-comparison.ipynb", "9414af7b", "exercise_3", {"my_y_op": "0.5"},
              ({"my_y_op": "np.float64(0.5)"},),
              (({"my_y_op": "0.0"}, "not smaller than at the origin"), ({"my_y_op": "'half'"}, "must be a finite number")),
-             '''def test_exercise_3(my_y_op, lc, FAST):
+             '''def test_exercise_3(my_y_op):
+    import nmpc_teach as nt
     from nmpc_teach.check import as_number
-    mine = lc.example2_comparison(60 if FAST else 100, case="output", y_op=as_number(my_y_op))
-    assert mine.row("linear @ op. point").rms_error < mine.row("linear @ origin").rms_error''',
+    from nmpc_teach.studies import linear_comparison as lc
+    mine = lc.example2_comparison(60 if nt.fast_mode() else 100, case="output", y_op=as_number(my_y_op))
+    assert mine.row("linear @ op. point").rms_error < mine.row("linear @ origin").rms_error, \
+        "the RMS error is not smaller than at the origin"''',
              "the exercise's comparison itself: a smaller RMS error than at the origin on the same run"),
     # 08 ex. 1: |Δu_n − Δu_exact| of the linearised iteration at Section 1's state: 6.3e-6 at
     # n = 5, 9.4e-7 at n = 6 (iteration_table).
     Exercise("08-full-nmpc-comparison.ipynb", "a8d0c023", "exercise_1", {"my_n": "6"}, ({"my_n": "6.0"},),
              (({"my_n": "5"}, "more are needed"), ({"my_n": "7"}, "within 1e-6 already"),
               ({"my_n": "'six'"}, "must be an integer")),
-             '''def test_exercise_1(my_n, np, iters):
+             '''def test_exercise_1(my_n):
+    import numpy as np
     from nmpc_teach.check import as_integer
+    from nmpc_teach.examples import ge_li_lee_model, ge_li_lee_settings
+    from nmpc_teach.studies import full_comparison as fc
+    iters = fc.iteration_study(ge_li_lee_model(), ge_li_lee_settings("input"), np.array([0.8, -0.5]), 0.2,
+                               np.array([0.6, -0.4, 0.7]), n_max=8)    # the notebook's (cell a8d0c006)
     d = dict(zip(iters.iterations, iters.linearized))
     n = as_integer(my_n)
     assert d[n] < 1e-6 <= d.get(n - 1, np.inf), "not the smallest n within 1e-6"''',
@@ -276,8 +342,12 @@ EXERCISES = [
              (({"my_Hp": "5"}, "counts a state python-control does not charge"),
               ({"my_Hp": "3"}, "misses a state python-control charges"),
               ({"my_Hp": "12"}, "between 1 and 8"), ({"my_Hp": "'four'"}, "must be an integer")),
-             '''def test_exercise_1(my_Hp, np, nt, mimo, ac):
+             '''def test_exercise_1(my_Hp):
+    import numpy as np
+    import nmpc_teach as nt
     from nmpc_teach.check import as_integer
+    from nmpc_teach.examples import aircraft as ac
+    from nmpc_teach.studies import mimo
     H = as_integer(my_Hp)
     s = mimo.regulation_controller().settings.replace(Hp=H, Hu=H)
     res = nt.NMPC(mimo.regulation_model(), s).step(np.zeros(7), np.zeros(2), mimo.regulation_reference())
@@ -292,8 +362,9 @@ EXERCISES = [
              ({"my_zero": "0.01276"}, {"my_zero": "np.float64(0.0128)"}),
              (({"my_zero": "-0.0562"}, "it is positive"), ({"my_zero": "0.013"}, "above the linearisation's"),
               ({"my_zero": "0.0125"}, "below the linearisation's"), ({"my_zero": "'0.0128'"}, "must be a finite number")),
-             '''def test_exercise_2(my_zero, qt):
+             '''def test_exercise_2(my_zero):
     from nmpc_teach.check import as_number
+    from nmpc_teach.examples import quadruple_tank as qt
     p = qt.tank_parameters("P+")
     h = qt.steady_state([3.15, 3.15], p)
     want = float(qt.transmission_zeros(*qt.linearization(h, p)).real.max())
@@ -308,8 +379,10 @@ EXERCISES = [
              ({"my_v": "[3.28483, 3.06733]"}, {"my_v": "(3.28483, 3.06733)"}),
              (({"my_v": "[3.0, 3.0]"}, "do not hold both levels at 14 cm"), ({"my_v": "[-1, 3]"}, "negative"),
               ({"my_v": "[3.28]"}, "must have 2 entries")),
-             '''def test_exercise_3(my_v, np, qt):
+             '''def test_exercise_3(my_v):
+    import numpy as np
     from nmpc_teach.check import as_array
+    from nmpc_teach.examples import quadruple_tank as qt
     h = qt.steady_state(as_array(my_v, (2,)), qt.tank_parameters("P-"))
     assert np.all(np.abs(h[:2] - 14.0) < 1e-3), "the steady state of these voltages is not 14 cm in both tanks"''',
              "1e-3 cm on the steady levels: five significant digits of the voltages pass, three (3.28, 3.07) "
@@ -324,13 +397,19 @@ EXERCISES = [
               ({"my_omega_star": "0.5"}, "still helps there, the edge is higher"),
               ({"my_omega_star": "41.41"}, "between 0 and π"),
               ({"my_omega_star": "'0.72'"}, "must be a finite number")),
-             '''def test_exercise_1(my_omega_star, np, alt, filtered_error_ratio, ge_li_lee_plant, STEPS_2, START_2):
+             '''def test_exercise_1(my_omega_star):
+    import numpy as np
+    import nmpc_teach as nt
     from nmpc_teach.check import as_number
+    from nmpc_teach.disturbance import filtered_error_ratio
+    from nmpc_teach.examples.ge_li_lee import ge_li_lee_plant
+    from nmpc_teach.studies import alternatives as alt
+    steps, start = (160, 80) if nt.fast_mode() else (240, 120)     # the notebook's STEPS_2, START_2
     w = as_number(my_omega_star)
     rho = lambda v: filtered_error_ratio(v, 0.5)
     assert 1e-3 < w <= np.pi - 1e-3 and rho(w - 1e-3) < 1 < rho(w + 1e-3), "rho_0.5 does not pass 1 within 1e-3"
     ratio = lambda d: alt.prediction_error_ratio(alt.correction_run(
-        "offset-free, gain 0.5", ge_li_lee_plant(blend=0.0, frequency=w + d), "unconstrained", STEPS_2, START_2))
+        "offset-free, gain 0.5", ge_li_lee_plant(blend=0.0, frequency=w + d), "unconstrained", steps, start))
     assert ratio(-0.2) < 1 < ratio(0.2), "the measured ratios at w -/+ 0.2 do not bracket 1"''',
              "the exercise's 1e-3 rad/step: rho_0.5 (the theory function, not helping_band) must pass 1 within "
              "1e-3 of the answer (three decimals of arccos(0.75) are enough; pi/3, the alpha = 1 edge, is 0.32 "
@@ -346,8 +425,9 @@ EXERCISES = [
              (({"my_alpha": "0.105"}, "that is p"), ({"my_alpha": "0.01"}, "that is q"),
               ({"my_alpha": "0.27"}, "square the standard deviations"), ({"my_alpha": "0.5"}, "above the Kalman gain"),
               ({"my_alpha": "'0.095'"}, "must be a finite number")),
-             '''def test_exercise_2(my_alpha, steady_state_gain):
+             '''def test_exercise_2(my_alpha):
     from nmpc_teach.check import as_number
+    from nmpc_teach.disturbance import steady_state_gain
     L = float(steady_state_gain(1.0, 0.001 ** 2, 0.01 ** 2)[0, 0])
     assert abs(as_number(my_alpha) - L) < 1e-3, "not the steady-state Kalman gain to within 1e-3"''',
              "the exercise's 1e-3 against the Riccati equation's gain (0.0951): three decimals of the closed form "
@@ -358,13 +438,63 @@ EXERCISES = [
              ({"my_estimator": '"ekf(ours)"'}, {"my_estimator": '"EKF"'}),
              (({"my_estimator": '"Newton N=8"'}, "does not have the smallest x4 error"),
               ({"my_estimator": '"MHE (do-mpc)"'}, "must be one of"), ({"my_estimator": "3"}, "must be one of")),
-             '''def test_exercise_3(my_estimator, alt, STEPS_1):
+             '''def test_exercise_3(my_estimator):
+    import nmpc_teach as nt
+    from nmpc_teach.studies import alternatives as alt
+    steps = 50 if nt.fast_mode() else 80             # the notebook's STEPS_1
     plain = lambda name: "".join(name.lower().split())
     names = {plain(n): n for n in alt.ESTIMATORS[:3]} | {"ekf": "EKF (ours)"}
     assert isinstance(my_estimator, str) and plain(my_estimator) in names, "not one of the three estimators"
-    t3 = alt.estimator_table([alt.estimator_run(n, STEPS_1, 0.01, 1e-3) for n in alt.ESTIMATORS[:3]])
+    t3 = alt.estimator_table([alt.estimator_run(n, steps, 0.01, 1e-3) for n in alt.ESTIMATORS[:3]])
     assert names[plain(my_estimator)] == t3["RMS error x4"].idxmin(), "not the smallest RMS error of x4"''',
              "a name: exactly the estimator with the smallest RMS error of x4 in the three runs re-measured at "
              "sigma = 1e-3 on the notebook's run length (spaces and case ignored, EKF for EKF (ours))"),
 ]
 
+
+# -- variants: what a student's variant draws (the rules: nmpc_teach.variants.RULES), and for every other
+# exercise why it is the same for everyone (a concept, a label, the student's own choice) or what could vary.
+_VARIANTS = {
+    ("00-start-here.ipynb", "exercise_1"): "the additive mismatch's frequency (0.05 to 2.5 rad/step): the "
+                                           "verdict is True up to 0.8, False from 1.2",
+    ("06-example2-model-correction.ipynb", "exercise_1"): "the past horizon Hh (1, 2 or 3): the crossing moves "
+                                                          "from about 0.97 to 0.66 and 0.52 rad/step",
+}
+_SAME_FOR_ALL = {
+    ("01-predictor.ipynb", "exercise_1"): "could vary: the double integrator's ts (Omega's column changes)",
+    ("01-predictor.ipynb", "exercise_2"): "a concept (the model's structure); could vary which state is "
+                                          "nonlinear (form2_example(nonlinear_in=...))",
+    ("01-predictor.ipynb", "exercise_3"): "a concept: the two error orders (ratios 4 and 2)",
+    ("02-constrained-qp.ipynb", "exercise_1"): "a label set; could vary the reference or the rate bound",
+    ("02-constrained-qp.ipynb", "exercise_2"): "the student's choice of a state; could vary the output bound",
+    ("02-constrained-qp.ipynb", "exercise_3"): "could vary the output bound (the exact-penalty threshold moves)",
+    ("03-newton-observer.ipynb", "exercise_1"): "could vary the observer's system or starting error",
+    ("03-newton-observer.ipynb", "exercise_3"): "could vary the iteration count or the 1 rad/s threshold",
+    ("04-past-information-correction.ipynb", "exercise_1"): "the student's choice of a reference",
+    ("04-past-information-correction.ipynb", "exercise_2"): "a concept: two unknowns need two transitions",
+    ("04-past-information-correction.ipynb", "exercise_3"): "could vary the guard's gain_floor",
+    ("05-example1-flexible-joint-robot.ipynb", "exercise_1"): "a yes/no concept",
+    ("05-example1-flexible-joint-robot.ipynb", "exercise_2"): "could vary Hp, Hu or the two angles",
+    ("05-example1-flexible-joint-robot.ipynb", "exercise_3"): "a formula in the robot's constants",
+    ("06-example2-model-correction.ipynb", "exercise_2"): "the student's choice of a plant (any valid example)",
+    ("07-linear-mpc-comparison.ipynb", "exercise_1"): "could vary the settings (Hp, R) of the comparison",
+    ("07-linear-mpc-comparison.ipynb", "exercise_2"): "the student's choice of settings",
+    ("07-linear-mpc-comparison.ipynb", "exercise_3"): "the student's choice of an operating point",
+    ("08-full-nmpc-comparison.ipynb", "exercise_1"): "could vary the state x_k and the reference r_k",
+    ("08-full-nmpc-comparison.ipynb", "exercise_2"): "a yes/no concept",
+    ("09-several-inputs-and-outputs.ipynb", "exercise_1"): "a concept: python-control's horizon",
+    ("09-several-inputs-and-outputs.ipynb", "exercise_2"): "could vary the steady state's voltages",
+    ("09-several-inputs-and-outputs.ipynb", "exercise_3"): "could vary the target levels (14 cm)",
+    ("10-textbook-alternatives.ipynb", "exercise_1"): "could vary the filter gain alpha (0.5)",
+    ("10-textbook-alternatives.ipynb", "exercise_2"): "could vary the two noise variances",
+    ("10-textbook-alternatives.ipynb", "exercise_3"): "a label (the EKF wins at every noise level tried)",
+}
+
+
+def _with_variant(e):
+    from dataclasses import replace
+    where = (e.notebook, e.name)
+    return replace(e, variant=_VARIANTS.get(where, e.variant), same_for_all=_SAME_FOR_ALL.get(where, e.same_for_all))
+
+
+EXERCISES = [_with_variant(e) for e in EXERCISES]

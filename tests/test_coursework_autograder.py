@@ -19,7 +19,9 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from nmpc_teach.coursework import autograder, key
+from nmpc_teach.coursework import autograder, grading
+
+from key_for_tests import KEY as key, KEY_PATH
 
 NB_DIR = Path(__file__).resolve().parents[1] / "notebooks"
 GRADED = "01-predictor.ipynb"
@@ -34,7 +36,7 @@ def _cli(*args, timeout=900):
 @pytest.fixture(scope="module")
 def made(tmp_path_factory):
     out = tmp_path_factory.mktemp("assignments")
-    proc = _cli("assignments", "--out", out)
+    proc = _cli("assignments", "--key", KEY_PATH, "--out", out)
     assert proc.returncode == 0, proc.stderr[-3000:]
     return out, proc.stdout
 
@@ -42,6 +44,12 @@ def made(tmp_path_factory):
 def test_assignments_writes_a_student_version_and_an_autograder_for_every_notebook(made):
     out, printed = made
     for name in key.notebooks():
+        with zipfile.ZipFile(next((out / Path(name).stem / "autograder").glob("*.zip"))) as z:
+            env = z.read("environment.yml").decode()
+            (wheel,) = [n for n in z.namelist() if n.startswith("files/nmpc_teach-")]
+            assert f"./{wheel}" in env and "otter-grader" in env       # the package where otter grades
+            assert not [n for n in zipfile.ZipFile(z.open(wheel)).namelist() if "instructors" in n or
+                        n.endswith("coursework/key.py")]
         stem = Path(name).stem
         assert (out / stem / "student" / name).is_file(), name
         (zip_path,) = (out / stem / "autograder").glob("*.zip")
@@ -62,6 +70,7 @@ def test_the_student_version_is_the_notebook_without_solutions_or_tests(made, na
     assert [c.source for c in student.cells] == [c.source for c in stored.cells]
     text = "\n".join(c.source for c in student.cells) + json.dumps(student.metadata)
     assert "SOLUTION" not in text and "BEGIN PROMPT" not in text and "test_case(" not in text
+    assert "nmpc_teach" not in student.metadata                # no variant without a roster
     for ex in key.for_notebook(name):
         assert f"def test_{ex.name}" not in text, f"{ex.label}: the hidden test is in the student version"
         for var, value in ex.right.items():
@@ -78,7 +87,7 @@ def test_the_autograder_notebook_holds_the_solutions(made):
 
 
 def _grade(path):
-    proc = _cli("grade", path, "--json")
+    proc = _cli("grade", path, "--key", KEY_PATH, "--json")
     assert proc.returncode == 0, proc.stderr[-3000:]
     return json.loads(proc.stdout)
 
@@ -87,15 +96,16 @@ def test_grade_gives_the_solutions_full_marks(made):
     out, _ = made
     got = _grade(out / Path(GRADED).stem / "autograder" / GRADED)
     n = len(key.for_notebook(GRADED))
-    assert got == {"notebook": GRADED, "score": n, "max": n,
-                   "exercises": [{"name": e.name, "score": 1.0, "max": 1.0} for e in key.for_notebook(GRADED)]}
+    assert got == {"notebook": GRADED, "student": None, "score": n, "max": n, "errors": [],
+                   "exercises": [{"name": e.name, "score": 1.0, "max": 1.0, "message": ""}
+                                 for e in key.for_notebook(GRADED)]}
 
 
 def test_grade_gives_the_unanswered_student_version_zero(made):
     out, _ = made
     got = _grade(out / Path(GRADED).stem / "student" / GRADED)
     assert got["score"] == 0 and got["max"] == len(key.for_notebook(GRADED))
-    assert all(e["score"] == 0 for e in got["exercises"])
+    assert all(e["score"] == 0 and e["message"] for e in got["exercises"])
 
 
 def test_one_right_answer_scores_exactly_that_exercise_even_after_a_cell_that_raises(made, tmp_path):
@@ -108,22 +118,25 @@ def test_one_right_answer_scores_exactly_that_exercise_even_after_a_cell_that_ra
     nb.cells.insert(nb.cells.index(cell), nbformat.v4.new_code_cell("raise RuntimeError('a student slip')"))
     path = tmp_path / GRADED
     nbformat.write(nb, path)
-    report = autograder.grade(path)                      # in this process: the report with its errors
+    report = grading.grade(path, key)                    # in this process: the report with its errors
     got = report.as_dict()
     assert got["score"] == 1 and [e["score"] for e in got["exercises"]] == [1.0] + [0.0] * len(others)
-    assert any("RuntimeError: a student slip" in err for err in report.errors)
+    slip = nb.cells.index(cell)                          # the raising cell, 1-based as the student counts
+    assert f"cell {slip}: RuntimeError: a student slip" in report.errors
     text = report.text()
     assert re.search(rf"{first.name}\s+1 / 1", text) and "a student slip" in text
     assert re.search(rf"total\s+1 / {len(others) + 1}", text)
 
 
 def test_grade_refuses_a_file_that_is_no_notebook_with_exercises(tmp_path):
-    proc = _cli("grade", tmp_path / "missing.ipynb")          # a message and status 1, no traceback
-    assert proc.returncode == 1 and "completed notebook" in proc.stderr and "Traceback" not in proc.stderr
+    proc = _cli("grade", tmp_path / "missing.ipynb", "--key", KEY_PATH)   # one line, status 1
+    assert proc.returncode == 1 and "missing.ipynb: not found" in proc.stderr and "Traceback" not in proc.stderr
     other = tmp_path / "notes.ipynb"
     nbformat.write(nbformat.v4.new_notebook(), other)
-    with pytest.raises(ValueError, match="cannot tell which notebook"):
-        autograder.grade(other)
+    with pytest.raises(grading.Refused, match="cannot tell which assignment"):
+        grading.grade(other, key)
+    proc = _cli("grade", tmp_path / "missing.ipynb")
+    assert proc.returncode == 2 and "needs the answer key" in proc.stderr and "Traceback" not in proc.stderr
 
 
 def test_a_future_notebook_with_exercises_is_picked_up_and_needs_its_answers_in_the_key(tmp_path):
@@ -136,5 +149,5 @@ def test_a_future_notebook_with_exercises_is_picked_up_and_needs_its_answers_in_
                    tmp_path / "10-no-exercises.ipynb")
     names = [p.name for p in autograder.exercise_notebooks(tmp_path)]
     assert names == ["00-start-here.ipynb", "01-predictor.ipynb", "09-future.ipynb"]
-    with pytest.raises(ValueError, match="every exercise cell needs its answers in .*key.py"):
-        autograder.master_notebook(nbformat.read(tmp_path / "09-future.ipynb", as_version=4), "09-future.ipynb")
+    with pytest.raises(ValueError, match=r"every exercise cell needs its answers in the key \(key.py\)"):
+        autograder.master_notebook(nbformat.read(tmp_path / "09-future.ipynb", as_version=4), "09-future.ipynb", key)

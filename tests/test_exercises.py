@@ -1,7 +1,7 @@
 """The notebooks' exercises answer: right and equivalent answers pass, wrong ones get a message.
 
-The answers live in :mod:`nmpc_teach.coursework.key` (the one source the autograder is built
-from). The notebook run of ``tests/test_notebook_outputs.py`` (one run per notebook, fast
+The answers live in the instructors' key ``instructors/key.py`` (the one source the autograder
+is built from; not importable from the package). The notebook run of ``tests/test_notebook_outputs.py`` (one run per notebook, fast
 mode) executes every stored cell as stored (the exercise cells with their answers ``None``:
 what a student's Run All shows, and what the site shows), then, after the last stored cell,
 for every exercise one cell with the right answer, one per equivalent and one per wrong
@@ -32,7 +32,9 @@ import pytest
 
 from nmpc_teach.check import FAILED, PASSED
 from nmpc_teach.coursework import autograder
-from nmpc_teach.coursework.key import EXERCISES, Exercise
+from nmpc_teach.coursework.keyfile import Exercise
+
+from key_for_tests import EXERCISES, KEY
 
 NB_DIR = Path(__file__).resolve().parents[1] / "notebooks"
 NOTEBOOKS = sorted(NB_DIR.glob("[0-9][0-9]-*.ipynb"))
@@ -120,7 +122,7 @@ def hidden_verdict(ex, cell, expect_pass, what):
 def hidden_tests(name):
     """The autograder's test files of notebook ``name`` (``otter assign`` into a temporary folder)."""
     out = Path(tempfile.mkdtemp(prefix="nmpc-assign-"))
-    made = autograder.assign(NB_DIR / name, out)
+    made = autograder.assign(NB_DIR / name, out, KEY)
     with zipfile.ZipFile(made["autograder"]) as z:
         z.extractall(out / "unzipped")
     return {p.stem: str(p) for p in (out / "unzipped" / "tests").glob("*.py")}

@@ -1,5 +1,6 @@
 """The package's layers: blocks ← examples ← studies ← dashboards ← notebooks and the CLI
-(coursework, the autograder the CLI calls, sits beside it and imports blocks only).
+(coursework, the key's format, the assignments and the grader the CLI calls, sits beside it and
+imports blocks only; the answer key itself is not in the package: ``instructors/key.py``).
 
 Read from the source (``ast``), so a forbidden import fails here even if nothing runs it.
 """
@@ -16,7 +17,7 @@ LAYERS = {"blocks": 0, "examples": 1, "studies": 2, "dashboards": 3, "coursework
 BLOCKS = {"models", "predictor", "settings", "qp", "controllers", "observer", "correction", "simulation",
           "simulation_channels",
           "analysis", "_checks", "check", "disturbance", "estimators",
-          "corrected_model"}
+          "corrected_model", "variants"}
 
 
 def _layer(module):
@@ -141,11 +142,18 @@ def test_coursework_imports_no_study_or_dashboard():
             assert layers <= {"blocks", "coursework"}, f"{module} imports from {layers}"
 
 
+def test_the_answer_key_is_no_module_of_the_package():
+    """Solutions and hidden tests are instructor material: no module of the package holds them."""
+    assert not (PKG / "coursework" / "key.py").exists()
+    assert not [m for m, _ in MODULES if m.split(".")[-1] in ("key", "solutions", "answers")]
+    assert (PKG.parent / "instructors" / "key.py").is_file()
+
+
 def test_the_check_helper_loads_no_heavy_layer():
     """The notebooks' check helper imports numpy only, no study, dashboard or solver."""
     import subprocess
     import sys
-    code = ("import sys; import nmpc_teach.check; "
+    code = ("import sys; import nmpc_teach.check, nmpc_teach.variants; "
             "print(sorted(m for m in sys.modules if m.startswith(('nmpc_teach.studies', "
             "'nmpc_teach.dashboards', 'nmpc_teach.examples', 'nmpc_teach.coursework', 'otter'))))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout

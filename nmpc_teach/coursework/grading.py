@@ -238,9 +238,10 @@ def _run(nb, tests_dir, tests, timeout, cwd):
             if cell.cell_type == "code" and _CHECK.search(cell.source):
                 cells.append(_dump_cell(dump))
         nb.cells = cells
+        # at the timeout the kernel is interrupted: the cell ends in KeyboardInterrupt, the run goes on
+        # the grader's own cells (otter's set-up, the hidden tests) get at least ten minutes
         ep = ExecutePreprocessor(timeout=timeout, allow_errors=True, interrupt_on_timeout=True,
-                                 error_on_timeout={"ename": "Timeout",
-                                                   "evalue": f"ran longer than {timeout:g} s and was stopped"})
+                                 timeout_func=lambda cell: timeout if _cell_number(cell) else max(timeout, 600))
         try:
             ep.preprocess(nb, {"metadata": {"path": str(cwd)}})
         except Exception as err:                  # the kernel died (os._exit, a crash, out of memory)
@@ -334,8 +335,8 @@ def grade(path, key, fast=True, timeout=DEFAULT_TIMEOUT, assignment=None):
     for cell in cells:
         for o in cell.get("outputs", []) or []:
             if o.get("output_type") == "error" and _cell_number(cell):
-                what = ("stopped" if o.get("ename") == "Timeout" else f"{o.get('ename')}: {o.get('evalue')}")
-                if o.get("ename") == "Timeout":
+                what = f"{o.get('ename')}: {o.get('evalue')}"
+                if o.get("ename") == "KeyboardInterrupt":
                     what = f"ran longer than the timeout ({timeout:g} s) and was stopped"
                 errors.append(f"cell {_cell_number(cell)}: {what}")
     if ended is not None:
