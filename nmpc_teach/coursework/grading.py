@@ -111,7 +111,19 @@ def _read(path):
 
 @dataclass(frozen=True)
 class Submission:
-    """A submission identified: its assignment, notebook, variant seed and student."""
+    """A submission identified.
+
+    Parameters
+    ----------
+    name : str
+        The assignment's notebook (``"01-predictor.ipynb"``).
+    nb : nbformat.NotebookNode
+        The submitted notebook as read.
+    seed : int or None
+        Its variant seed (None: no variant).
+    student : str or None
+        The student's id of its variant.
+    """
 
     name: str
     nb: object

@@ -81,7 +81,17 @@ class Exercise:
         return f"{self.notebook[:2]} {self.name}"
 
     def hidden_test(self, seed=None):
-        """The hidden test's source with the variant seed written in (``None``: no variant)."""
+        """The hidden test's source with the variant seed written in.
+
+        Parameters
+        ----------
+        seed : int, optional
+            The graded notebook's variant seed (None: no variant).
+
+        Returns
+        -------
+        str
+        """
         return self.test.replace("VARIANT_SEED", repr(None if seed is None else int(seed)))
 
 
@@ -104,7 +114,17 @@ class Key:
     notebooks_folder: Path
 
     def for_notebook(self, name):
-        """The exercises of notebook ``name`` (its file name), in the key's order."""
+        """The exercises of one notebook, in the key's order.
+
+        Parameters
+        ----------
+        name : str
+            The notebook's file name (``"01-predictor.ipynb"``).
+
+        Returns
+        -------
+        list of Exercise
+        """
         return [e for e in self.exercises if e.notebook == name]
 
     def notebooks(self):
@@ -112,7 +132,18 @@ class Key:
         return sorted({e.notebook for e in self.exercises})
 
     def by_stem(self, stem):
-        """The notebook file name whose stem is ``stem`` (``"01-predictor"``), or None."""
+        """The notebook file name of an assignment.
+
+        Parameters
+        ----------
+        stem : str
+            The assignment's name, a notebook's stem (``"01-predictor"``).
+
+        Returns
+        -------
+        str or None
+            ``"01-predictor.ipynb"``, or None when the key has no such notebook.
+        """
         return {Path(n).stem: n for n in self.notebooks()}.get(stem)
 
 
