@@ -9,6 +9,7 @@ answers in the suite's one run of that notebook (``tests/test_exercises.py``).
 """
 
 import json
+import os
 import re
 import shutil
 import subprocess
@@ -151,3 +152,66 @@ def test_a_future_notebook_with_exercises_is_picked_up_and_needs_its_answers_in_
     assert names == ["00-start-here.ipynb", "01-predictor.ipynb", "09-future.ipynb"]
     with pytest.raises(ValueError, match=r"every exercise cell needs its answers in the key \(key.py\)"):
         autograder.master_notebook(nbformat.read(tmp_path / "09-future.ipynb", as_version=4), "09-future.ipynb", key)
+
+
+def test_a_variant_per_student_and_a_classmates_answer_scores_zero(tmp_path):
+    """00's exercise 1 varies the mismatch's frequency: s000 gets 2.5 rad/step (the correction does
+    not reduce the violation: False), s001 0.2 (it does: True). Each scores with their own
+    verdict; s000 handing in s001's answer scores zero."""
+    from nmpc_teach import variants
+    folder = tmp_path / "notebooks"
+    folder.mkdir()
+    shutil.copy(NB_DIR / "00-start-here.ipynb", folder)
+    (tmp_path / "roster.csv").write_text("id,name\ns000,Ada\ns001,Bo\n")
+    proc = _cli("assignments", "--key", KEY_PATH, "--notebooks", folder, "--out", tmp_path / "dist",
+                "--roster", tmp_path / "roster.csv")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    (ex,) = key.for_notebook("00-start-here.ipynb")
+    scores = {}
+    for student, answer in [("s000", "False"), ("s001", "True"), ("s000", "True")]:
+        path = tmp_path / "dist" / student / "00-start-here" / "student" / "00-start-here.ipynb"
+        nb = nbformat.read(path, as_version=4)
+        assert nb.metadata["nmpc_teach"]["variant"] == {
+            "assignment": "00-start-here", "student": student, "seed": variants.seed_for(student, "00-start-here")}
+        (cell,) = [c for c in nb.cells if c.get("id") == ex.cell_id]
+        cell.source = re.sub(r"^my_answer = None", f"my_answer = {answer}", cell.source, flags=re.MULTILINE)
+        nbformat.write(nb, tmp_path / f"{student}-{answer}.ipynb")
+        report = grading.grade(tmp_path / f"{student}-{answer}.ipynb", key)
+        assert report.student == student
+        scores[student, answer] = report.score
+    assert scores == {("s000", "False"): 1, ("s001", "True"): 1, ("s000", "True"): 0}
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(os.environ.get("NMPC_TEACH_SLOW") != "1",
+                    reason="builds a fresh venv from the zip's requirements (minutes): NMPC_TEACH_SLOW=1 runs it")
+def test_otter_run_in_a_fresh_venv_made_from_the_zip_gives_the_scores_of_grade(made, tmp_path):
+    """The autograder zip installs what its tests import: a venv made from its environment.yml's pip
+    lines alone (otter-grader and the package's wheel in files/, with their dependencies) grades
+    the solutions and the student version with ``otter run`` exactly as ``grade`` does."""
+    import yaml
+    out, _ = made
+    zip_path = next((out / Path(GRADED).stem / "autograder").glob("*.zip"))
+    unzipped = tmp_path / "zip"
+    with zipfile.ZipFile(zip_path) as z:
+        z.extractall(unzipped)
+    env = yaml.safe_load((unzipped / "environment.yml").read_text())
+    (pip_lines,) = [d["pip"] for d in env["dependencies"] if isinstance(d, dict)]
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    python = venv / "bin" / "python"
+    proc = subprocess.run([str(python), "-m", "pip", "install", "-q", *pip_lines], cwd=unzipped,
+                          capture_output=True, text=True, timeout=3600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    for version in ("autograder", "student"):
+        notebook = out / Path(GRADED).stem / version / GRADED
+        results = tmp_path / version
+        results.mkdir()
+        proc = subprocess.run([str(venv / "bin" / "otter"), "run", "-a", str(zip_path), "-o", str(results),
+                               str(notebook)], capture_output=True, text=True, timeout=1800,
+                              env={**os.environ, "NMPC_TEACH_FAST": "1", "PYTHONPATH": ""})
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        otter_scores = {t["name"].split(" - ")[0]: float(t["score"])
+                        for t in json.loads((results / "results.json").read_text())["tests"]}
+        ours = {e["name"]: e["score"] for e in grading.grade(notebook, key).exercises}
+        assert otter_scores == ours, (version, otter_scores, ours)
