@@ -200,18 +200,23 @@ def test_otter_run_in_a_fresh_venv_made_from_the_zip_gives_the_scores_of_grade(m
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
     python = venv / "bin" / "python"
+    clean = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
     proc = subprocess.run([str(python), "-m", "pip", "install", "-q", *pip_lines], cwd=unzipped,
-                          capture_output=True, text=True, timeout=3600)
+                          capture_output=True, text=True, timeout=3600, env=clean)
     assert proc.returncode == 0, proc.stderr[-3000:]
+    where = subprocess.run([str(python), "-c", "import nmpc_teach; print(nmpc_teach.__file__)"], env=clean,
+                           cwd=tmp_path, capture_output=True, text=True, check=True).stdout
+    assert str(venv) in where, where                                  # the wheel's package, not a checkout
     for version in ("autograder", "student"):
         notebook = out / Path(GRADED).stem / version / GRADED
         results = tmp_path / version
         results.mkdir()
         proc = subprocess.run([str(venv / "bin" / "otter"), "run", "-a", str(zip_path), "-o", str(results),
                                str(notebook)], capture_output=True, text=True, timeout=1800,
-                              env={**os.environ, "NMPC_TEACH_FAST": "1", "PYTHONPATH": ""})
+                              env={**clean, "NMPC_TEACH_FAST": "1",
+                                   "PATH": f"{venv / 'bin'}:{os.environ['PATH']}"})  # the venv's own kernel
         assert proc.returncode == 0, proc.stderr[-3000:]
-        otter_scores = {t["name"].split(" - ")[0]: float(t["score"])
-                        for t in json.loads((results / "results.json").read_text())["tests"]}
+        otter_scores = {t["name"]: float(t["score"])
+                        for t in json.loads((results / "results.json").read_text())["tests"] if "score" in t}
         ours = {e["name"]: e["score"] for e in grading.grade(notebook, key).exercises}
         assert otter_scores == ours, (version, otter_scores, ours)
