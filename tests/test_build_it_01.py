@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 import nmpc_teach as nt
-from nmpc_teach.coursework.key import EXERCISES
+from key_for_tests import EXERCISES
 from nmpc_teach.examples import systems
 from systems_for_tests import form2_nonlinear_in_xm1, model15, random_linear, robot_like
 

@@ -22,7 +22,7 @@ import pytest
 
 import nmpc_teach as nt
 from nmpc_teach import qp
-from nmpc_teach.coursework.key import EXERCISES
+from key_for_tests import EXERCISES
 from nmpc_teach.examples import systems
 from nmpc_teach.studies.qp_plane import check_active_rows, default_plane_settings
 from systems_for_tests import model15, random_linear, robot_like

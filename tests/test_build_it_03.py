@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 import nmpc_teach as nt
-from nmpc_teach.coursework.key import EXERCISES
+from key_for_tests import EXERCISES
 from nmpc_teach.studies.observer import open_loop_run
 from systems_for_tests import model15, random_linear, robot_like
 

@@ -17,7 +17,9 @@ import pytest
 
 import nmpc_teach as nt
 from nmpc_teach.correction import PastInformationCorrection
-from nmpc_teach.coursework.key import for_notebook
+from key_for_tests import KEY
+
+for_notebook = KEY.for_notebook
 from nmpc_teach.examples import ge_li_lee_model
 from nmpc_teach.examples.systems import small_strict_feedback
 from nmpc_teach.studies.correction import known_mismatch_plant

@@ -18,7 +18,9 @@ import numpy as np
 import pytest
 
 import nmpc_teach as nt
-from nmpc_teach.coursework.key import for_notebook
+from key_for_tests import KEY
+
+for_notebook = KEY.for_notebook
 from nmpc_teach.examples import ge_li_lee_model, ge_li_lee_settings
 from nmpc_teach.examples.systems import double_integrator, small_strict_feedback
 from systems_for_tests import robot_like

@@ -20,7 +20,9 @@ import numpy as np
 import pytest
 
 import nmpc_teach as nt
-from nmpc_teach.coursework.key import for_notebook
+from key_for_tests import KEY
+
+for_notebook = KEY.for_notebook
 from nmpc_teach.examples import aircraft as ac
 from nmpc_teach.examples import quadruple_tank as qt
 

@@ -21,7 +21,9 @@ import numpy as np
 import pytest
 
 import nmpc_teach as nt
-from nmpc_teach.coursework.key import for_notebook
+from key_for_tests import KEY
+
+for_notebook = KEY.for_notebook
 from nmpc_teach.examples import ge_li_lee_model
 from nmpc_teach.examples.robot import flexible_joint_robot
 

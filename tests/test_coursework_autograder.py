@@ -9,6 +9,7 @@ answers in the suite's one run of that notebook (``tests/test_exercises.py``).
 """
 
 import json
+import os
 import re
 import shutil
 import subprocess
@@ -19,7 +20,9 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from nmpc_teach.coursework import autograder, key
+from nmpc_teach.coursework import autograder, grading
+
+from key_for_tests import KEY as key, KEY_PATH
 
 NB_DIR = Path(__file__).resolve().parents[1] / "notebooks"
 GRADED = "01-predictor.ipynb"
@@ -34,7 +37,7 @@ def _cli(*args, timeout=900):
 @pytest.fixture(scope="module")
 def made(tmp_path_factory):
     out = tmp_path_factory.mktemp("assignments")
-    proc = _cli("assignments", "--out", out)
+    proc = _cli("assignments", "--key", KEY_PATH, "--out", out)
     assert proc.returncode == 0, proc.stderr[-3000:]
     return out, proc.stdout
 
@@ -42,6 +45,12 @@ def made(tmp_path_factory):
 def test_assignments_writes_a_student_version_and_an_autograder_for_every_notebook(made):
     out, printed = made
     for name in key.notebooks():
+        with zipfile.ZipFile(next((out / Path(name).stem / "autograder").glob("*.zip"))) as z:
+            env = z.read("environment.yml").decode()
+            (wheel,) = [n for n in z.namelist() if n.startswith("files/nmpc_teach-")]
+            assert f"./{wheel}" in env and "otter-grader" in env       # the package where otter grades
+            assert not [n for n in zipfile.ZipFile(z.open(wheel)).namelist() if "instructors" in n or
+                        n.endswith("coursework/key.py")]
         stem = Path(name).stem
         assert (out / stem / "student" / name).is_file(), name
         (zip_path,) = (out / stem / "autograder").glob("*.zip")
@@ -62,6 +71,7 @@ def test_the_student_version_is_the_notebook_without_solutions_or_tests(made, na
     assert [c.source for c in student.cells] == [c.source for c in stored.cells]
     text = "\n".join(c.source for c in student.cells) + json.dumps(student.metadata)
     assert "SOLUTION" not in text and "BEGIN PROMPT" not in text and "test_case(" not in text
+    assert "nmpc_teach" not in student.metadata                # no variant without a roster
     for ex in key.for_notebook(name):
         assert f"def test_{ex.name}" not in text, f"{ex.label}: the hidden test is in the student version"
         for var, value in ex.right.items():
@@ -79,7 +89,7 @@ def test_the_autograder_notebook_holds_the_solutions(made):
 
 
 def _grade(path):
-    proc = _cli("grade", path, "--json")
+    proc = _cli("grade", path, "--key", KEY_PATH, "--json")
     assert proc.returncode == 0, proc.stderr[-3000:]
     return json.loads(proc.stdout)
 
@@ -88,15 +98,16 @@ def test_grade_gives_the_solutions_full_marks(made):
     out, _ = made
     got = _grade(out / Path(GRADED).stem / "autograder" / GRADED)
     n = len(key.for_notebook(GRADED))
-    assert got == {"notebook": GRADED, "score": n, "max": n,
-                   "exercises": [{"name": e.name, "score": 1.0, "max": 1.0} for e in key.for_notebook(GRADED)]}
+    assert got == {"notebook": GRADED, "student": None, "score": n, "max": n, "errors": [],
+                   "exercises": [{"name": e.name, "score": 1.0, "max": 1.0, "message": ""}
+                                 for e in key.for_notebook(GRADED)]}
 
 
 def test_grade_gives_the_unanswered_student_version_zero(made):
     out, _ = made
     got = _grade(out / Path(GRADED).stem / "student" / GRADED)
     assert got["score"] == 0 and got["max"] == len(key.for_notebook(GRADED))
-    assert all(e["score"] == 0 for e in got["exercises"])
+    assert all(e["score"] == 0 and e["message"] for e in got["exercises"])
 
 
 def test_one_right_answer_scores_exactly_that_exercise_even_after_a_cell_that_raises(made, tmp_path):
@@ -109,22 +120,25 @@ def test_one_right_answer_scores_exactly_that_exercise_even_after_a_cell_that_ra
     nb.cells.insert(nb.cells.index(cell), nbformat.v4.new_code_cell("raise RuntimeError('a student slip')"))
     path = tmp_path / GRADED
     nbformat.write(nb, path)
-    report = autograder.grade(path)                      # in this process: the report with its errors
+    report = grading.grade(path, key)                    # in this process: the report with its errors
     got = report.as_dict()
     assert got["score"] == 1 and [e["score"] for e in got["exercises"]] == [1.0] + [0.0] * len(others)
-    assert any("RuntimeError: a student slip" in err for err in report.errors)
+    slip = nb.cells.index(cell)                          # the raising cell, 1-based as the student counts
+    assert f"cell {slip}: RuntimeError: a student slip" in report.errors
     text = report.text()
     assert re.search(rf"{first.name}\s+1 / 1", text) and "a student slip" in text
     assert re.search(rf"total\s+1 / {len(others) + 1}", text)
 
 
 def test_grade_refuses_a_file_that_is_no_notebook_with_exercises(tmp_path):
-    proc = _cli("grade", tmp_path / "missing.ipynb")          # a message and status 1, no traceback
-    assert proc.returncode == 1 and "completed notebook" in proc.stderr and "Traceback" not in proc.stderr
+    proc = _cli("grade", tmp_path / "missing.ipynb", "--key", KEY_PATH)   # one line, status 1
+    assert proc.returncode == 1 and "missing.ipynb: not found" in proc.stderr and "Traceback" not in proc.stderr
     other = tmp_path / "notes.ipynb"
     nbformat.write(nbformat.v4.new_notebook(), other)
-    with pytest.raises(ValueError, match="cannot tell which notebook"):
-        autograder.grade(other)
+    with pytest.raises(grading.Refused, match="cannot tell which assignment"):
+        grading.grade(other, key)
+    proc = _cli("grade", tmp_path / "missing.ipynb")
+    assert proc.returncode == 2 and "needs the answer key" in proc.stderr and "Traceback" not in proc.stderr
 
 
 def test_a_future_notebook_with_exercises_is_picked_up_and_needs_its_answers_in_the_key(tmp_path):
@@ -137,5 +151,73 @@ def test_a_future_notebook_with_exercises_is_picked_up_and_needs_its_answers_in_
                    tmp_path / "10-no-exercises.ipynb")
     names = [p.name for p in autograder.exercise_notebooks(tmp_path)]
     assert names == ["00-start-here.ipynb", "01-predictor.ipynb", "09-future.ipynb"]
-    with pytest.raises(ValueError, match="every exercise cell needs its answers in .*key.py"):
-        autograder.master_notebook(nbformat.read(tmp_path / "09-future.ipynb", as_version=4), "09-future.ipynb")
+    with pytest.raises(ValueError, match=r"every exercise cell needs its answers in the key \(key.py\)"):
+        autograder.master_notebook(nbformat.read(tmp_path / "09-future.ipynb", as_version=4), "09-future.ipynb", key)
+
+
+def test_a_variant_per_student_and_a_classmates_answer_scores_zero(tmp_path):
+    """00's exercise 1 varies the mismatch's frequency: s000 gets 2.5 rad/step (the correction does
+    not reduce the violation: False), s001 0.2 (it does: True). Each scores with their own
+    verdict; s000 handing in s001's answer scores zero."""
+    from nmpc_teach import variants
+    folder = tmp_path / "notebooks"
+    folder.mkdir()
+    shutil.copy(NB_DIR / "00-start-here.ipynb", folder)
+    (tmp_path / "roster.csv").write_text("id,name\ns000,Ada\ns001,Bo\n")
+    proc = _cli("assignments", "--key", KEY_PATH, "--notebooks", folder, "--out", tmp_path / "dist",
+                "--roster", tmp_path / "roster.csv")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    (ex,) = key.for_notebook("00-start-here.ipynb")
+    scores = {}
+    for student, answer in [("s000", "False"), ("s001", "True"), ("s000", "True")]:
+        path = tmp_path / "dist" / student / "00-start-here" / "student" / "00-start-here.ipynb"
+        nb = nbformat.read(path, as_version=4)
+        assert nb.metadata["nmpc_teach"]["variant"] == {
+            "assignment": "00-start-here", "student": student, "seed": variants.seed_for(student, "00-start-here")}
+        (cell,) = [c for c in nb.cells if c.get("id") == ex.cell_id]
+        cell.source = re.sub(r"^my_answer = None", f"my_answer = {answer}", cell.source, flags=re.MULTILINE)
+        nbformat.write(nb, tmp_path / f"{student}-{answer}.ipynb")
+        report = grading.grade(tmp_path / f"{student}-{answer}.ipynb", key)
+        assert report.student == student
+        scores[student, answer] = report.score
+    assert scores == {("s000", "False"): 1, ("s001", "True"): 1, ("s000", "True"): 0}
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(os.environ.get("NMPC_TEACH_SLOW") != "1",
+                    reason="builds a fresh venv from the zip's requirements (minutes): NMPC_TEACH_SLOW=1 runs it")
+def test_otter_run_in_a_fresh_venv_made_from_the_zip_gives_the_scores_of_grade(made, tmp_path):
+    """The autograder zip installs what its tests import: a venv made from its environment.yml's pip
+    lines alone (otter-grader and the package's wheel in files/, with their dependencies) grades
+    the solutions and the student version with ``otter run`` exactly as ``grade`` does."""
+    import yaml
+    out, _ = made
+    zip_path = next((out / Path(GRADED).stem / "autograder").glob("*.zip"))
+    unzipped = tmp_path / "zip"
+    with zipfile.ZipFile(zip_path) as z:
+        z.extractall(unzipped)
+    env = yaml.safe_load((unzipped / "environment.yml").read_text())
+    (pip_lines,) = [d["pip"] for d in env["dependencies"] if isinstance(d, dict)]
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    python = venv / "bin" / "python"
+    clean = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
+    proc = subprocess.run([str(python), "-m", "pip", "install", "-q", *pip_lines], cwd=unzipped,
+                          capture_output=True, text=True, timeout=3600, env=clean)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    where = subprocess.run([str(python), "-c", "import nmpc_teach; print(nmpc_teach.__file__)"], env=clean,
+                           cwd=tmp_path, capture_output=True, text=True, check=True).stdout
+    assert str(venv) in where, where                                  # the wheel's package, not a checkout
+    for version in ("autograder", "student"):
+        notebook = out / Path(GRADED).stem / version / GRADED
+        results = tmp_path / version
+        results.mkdir()
+        proc = subprocess.run([str(venv / "bin" / "otter"), "run", "-a", str(zip_path), "-o", str(results),
+                               str(notebook)], capture_output=True, text=True, timeout=1800,
+                              env={**clean, "NMPC_TEACH_FAST": "1",
+                                   "PATH": f"{venv / 'bin'}:{os.environ['PATH']}"})  # the venv's own kernel
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        otter_scores = {t["name"]: float(t["score"])
+                        for t in json.loads((results / "results.json").read_text())["tests"] if "score" in t}
+        ours = {e["name"]: e["score"] for e in grading.grade(notebook, key).exercises}
+        assert otter_scores == ours, (version, otter_scores, ours)
