@@ -165,3 +165,27 @@ def test_07_times_are_measured_not_typed():
     cmp = lc.example2_comparison(3, case="unconstrained", y_op=0.5)
     assert lc.comparison_table({"x": cmp}).columns[-1] == "time per step [ms]"
     assert lc.summary_table({"x": cmp}).columns[-1].startswith("time per step, python-control / ours")
+
+
+def test_05_the_sampled_zero_is_eulers_image_of_a_minimum_phase_continuous_zero():
+    """05's "Why it does not track": the zero far outside the unit circle comes from forward
+    Euler (z = 1 + ts s) applied to the continuous plant's zero at s = -k/d, which is in the
+    left half plane. Checked on the continuous linearisation recovered from (14) itself."""
+    import numpy as np
+    import scipy.linalg
+    from nmpc_teach.analysis import transmission_zeros
+    from nmpc_teach.examples import linearized_robot
+    from nmpc_teach.examples.robot import ROBOT_TABLE_I as p
+    text = " ".join(_markdown("05-example1-flexible-joint-robot.ipynb").split())
+    assert "$s = -k/d$" in text and "minimum phase" in text and "$z = 1 + t_s s$" in text
+    ts = 0.01
+    lin = linearized_robot(0.0, ts=ts)
+    A, B, C = (lin.A - np.eye(4)) / ts, lin.B.reshape(4, 1) / ts, lin.C.reshape(1, 4)   # (14) = Euler
+    M = np.block([[A, B], [C, np.zeros((1, 1))]])
+    N = np.block([[np.eye(4), np.zeros((4, 1))], [np.zeros((1, 5))]])
+    s = scipy.linalg.eigvals(M, N)
+    s = s[np.isfinite(s)]
+    assert s.size == 1 and abs(s[0].imag) < 1e-9 and s[0].real < 0           # minimum phase
+    assert np.isclose(s[0].real, -p.k / p.d, rtol=1e-9)
+    (z,) = transmission_zeros(lin)
+    assert np.isclose(z.real, 1 + ts * s[0].real, rtol=1e-9) and abs(z) > 1      # Euler's image, outside
