@@ -61,7 +61,7 @@ from ._checks import all_finite, as_int, as_real, as_scalar, as_state
 from .models import CorrectedModel, Model
 
 __all__ = ["DisturbanceEstimator", "steady_state_gain", "filtered_error_ratio", "helping_band",
-           "noise_amplification", "KINDS"]
+           "noise_amplification", "offset_free_rank", "KINDS"]
 
 #: The disturbance kinds of :class:`DisturbanceEstimator`.
 KINDS = ("state", "output")
@@ -213,6 +213,52 @@ def noise_amplification(gain=1.0):
     float
     """
     return float(np.sqrt(2.0 / (2.0 - _check_alpha(gain))))
+
+
+def offset_free_rank(A, C, Bd, Cd):
+    """The textbook offset-free condition for a constant disturbance model, as a rank.
+
+    For the augmented model ``x(k+1) = A x + B u + B_d d``, ``d(k+1) = d``,
+    ``y = C x + C_d d`` (Muske and Badgwell 2002; Pannocchia and Rawlings 2003), the pair is
+    detectable, and a constant disturbance of this model can be estimated and removed at
+    steady state, only if ``(C, A)`` is detectable and
+
+    ``rank [[I − A, −B_d], [C, C_d]] = n + n_d``,
+
+    which needs ``n_d ≤ n_y``. A rank below ``n + n_d`` means some constant ``d`` and state
+    offset produce no output at all: the estimate cannot see them.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        The (linear, or linearised) state matrix.
+    C : array_like, shape (ny, n)
+        What the estimator measures (the identity when it uses the measured state).
+    Bd : array_like, shape (n, nd)
+        Where the disturbance enters the state equation (zeros for an output disturbance).
+    Cd : array_like, shape (ny, nd)
+        Where it enters the measurement (zeros for a state disturbance).
+
+    Returns
+    -------
+    rank, needed : int
+        The rank of the matrix above and ``n + n_d``; offset-free needs ``rank == needed``.
+
+    Raises
+    ------
+    ValueError
+        If the shapes do not fit together (the message names them).
+    """
+    A, C = np.atleast_2d(np.asarray(A, dtype=float)), np.atleast_2d(np.asarray(C, dtype=float))
+    Bd, Cd = np.asarray(Bd, dtype=float), np.asarray(Cd, dtype=float)
+    n = A.shape[0]
+    Bd = Bd.reshape(n, -1) if Bd.size else np.zeros((n, 0))
+    Cd = Cd.reshape(C.shape[0], -1) if Cd.size else np.zeros((C.shape[0], 0))
+    if A.shape != (n, n) or C.shape[1] != n or Bd.shape[1] != Cd.shape[1]:
+        raise ValueError(f"offset_free_rank: A {A.shape}, C {C.shape}, Bd {Bd.shape}, Cd {Cd.shape} "
+                         "do not fit (A n×n, C ny×n, Bd n×nd, Cd ny×nd)")
+    M = np.block([[np.eye(n) - A, -Bd], [C, Cd]])
+    return int(np.linalg.matrix_rank(M)), n + Bd.shape[1]
 
 
 def _check_alpha(gain):

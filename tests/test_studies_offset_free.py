@@ -107,3 +107,26 @@ def test_corrections_ensemble_counts_each_member_against_none_and_the_best():
         alt.corrections_ensemble(2, labels=("none",), n_jobs=1)
     with pytest.raises(ValueError, match="unknown correction"):
         alt.corrections_ensemble(2, labels=("Sec. V",), n_jobs=1)
+
+
+def test_offset_free_rank_is_the_textbook_condition_per_row():
+    """rank [[I − A, −B_d], [C, C_d]] = n + n_d: the output disturbance passes on the stable
+    plant and fails on the integrating one (a state offset along the integrator looks like d);
+    the state model with the measured state always passes."""
+    import numpy as np
+    from nmpc_teach.disturbance import offset_free_rank
+    stable = np.array([[0.9, 0.1], [0.0, 0.8]])
+    integrating = np.array([[1.0, 0.1], [0.0, 0.9]])
+    C = np.array([[1.0, 0.0]])
+    assert offset_free_rank(stable, C, np.zeros((2, 1)), np.ones((1, 1))) == (3, 3)
+    assert offset_free_rank(integrating, C, np.zeros((2, 1)), np.ones((1, 1))) == (2, 3)
+    assert offset_free_rank(integrating, np.eye(2), np.eye(2), np.zeros((2, 2))) == (4, 4)
+    assert offset_free_rank(stable, C, np.eye(2), np.zeros((1, 2)))[0] < 4      # n_d > n_y fails
+    with pytest.raises(ValueError, match="do not fit"):
+        offset_free_rank(stable, np.eye(3), np.zeros((2, 1)), np.ones((3, 1)))
+    df = alt.offset_study(steps=60, settle=10)
+    col = df["rank condition"]
+    assert col.loc[("integrating", "state w", "output, gain 1 (DMC)")] == "2 < 3"
+    assert col.loc[("stable", "state w", "output, gain 1 (DMC)")] == "3 = 3"
+    assert (col.xs("none", level="estimator") == "—").all()
+    assert (col.xs("state, gain 1", level="estimator") == "4 = 4").all()

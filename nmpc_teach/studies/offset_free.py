@@ -21,7 +21,7 @@ import pandas as pd
 from .._checks import as_int, as_real
 from ..controllers import NMPC
 from ..correction import PastInformationCorrection
-from ..disturbance import DisturbanceEstimator, filtered_error_ratio, helping_band
+from ..disturbance import DisturbanceEstimator, filtered_error_ratio, helping_band, offset_free_rank
 from ..models import LinearModel
 from ..settings import MPCSettings
 from ..examples.ge_li_lee import (CASES, GE_LI_LEE_X0, ge_li_lee_model, ge_li_lee_plant, ge_li_lee_reference,
@@ -403,6 +403,20 @@ OFFSET_PLANTS = {"stable": ([[0.9, 0.1], [0.0, 0.8]], [0.0, 0.1], [1.0, 0.0]),
                  "integrating": ([[1.0, 0.1], [0.0, 0.9]], [0.0, 0.1], [1.0, 0.0])}
 
 
+def _rank_text(A, C, estimator):
+    """``rank [[I − A, −B_d], [C, C_d]]`` against ``n + n_d`` for one row of the offset study:
+    the state model measures the state (``C = I``, ``B_d = I``), the output model measures
+    ``y`` (``B_d = 0``, ``C_d = 1``); no estimator, no condition."""
+    n = len(A)
+    if estimator.startswith("state"):
+        rank, need = offset_free_rank(A, np.eye(n), np.eye(n), np.zeros((n, n)))
+    elif estimator.startswith("output"):
+        rank, need = offset_free_rank(A, C, np.zeros((n, 1)), np.ones((1, 1)))
+    else:
+        return "—"
+    return f"{rank} {'=' if rank == need else '<'} {need}"
+
+
 def offset_study(steps=120, reference=0.7, w=(0.03, -0.05), bias=0.05, settle=20, tol=1e-4):
     """Which disturbance model removes which constant offset: two linear plants, two
     disturbances, the nominal model and three estimators.
@@ -434,8 +448,10 @@ def offset_study(steps=120, reference=0.7, w=(0.03, -0.05), bias=0.05, settle=20
     Returns
     -------
     pandas.DataFrame
-        Indexed by (plant, disturbance, estimator): ``max |y − r|`` over the last ``settle``
-        samples and ``offset-free`` (below ``tol``).
+        Indexed by (plant, disturbance, estimator): the textbook condition
+        (:func:`~nmpc_teach.disturbance.offset_free_rank`, ``"3 = 3"`` or ``"2 < 3"``; ``"—"``
+        without an estimator), ``max |y − r|`` over the last ``settle`` samples and
+        ``offset-free`` (below ``tol``).
     """
     steps = as_int(steps, "steps", minimum=2)
     settle = as_int(settle, "settle", minimum=1, maximum=steps - 1)
@@ -460,6 +476,7 @@ def offset_study(steps=120, reference=0.7, w=(0.03, -0.05), bias=0.05, settle=20
                                observer=getattr(est, "observer", None), correction=est, output=output)
                 err = res.max_error(steps - settle, steps)
                 rows.append({"plant": pname, "disturbance": dname, "estimator": ename,
+                             "rank condition": _rank_text(A, C, ename),
                              "max |y − r|, last samples": err, "offset-free": bool(err < tol)})
     return pd.DataFrame(rows).set_index(["plant", "disturbance", "estimator"])
 
