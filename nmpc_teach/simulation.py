@@ -24,19 +24,16 @@ import inspect
 import math
 import os
 import numbers
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from ._checks import ArgumentTypeError, all_finite, as_input, as_int, as_real, as_scalar, as_state
 from .controllers import check_controller
 from .models import Model
-from .simulation_channels import run_channels
+from .simulation_result import VIOLATION_SIGNALS, SimulationResult  # noqa: F401  (its home)
 
 __all__ = ["simulate", "SimulationResult", "progress_bar", "reference_window", "DivergenceGuard",
            "check_plant"]
-
-VIOLATION_SIGNALS = ("y", "u", "du")
 
 
 def progress_bar(iterable=None, **kwargs):
@@ -106,6 +103,8 @@ def _reference_array(reference):
     except (TypeError, ValueError):
         raise ArgumentTypeError(f"reference must be a callable r(k) or an array of numbers, "
                                 f"got {reference!r}") from None
+    if r.ndim == 2 and r.shape[1] == 1:      # (steps, ny) with one output
+        r = r[:, 0]
     if r.ndim > 1 or r.size == 0 or not np.all(np.isfinite(r)):
         raise ValueError(f"reference must be a non-empty 1-D array of finite numbers, got shape "
                          f"{r.shape}: {reference!r}")
@@ -127,219 +126,6 @@ def _reference_value(reference, k):
 
 def _callable_window(reference, k, Hp):
     return np.array([_reference_value(reference, k + j) for j in range(1, Hp + 1)])
-
-
-def _reference_now(reference, k):
-    if callable(reference):
-        return _reference_value(reference, k)
-    r = np.asarray(reference, dtype=float).reshape(-1)
-    return float(r[min(k, r.size - 1)])
-
-
-@dataclass
-class SimulationResult:
-    """Every signal of a closed-loop run.
-
-    With several inputs or outputs ``y``, ``r`` are ``(steps, ny)`` and ``u``, ``du``
-    ``(steps, nu)``, and the metrics are per channel (an array of ``ny`` or ``nu``
-    entries where a SISO run gives a float); a SISO run keeps the 1-D arrays below.
-
-    Attributes
-    ----------
-    t : ndarray (steps,)
-        Time ``k · ts``.
-    x : ndarray (steps+1, m)
-        Plant states ``x(0) ... x(steps)``.
-    x_hat : ndarray (steps, m)
-        The states the controller used (NaN while the observer starts up).
-    y : ndarray (steps,)
-        Measured outputs ``y(k)`` (with noise, if any).
-    u, du : ndarray (steps,)
-        Applied inputs ``u(k)`` and moves ``Δu(k) = u(k) − u(k−1)``.
-    r : ndarray (steps,)
-        The reference ``r(k)``.
-    status : ndarray of str (steps,)
-        The controller's status per step.
-    ok : ndarray of bool (steps,)
-        True where the input came from a converged QP (or its plan).
-    slack : ndarray (steps,)
-        The largest output-constraint slack per step.
-    models : list
-        The corrected model used per step (None where the nominal one was).
-    """
-
-    t: np.ndarray
-    x: np.ndarray
-    x_hat: np.ndarray
-    y: np.ndarray
-    u: np.ndarray
-    du: np.ndarray
-    r: np.ndarray
-    status: np.ndarray
-    ok: np.ndarray
-    slack: np.ndarray
-    models: list = field(default_factory=list, repr=False)
-
-    @property
-    def error(self):
-        """Tracking error ``y(k) − r(k)``."""
-        return self.y - self.r
-
-    def _window(self, start, stop):
-        n = self.y.size
-        start = 0 if start is None else as_int(start, "start")
-        stop = n if stop is None else as_int(stop, "stop")
-        if not 0 <= start < stop <= n:
-            raise ValueError(f"window must satisfy 0 <= start < stop <= {n}, got start={start}, stop={stop}")
-        return slice(start, stop)
-
-    def rms_error(self, start=None, stop=None):
-        """RMS of ``y − r`` over steps ``start ... stop−1``.
-
-        Parameters
-        ----------
-        start : int, optional
-            First step of the window (default 0).
-        stop : int, optional
-            One past the last step of the window (default: the end of the run).
-
-        Returns
-        -------
-        float or ndarray (ny,)
-            ``sqrt(mean((y(k) − r(k))²))`` (per output with several).
-
-        Raises
-        ------
-        ValueError
-            Unless ``start`` and ``stop`` are integers with ``0 ≤ start < stop ≤ steps``.
-        """
-        e = self.error[self._window(start, stop)]
-        if e.ndim == 2:                  # per output
-            return np.sqrt(np.mean(e ** 2, axis=0))
-        return float(np.sqrt(np.mean(e ** 2)))
-
-    def max_error(self, start=None, stop=None):
-        """Largest ``|y − r|`` over steps ``start ... stop−1``.
-
-        Parameters
-        ----------
-        start : int, optional
-            First step of the window (default 0).
-        stop : int, optional
-            One past the last step of the window (default: the end of the run).
-
-        Returns
-        -------
-        float or ndarray (ny,)
-            Per output with several.
-
-        Raises
-        ------
-        ValueError
-            Unless ``start`` and ``stop`` are integers with ``0 ≤ start < stop ≤ steps``.
-        """
-        e = np.abs(self.error[self._window(start, stop)])
-        return e.max(axis=0) if e.ndim == 2 else float(np.max(e))
-
-    def violation(self, lo=None, hi=None, signal="y", start=None, stop=None):
-        """Largest violation of ``lo ≤ signal ≤ hi`` (0 when respected).
-
-        Parameters
-        ----------
-        lo, hi : float, array_like or None
-            The bounds (None: no bound on that side), e.g. ``y_min, y_max`` of (9); per
-            channel (an array of ``ny`` or ``nu``) for a run with several.
-        signal : {"y", "u", "du"}
-            The recorded signal to check: output (9), input (8) or input rate (10).
-        start, stop : int, optional
-            The window of steps ``start ... stop−1`` (default: the whole run).
-
-        Returns
-        -------
-        float or ndarray
-            ``max(lo − signal, signal − hi)`` over the window, at least 0 (per channel for a
-            run with several inputs or outputs).
-
-        Raises
-        ------
-        ValueError
-            If ``signal`` is not one of ``"y"``, ``"u"``, ``"du"``, ``lo``/``hi`` is NaN or
-            not a number, ``lo > hi``, or the window is bad (see :meth:`rms_error`).
-        """
-        if signal not in VIOLATION_SIGNALS:
-            raise ValueError(f"signal must be one of {VIOLATION_SIGNALS}, got {signal!r}")
-        if getattr(self, signal).ndim == 2:
-            return _channel_violation(getattr(self, signal)[self._window(start, stop)], lo, hi, signal)
-        if lo is not None:
-            lo = as_real(lo, "lo", allow_inf=True)
-        if hi is not None:
-            hi = as_real(hi, "hi", allow_inf=True)
-        if lo is not None and hi is not None and lo > hi:
-            raise ValueError(f"lo must be ≤ hi, got lo={lo!r} > hi={hi!r}")
-        v = getattr(self, signal)[self._window(start, stop)]
-        worst = 0.0
-        if lo is not None:
-            worst = max(worst, float(np.max(lo - v)))
-        if hi is not None:
-            worst = max(worst, float(np.max(v - hi)))
-        return worst
-
-    def metrics(self, start=None, stop=None, y_min=None, y_max=None):
-        """A dict of the numbers the notebooks report over one window.
-
-        Parameters
-        ----------
-        start : int, optional
-            First step of the window (default 0).
-        stop : int, optional
-            One past the last step of the window (default: the end of the run).
-        y_min, y_max : float, optional
-            Output bounds for ``"y_violation"`` (None: no bound on that side).
-
-        Returns
-        -------
-        dict
-            ``"rms_error"``, ``"max_error"`` (floats, of ``y − r``), ``"y_violation"``
-            (see :meth:`violation`), ``"u_min"``, ``"u_max"``, ``"du_max_abs"`` (floats)
-            and ``"steps_not_ok"`` (int: steps whose input did not come from a solved QP).
-            With several inputs or outputs each but the last is an array per channel.
-
-        Raises
-        ------
-        ValueError
-            If the window is bad (see :meth:`rms_error`) or ``y_min > y_max`` (see
-            :meth:`violation`).
-        """
-        w = self._window(start, stop)
-        if self.u.ndim == 2 or self.y.ndim == 2:
-            return {"rms_error": self.rms_error(start, stop), "max_error": self.max_error(start, stop),
-                    "y_violation": self.violation(y_min, y_max, "y", start, stop),
-                    "u_min": self.u[w].min(axis=0), "u_max": self.u[w].max(axis=0),
-                    "du_max_abs": np.abs(self.du[w]).max(axis=0), "steps_not_ok": int(np.sum(~self.ok[w]))}
-        return {
-            "rms_error": self.rms_error(start, stop),
-            "max_error": self.max_error(start, stop),
-            "y_violation": self.violation(y_min, y_max, "y", start, stop),
-            "u_min": float(self.u[w].min()),
-            "u_max": float(self.u[w].max()),
-            "du_max_abs": float(np.abs(self.du[w]).max()),
-            "steps_not_ok": int(np.sum(~self.ok[w])),
-        }
-
-
-def _channel_violation(v, lo, hi, signal):
-    """:meth:`SimulationResult.violation` per channel of a 2-D signal ``v`` (steps, n)."""
-    n = v.shape[1]
-    worst = np.zeros(n)
-    for side, b in ((1.0, lo), (-1.0, hi)):
-        if b is None:
-            continue
-        arr = np.asarray(b, dtype=float)
-        if arr.ndim and arr.shape != (n,) or np.isnan(arr).any():
-            raise ValueError(f"{'lo' if side > 0 else 'hi'} must be a number, None or {n} numbers (one per "
-                             f"channel of {signal}), got {b!r}")
-        worst = np.maximum(worst, np.max(side * (arr - v), axis=0))
-    return worst
 
 
 def check_plant(plant, name="plant"):
@@ -418,6 +204,11 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
              output=None, noise_std=0.0, seed=0, ts=1.0, progress=False):
     """Run the closed loop for ``steps`` samples and record every signal.
 
+    One loop for any number of inputs and outputs: with one of each (``nu = ny = 1``)
+    ``y``, ``u`` and ``r`` are floats per step and the result's arrays 1-D; with several,
+    ``y(k)`` and ``r(k)`` have ``ny`` entries, ``u(k)`` has ``nu`` (the numbers of the
+    controller's model).
+
     Parameters
     ----------
     plant : Model or callable
@@ -427,15 +218,14 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
         See the module docstring for the protocol.
     reference : callable or array_like
         ``r(k)`` as a function of the step, or an array (held at its last value beyond
-        its end).
+        its end). With ``ny`` outputs: a callable ``r(k) -> (ny,)``, an array ``(ny,)``
+        (constant) or ``(steps, ny)`` (one row per step).
     steps : int
         Number of samples, ≥ 1.
     x0 : array_like (m,)
         Initial plant state ``x(0)``.
     u0 : float or array_like (nu,)
-        The input ``u(−1)`` before the first step (``nu`` entries with several inputs:
-        the loop then runs :func:`~nmpc_teach.simulation_channels.run_channels`, whose
-        reference is ``(ny,)``, ``(steps, ny)`` or a callable ``r(k) -> (ny,)``).
+        The input ``u(−1)`` before the first step (``nu`` entries with several inputs).
     observer : object, optional
         ``update(y, u_prev) -> x_hat or None``. Without one, the controller gets ``x``.
     correction : object, optional
@@ -444,7 +234,8 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
         ``output(x) -> y``; default: ``plant.output`` for a Model, else
         ``controller.model.output``.
     noise_std : float
-        Standard deviation of white Gaussian noise added to the measured output.
+        Standard deviation of white Gaussian noise added to the measured output (each
+        output).
     seed : int
         Seed of the noise.
     ts : float
@@ -462,20 +253,26 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
     ValueError
         On bad arguments, each named: ``steps`` not a positive integer, ``ts`` not
         positive, ``noise_std`` negative, ``x0``/``u0`` of the wrong shape or not finite, a
-        reference that is empty, not finite or not 1-D, a plant that cannot be called as
-        ``plant(x, u, k)`` (its signature is read first, :func:`check_plant`; a call that
-        does not bind is named too), a controller, observer or correction without the
-        protocol's methods, blocks whose models disagree on the
-        state dimension; during the run, a plant returning a state of the wrong shape, an
-        output that is not one finite number, or a callable reference whose ``r(k)`` is not
-        one finite number (the step is named).
+        reference that is empty, not finite or of the wrong shape, a plant that cannot be
+        called as ``plant(x, u, k)`` (its signature is read first, :func:`check_plant`; a
+        call that does not bind is named too), a controller, observer or correction
+        without the protocol's methods, blocks whose models disagree on the state
+        dimension; during the run, a plant returning a state of the wrong shape, an output
+        that is not ``ny`` finite numbers, or a callable reference whose ``r(k)`` is not
+        ``ny`` finite numbers (the step is named).
     FloatingPointError
         When the plant state becomes non-finite (the step is named).
+
+    Examples
+    --------
+    >>> import numpy as np, nmpc_teach as nt
+    >>> model = nt.LinearModel([[1.0, 0.1], [0.0, 1.0]], [0.0, 0.1], [1.0, 0.0])
+    >>> mpc = nt.NMPC(model, nt.MPCSettings(Hp=10, Hu=3, Q=1.0, R=0.1, u_min=-1, u_max=1))
+    >>> result = nt.simulate(model, mpc, 1.0, 60, np.zeros(2))
+    >>> result.y.shape, bool(result.ok.all()), bool(result.rms_error(start=40) < 0.01)
+    ((60,), True, True)
     """
-    if isinstance(steps, (bool, np.bool_)) or not isinstance(steps, numbers.Real) \
-            or not math.isfinite(steps) or int(steps) != steps or int(steps) < 1:
-        raise ValueError(f"steps must be a positive integer, got {steps!r}")
-    steps = int(steps)
+    steps = _check_steps(steps)
     as_real(noise_std, "noise_std")
     if not noise_std >= 0:
         raise ValueError(f"noise_std must be ≥ 0, got {noise_std!r}")
@@ -496,42 +293,78 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
     _check_dimensions(m, cmodel, observer, correction)
     if output is None:
         output = plant.output if isinstance(plant, Model) else cmodel.output
-    if nu > 1 or ny > 1:
-        return SimulationResult(*run_channels(plant, controller, reference, steps, x, u_prev, observer,
-                                              correction, output, noise_std, seed, ts,
-                                              _bar if progress else None, nu, ny))
-    if not callable(reference):
-        ref_arr = _reference_array(reference)
+    window, now = _reference_functions(reference, steps, controller.Hp, ny)
     rng = np.random.default_rng(seed)
-    Hp = controller.Hp
-    if callable(reference):
-        def window(k):
-            return _callable_window(reference, k, Hp)
-
-        def now(k):
-            return _reference_now(reference, k)
-    else:
-        # the same values as reference_window / _reference_now, from one padded array
-        last = ref_arr.size - 1
-        padded = ref_arr[np.minimum(np.arange(steps + Hp + 1), last)]
-
-        def window(k):
-            return padded[k + 1:k + Hp + 1].copy()
-
-        def now(k):
-            return float(padded[k])
-
-    X = np.empty((steps + 1, m))
-    Xh = np.full((steps, m), np.nan)
-    Y, U, dU, R, S = (np.empty(steps) for _ in range(5))
-    status = np.empty(steps, dtype=object)
-    ok = np.zeros(steps, dtype=bool)
-    models = [None] * steps
-    X[0] = x
-    it = range(steps)
-    if progress:
-        it = progress_bar(it, desc="simulate", leave=False)
+    rec = _Record(steps, m, nu, ny)
+    rec.x[0] = x
+    it = progress_bar(range(steps), desc="simulate", leave=False) if progress else range(steps)
     for k in it:
+        y = _measure(output, x, ny, k)
+        if noise_std > 0:
+            y = y + rng.normal(0.0, noise_std, size=None if ny == 1 else ny)
+        xh = observer.update(y, u_prev) if observer is not None else x
+        if xh is None:                   # the observer is starting up: hold the input
+            u, du, st, good, sl = u_prev, _zero(nu), "observer-startup", False, 0.0
+        else:
+            rec.x_hat[k] = xh
+            mdl = correction.update(xh, u_prev, k) if correction is not None else None
+            rec.models[k] = mdl
+            res = controller.step(xh, u_prev, window(k), **({} if mdl is None else {"model": mdl}))
+            u, du = _channels(res.u, nu), _channels(res.du, nu)
+            st, good, sl = str(res.status), bool(res.ok), float(getattr(res, "slack", 0.0))
+        rec.y[k], rec.u[k], rec.du[k], rec.r[k], rec.slack[k] = y, u, du, now(k), sl
+        rec.status[k], rec.ok[k] = st, good
+        x = _plant_step(plant, x, u, k, m)
+        rec.x[k + 1] = x
+        u_prev = u
+    return rec.result(ts)
+
+
+def _check_steps(steps):
+    """``steps`` as a positive int (a bool, a fraction or a non-number refused by name)."""
+    if isinstance(steps, (bool, np.bool_)) or not isinstance(steps, numbers.Real) \
+            or not math.isfinite(steps) or int(steps) != steps or int(steps) < 1:
+        raise ValueError(f"steps must be a positive integer, got {steps!r}")
+    return int(steps)
+
+
+def _zero(n):
+    """No move: ``0.0`` for one channel, zeros ``(n,)`` for several."""
+    return 0.0 if n == 1 else np.zeros(n)
+
+
+def _channels(v, n):
+    """A controller's ``u`` or ``Δu`` as the loop carries it: a float for one channel, an
+    array ``(n,)`` for several."""
+    return float(v) if n == 1 else np.asarray(v, dtype=float).reshape(n)
+
+
+class _Record:
+    """The arrays one run fills, one row per step (``(steps, n)`` per channel), and the
+    :class:`SimulationResult` made of them (1-D where there is one channel)."""
+
+    def __init__(self, steps, m, nu, ny):
+        self.nu, self.ny = nu, ny
+        self.x = np.empty((steps + 1, m))
+        self.x_hat = np.full((steps, m), np.nan)
+        self.y, self.r = np.empty((steps, ny)), np.empty((steps, ny))
+        self.u, self.du = np.empty((steps, nu)), np.empty((steps, nu))
+        self.slack = np.empty(steps)
+        self.status = np.empty(steps, dtype=object)
+        self.ok = np.zeros(steps, dtype=bool)
+        self.models = [None] * steps
+
+    def result(self, ts):
+        def squeeze(a):
+            return a[:, 0] if a.shape[1] == 1 else a
+        return SimulationResult(np.arange(self.slack.size) * ts, self.x, self.x_hat, squeeze(self.y),
+                                squeeze(self.u), squeeze(self.du), squeeze(self.r), self.status, self.ok,
+                                self.slack, self.models)
+
+
+def _measure(output, x, ny, k):
+    """``y(k) = output(x)``: one finite float (``ny = 1``) or ``ny`` finite numbers."""
+    if ny == 1:
         try:
             y = float(output(x))
         except (TypeError, ValueError):
@@ -539,41 +372,69 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
                              f"got {output(x)!r}") from None
         if not math.isfinite(y):
             raise ValueError(f"output(x) returned a non-finite y={y!r} at step {k}, x={x!r}")
-        if noise_std > 0:
-            y += rng.normal(0.0, noise_std)
-        xh = observer.update(y, u_prev) if observer is not None else x
-        if xh is None:
-            u, du, st, good, sl = u_prev, 0.0, "observer-startup", False, 0.0
-        else:
-            Xh[k] = xh
-            mdl = correction.update(xh, u_prev, k) if correction is not None else None
-            models[k] = mdl
-            kw = {} if mdl is None else {"model": mdl}
-            res = controller.step(xh, u_prev, window(k), **kw)
-            u, du, st, good = float(res.u), float(res.du), str(res.status), bool(res.ok)
-            sl = float(getattr(res, "slack", 0.0))
-        Y[k], U[k], dU[k], R[k], S[k] = y, u, du, now(k), sl
-        status[k], ok[k] = st, good
-        try:
-            xn = plant(x, u, k)
-        except TypeError as exc:
-            if k == 0 and exc.__traceback__.tb_next is None:   # by the call itself: the arguments
-                raise _plant_call_error(plant, exc, k) from None         # did not bind
-            raise
-        try:
-            x = np.asarray(xn, dtype=float).reshape(m)
-        except (TypeError, ValueError):
-            raise ValueError(f"plant(x, u, k) must return a state of shape ({m},), got {xn!r} "
-                             f"at step {k}") from None
-        if not all_finite(x):
-            raise FloatingPointError(f"the plant state became non-finite at step {k}: {x!r} (u={u!r})")
-        X[k + 1] = x
-        u_prev = u
-    return SimulationResult(np.arange(steps) * ts, X, Xh, Y, U, dU, R, status, ok, S, models)
+        return y
+    y = np.asarray(output(x), dtype=float).reshape(-1)
+    if y.shape != (ny,) or not all_finite(y):
+        raise ValueError(f"output(x) must return {ny} finite numbers (one per output) at step {k}, "
+                         f"got {y!r}")
+    return y
 
 
-def _bar(iterable):
-    return progress_bar(iterable, desc="simulate", leave=False)
+def _plant_step(plant, x, u, k, m):
+    """``x(k+1) = plant(x, u, k)``, checked: shape ``(m,)`` and finite."""
+    try:
+        xn = plant(x, u, k)
+    except TypeError as exc:
+        if k == 0 and exc.__traceback__.tb_next is None:   # by the call itself: the arguments
+            raise _plant_call_error(plant, exc, k) from None         # did not bind
+        raise
+    try:
+        x = np.asarray(xn, dtype=float).reshape(m)
+    except (TypeError, ValueError):
+        raise ValueError(f"plant(x, u, k) must return a state of shape ({m},), got {xn!r} "
+                         f"at step {k}") from None
+    if not all_finite(x):
+        raise FloatingPointError(f"the plant state became non-finite at step {k}: {x!r} (u={u!r})")
+    return x
+
+
+def _reference_functions(reference, steps, Hp, ny):
+    """``(window, now)``: ``window(k)`` the reference ``r(k+1) … r(k+Hp)`` handed to the
+    controller (``(Hp,)``, or ``(Hp, ny)`` with several outputs) and ``now(k) = r(k)``."""
+    if ny > 1:
+        r_of = _channel_reference(reference, ny)
+        return (lambda k: np.array([r_of(k + j) for j in range(1, Hp + 1)])), r_of
+    if callable(reference):
+        return (lambda k: _callable_window(reference, k, Hp)), (lambda k: _reference_value(reference, k))
+    # the same values as reference_window, from one padded array
+    r = _reference_array(reference)
+    padded = r[np.minimum(np.arange(steps + Hp + 1), r.size - 1)]
+    return (lambda k: padded[k + 1:k + Hp + 1].copy()), (lambda k: float(padded[k]))
+
+
+def _channel_reference(reference, ny):
+    """A reference of ``ny`` outputs as a callable ``k -> r(k)`` of shape ``(ny,)``: from a
+    callable (checked at each call), an array ``(ny,)`` (constant) or ``(N, ny)`` (one row
+    per step, held at its last row); another shape or a non-finite entry is refused."""
+    if callable(reference):
+        def value(k):
+            v = np.asarray(reference(k), dtype=float)
+            if v.shape != (ny,) or not all_finite(v):
+                raise ValueError(f"reference(k) must return {ny} finite numbers (one per output), got "
+                                 f"{v!r} at k={k}")
+            return v
+        return value
+    try:
+        r = np.asarray(reference, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"reference must be a callable r(k) or numbers, got {reference!r}") from None
+    if r.shape == (ny,):
+        r = r[None, :]
+    if r.ndim != 2 or r.shape[1] != ny or r.shape[0] == 0 or not np.all(np.isfinite(r)):
+        raise ValueError(f"reference must have shape (ny,)=({ny},) or (steps, ny)=(N, {ny}), finite, got "
+                         f"shape {r.shape}")
+    last = r.shape[0] - 1
+    return lambda k: r[min(k, last)]
 
 
 class DivergenceGuard:

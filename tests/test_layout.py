@@ -14,7 +14,7 @@ import nmpc_teach
 PKG = Path(nmpc_teach.__file__).resolve().parent
 LAYERS = {"blocks": 0, "examples": 1, "studies": 2, "dashboards": 3, "coursework": 4, "cli": 5}
 BLOCKS = {"models", "predictor", "settings", "qp", "controllers", "observer", "correction", "simulation",
-          "simulation_channels",
+          "simulation_result",
           "analysis", "_checks", "check", "disturbance", "estimators",
           "corrected_model"}
 

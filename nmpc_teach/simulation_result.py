@@ -1,0 +1,226 @@
+"""The record of one closed-loop run of :func:`nmpc_teach.simulate`, and its metrics.
+
+:class:`SimulationResult` holds every signal of the loop, one row per step (1-D arrays with
+one input and one output, ``(steps, n)`` per channel with several), and computes the numbers
+the notebooks report over a window: RMS and largest tracking error, bound violations, the
+input's range and moves.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._checks import as_int, as_real
+
+__all__ = ["SimulationResult", "VIOLATION_SIGNALS"]
+
+VIOLATION_SIGNALS = ("y", "u", "du")
+"""The signals :meth:`SimulationResult.violation` measures."""
+
+
+@dataclass
+class SimulationResult:
+    """Every signal of a closed-loop run.
+
+    With several inputs or outputs ``y``, ``r`` are ``(steps, ny)`` and ``u``, ``du``
+    ``(steps, nu)``, and the metrics are per channel (an array of ``ny`` or ``nu``
+    entries where a SISO run gives a float); a SISO run keeps the 1-D arrays below.
+
+    Attributes
+    ----------
+    t : ndarray (steps,)
+        Time ``k · ts``.
+    x : ndarray (steps+1, m)
+        Plant states ``x(0) ... x(steps)``.
+    x_hat : ndarray (steps, m)
+        The states the controller used (NaN while the observer starts up).
+    y : ndarray (steps,)
+        Measured outputs ``y(k)`` (with noise, if any).
+    u, du : ndarray (steps,)
+        Applied inputs ``u(k)`` and moves ``Δu(k) = u(k) − u(k−1)``.
+    r : ndarray (steps,)
+        The reference ``r(k)``.
+    status : ndarray of str (steps,)
+        The controller's status per step.
+    ok : ndarray of bool (steps,)
+        True where the input came from a converged QP (or its plan).
+    slack : ndarray (steps,)
+        The largest output-constraint slack per step.
+    models : list
+        The corrected model used per step (None where the nominal one was).
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    x_hat: np.ndarray
+    y: np.ndarray
+    u: np.ndarray
+    du: np.ndarray
+    r: np.ndarray
+    status: np.ndarray
+    ok: np.ndarray
+    slack: np.ndarray
+    models: list = field(default_factory=list, repr=False)
+
+    @property
+    def error(self):
+        """Tracking error ``y(k) − r(k)``."""
+        return self.y - self.r
+
+    def _window(self, start, stop):
+        n = self.y.size
+        start = 0 if start is None else as_int(start, "start")
+        stop = n if stop is None else as_int(stop, "stop")
+        if not 0 <= start < stop <= n:
+            raise ValueError(f"window must satisfy 0 <= start < stop <= {n}, got start={start}, stop={stop}")
+        return slice(start, stop)
+
+    def rms_error(self, start=None, stop=None):
+        """RMS of ``y − r`` over steps ``start ... stop−1``.
+
+        Parameters
+        ----------
+        start : int, optional
+            First step of the window (default 0).
+        stop : int, optional
+            One past the last step of the window (default: the end of the run).
+
+        Returns
+        -------
+        float or ndarray (ny,)
+            ``sqrt(mean((y(k) − r(k))²))`` (per output with several).
+
+        Raises
+        ------
+        ValueError
+            Unless ``start`` and ``stop`` are integers with ``0 ≤ start < stop ≤ steps``.
+        """
+        e = self.error[self._window(start, stop)]
+        if e.ndim == 2:                  # per output
+            return np.sqrt(np.mean(e ** 2, axis=0))
+        return float(np.sqrt(np.mean(e ** 2)))
+
+    def max_error(self, start=None, stop=None):
+        """Largest ``|y − r|`` over steps ``start ... stop−1``.
+
+        Parameters
+        ----------
+        start : int, optional
+            First step of the window (default 0).
+        stop : int, optional
+            One past the last step of the window (default: the end of the run).
+
+        Returns
+        -------
+        float or ndarray (ny,)
+            Per output with several.
+
+        Raises
+        ------
+        ValueError
+            Unless ``start`` and ``stop`` are integers with ``0 ≤ start < stop ≤ steps``.
+        """
+        e = np.abs(self.error[self._window(start, stop)])
+        return e.max(axis=0) if e.ndim == 2 else float(np.max(e))
+
+    def violation(self, lo=None, hi=None, signal="y", start=None, stop=None):
+        """Largest violation of ``lo ≤ signal ≤ hi`` (0 when respected).
+
+        Parameters
+        ----------
+        lo, hi : float, array_like or None
+            The bounds (None: no bound on that side), e.g. ``y_min, y_max`` of (9); per
+            channel (an array of ``ny`` or ``nu``) for a run with several.
+        signal : {"y", "u", "du"}
+            The recorded signal to check: output (9), input (8) or input rate (10).
+        start, stop : int, optional
+            The window of steps ``start ... stop−1`` (default: the whole run).
+
+        Returns
+        -------
+        float or ndarray
+            ``max(lo − signal, signal − hi)`` over the window, at least 0 (per channel for a
+            run with several inputs or outputs).
+
+        Raises
+        ------
+        ValueError
+            If ``signal`` is not one of ``"y"``, ``"u"``, ``"du"``, ``lo``/``hi`` is NaN or
+            not a number, ``lo > hi``, or the window is bad (see :meth:`rms_error`).
+        """
+        if signal not in VIOLATION_SIGNALS:
+            raise ValueError(f"signal must be one of {VIOLATION_SIGNALS}, got {signal!r}")
+        if getattr(self, signal).ndim == 2:
+            return _channel_violation(getattr(self, signal)[self._window(start, stop)], lo, hi, signal)
+        if lo is not None:
+            lo = as_real(lo, "lo", allow_inf=True)
+        if hi is not None:
+            hi = as_real(hi, "hi", allow_inf=True)
+        if lo is not None and hi is not None and lo > hi:
+            raise ValueError(f"lo must be ≤ hi, got lo={lo!r} > hi={hi!r}")
+        v = getattr(self, signal)[self._window(start, stop)]
+        worst = 0.0
+        if lo is not None:
+            worst = max(worst, float(np.max(lo - v)))
+        if hi is not None:
+            worst = max(worst, float(np.max(v - hi)))
+        return worst
+
+    def metrics(self, start=None, stop=None, y_min=None, y_max=None):
+        """A dict of the numbers the notebooks report over one window.
+
+        Parameters
+        ----------
+        start : int, optional
+            First step of the window (default 0).
+        stop : int, optional
+            One past the last step of the window (default: the end of the run).
+        y_min, y_max : float, optional
+            Output bounds for ``"y_violation"`` (None: no bound on that side).
+
+        Returns
+        -------
+        dict
+            ``"rms_error"``, ``"max_error"`` (floats, of ``y − r``), ``"y_violation"``
+            (see :meth:`violation`), ``"u_min"``, ``"u_max"``, ``"du_max_abs"`` (floats)
+            and ``"steps_not_ok"`` (int: steps whose input did not come from a solved QP).
+            With several inputs or outputs each but the last is an array per channel.
+
+        Raises
+        ------
+        ValueError
+            If the window is bad (see :meth:`rms_error`) or ``y_min > y_max`` (see
+            :meth:`violation`).
+        """
+        w = self._window(start, stop)
+        if self.u.ndim == 2 or self.y.ndim == 2:
+            return {"rms_error": self.rms_error(start, stop), "max_error": self.max_error(start, stop),
+                    "y_violation": self.violation(y_min, y_max, "y", start, stop),
+                    "u_min": self.u[w].min(axis=0), "u_max": self.u[w].max(axis=0),
+                    "du_max_abs": np.abs(self.du[w]).max(axis=0), "steps_not_ok": int(np.sum(~self.ok[w]))}
+        return {
+            "rms_error": self.rms_error(start, stop),
+            "max_error": self.max_error(start, stop),
+            "y_violation": self.violation(y_min, y_max, "y", start, stop),
+            "u_min": float(self.u[w].min()),
+            "u_max": float(self.u[w].max()),
+            "du_max_abs": float(np.abs(self.du[w]).max()),
+            "steps_not_ok": int(np.sum(~self.ok[w])),
+        }
+
+
+def _channel_violation(v, lo, hi, signal):
+    """:meth:`SimulationResult.violation` per channel of a 2-D signal ``v`` (steps, n)."""
+    n = v.shape[1]
+    worst = np.zeros(n)
+    for side, b in ((1.0, lo), (-1.0, hi)):
+        if b is None:
+            continue
+        arr = np.asarray(b, dtype=float)
+        if arr.ndim and arr.shape != (n,) or np.isnan(arr).any():
+            raise ValueError(f"{'lo' if side > 0 else 'hi'} must be a number, None or {n} numbers (one per "
+                             f"channel of {signal}), got {b!r}")
+        worst = np.maximum(worst, np.max(side * (arr - v), axis=0))
+    return worst
