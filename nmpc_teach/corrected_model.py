@@ -56,8 +56,7 @@ class CorrectedModel(Model):
         if self.nu == 1:
             db[-1] = delta_g[-1]
         self._db = db
-        self._f, self._G, self._b = self.f, self.G, self.b
-        self._jacobian = self._corrected_jacobian if base._jacobian is not None else None
+        self._jacobian = self._corrected_jacobian if base.has_exact_jacobian else None
 
     def f(self, x):
         """``base.f(x) + Δf``."""
@@ -73,7 +72,7 @@ class CorrectedModel(Model):
 
     def coefficients(self, x):
         """``(f(x), G(x), b(x))`` from one evaluation of ``base``'s coefficients."""
-        f, G, b = self.base._coefficients(x)
+        f, G, b = self.base.shared_coefficients(x)
         return f + self.delta_f, G + self._dG, b + self._db
 
     def step(self, x, u):

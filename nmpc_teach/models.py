@@ -186,9 +186,21 @@ class Model:
         """
         return self.f(x), self.G(x), self.b(x)
 
-    def _coefficients(self, x):
-        """:meth:`coefficients` for internal callers that do not modify the arrays (a
-        subclass may return cached, read-only ones)."""
+    def shared_coefficients(self, x):
+        """:meth:`coefficients` for a caller that only reads them: the predictor's once per
+        horizon step. A model may return cached, read-only arrays here
+        (:class:`StrictFeedbackModel` reuses ``G`` and ``b`` while ``g(x)`` is unchanged).
+
+        Parameters
+        ----------
+        x : array_like, shape (m,)
+            The state ``x(k)``.
+
+        Returns
+        -------
+        f, G, b : ndarray
+            As :meth:`coefficients`; not to be modified.
+        """
         return self.coefficients(x)
 
     # -- simulation ---------------------------------------------------------------------
@@ -288,6 +300,12 @@ class Model:
             ``x(k+1)``, as :meth:`step`.
         """
         return self.step(x, u)
+
+    @property
+    def has_exact_jacobian(self):
+        """True when the model was given its analytic ``jacobian`` (else :meth:`jacobian`
+        takes central finite differences)."""
+        return self._jacobian is not None
 
     def jacobian(self, x, u):
         """Jacobians of :meth:`step`: ``(dx+/dx (m x m), dx+/du (m,) or (m, nu))``.
@@ -591,7 +609,9 @@ class StrictFeedbackModel(Model):
         gv = self.g(x)
         return self.f(x), self._G_of(gv), gv[-1] * self._em
 
-    def _coefficients(self, x):
+    def shared_coefficients(self, x):
+        """``(f(x), G(x), b(x))``, ``G`` and ``b`` cached and read-only (see
+        :meth:`Model.shared_coefficients`)."""
         G, b = self._Gb_cached(self.g(x))
         return self.f(x), G, b
 

@@ -313,61 +313,43 @@ def propagate(model: Model, xbar, u_prev, Hp, Hu, method="paper", nominal=None):
         pred = propagate(model.base.corrected(model.delta_f, model.delta_g), xbar, u_prev, Hp, Hu,
                          method, nominal)
         return replace(pred, CPsi=pred.CPsi + np.tile(dy, Hp))
-    if model.nu > 1 or model.ny > 1:
-        return _propagate_mimo(model, xbar, u_prev, Hp, Hu, method, nominal)
-    m = model.m
-    # Row j of the input map T (eq. 3-4) has ones in columns 0 ... min(j, Hu-1), so
-    # S(j+1) = A_j S(j) + B_j T[j] adds B_j to those columns of A_j S(j); S(0) = 0.
-    Psi = np.empty((Hp, m))
-    Omega = np.empty((Hp, m, Hu))
-    paper = method == "paper"
-    coefficients, jacobian, step = model._coefficients, model.jacobian, model.step
-    inputs = None if nominal is None else u_prev + input_map(Hp, Hu) @ nominal
-    u = u_prev
-    for j in range(Hp):
-        if inputs is not None:
-            u = inputs[j]
-        if paper:
-            f, A, B = coefficients(xbar)
-            xnext = f + A @ xbar + B * u
-        else:
-            A, B = jacobian(xbar, u)
-            xnext = step(xbar, u)
-        S = Omega[j]
-        np.matmul(A, Omega[j - 1] if j else np.zeros((m, Hu)), out=S)    # S(0) = 0
-        S[:, :min(j, Hu - 1) + 1] += B[:, None]
-        Psi[j] = xnext
-        xbar = xnext
-    C = model.C
-    if inputs is not None:              # Ψ = X(ΔU⁰) − Ω ΔU⁰: the prediction is exact at ΔU⁰
-        Psi -= Omega @ nominal
-    # C acts on each block row: CΨ = [C x(k+1); ...], CΩ = [C S(1); ...] (eq. 6)
-    return Prediction(Psi.reshape(Hp * m), Omega.reshape(Hp * m, Hu), Psi @ C, C @ Omega,
-                      Hp, Hu, m, method)
-
-
-def _propagate_mimo(model, xbar, u_prev, Hp, Hu, method, nominal):
-    """:func:`propagate` for ``nu`` inputs and ``ny`` outputs (time-major stacking)."""
     m, nu = model.m, model.nu
+    # Row j of the input map T ⊗ I_nu (eq. 3-4) has identity blocks in the input blocks
+    # 0 ... min(j, Hu-1), so S(j+1) = A_j S(j) + B_j (T[j] ⊗ I_nu) adds B_j to those blocks
+    # of A_j S(j); S(0) = 0.
     Psi = np.empty((Hp, m))
     Omega = np.zeros((Hp, m, nu * Hu))
     paper = method == "paper"
-    U = np.broadcast_to(u_prev, (Hp, nu)) if nominal is None else \
-        (np.tile(u_prev, Hp) + stacked_input_map(Hp, Hu, nu) @ nominal).reshape(Hp, nu)
+    U = _horizon_inputs(u_prev, Hp, Hu, nu, nominal)
     for j in range(Hp):
-        u = U[j] if nu > 1 else float(U[j, 0])
+        u = U[j]
         if paper:
-            f, A, B = model._coefficients(xbar)
-            xnext = f + A @ xbar + (B @ u if nu > 1 else B * u)
+            f, A, B = model.shared_coefficients(xbar)
+            xnext = f + A @ xbar + _input_term(B, u, nu)
         else:
             A, B = model.jacobian(xbar, u)
             xnext = model.step(xbar, u)
         _sensitivity_step(Omega, j, A, B.reshape(m, nu), Hu, nu)
         Psi[j] = xnext
         xbar = xnext
-    if nominal is not None:
+    if nominal is not None:             # Ψ = X(ΔU⁰) − Ω ΔU⁰: the prediction is exact at ΔU⁰
         Psi -= Omega @ nominal
-    return _stacked_prediction(model, Psi, Omega, Hp, Hu, method)
+    return _prediction(model, Psi, Omega.reshape(Hp * m, nu * Hu), _output_sensitivity(model, Omega),
+                       Hp, Hu, method)
+
+
+def _horizon_inputs(u_prev, Hp, Hu, nu, nominal):
+    """The inputs ``u(k) … u(k+Hp−1)`` of the nominal trajectory, one per step (a float for one
+    input, ``(nu,)`` for several): ``u(k−1)`` held, or ``1 ⊗ u(k−1) + (T ⊗ I_nu) ΔU⁰``."""
+    if nominal is None:
+        return [u_prev] * Hp
+    U = (np.tile(u_prev, Hp) + stacked_input_map(Hp, Hu, nu) @ nominal).reshape(Hp, nu)
+    return [float(row[0]) for row in U] if nu == 1 else list(U)
+
+
+def _input_term(B, u, nu):
+    """``b(x) u``: ``B`` (m,) times a float for one input, (m, nu) times (nu,) for several."""
+    return B * u if nu == 1 else B @ u
 
 
 def _sensitivity_step(Omega, j, A, B, Hu, nu):
@@ -380,14 +362,17 @@ def _sensitivity_step(Omega, j, A, B, Hu, nu):
         S[:, p * nu:(p + 1) * nu] += B
 
 
-def _stacked_prediction(model, Psi, Omega, Hp, Hu, method):
-    """The :class:`Prediction` of a model with several inputs or outputs from Ψ (Hp, m) and
-    Ω (Hp, m, nu·Hu): ``CΨ = (I ⊗ C)Ψ``, ``CΩ = (I ⊗ C)Ω``, both time-major."""
-    C = model.C.reshape(model.ny, model.m)
+def _output_sensitivity(model, Omega):
+    """``CΩ = (I_Hp ⊗ C) Ω`` (time-major) from Ω of shape (Hp, m, nu·Hu)."""
+    Hp, _, n = Omega.shape
+    return (model.C @ Omega).reshape(Hp * model.ny, n)
+
+
+def _prediction(model, Psi, Omega, COmega, Hp, Hu, method):
+    """The :class:`Prediction` from Ψ (Hp, m), Ω and CΩ (stacked): ``CΨ = (I ⊗ C)Ψ``."""
     m, nu, ny = model.m, model.nu, model.ny
-    COmega = (C @ Omega).reshape(Hp * ny, nu * Hu)
-    return Prediction(Psi.reshape(Hp * m), Omega.reshape(Hp * m, nu * Hu), (Psi @ C.T).reshape(Hp * ny),
-                      COmega, Hp, Hu, m, method, nu, ny)
+    return Prediction(Psi.reshape(Hp * m), Omega, (Psi @ model.C.T).reshape(Hp * ny), COmega,
+                      Hp, Hu, m, method, nu, ny)
 
 
 def _linear_sensitivity(model, Hp, Hu):
@@ -395,30 +380,18 @@ def _linear_sensitivity(model, Hp, Hu):
     ``(Hp, Hu)``, read-only, and recomputed when ``A``, ``B`` or ``C`` differ from the
     copies stored with them (in-place changes included)."""
     cache = model.__dict__.setdefault("_omega_cache", {})
-    A, B, C = model._G(None), model._b(None), model.C
+    A, B, C = model.A, model.B, model.C
     key = (Hp, Hu)
     hit = cache.get(key)
     if (hit is not None and np.array_equal(hit[2], A) and np.array_equal(hit[3], B)
             and np.array_equal(hit[4], C)):
         return hit[0], hit[1]
-    m, nu, ny = model.m, model.nu, model.ny
-    if nu > 1 or ny > 1:
-        Omega = np.zeros((Hp, m, nu * Hu))
-        for j in range(Hp):
-            _sensitivity_step(Omega, j, A, B.reshape(m, nu), Hu, nu)
-        COmega = (C.reshape(ny, m) @ Omega).reshape(Hp * ny, nu * Hu)
-        Omega = Omega.reshape(Hp * m, nu * Hu)
-        Omega.flags.writeable = False
-        COmega.flags.writeable = False
-        cache[key] = (Omega, COmega, A.copy(), B.copy(), C.copy())
-        return Omega, COmega
-    Omega = np.empty((Hp, m, Hu))
+    m, nu = model.m, model.nu
+    Omega = np.zeros((Hp, m, nu * Hu))
     for j in range(Hp):
-        S = Omega[j]
-        np.matmul(A, Omega[j - 1] if j else np.zeros((m, Hu)), out=S)    # S(0) = 0
-        S[:, :min(j, Hu - 1) + 1] += B[:, None]
-    COmega = C @ Omega
-    Omega = Omega.reshape(Hp * m, Hu)
+        _sensitivity_step(Omega, j, A, B.reshape(m, nu), Hu, nu)
+    COmega = _output_sensitivity(model, Omega)
+    Omega = Omega.reshape(Hp * m, nu * Hu)
     Omega.flags.writeable = False
     COmega.flags.writeable = False
     cache[key] = (Omega, COmega, A.copy(), B.copy(), C.copy())
@@ -428,22 +401,13 @@ def _linear_sensitivity(model, Hp, Hu):
 def _propagate_linear(model, xbar, u_prev, Hp, Hu, method):
     """:func:`propagate` for a :class:`LinearModel`: Ψ by the recursion, Ω from the cache."""
     Omega, COmega = _linear_sensitivity(model, Hp, Hu)
-    f, A, B = model.coefficients(xbar)
-    if model.nu > 1 or model.ny > 1:
-        Bu = B @ u_prev if model.nu > 1 else B * u_prev
-        Psi = np.empty((Hp, model.m))
-        for j in range(Hp):
-            xbar = f + A @ xbar + Bu
-            Psi[j] = xbar
-        C = model.C.reshape(model.ny, model.m)
-        return Prediction(Psi.reshape(-1), Omega, (Psi @ C.T).reshape(-1), COmega, Hp, Hu, model.m, method,
-                          model.nu, model.ny)
-    Bu = B * u_prev
+    f, A, B = model.shared_coefficients(xbar)
+    Bu = _input_term(B, u_prev, model.nu)
     Psi = np.empty((Hp, model.m))
     for j in range(Hp):
         xbar = f + A @ xbar + Bu
         Psi[j] = xbar
-    return Prediction(Psi.reshape(-1), Omega, Psi @ model.C, COmega, Hp, Hu, model.m, method)
+    return _prediction(model, Psi, Omega, COmega, Hp, Hu, method)
 
 
 def simulate_inputs(model: Model, x, u_prev, dU, Hp):

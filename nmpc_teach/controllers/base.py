@@ -375,7 +375,7 @@ class RecedingHorizonController:
         str or None
         """
         with np.errstate(all="ignore"):
-            f, G, b = model._coefficients(x)
+            f, G, b = model.shared_coefficients(x)
         if all_finite(f) and all_finite(G) and all_finite(b):
             return None
         return model_error(model, x)
