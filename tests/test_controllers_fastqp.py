@@ -9,6 +9,7 @@ from nmpc_teach.controllers.fastqp import FastQP, constraint_violation, daqp_sta
 from nmpc_teach.qp import qp_matrices, solve_qp_enumeration
 
 from systems_for_tests import form2_nonlinear_in_xm1, model15, random_linear, robot_like
+from textbook_qp import solve_textbook
 
 TOL_DU = 1e-6
 
@@ -283,3 +284,18 @@ def test_linear_prediction_cache_is_exact_and_follows_in_place_changes(Hp, Hu):
                 pred.Omega[0, 0] = 1.0                 # the cached Ω is shared: read-only
         model.A[1, 0] -= 0.05                          # in place: the cache must notice
         model.B[2] += 0.02
+
+
+@pytest.mark.parametrize("seed", range(0, 160, 3))
+def test_the_package_cvxpy_problem_is_the_textbook_one(seed):
+    """The cvxpy problem NMPC builds from ``qp.range_rows`` (any nu, ny) against the SISO problem
+    written by hand bound by bound (tests/textbook_qp.py), both solved by DAQP through cvxpy:
+    the same status and ΔU to 1e-6 on the random cases (hard, soft, active, infeasible)."""
+    s, model, x, u_prev, ref = _random_case(seed)
+    mpc = nt.NMPC(model, s.replace(solver="DAQP"), backend="cvxpy", solver_options=TIGHT_DAQP)
+    pred = mpc.predict(x, u_prev)
+    dU, _, status = mpc.solve(pred, u_prev, ref)
+    want_status, want = solve_textbook(s, pred, u_prev, ref, solver="DAQP", **TIGHT_DAQP)
+    assert status == want_status
+    if want_status == "optimal":
+        np.testing.assert_allclose(dU, want, atol=TOL_DU)

@@ -111,7 +111,7 @@ class NMPC(RecedingHorizonController):
     iterations_used : list of int
         The QPs solved in each optimisation (1 when ``iterations=1``).
     dU : cvxpy.Variable
-        ΔU (length Hu).
+        ΔU (length ``nu·Hu``; ``Hu`` with one input).
     params : dict of cvxpy.Parameter
         ``"CPsi"``, ``"COmega"``, ``"u_prev"``, ``"ref"``.
 
@@ -162,50 +162,10 @@ class NMPC(RecedingHorizonController):
 
     # -- the problem -------------------------------------------------------------------
     def _build(self):
+        """The QP (7) s.t. (8)-(10) in cvxpy, every row taken from :func:`~nmpc_teach.qp.range_rows`
+        (a row is kept where its bound is finite): ΔU and Y stacked time-major, ``nu·Hu`` and
+        ``ny·Hp`` long (``Hu`` and ``Hp`` with one input and one output)."""
         import cvxpy as cp   # here, not at import: only the cvxpy backend and the oracle need it
-
-        s = self.settings
-        if s.nu > 1 or s.ny > 1:
-            return self._build_mimo()
-        Hp, Hu = s.Hp, s.Hu
-        self.dU = cp.Variable(Hu, name="dU")
-        CPsi = cp.Parameter(Hp, name="CPsi")
-        COmega = cp.Parameter((Hp, Hu), name="COmega")
-        u_prev = cp.Parameter(name="u_prev")
-        ref = cp.Parameter(Hp, name="ref")
-        self.params = {"CPsi": CPsi, "COmega": COmega, "u_prev": u_prev, "ref": ref}
-        Lq, Lr = psd_factor(s.Qm), psd_factor(s.Rm)
-        Y = CPsi + COmega @ self.dU
-        cost = cp.sum_squares(Lq @ (Y - ref)) + cp.sum_squares(Lr @ self.dU)
-        cons = []
-        U = u_prev + np.tril(np.ones((Hu, Hu))) @ self.dU          # eq. (3)
-        if s.u_min is not None:
-            cons.append(U >= s.u_min)                                # (8)
-        if s.u_max is not None:
-            cons.append(U <= s.u_max)
-        if s.du_min is not None:
-            cons.append(self.dU >= s.du_min)                         # (10)
-        if s.du_max is not None:
-            cons.append(self.dU <= s.du_max)
-        self.eps = None
-        if s.has_output_bounds:                                      # (9)
-            lo = hi = 0
-            if s.soft_output:
-                self.eps = cp.Variable(Hp, name="eps", nonneg=True)
-                lo = hi = self.eps
-                cost = cost + s.soft_penalty * cp.sum(self.eps) + s.soft_quadratic * cp.sum_squares(self.eps)
-            if s.y_min is not None:
-                cons.append(Y >= s.y_min - lo)
-            if s.y_max is not None:
-                cons.append(Y <= s.y_max + hi)
-        self.problem = cp.Problem(cp.Minimize(cost), cons)
-        if not self.problem.is_dpp():  # pragma: no cover - a guard against later edits
-            raise RuntimeError("the MPC problem is not DPP")
-
-    def _build_mimo(self):
-        """:meth:`_build` for several inputs or outputs: the same problem on the stacked
-        (time-major) vectors, each bound row kept where it is finite."""
-        import cvxpy as cp
 
         s = self.settings
         rr = range_rows(s)
@@ -213,12 +173,13 @@ class NMPC(RecedingHorizonController):
         self.dU = cp.Variable(nU, name="dU")
         CPsi = cp.Parameter(nY, name="CPsi")
         COmega = cp.Parameter((nY, nU), name="COmega")
-        u_prev = cp.Parameter(s.nu, name="u_prev")
+        u_prev = cp.Parameter(() if s.nu == 1 else s.nu, name="u_prev")     # a number with one input
         ref = cp.Parameter(nY, name="ref")
         self.params = {"CPsi": CPsi, "COmega": COmega, "u_prev": u_prev, "ref": ref}
-        Y = CPsi + COmega @ self.dU
+        Y = CPsi + COmega @ self.dU                                                       # eq. (6)
         cost = cp.sum_squares(psd_factor(s.Qm) @ (Y - ref)) + cp.sum_squares(psd_factor(s.Rm) @ self.dU)
-        U = np.kron(np.ones((s.Hu, 1)), np.eye(s.nu)) @ u_prev + rr.L @ self.dU          # eq. (3)
+        held = u_prev if s.nu == 1 else np.kron(np.ones((s.Hu, 1)), np.eye(s.nu)) @ u_prev
+        U = held + rr.L @ self.dU                                                         # eq. (3)
         cons = []
 
         def bound(expr, lo, hi, slack=None):
