@@ -27,7 +27,6 @@ import numpy as np
 
 from .._checks import all_finite, as_real, format_vector
 from ..models import Model
-from ..predictor import input_map
 from ..qp import objective, range_rows
 from ..settings import MPCSettings
 from .base import MODEL_ERROR, CorrectionParameters, RecedingHorizonController, Solution, nominal_model_error
@@ -157,6 +156,29 @@ def _check_symbolic_step(model, seed=0, samples=3):
                          f"{[p[0].tolist() for p in points]}")
 
 
+def _range_constraints(rr, U, Y, eps):
+    """The general rows of the NLP: the input range (8) on ``U = u(k) … u(k+Hu−1)`` (each
+    entry with a finite side), then the output range (9) on ``Y``, one row per finite side
+    (``Y + ε ≥ y_min``, ``Y − ε ≤ y_max`` when soft). Returns ``g, lbg, ubg`` as lists."""
+    g, lbg, ubg = [], [], []
+    if rr.has_input_rows:                                        # (8)
+        for i in np.flatnonzero(np.isfinite(rr.u_lo) | np.isfinite(rr.u_hi)):
+            g.append(U[int(i)])
+            lbg.append(rr.u_lo[i])
+            ubg.append(rr.u_hi[i])
+    for i in range(rr.y_lo.size):                                # (9), soft or hard
+        slack = eps[i] if rr.soft else 0
+        if np.isfinite(rr.y_lo[i]):
+            g.append(Y[i] + slack)
+            lbg.append(rr.y_lo[i])
+            ubg.append(np.inf)
+        if np.isfinite(rr.y_hi[i]):
+            g.append(Y[i] - slack)
+            lbg.append(-np.inf)
+            ubg.append(rr.y_hi[i])
+    return g, lbg, ubg
+
+
 class FullNMPC(CorrectionParameters, RecedingHorizonController):
     """Section II's problem with the exact nonlinear prediction, solved by IPOPT.
 
@@ -223,43 +245,7 @@ class FullNMPC(CorrectionParameters, RecedingHorizonController):
 
     # -- the NLP, built once ---------------------------------------------------------------
     def _build(self, extra):
-        s, m = self.settings, self.model.m
-        if s.nu > 1 or s.ny > 1:
-            return self._solver(extra, *self._problem_mimo())
-        Hp, Hu = s.Hp, s.Hu
-        rr = range_rows(s)                                           # the ranges (8)-(10)
-        soft = rr.soft
-        dU = ca.SX.sym("dU", Hu)
-        eps = ca.SX.sym("eps", Hp) if soft else ca.SX.zeros(0)
-        x0, u_prev = ca.SX.sym("x", m), ca.SX.sym("u_prev")
-        ref = ca.SX.sym("ref", Hp)
-        df, dg = ca.SX.sym("df", m), ca.SX.sym("dg", m)
-        T = input_map(Hp, Hu)                                        # eq. (3)-(4)
-        U = [u_prev + sum(T[j, i] * dU[i] for i in range(Hu) if T[j, i]) for j in range(Hp)]
-        x, ys = x0, []
-        C = self.model.C
-        for j in range(Hp):
-            x = symbolic_step(self.model, x, U[j], df, dg)
-            ys.append(sum(C[i] * x[i] for i in range(m) if C[i]))
-        Y = ca.vertcat(*ys)
-        cost = objective(s, Y, ref, dU, eps if soft else None)      # V(k), eq. (7)
-        g, lbg, ubg = [], [], []
-        if rr.has_input_rows:                                        # (8)
-            for j in range(Hu):
-                g.append(U[j])
-                lbg.append(rr.u_lo[j])
-                ubg.append(rr.u_hi[j])
-        for j in range(Hp):                                          # (9), soft or hard
-            slack = eps[j] if soft else 0
-            if np.isfinite(rr.y_lo[j]):
-                g.append(Y[j] + slack)
-                lbg.append(rr.y_lo[j])
-                ubg.append(np.inf)
-            if np.isfinite(rr.y_hi[j]):
-                g.append(Y[j] - slack)
-                lbg.append(-np.inf)
-                ubg.append(rr.y_hi[j])
-        self._solver(extra, dU, eps, x0, u_prev, ref, df, dg, Y, cost, g, lbg, ubg, rr)
+        self._solver(extra, *self._problem())
 
     def _solver(self, extra, dU, eps, x0, u_prev, ref, df, dg, Y, cost, g, lbg, ubg, rr):
         """The NLP and its bounds from the problem's symbols (``Hu`` here: the length of ΔU)."""
@@ -279,11 +265,13 @@ class FullNMPC(CorrectionParameters, RecedingHorizonController):
         self._outputs = ca.Function("Y", [dU, p], [Y])
         self._cost = ca.Function("V", [z, p], [cost])
 
-    def _problem_mimo(self):
-        """The symbols of the NLP for ``nu`` inputs and ``ny`` outputs, stacked time-major."""
+    def _problem(self):
+        """The symbols of the NLP for ``nu`` inputs and ``ny`` outputs, stacked time-major
+        (ΔU of ``nu·Hu``, Y and Υ of ``ny·Hp``): the prediction by the model's own step, the
+        cost :func:`~nmpc_teach.qp.objective` and the rows of :func:`~nmpc_teach.qp.range_rows`."""
         s, m, nu, ny = self.settings, self.model.m, self.settings.nu, self.settings.ny
         Hp, Hu = s.Hp, s.Hu
-        rr = range_rows(s)
+        rr = range_rows(s)                                           # the ranges (8)-(10)
         dU = ca.SX.sym("dU", nu * Hu)
         eps = ca.SX.sym("eps", ny * Hp) if rr.soft else ca.SX.zeros(0)
         x0, u_prev = ca.SX.sym("x", m), ca.SX.sym("u_prev", nu)
@@ -297,24 +285,8 @@ class FullNMPC(CorrectionParameters, RecedingHorizonController):
             x = symbolic_step(self.model, x, U[j], df, dg)
             ys += [sum(C[r, i] * x[i] for i in range(m) if C[r, i]) for r in range(ny)]
         Y = ca.vertcat(*ys)
-        cost = objective(s, Y, ref, dU, eps if rr.soft else None)
-        g, lbg, ubg = [], [], []
-        if rr.has_input_rows:                                        # (8)
-            Us = ca.vertcat(*U[:Hu])
-            for i in np.flatnonzero(np.isfinite(rr.u_lo) | np.isfinite(rr.u_hi)):
-                g.append(Us[int(i)])
-                lbg.append(rr.u_lo[i])
-                ubg.append(rr.u_hi[i])
-        for i in range(ny * Hp):                                     # (9), soft or hard
-            slack = eps[i] if rr.soft else 0
-            if np.isfinite(rr.y_lo[i]):
-                g.append(Y[i] + slack)
-                lbg.append(rr.y_lo[i])
-                ubg.append(np.inf)
-            if np.isfinite(rr.y_hi[i]):
-                g.append(Y[i] - slack)
-                lbg.append(-np.inf)
-                ubg.append(rr.y_hi[i])
+        cost = objective(s, Y, ref, dU, eps if rr.soft else None)   # V(k), eq. (7)
+        g, lbg, ubg = _range_constraints(rr, ca.vertcat(*U[:Hu]), Y, eps)
         return dU, eps, x0, u_prev, ref, df, dg, Y, cost, g, lbg, ubg, rr
 
     # -- one step -----------------------------------------------------------------------
