@@ -37,6 +37,7 @@ import warnings
 import numpy as np
 
 from ._checks import all_finite, as_int, as_real, as_scalar, as_state
+from ._optional import import_do_mpc
 from .models import Model
 
 __all__ = ["ExtendedKalmanFilter", "DoMPCEKF", "DoMPCMHE", "EstimatorRecord"]
@@ -183,14 +184,6 @@ class ExtendedKalmanFilter:
         return f"ExtendedKalmanFilter(model={self.model.name!r}, R={self.R:g})"
 
 
-def _import_do_mpc():
-    """do-mpc, imported without its notes on optional features it was installed without."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UserWarning)
-        import do_mpc
-    return do_mpc
-
-
 def _do_mpc_model(model, for_mhe=False):
     """A discrete do-mpc model of ``model``: state ``x`` (m), input ``u``, measurement ``y = C x``.
 
@@ -200,7 +193,7 @@ def _do_mpc_model(model, for_mhe=False):
     """
     from casadi import vertcat
 
-    do_mpc = _import_do_mpc()
+    do_mpc = import_do_mpc()
 
     m = model.m
     dm = do_mpc.model.Model("discrete", "SX")
@@ -300,7 +293,7 @@ class DoMPCEKF(_DoMPCEstimator):
         self.reset()
 
     def _build(self):
-        do_mpc = _import_do_mpc()
+        do_mpc = import_do_mpc()
         dm = _do_mpc_model(self.model)
         ekf = do_mpc.estimator.EKF(model=dm)
         ekf.settings.t_step = 1.0
@@ -357,7 +350,7 @@ class DoMPCMHE(_DoMPCEstimator):
         self.reset()
 
     def _build(self):
-        do_mpc = _import_do_mpc()
+        do_mpc = import_do_mpc()
         m = self.model.m
         dm = _do_mpc_model(self.model, for_mhe=True)
         mhe = do_mpc.estimator.MHE(dm)

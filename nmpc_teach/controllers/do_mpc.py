@@ -24,7 +24,7 @@ import numpy as np
 from casadi import vertcat as ca_vertcat
 
 from .._checks import as_real
-from ..estimators import _import_do_mpc
+from .._optional import import_do_mpc
 from ..models import Model
 from ..predictor import simulate_inputs
 from ..qp import objective
@@ -35,21 +35,13 @@ from .full_nmpc import failure_status, symbolic_step
 __all__ = ["DoMPC"]
 
 
-def _scalar_weight(W, name):
-    d = np.diag(W)
-    if not (np.allclose(W, np.diag(d)) and np.allclose(d, d[0])):
-        raise ValueError(f"do-mpc's objective here takes {name} = c·I (one weight on every stage), "
-                         f"got {W!r}")
-    return float(d[0])
-
-
 def _step_weight(W, n, H, name):
-    """The one ``n × n`` weight of every step of a stacked weight ``I_H ⊗ W_1`` (several
-    channels: do-mpc's ``lterm`` is one expression for every stage)."""
+    """The one ``n × n`` weight of every step of a stacked weight ``I_H ⊗ W_1`` (do-mpc's
+    ``lterm`` is one expression for every stage; ``c·I`` with one channel)."""
     W1 = W[:n, :n]
     if not np.allclose(W, np.kron(np.eye(H), W1)):
-        raise ValueError(f"do-mpc's objective here takes {name} as one ({n}, {n}) weight on every stage "
-                         f"(I ⊗ W), got {W!r}")
+        one = f"{name} = c·I" if n == 1 else f"{name} as one ({n}, {n}) weight on every stage (I ⊗ W)"
+        raise ValueError(f"do-mpc's objective here takes {one} (one weight on every stage), got {W!r}")
     return W1
 
 
@@ -105,64 +97,14 @@ class DoMPC(CorrectionParameters, RecedingHorizonController):
             self.mpc = self._build()
 
     def _build(self):
-        s, mdl, m = self.settings, self.model, self.model.m
-        if s.nu > 1 or s.ny > 1:
-            return self._build_channels()
-        q, r = _scalar_weight(s.Qm, "Q"), _scalar_weight(s.Rm, "R")
-        do_mpc = _import_do_mpc()           # imported when a controller is built (1–2 s)
-        dm = do_mpc.model.Model("discrete", "SX")
-        x = dm.set_variable("_x", "x", shape=(m, 1))
-        u = dm.set_variable("_u", "u")
-        dm.set_variable("_tvp", "r")
-        df = dm.set_variable("_tvp", "df", shape=(m, 1))
-        dg = dm.set_variable("_tvp", "dg", shape=(m, 1))
-        dm.set_rhs("x", symbolic_step(mdl, x, u, df, dg))
-        y = sum(float(c) * x[i] for i, c in enumerate(mdl.C) if c)
-        dm.set_expression("y", y)
-        dm.setup()
-        mpc = do_mpc.controller.MPC(dm)
-        mpc.settings.n_horizon = s.Hp
-        mpc.settings.t_step = 1.0
-        mpc.settings.store_full_solution = False
-        mpc.settings.nlpsol_opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
-                                    "ipopt.tol": self.tol}
-        y, ref = dm.aux["y"], dm.tvp["r"]            # the model's symbols after setup()
-        cost = q * (y - ref) ** 2
-        mpc.set_objective(lterm=cost, mterm=cost)
-        mpc.set_rterm(u=r)
-        if s.u_min is not None:
-            mpc.bounds["lower", "_u", "u"] = s.u_min
-        if s.u_max is not None:
-            mpc.bounds["upper", "_u", "u"] = s.u_max
-        if s.y_max is not None:
-            mpc.set_nl_cons("y_max", y, ub=s.y_max)
-        if s.y_min is not None:
-            mpc.set_nl_cons("y_min", -y, ub=-s.y_min)
-        tvp = mpc.get_tvp_template()
-
-        def tvp_fun(t_now):
-            tvp["_tvp", 0, "r"] = self._ref[0]          # stage 0: a constant term
-            for i in range(1, s.Hp + 1):
-                tvp["_tvp", i, "r"] = self._ref[i - 1]  # stage i: r(k+i)
-            for i in range(s.Hp + 1):
-                tvp["_tvp", i, "df"] = self._offsets[0]
-                tvp["_tvp", i, "dg"] = self._offsets[1]
-            return tvp
-
-        mpc.set_tvp_fun(tvp_fun)
-        mpc.setup()
-        mpc.x0 = np.zeros(m)
-        mpc.set_initial_guess()
-        return mpc
-
-    def _build_channels(self):
-        """:meth:`_build` for ``nu`` inputs and ``ny`` outputs."""
+        """do-mpc's ``MPC`` as its documentation sets it up, for ``nu`` inputs and ``ny`` outputs:
+        ``Q`` one ``(ny, ny)`` weight and ``R`` one diagonal on every stage."""
         s, mdl, m, nu, ny = self.settings, self.model, self.model.m, self.settings.nu, self.settings.ny
         Q = _step_weight(s.Qm, ny, s.Hp, "Q")
         R = _step_weight(s.Rm, nu, s.Hp, "R")
         if not np.allclose(R, np.diag(np.diag(R))):
             raise ValueError(f"do-mpc's set_rterm takes one factor per input: R must be diagonal, got {R!r}")
-        do_mpc = _import_do_mpc()           # imported when a controller is built (1–2 s)
+        do_mpc = import_do_mpc()            # imported when a controller is built (1–2 s)
         dm = do_mpc.model.Model("discrete", "SX")
         x = dm.set_variable("_x", "x", shape=(m, 1))
         u = dm.set_variable("_u", "u", shape=(nu, 1))
@@ -180,7 +122,7 @@ class DoMPC(CorrectionParameters, RecedingHorizonController):
         mpc.settings.store_full_solution = False
         mpc.settings.nlpsol_opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
                                     "ipopt.tol": self.tol}
-        y, ref = dm.aux["y"], dm.tvp["r"]
+        y, ref = dm.aux["y"], dm.tvp["r"]            # the model's symbols after setup()
         e = y - ref
         cost = sum(float(Q[i, j]) * e[i] * e[j] for i in range(ny) for j in range(ny) if Q[i, j])
         mpc.set_objective(lterm=cost, mterm=cost)
@@ -192,45 +134,27 @@ class DoMPC(CorrectionParameters, RecedingHorizonController):
             mpc.set_nl_cons("y_max", y, ub=s.channel_bounds("y_max"))
         if s.y_min is not None:
             mpc.set_nl_cons("y_min", -y, ub=-s.channel_bounds("y_min"))
-        tvp = mpc.get_tvp_template()
-
-        def tvp_fun(t_now):
-            r = self._ref.reshape(s.Hp, ny)
-            tvp["_tvp", 0, "r"] = r[0]                  # stage 0: a constant term
-            for i in range(1, s.Hp + 1):
-                tvp["_tvp", i, "r"] = r[i - 1]          # stage i: r(k+i)
-            for i in range(s.Hp + 1):
-                tvp["_tvp", i, "df"] = self._offsets[0]
-                tvp["_tvp", i, "dg"] = self._offsets[1]
-            return tvp
-        mpc.set_tvp_fun(tvp_fun)
+        mpc.set_tvp_fun(self._tvp_function(mpc.get_tvp_template()))
         mpc.setup()
         mpc.x0 = np.zeros(m)
         mpc.set_initial_guess()
         return mpc
 
-    def _optimize_channels(self, x, u_prev, reference, model):
-        """:meth:`optimize` for ``nu`` inputs and ``ny`` outputs (ΔU and Y time-major)."""
-        s, mpc, nu = self.settings, self.mpc, self.settings.nu
-        C = model.C.reshape(s.ny, model.m)
-        self._offsets = self.offsets(model)
-        self._ref = reference
-        up = np.reshape(u_prev, (nu, 1))
-        mpc.u0 = up
-        mpc.make_step(x.reshape(-1, 1))
-        stats = mpc.solver_stats
-        status = str(stats.get("return_status", "unknown"))
-        self.statuses.append(status)
-        U = np.array([np.asarray(mpc.opt_x_num["_u", j, 0], dtype=float).reshape(-1) for j in range(s.Hp)])
-        dU = np.diff(np.vstack([up.T, U]), axis=0).reshape(-1)
-        if not stats.get("success", False) or not np.all(np.isfinite(dU)):
-            mpc.x0, mpc.u0 = x, up
-            mpc.set_initial_guess()
-            y0 = (simulate_inputs(model, x, u_prev, np.zeros(nu * s.Hu), s.Hp) @ C.T).reshape(-1)
-            return Solution(None, failure_status(model, x, u_prev, s.Hp, status), y0)
-        y_pred = np.concatenate([C @ np.asarray(mpc.opt_x_num["_x", j, 0, -1], dtype=float).reshape(-1)
-                                 for j in range(1, s.Hp + 1)])
-        return Solution(dU, "optimal", y_pred, objective(s, y_pred, reference, dU))
+    def _tvp_function(self, tvp):
+        """do-mpc's time-varying parameters at each solve: the reference (stage ``i``:
+        ``r(k+i)``; stage 0's term is a constant) and Section IV's offsets on every stage."""
+        Hp, ny = self.settings.Hp, self.settings.ny
+
+        def tvp_fun(t_now):
+            r = self._ref.reshape(Hp, ny)
+            tvp["_tvp", 0, "r"] = r[0]                  # stage 0: a constant term
+            for i in range(1, Hp + 1):
+                tvp["_tvp", i, "r"] = r[i - 1]          # stage i: r(k+i)
+            for i in range(Hp + 1):
+                tvp["_tvp", i, "df"] = self._offsets[0]
+                tvp["_tvp", i, "dg"] = self._offsets[1]
+            return tvp
+        return tvp_fun
 
     def optimize(self, x, u_prev, reference, model):
         """One ``make_step`` of do-mpc from ``x`` with ``u(k−1)`` as its previous input.
@@ -251,23 +175,23 @@ class DoMPC(CorrectionParameters, RecedingHorizonController):
         nmpc_teach.controllers.base.Solution
             The moves ``Δu`` of do-mpc's whole input trajectory (``Hp`` of them).
         """
-        if self.settings.nu > 1 or self.settings.ny > 1:
-            return self._optimize_channels(x, u_prev, reference, model)
-        s, mpc = self.settings, self.mpc
+        s, mpc, nu = self.settings, self.mpc, self.settings.nu
         self._offsets = self.offsets(model)
         self._ref = reference
-        mpc.u0 = np.array([[u_prev]])
+        up = np.reshape(u_prev, (nu, 1))
+        mpc.u0 = up
         mpc.make_step(x.reshape(-1, 1))
         stats = mpc.solver_stats
         status = str(stats.get("return_status", "unknown"))
         self.statuses.append(status)
-        U = np.array([float(mpc.opt_x_num["_u", j, 0]) for j in range(s.Hp)])
-        dU = np.diff(np.r_[u_prev, U])
+        U = np.array([np.asarray(mpc.opt_x_num["_u", j, 0], dtype=float).reshape(-1) for j in range(s.Hp)])
+        dU = np.diff(np.vstack([up.T, U]), axis=0).reshape(-1)       # time-major
         if not stats.get("success", False) or not np.all(np.isfinite(dU)):
-            mpc.x0, mpc.u0 = x, np.array([[u_prev]])
+            mpc.x0, mpc.u0 = x, up
             mpc.set_initial_guess()                     # do not warm-start from a failed solve
-            y0 = simulate_inputs(model, x, u_prev, np.zeros(s.Hu), s.Hp) @ model.C
+            y0 = (simulate_inputs(model, x, u_prev, np.zeros(nu * s.Hu), s.Hp) @ model.C.T).reshape(-1)
             return Solution(None, failure_status(model, x, u_prev, s.Hp, status), y0)
-        y_pred = np.array([float(model.C @ np.asarray(mpc.opt_x_num["_x", j, 0, -1]).reshape(-1))
-                           for j in range(1, s.Hp + 1)])
+        y_pred = np.concatenate([np.atleast_1d(model.C @ np.asarray(mpc.opt_x_num["_x", j, 0, -1],
+                                                                    dtype=float).reshape(-1))
+                                 for j in range(1, s.Hp + 1)])
         return Solution(dU, "optimal", y_pred, objective(s, y_pred, reference, dU))
