@@ -123,6 +123,32 @@ class RangeRows:
         """True when (9) has a finite side."""
         return bool(np.isfinite(self.y_lo).any() or np.isfinite(self.y_hi).any())
 
+    def violation(self, u_prev, dU, y_pred):
+        """The largest violation of the ranges (8)-(10) by a plan (0 when it respects them).
+
+        Parameters
+        ----------
+        u_prev : float or ndarray (nu,)
+            ``u(k−1)``.
+        dU : ndarray (nu·Hu,)
+            The plan ΔU (time-major).
+        y_pred : ndarray (ny·Hp,)
+            Its predicted outputs Y (eq. 6, or whatever the controller predicts with).
+
+        Returns
+        -------
+        float
+            ``max(0, worst excess)`` over ``U = 1 ⊗ u(k−1) + 𝓛 ΔU``, ``ΔU`` and ``Y``
+            (the slacks of soft outputs not counted: the hard bounds are measured).
+        """
+        nu = np.size(u_prev)
+        U = _tiled(u_prev, self.L.shape[0] // nu, nu) + self.L @ dU
+        worst = 0.0
+        for v, lo, hi in ((U, self.u_lo, self.u_hi), (dU, self.du_lo, self.du_hi),
+                          (y_pred, self.y_lo, self.y_hi)):
+            worst = max(worst, float(np.max(lo - v)), float(np.max(v - hi)))
+        return worst
+
 
 def _tiled(u_prev, H, nu):
     """``1 ⊗ u(k−1)`` over ``H`` steps (``u_prev`` itself with one input)."""

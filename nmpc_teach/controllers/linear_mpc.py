@@ -27,9 +27,10 @@ import numpy as np
 from control.flatsys import BasisFamily
 from scipy.optimize import LinearConstraint
 
-from .._checks import as_bool, as_input, as_int, as_real, as_scalar, as_state
+from .._checks import as_bool, as_input, as_int, as_real, as_state
 from ..models import Model
-from ..predictor import input_map, stacked_input_map
+from ..predictor import stacked_input_map
+from ..qp import objective, range_rows
 from ..settings import MPCSettings
 from .base import RecedingHorizonController, Solution
 from .linearization import Linearization, as_iosystem, linearize, operating_point
@@ -45,7 +46,8 @@ FAILED_WARNING = "unable to solve optimal control problem"
 def velocity_form(lin: Linearization, name="velocity"):
     """The velocity form of a linearisation, with a clock, as a ``NonlinearIOSystem``.
 
-    State ``z = [x; u(k−1); i]`` (m + 2), input ``Δu``, output ``[y(k+i+1); u(k+i)]``::
+    State ``z = [x; u(k−1); i]`` (``m + nu + 1``), input ``Δu`` (``nu``), output
+    ``[y(k+i+1) (ny); u(k+i) (nu)]``::
 
         u  = u(k−1) + Δu
         x+ = A x + B u + c,    u(k−1)+ = u,    i+ = i + 1.
@@ -61,7 +63,7 @@ def velocity_form(lin: Linearization, name="velocity"):
     -------
     sys : control.NonlinearIOSystem
         Discrete time, ``dt=True``.
-    M, o : ndarray (2, m+3), ndarray (2,)
+    M, o : ndarray (ny+nu, m+2nu+1), ndarray (ny+nu,)
         The output as an affine map of ``[z; Δu]``: ``[y_next; u] = M [z; Δu] + o``
         (used for the range constraints, which python-control stacks over the time points).
 
@@ -72,35 +74,6 @@ def velocity_form(lin: Linearization, name="velocity"):
     """
     if not isinstance(lin, Linearization):
         raise ValueError(f"lin must be a Linearization (see linearize), got {type(lin).__name__}")
-    A, B, C, c, m = lin.A, lin.B, lin.C, lin.c, lin.m
-    if B.ndim == 2 or C.ndim == 2:
-        return _velocity_form_channels(lin, name)
-
-    def update(t, z, v, params):
-        x, up = z[:m], z[m]
-        u = up + v[0]
-        return np.concatenate([A @ x + B * u + c, [u, z[m + 1] + 1.0]])
-
-    def output(t, z, v, params):
-        x, up = z[:m], z[m]
-        u = up + v[0]
-        return np.array([C @ (A @ x + B * u + c), u])
-
-    M = np.zeros((2, m + 3))
-    M[0, :m] = C @ A
-    M[0, m] = C @ B
-    M[0, m + 2] = C @ B
-    M[1, m] = 1.0
-    M[1, m + 2] = 1.0
-    o = np.array([C @ c, 0.0])
-    sys = control.NonlinearIOSystem(update, output, states=m + 2, inputs=1, outputs=2,
-                                    dt=True, name=name)
-    return sys, M, o
-
-
-def _velocity_form_channels(lin, name):
-    """:func:`velocity_form` with ``nu`` inputs and ``ny`` outputs: ``z = [x; u(k−1); i]``
-    (``m + nu + 1``), ``v = Δu`` (``nu``), output ``[y(k+i+1) (ny); u(k+i) (nu)]``."""
     m, nu = lin.m, lin.nu
     A, c = lin.A, lin.c
     B = lin.B.reshape(m, nu)
@@ -131,8 +104,9 @@ def _step_blocks(W, n, H, name):
     blocks = np.array([W[j * n:(j + 1) * n, j * n:(j + 1) * n] for j in range(H)])
     off = W - np.kron(np.eye(H), np.ones((n, n))) * W
     if np.any(off != 0):
-        raise ValueError(f"LinearMPC needs {name} without terms between steps (python-control's cost "
-                         f"is a sum of stage costs); got {W!r}")
+        what = f"a diagonal {name}" if n == 1 else f"{name} without terms between steps"
+        raise ValueError(f"LinearMPC needs {what} (python-control's cost is a sum of stage costs); "
+                         f"got {W!r}")
     return blocks
 
 
@@ -178,13 +152,6 @@ class MoveBlocking(BasisFamily):
         if k != 0:
             return 0.0
         return 1.0 if int(round(float(t))) == int(i) else 0.0
-
-
-def _diagonal(W, name):
-    if not np.allclose(W, np.diag(np.diag(W))):
-        raise ValueError(f"LinearMPC needs a diagonal {name} (python-control's cost is a sum of "
-                         f"stage costs); got {W!r}")
-    return np.diag(W).copy()
 
 
 # -- 4. the controller -----------------------------------------------------------------
@@ -259,15 +226,11 @@ class LinearMPC(RecedingHorizonController):
         self.warm_start = as_bool(warm_start, "warm_start")
         self.scale_cost = as_bool(scale_cost, "scale_cost")
         self.constraint_tol = constraint_tol
-        self._io = settings.nu > 1 or settings.ny > 1          # several inputs or outputs
-        if self._io:
-            nu, ny = settings.nu, settings.ny
-            self.q = _step_blocks(settings.Qm, ny, settings.Hp, "Q")
-            self.rho = np.concatenate([_step_blocks(settings.Rm, nu, settings.Hu, "R"),
-                                       np.zeros((settings.Hp - settings.Hu, nu, nu))])
-        else:
-            self.q = _diagonal(settings.Qm, "Q")
-            self.rho = np.concatenate([_diagonal(settings.Rm, "R"), np.zeros(settings.Hp - settings.Hu)])
+        nu, ny = settings.nu, settings.ny
+        self.q = _step_blocks(settings.Qm, ny, settings.Hp, "Q")          # per stage (ny, ny)
+        self.rho = np.concatenate([_step_blocks(settings.Rm, nu, settings.Hu, "R"),
+                                   np.zeros((settings.Hp - settings.Hu, nu, nu))])
+        self.rows = range_rows(settings)                                  # the ranges (8)-(10)
         self.last = None
         self.solve_times = []
         self._guess = np.zeros(settings.nu * settings.Hu)
@@ -280,53 +243,30 @@ class LinearMPC(RecedingHorizonController):
         super().reset()
         self._guess = np.zeros(self.settings.nu * self.Hu)
 
-    def _bounds(self):
-        s = self.settings
-        if self._io:
-            return (np.concatenate([s.channel_bounds("y_min"), s.channel_bounds("u_min")]),
-                    np.concatenate([s.channel_bounds("y_max"), s.channel_bounds("u_max")]))
-        lo = np.array([s.y_min, s.u_min], dtype=float)
-        hi = np.array([s.y_max, s.u_max], dtype=float)
-        lo[np.isnan(lo)] = -np.inf
-        hi[np.isnan(hi)] = np.inf
-        return lo, hi
-
     def _build(self):
         s = self.settings
-        m = self.lin.m
+        m, nu, ny = self.lin.m, s.nu, s.ny
         self.sys, M, o = velocity_form(self.lin)
         self._M, self._o = M, o
-        lin, q, rho = self.lin, self.q, self.rho
-        nu, ny = s.nu, s.ny
-
-        def stage_cost_channels(z, v):
-            i = int(round(z[m + nu]))
-            u = z[m:m + nu] + np.reshape(v, -1)
-            e = self._M[:ny, :m] @ z[:m] + lin.C.reshape(ny, m) @ (lin.B.reshape(m, nu) @ u + lin.c) \
-                - self._ref[i * ny:(i + 1) * ny]
-            dv = np.reshape(v, -1)
-            return (e @ q[i] @ e + dv @ rho[i] @ dv) / self._scale
+        c = self.lin.c
+        B, C = self.lin.B.reshape(m, nu), self.lin.C.reshape(ny, m)
+        CA, q, rho = M[:ny, :m], self.q, self.rho
 
         def stage_cost(z, v):
-            i = int(round(z[m + 1]))
-            u = z[m] + v[0]
-            e = lin.C @ (lin.A @ z[:m] + lin.B * u + lin.c) - self._ref[i]
-            return (q[i] * e * e + rho[i] * v[0] * v[0]) / self._scale
+            i = int(round(z[m + nu]))
+            dv = np.reshape(v, -1)
+            u = z[m:m + nu] + dv
+            e = CA @ z[:m] + C @ (B @ u + c) - self._ref[i * ny:(i + 1) * ny]
+            return (e @ q[i] @ e + dv @ rho[i] @ dv) / self._scale
 
         cons = []
-        lo, hi = self._bounds()
+        rr = self.rows      # the output and input ranges of one time point: [y; u] = M [z; Δu] + o
+        lo, hi = np.concatenate([rr.y_lo[:ny], rr.u_lo[:nu]]), np.concatenate([rr.y_hi[:ny], rr.u_hi[:nu]])
         keep = np.isfinite(lo) | np.isfinite(hi)
         if keep.any():
             cons.append(LinearConstraint(M[keep], (lo - o)[keep], (hi - o)[keep]))
-        if self._io:
-            stage_cost = stage_cost_channels
-            if s.du_min is not None or s.du_max is not None:
-                cons.append(control.optimal.input_range_constraint(
-                    self.sys, s.channel_bounds("du_min"), s.channel_bounds("du_max")))
-        elif s.du_min is not None or s.du_max is not None:
-            cons.append(control.optimal.input_range_constraint(
-                self.sys, [-np.inf if s.du_min is None else s.du_min],
-                [np.inf if s.du_max is None else s.du_max]))
+        if np.isfinite(rr.du_lo).any() or np.isfinite(rr.du_hi).any():              # (10)
+            cons.append(control.optimal.input_range_constraint(self.sys, rr.du_lo[:nu], rr.du_hi[:nu]))
         self.timepts = np.arange(s.Hp)
         self.ocp = control.optimal.OptimalControlProblem(
             self.sys, self.timepts, stage_cost, trajectory_constraints=cons,
@@ -371,21 +311,13 @@ class LinearMPC(RecedingHorizonController):
         return x, u_prev, dU
 
     def _predict_outputs(self, x, u_prev, dU):
-        if self._io:
-            nu, C = self.settings.nu, self.lin.C.reshape(self.settings.ny, self.lin.m)
-            U = (np.tile(u_prev, self.Hp) + stacked_input_map(self.Hp, self.Hu, nu) @ dU).reshape(self.Hp, nu)
-            xs, ys = x, []
-            for j in range(self.Hp):
-                xs = self.lin._step(xs, U[j] if nu > 1 else float(U[j, 0]))
-                ys.append(C @ xs)
-            return np.concatenate(ys)
-        U = u_prev + input_map(self.Hp, self.Hu) @ dU   # eq. (3)-(4)
-        xs, ys = x, np.empty(self.Hp)
-        step, C = self.lin._step, self.lin.C
-        for j in range(self.Hp):
-            xs = step(xs, U[j])
-            ys[j] = C @ xs
-        return ys
+        s, step = self.settings, self.lin.step
+        U = (np.tile(u_prev, self.Hp) + stacked_input_map(self.Hp, self.Hu, s.nu) @ dU).reshape(self.Hp, s.nu)
+        xs, ys = x, []
+        for j in range(self.Hp):                        # eq. (3)-(4): held after Hu
+            xs = step(xs, U[j] if s.nu > 1 else U[j, 0])
+            ys.append(np.atleast_1d(self.lin.C @ xs))
+        return np.concatenate(ys)
 
     def violation(self, x, u_prev, dU):
         """Largest violation of the range constraints (8)-(10) by a plan, predicted.
@@ -412,24 +344,7 @@ class LinearMPC(RecedingHorizonController):
         return self._violation(*self._check_plan(x, u_prev, dU))
 
     def _violation(self, x, u_prev, dU):
-        s = self.settings
-        if self._io:
-            U = (np.tile(u_prev, self.Hu) + np.kron(np.tril(np.ones((self.Hu, self.Hu))), np.eye(s.nu)) @ dU)
-            Y = self._predict_outputs(x, u_prev, dU)
-            worst = 0.0
-            for v, name, H in ((U, "u", self.Hu), (dU, "du", self.Hu), (Y, "y", self.Hp)):
-                lo, hi = np.tile(s.channel_bounds(name + "_min"), H), np.tile(s.channel_bounds(name + "_max"), H)
-                worst = max(worst, float(np.max(lo - v)), float(np.max(v - hi)))
-            return worst
-        U = u_prev + np.cumsum(dU)
-        Y = self._predict_outputs(x, u_prev, dU)
-        worst = 0.0
-        for v, lo, hi in ((U, s.u_min, s.u_max), (dU, s.du_min, s.du_max), (Y, s.y_min, s.y_max)):
-            if lo is not None:
-                worst = max(worst, float(np.max(lo - v)))
-            if hi is not None:
-                worst = max(worst, float(np.max(v - hi)))
-        return worst
+        return self.rows.violation(u_prev, dU, self._predict_outputs(x, u_prev, dU))
 
     def cost(self, x, u_prev, reference, dU):
         """V(k) of eq. (7) for a plan, with the linearised model.
@@ -458,11 +373,7 @@ class LinearMPC(RecedingHorizonController):
         return self._cost(x, u_prev, self.reference_vector(reference), dU)
 
     def _cost(self, x, u_prev, reference, dU):
-        if self._io:
-            e = self._predict_outputs(x, u_prev, dU) - reference
-            return float(e @ self.settings.Qm @ e + dU @ self.settings.Rm @ dU)
-        e = self._predict_outputs(x, u_prev, dU) - reference
-        return float(e @ (self.q * e) + dU @ (self.rho[:self.Hu] * dU))
+        return objective(self.settings, self._predict_outputs(x, u_prev, dU), reference, dU)   # V(k)
 
     # -- one solve -----------------------------------------------------------------------
     def solve(self, x, u_prev, reference):
@@ -496,37 +407,7 @@ class LinearMPC(RecedingHorizonController):
         return self._solve(x, as_input(u_prev, self.settings.nu, "u_prev"), self.reference_vector(reference))
 
     def _solve(self, x, u_prev, reference):
-        """:meth:`solve` on checked arguments."""
-        if self._io:
-            return self._solve_channels(x, u_prev, reference)
-        z0 = np.concatenate([x, [u_prev, 0.0]])
-        self._ref = reference
-        self._scale = 1.0
-        if self.scale_cost:
-            self._scale = 1.0 + self._cost(x, u_prev, reference, np.zeros(self.Hu))
-        guess = np.zeros((1, self.Hp))
-        guess[0, :self.Hu] = self._guess if self.warm_start else 0.0
-        t0 = time.perf_counter()
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            res = self.ocp.compute_trajectory(z0, initial_guess=guess, print_summary=False)
-        self.solve_times.append(time.perf_counter() - t0)
-        for w in caught:   # re-issue anything that is not the failure warning we handle
-            if FAILED_WARNING not in str(w.message):
-                warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
-        self.last = res
-        inputs = np.asarray(res.inputs, float).reshape(-1)
-        dU = inputs[:self.Hu]
-        if not res.success:
-            return None, f"failed: {res.message}"
-        if not np.all(np.isfinite(dU)):
-            return None, "failed: non-finite plan"
-        if self._violation(x, u_prev, dU) > self.constraint_tol:
-            return None, "constraint-violation"
-        return dU.copy(), "optimal"
-
-    def _solve_channels(self, x, u_prev, reference):
-        """:meth:`_solve` with several inputs or outputs (ΔU time-major, ``nu`` per move)."""
+        """:meth:`solve` on checked arguments (ΔU time-major, ``nu`` per move)."""
         nu, Hu = self.settings.nu, self.Hu
         z0 = np.concatenate([x, np.reshape(u_prev, -1), [0.0]])
         self._ref = reference
@@ -538,7 +419,7 @@ class LinearMPC(RecedingHorizonController):
             warnings.simplefilter("always")
             res = self.ocp.compute_trajectory(z0, initial_guess=guess, print_summary=False)
         self.solve_times.append(time.perf_counter() - t0)
-        for w in caught:
+        for w in caught:   # re-issue anything that is not the failure warning we handle
             if FAILED_WARNING not in str(w.message):
                 warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
         self.last = res
