@@ -19,6 +19,7 @@ import numpy as np
 from scipy.linalg import eigvals
 
 from .predictor import check_horizons, predict
+from .qp import quadratic_terms
 from .settings import weight_matrix
 
 __all__ = ["transmission_zeros", "unconstrained_gain", "closed_loop_matrix", "spectral_radius",
@@ -61,7 +62,8 @@ def unconstrained_gain(model, Hp, Hu, Q, R):
     """The unconstrained solution of the QP (7) as a law ``Δu(k) = k_r'Υ − k_x'x − k_u u(k−1)``.
 
     Setting the gradient of (7) to zero gives
-    ``ΔU = (Ω'C'QCΩ + R)^{-1} Ω'C'Q (Υ − CΨ)``, with Ψ, Ω of eq. (5) and ``CΨ`` of eq. (6)
+    ``ΔU = (Ω'C'QCΩ + R)^{-1} Ω'C'Q (Υ − CΨ)`` (``P⁻¹ G (Υ − CΨ)`` with ``P``, ``G`` of
+    :func:`nmpc_teach.qp.quadratic_terms`), with Ψ, Ω of eq. (5) and ``CΨ`` of eq. (6)
     linear in ``x(k)`` and ``u(k−1)``; its first row is the law applied (receding horizon).
 
     Parameters
@@ -87,8 +89,8 @@ def unconstrained_gain(model, Hp, Hu, Q, R):
     Hp, Hu = check_horizons(Hp, Hu)
     Qm, Rm = weight_matrix(Q, Hp, "Q"), weight_matrix(R, Hu, "R")
     p0 = predict(model, np.zeros(model.m), 0.0, Hp, Hu)
-    COm = p0.COmega
-    K = np.linalg.solve(COm.T @ Qm @ COm + Rm, COm.T @ Qm)[0]
+    P, G = quadratic_terms(2.0 * Qm, 2.0 * Rm, p0.COmega)         # eq. (7): the one Hessian
+    K = np.linalg.solve(P, G)[0]
     Px = np.column_stack([predict(model, e, 0.0, Hp, Hu).CPsi for e in np.eye(model.m)])
     Pu = predict(model, np.zeros(model.m), 1.0, Hp, Hu).CPsi
     return K, K @ Px, float(K @ Pu)

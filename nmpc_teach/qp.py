@@ -1,22 +1,30 @@
 """The problem of Section II, defined once: cost (7), ranges (8)-(10), the soft outputs.
 
-Every solver path of the collection takes its data from this module:
+Every solver path of the collection takes its data from this module, for any number of
+inputs and outputs (one of each is the case ``nu = ny = 1``):
 
 * :func:`objective` is ``V(k)`` itself — the one cost that every controller reports and
   that the exact NMPC minimises (it evaluates on numpy arrays and on CasADi symbols);
-* :func:`range_rows` is the constraint set, the ranges (8)-(10) as two-sided rows in ΔU;
-* :func:`hessian_gradient` is eq. (7) expanded: ``P = 2(CΩ)'Q(CΩ) + 2R``,
-  ``q = 2(CΩ)'Q(CΨ − Υ)``;
+* :func:`range_rows` is the constraint set, the ranges (8)-(10) as two-sided rows in ΔU
+  (:meth:`RangeRows.violation` measures a plan against it);
+* :func:`quadratic_terms` and :func:`hessian_gradient` are eq. (7) expanded:
+  ``P = 2(CΩ)'Q(CΩ) + 2R``, ``q = 2(CΩ)'Q(CΨ − Υ)``;
 * :class:`DenseQP` puts them together as dense matrices in two-sided form for DAQP
   (:class:`nmpc_teach.controllers.fastqp.FastQP`), built once per settings;
 * :func:`qp_matrices` writes the same problem in the paper's one-sided form (11),
-  ``A z ≤ b``, for the exact enumeration solver :func:`solve_qp_enumeration` (tests,
-  notebook 02) and for teaching; :func:`stacked_constraints` is (11) itself and
-  :func:`range_matrices` the paper's printed ``E``, ``F``, ``G``.
+  ``A z ≤ b``; :func:`stacked_constraints` is (11) itself, :func:`constraint_rows` says
+  what each of its rows bounds, and :func:`range_matrices` gives the paper's printed ``E``,
+  ``F``, ``G``.
 
-:class:`nmpc_teach.NMPC` also writes the problem readably in cvxpy (the textbook
-definition, and the tests' oracle: ``tests/test_controllers_fastqp.py`` checks that both give
-the same ΔU and the same infeasibility verdicts).
+Who takes what: :class:`nmpc_teach.NMPC` writes its readable cvxpy problem from
+:func:`range_rows` (its DAQP path from :class:`DenseQP`); :class:`~nmpc_teach.controllers.FullNMPC`
+and :class:`~nmpc_teach.controllers.LinearMPC` their constraints from :func:`range_rows` and
+their cost from :func:`objective`; :func:`nmpc_teach.analysis.unconstrained_gain` its Hessian
+from :func:`quadratic_terms`; notebook 02's row labels from :func:`constraint_rows`. The
+exact enumeration solver that checks :func:`qp_matrices` on small horizons lives in
+:mod:`nmpc_teach.enumeration` (``qp.solve_qp_enumeration`` is the same function). The tests
+check the cvxpy problem against a SISO problem written by hand, bound by bound
+(``tests/textbook_qp.py``), and DAQP against cvxpy (``tests/test_controllers_fastqp.py``).
 
 The problem, with every symbol, is written out in :class:`~nmpc_teach.MPCSettings`
 (``help(nmpc_teach.MPCSettings)``), whose fields are its horizons, weights and bounds.
@@ -33,17 +41,17 @@ time-major, 𝓛 becomes ``𝓛 ⊗ I_nu``, bounds are tiled per channel, one sl
 from __future__ import annotations
 
 from dataclasses import dataclass
-from itertools import combinations
 
 import numpy as np
 
-from ._checks import as_input, as_int, as_real, as_scalar
+from ._checks import as_input, as_scalar
+from .enumeration import solve_qp_enumeration  # noqa: F401  (kept here for notebook 02)
 from .predictor import Prediction, stacked_reference
 from .settings import MPCSettings, psd_factor
 
-__all__ = ["objective", "RangeRows", "range_rows", "hessian_gradient", "TwoSidedQP", "DenseQP",
-           "RangeMatrices", "range_matrices", "stacked_constraints", "qp_matrices", "QPData",
-           "solve_qp_enumeration", "qp_cost", "psd_factor"]
+__all__ = ["objective", "RangeRows", "range_rows", "quadratic_terms", "hessian_gradient", "TwoSidedQP",
+           "DenseQP", "RangeMatrices", "range_matrices", "ConstraintRow", "constraint_rows",
+           "stacked_constraints", "qp_matrices", "QPData", "qp_cost", "psd_factor"]
 
 
 def objective(settings: MPCSettings, y_pred, reference, dU, eps=None):
@@ -187,6 +195,31 @@ def range_rows(settings: MPCSettings):
                      soft=bool(s.soft_output and s.has_output_bounds))
 
 
+def quadratic_terms(Q2, R2, COmega):
+    """Eq. (7)'s quadratic part, times two: ``P = (CΩ)'(2Q)(CΩ) + 2R`` and the map
+    ``G = (2Q CΩ)'`` with which the gradient is ``q = G (CΨ − Υ)``.
+
+    The unconstrained minimiser of (7) is ``ΔU = −P⁻¹ q = P⁻¹ G (Υ − CΨ)``
+    (:func:`nmpc_teach.analysis.unconstrained_gain` takes its first row).
+
+    Parameters
+    ----------
+    Q2 : ndarray (Hp, Hp)
+        ``2Q`` (``ny·Hp`` square with several outputs).
+    R2 : ndarray (Hu, Hu)
+        ``2R`` (``nu·Hu`` square with several inputs).
+    COmega : ndarray (Hp, Hu)
+        ``CΩ`` of eq. (6).
+
+    Returns
+    -------
+    P : ndarray (Hu, Hu)
+    G : ndarray (Hu, Hp)
+    """
+    QC = Q2 @ COmega
+    return COmega.T @ QC + R2, QC.T
+
+
 def hessian_gradient(Q2, R2, COmega, e0):
     """Eq. (7) expanded, times two: ``P = (CΩ)'(2Q)(CΩ) + 2R`` and ``q = (2Q CΩ)'(CΨ − Υ)``.
 
@@ -208,8 +241,8 @@ def hessian_gradient(Q2, R2, COmega, e0):
     P : ndarray (Hu, Hu)
     q : ndarray (Hu,)
     """
-    QC = Q2 @ COmega
-    return COmega.T @ QC + R2, QC.T @ e0
+    P, G = quadratic_terms(Q2, R2, COmega)
+    return P, G @ e0
 
 
 @dataclass(frozen=True)
@@ -403,24 +436,12 @@ class RangeMatrices:
     G: np.ndarray
 
 
-def _range_rows(n, lo, hi):
-    if isinstance(lo, np.ndarray):      # per channel (several inputs or outputs): finite sides only
-        rows = [r for i in range(n) for r, v in ((np.append(-np.eye(n)[i], lo[i]), lo[i]),
-                                                  (np.append(np.eye(n)[i], -hi[i]), hi[i])) if np.isfinite(v)]
-        return np.array(rows) if rows else np.zeros((0, n + 1))
-    rows = []
-    if lo is not None:
-        rows.append(np.hstack([-np.eye(n), np.full((n, 1), lo)]))
-    if hi is not None:
-        rows.append(np.hstack([np.eye(n), np.full((n, 1), -hi)]))
-    if not rows:
-        return np.zeros((0, n + 1))
-    # interleave so that rows 2i, 2i+1 belong to element i, as printed in the paper
-    M = np.vstack(rows)
-    if len(rows) == 2:
-        order = np.ravel(np.column_stack([np.arange(n), n + np.arange(n)]))
-        M = M[order]
-    return M
+def _range_rows(lo, hi):
+    """The paper's rows of ``lo ≤ v ≤ hi`` on ``[v; 1]``: ``[−e_i, lo_i]`` and ``[e_i, −hi_i]``
+    in the order of :func:`_sides` (each element's lower row before its upper row)."""
+    n = len(lo)
+    rows = [np.append(side * np.eye(n)[i], -side * (hi[i] if side > 0 else lo[i])) for i, side in _sides(lo, hi)]
+    return np.array(rows) if rows else np.zeros((0, n + 1))
 
 
 def range_matrices(settings: MPCSettings):
@@ -436,31 +457,30 @@ def range_matrices(settings: MPCSettings):
     RangeMatrices
         ``E`` (10), ``F`` (8) and ``G`` (9); a side with no bound has no rows.
     """
-    s = settings
-    if s.nu > 1 or s.ny > 1:
-        rr = range_rows(s)
-        return RangeMatrices(E=_range_rows(rr.du_lo.size, rr.du_lo, rr.du_hi),
-                             F=_range_rows(rr.u_lo.size, rr.u_lo, rr.u_hi),
-                             G=_range_rows(rr.y_lo.size, rr.y_lo, rr.y_hi))
-    return RangeMatrices(E=_range_rows(s.Hu, s.du_min, s.du_max),
-                         F=_range_rows(s.Hu, s.u_min, s.u_max),
-                         G=_range_rows(s.Hp, s.y_min, s.y_max))
+    rr = range_rows(settings)
+    return RangeMatrices(E=_range_rows(rr.du_lo, rr.du_hi), F=_range_rows(rr.u_lo, rr.u_hi),
+                         G=_range_rows(rr.y_lo, rr.y_hi))
+
+
+def _sides(lo, hi):
+    """``(element, +1 for its upper side or −1 for its lower side)`` of every one-sided row of
+    ``lo ≤ v ≤ hi``: per element its lower row first, then its upper row, finite sides only
+    (the order the paper prints). The one definition of the row order of (11)."""
+    for i in range(len(lo)):
+        if np.isfinite(lo[i]):
+            yield i, -1
+        if np.isfinite(hi[i]):
+            yield i, +1
 
 
 def _one_sided(M, lo, hi):
-    """``lo ≤ M x ≤ hi`` as one-sided rows ``A x ≤ b``: per element its lower row
-    ``−M_i x ≤ −lo_i`` first, then its upper row ``M_i x ≤ hi_i``, finite sides only (the
-    order the paper prints). Returns ``A``, ``b`` and the element of each row."""
+    """``lo ≤ M x ≤ hi`` as one-sided rows ``A x ≤ b`` in the order of :func:`_sides`
+    (``−M_i x ≤ −lo_i``, ``M_i x ≤ hi_i``). Returns ``A``, ``b`` and the element of each row."""
     rows, rhs, element = [], [], []
-    for i in range(M.shape[0]):
-        if np.isfinite(lo[i]):
-            rows.append(-M[i])
-            rhs.append(-lo[i])
-            element.append(i)
-        if np.isfinite(hi[i]):
-            rows.append(M[i])
-            rhs.append(hi[i])
-            element.append(i)
+    for i, side in _sides(lo, hi):
+        rows.append(side * M[i])
+        rhs.append(side * (hi[i] if side > 0 else lo[i]))
+        element.append(i)
     if not rows:
         return np.zeros((0, M.shape[1])), np.zeros(0), np.zeros(0, dtype=int)
     return np.array(rows), np.array(rhs), np.array(element)
@@ -476,6 +496,56 @@ def _stacked(rows: RangeRows, prediction, u_prev):
     Ar, br, _ = _one_sided(np.eye(Hu), rows.du_lo, rows.du_hi)
     steps = np.concatenate([np.full(bi.size, -1), step, np.full(br.size, -1)]).astype(int)
     return np.vstack([Ai, Ao, Ar]), np.concatenate([bi, bo, br]), steps
+
+
+@dataclass(frozen=True)
+class ConstraintRow:
+    """What one row of the stacked inequality (11) bounds (see :func:`constraint_rows`).
+
+    Attributes
+    ----------
+    signal : {"u", "y", "du"}
+        The input (8), the output (9) or the move (10).
+    step : int
+        The horizon step: ``u(k+step)``, ``Δu(k+step)`` (0 … Hu−1) or ``y(k+step)`` (1 … Hp).
+    channel : int
+        The input or output (0 … nu−1 or ny−1).
+    side : {"lower", "upper"}
+        ``signal ≥ bound`` or ``signal ≤ bound``.
+    bound : float
+        The bound.
+    """
+
+    signal: str
+    step: int
+    channel: int
+    side: str
+    bound: float
+
+
+def constraint_rows(settings: MPCSettings):
+    """What each row of the stacked inequality (11) bounds, in the order of
+    :func:`stacked_constraints` (and of :func:`qp_matrices`' first rows).
+
+    Parameters
+    ----------
+    settings : MPCSettings
+        Horizons and bounds.
+
+    Returns
+    -------
+    list of ConstraintRow
+        The input rows (8), then the output rows (9), then the rate rows (10); within each,
+        per element (time-major, ``nu`` or ``ny`` per step) its lower row before its upper.
+    """
+    rr, s = range_rows(settings), settings
+    out = []
+    for signal, lo, hi, n, first in (("u", rr.u_lo, rr.u_hi, s.nu, 0), ("y", rr.y_lo, rr.y_hi, s.ny, 1),
+                                     ("du", rr.du_lo, rr.du_hi, s.nu, 0)):
+        for i, side in _sides(lo, hi):
+            out.append(ConstraintRow(signal, first + i // n, i % n, "upper" if side > 0 else "lower",
+                                     float(hi[i] if side > 0 else lo[i])))
+    return out
 
 
 def stacked_constraints(settings: MPCSettings, prediction: Prediction, u_prev):
@@ -619,90 +689,3 @@ def qp_cost(data: QPData, z):
     """
     z = np.asarray(z, dtype=float)
     return float(0.5 * z @ data.P @ z + data.q @ z + data.const)
-
-
-def solve_qp_enumeration(P, q, A, b, tol=1e-9, max_active=None):
-    """Solve ``min ½z'Pz + q'z`` s.t. ``Az ≤ b`` exactly by trying every active set.
-
-    For each set W of at most ``max_active`` rows (default: the number of unknowns) with
-    linearly independent rows it solves the KKT system with the rows of W as equalities
-    and keeps the candidate that is primal feasible with non-negative multipliers. The cost grows combinatorially:
-    use it only on small problems (Hu ≤ 3 or so). P must be positive definite.
-
-    Parameters
-    ----------
-    P : ndarray (n, n)
-        The Hessian, symmetric positive definite.
-    q : ndarray (n,)
-        The linear term.
-    A : ndarray (r, n)
-        The inequality rows.
-    b : ndarray (r,)
-        Their right-hand sides.
-    tol : float
-        Feasibility and multiplier tolerance.
-    max_active : int, optional
-        The largest active set tried (default: ``n``).
-
-    Returns
-    -------
-    z : ndarray (n,) or None
-        The minimiser, or None when no active set gives a KKT point (infeasible).
-    active : tuple of int
-        The active rows.
-
-    Raises
-    ------
-    ValueError
-        If ``q`` is not a non-empty vector, ``P`` not ``(n, n)``, ``A`` not ``(r, n)``,
-        ``b`` not ``(r,)``, any entry NaN or infinite (drop a row with an infinite bound
-        instead), ``tol`` negative or ``max_active`` not an integer ≥ 0.
-    """
-    P, q, A, b = _enumeration_arrays(P, q, A, b)
-    tol = as_real(tol, "tol", minimum=0.0)
-    if max_active is not None:
-        max_active = as_int(max_active, "max_active", minimum=0)
-    n, r = q.size, b.size
-    scale = 1.0 + np.abs(b).max(initial=0.0)
-    for k in range(0, min(r, n if max_active is None else max_active) + 1):
-        for W in combinations(range(r), k):
-            W = list(W)
-            Aw = A[W]
-            if k and np.linalg.matrix_rank(Aw) < k:     # dependent rows (both sides of one bound)
-                continue
-            K = np.block([[P, Aw.T], [Aw, np.zeros((k, k))]])
-            rhs = np.concatenate([-q, b[W]])
-            try:
-                sol = np.linalg.solve(K, rhs)
-            except np.linalg.LinAlgError:
-                continue
-            z, lam = sol[:n], sol[n:]
-            if np.all(A @ z <= b + tol * scale) and np.all(lam >= -tol * (1 + np.abs(lam).max(initial=0))):
-                return z, tuple(W)
-    return None, ()
-
-
-def _enumeration_arrays(P, q, A, b):
-    """The arrays of :func:`solve_qp_enumeration` as floats of consistent shapes, finite."""
-    arrays = {}
-    for name, v in (("P", P), ("q", q), ("A", A), ("b", b)):
-        try:
-            arrays[name] = np.asarray(v, dtype=float)
-        except (TypeError, ValueError):
-            raise ValueError(f"{name} must be an array of numbers, got {v!r}") from None
-    P, q, A, b = (arrays[k] for k in "PqAb")
-    if q.ndim != 1 or q.size == 0:
-        raise ValueError(f"q must be a non-empty vector (n,), got shape {q.shape}")
-    n = q.size
-    if P.shape != (n, n):
-        raise ValueError(f"P must have shape ({n}, {n}) to match q, got {P.shape}")
-    if b.ndim != 1:
-        raise ValueError(f"b must be a vector (r,), got shape {b.shape}")
-    if A.size == 0 and b.size == 0:
-        A = A.reshape(0, n)
-    if A.shape != (b.size, n):
-        raise ValueError(f"A must have shape ({b.size}, {n}) to match b and q, got {A.shape}")
-    for name, v in (("P", P), ("q", q), ("A", A), ("b", b)):
-        if not np.all(np.isfinite(v)):
-            raise ValueError(f"{name} must be finite, got {v!r}")
-    return P, q, A, b

@@ -15,7 +15,7 @@ PKG = Path(nmpc_teach.__file__).resolve().parent
 LAYERS = {"blocks": 0, "examples": 1, "studies": 2, "dashboards": 3, "coursework": 4, "cli": 5}
 BLOCKS = {"models", "predictor", "settings", "qp", "controllers", "observer", "correction", "simulation",
           "simulation_result",
-          "analysis", "_checks", "_optional", "check", "disturbance", "estimators",
+          "analysis", "_checks", "_optional", "check", "disturbance", "enumeration", "estimators",
           "corrected_model"}
 
 

@@ -211,3 +211,29 @@ def test_the_constraint_set_is_read_from_one_place():
         w = np.r_[dU, d.A @ dU]
         in_daqp = bool(np.all(w <= d.bupper + 1e-12) and np.all(w >= d.blower - 1e-12))
         assert in_11 == in_daqp == _direct_feasible(s, pred, 0.1, dU, tol=1e-12)
+
+
+@pytest.mark.parametrize("nu, ny", [(1, 1), (2, 2), (2, 1)])
+def test_constraint_rows_say_what_each_row_of_11_bounds(nu, ny):
+    """Row r of (11) is ``side·(v − bound) ≤ 0`` for the signal, step and channel that
+    ``qp.constraint_rows`` names: checked at random plans against the signals themselves."""
+    from nmpc_teach.qp import constraint_rows
+    rng = np.random.default_rng(nu + 3 * ny)
+    model = nt.LinearModel(0.4 * rng.normal(size=(3, 3)), rng.normal(size=(3, nu)).squeeze(),
+                           rng.normal(size=(ny, 3)).squeeze())
+    s = nt.MPCSettings(Hp=4, Hu=2, nu=nu, ny=ny, u_min=-0.6, u_max=0.8, du_max=0.25, y_min=-0.5,
+                       y_max=0.4 if ny == 1 else [0.4, np.inf])
+    u_prev = 0.1 if nu == 1 else np.array([0.1, -0.2])
+    pred = nt.predict(model, rng.normal(size=3), u_prev, s.Hp, s.Hu)
+    A, b = stacked_constraints(s, pred, u_prev)
+    rows = constraint_rows(s)
+    assert len(rows) == A.shape[0]
+    assert [r.signal for r in rows] == sorted((r.signal for r in rows), key=["u", "y", "du"].index)
+    for _ in range(5):
+        dU = rng.uniform(-0.5, 0.5, size=nu * s.Hu)
+        U = np.tile(u_prev, s.Hu).reshape(s.Hu, nu) + np.cumsum(dU.reshape(s.Hu, nu), axis=0)
+        signals = {"u": U, "du": dU.reshape(s.Hu, nu), "y": pred.outputs(dU).reshape(s.Hp, ny)}
+        for r, a_row, b_r in zip(rows, A, b):
+            v = signals[r.signal][r.step - (r.signal == "y"), r.channel]
+            side = 1.0 if r.side == "upper" else -1.0
+            assert a_row @ dU - b_r == pytest.approx(side * (v - r.bound), abs=1e-12)

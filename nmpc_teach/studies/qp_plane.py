@@ -5,7 +5,7 @@ compares, and its receding-horizon run.
 prediction (5)-(6), the explicit matrices of (7) and (11)
 (:func:`~nmpc_teach.qp.qp_matrices`), the unconstrained optimum, the constrained optimum
 of :class:`~nmpc_teach.NMPC` (cvxpy) and an independent solution of the same explicit
-QP (:func:`~nmpc_teach.qp.solve_qp_enumeration` for the hard QP,
+QP (:func:`~nmpc_teach.enumeration.solve_qp_enumeration` for the hard QP,
 :func:`~nmpc_teach.controllers.fastqp.solve_daqp` for the soft one). :func:`feasible_polygon` is the
 set ``A ΔU ≤ b`` in the plane, :func:`constraint_labels` names each row of (11) and
 :func:`constraint_table` lists them. :func:`plot_closed_loop` draws a receding-horizon run
@@ -24,7 +24,8 @@ from ..controllers import NMPC, StepResult
 from ..controllers.nmpc import BACKENDS
 from ..controllers.fastqp import solve_daqp
 from ..predictor import Prediction
-from ..qp import QPData, qp_matrices, solve_qp_enumeration, stacked_constraints
+from ..enumeration import solve_qp_enumeration
+from ..qp import QPData, constraint_rows, qp_matrices, stacked_constraints
 from ..settings import MPCSettings
 from . import plots
 
@@ -38,22 +39,13 @@ def _step(i):
     return "k" if i == 0 else f"k+{i}"
 
 
-def _side_labels(n, lo, hi, fmt):
-    labels = []
-    for i in range(n):
-        if lo is not None:
-            labels.append(fmt(i, "≥", lo))
-        if hi is not None:
-            labels.append(fmt(i, "≤", hi))
-    return labels                      # per element: lower bound, then upper bound
-
-
 def constraint_labels(settings: MPCSettings):
     """A label for every row of the stacked inequality (11), in its order.
 
     The rows are (8) on ``u(k) ... u(k+Hu−1)``, then (9) on ``y(k+1) ... y(k+Hp)``, then
-    (10) on ``Δu(k) ... Δu(k+Hu−1)``, each element's lower bound before its upper one
-    (:func:`nmpc_teach.qp.stacked_constraints`).
+    (10) on ``Δu(k) ... Δu(k+Hu−1)``, each element's lower bound before its upper one: the
+    row metadata of :func:`nmpc_teach.qp.constraint_rows`, the order of
+    :func:`nmpc_teach.qp.stacked_constraints` (a channel is numbered, ``u_2(k)``, with several).
 
     Parameters
     ----------
@@ -66,11 +58,10 @@ def constraint_labels(settings: MPCSettings):
         E.g. ``"u(k) ≤ 1"``, ``"y(k+1) ≥ -1"``, ``"Δu(k+1) ≤ 0.8"`` (step ``k`` itself is
         written ``k``, not ``k+0``).
     """
-    s = settings
-    u = _side_labels(s.Hu, s.u_min, s.u_max, lambda i, op, v: f"u({_step(i)}) {op} {v:g}")
-    y = _side_labels(s.Hp, s.y_min, s.y_max, lambda i, op, v: f"y(k+{i + 1}) {op} {v:g}")
-    du = _side_labels(s.Hu, s.du_min, s.du_max, lambda i, op, v: f"Δu({_step(i)}) {op} {v:g}")
-    return u + y + du
+    several = {"u": settings.nu > 1, "du": settings.nu > 1, "y": settings.ny > 1}
+    names = {"u": "u", "du": "Δu", "y": "y"}
+    return [f"{names[r.signal]}{f'_{r.channel + 1}' if several[r.signal] else ''}({_step(r.step)}) "
+            f"{'≤' if r.side == 'upper' else '≥'} {r.bound:g}" for r in constraint_rows(settings)]
 
 
 def constraint_table(settings: MPCSettings, prediction: Prediction, u_prev):
@@ -283,7 +274,7 @@ def plane_solution(model, settings: MPCSettings, x, u_prev, reference, controlle
     if s.soft_output and s.has_output_bounds:
         z_chk, name = solve_daqp(data.P, data.q, data.A, data.b)[0], "DAQP on the explicit soft QP"
     else:
-        z_chk, name = z_hard, "enumeration of active sets (qp.solve_qp_enumeration)"
+        z_chk, name = z_hard, "enumeration of active sets (enumeration.solve_qp_enumeration)"
     active = []
     if step.ok and A.size:
         slack = A @ step.dU - b
@@ -396,7 +387,7 @@ def steps_table(steps, u_prev, compare_to=None):
     ----------
     steps : dict of str to StepResult or array_like
         Name -> a controller's :class:`~nmpc_teach.controllers.base.StepResult`, or a bare
-        ``ΔU`` (for example from :func:`~nmpc_teach.qp.solve_qp_enumeration`; ``None``: no
+        ``ΔU`` (for example from :func:`~nmpc_teach.enumeration.solve_qp_enumeration`; ``None``: no
         solution).
     u_prev : float
         ``u(k−1)``, to give ``u(k)`` of a bare ``ΔU``.
