@@ -16,7 +16,6 @@ closed loop near that point.
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import eigvals
 
 from .predictor import check_horizons, predict
 from .qp import quadratic_terms
@@ -26,19 +25,35 @@ __all__ = ["transmission_zeros", "unconstrained_gain", "closed_loop_matrix", "sp
            "closed_loop_radius"]
 
 
-def transmission_zeros(model):
-    """Finite zeros of ``C (zI − A)^{-1} B`` of a LinearModel (Rosenbrock pencil).
+def transmission_zeros(system, B=None, C=None):
+    """The finite transmission zeros of a square system ``(A, B, C, 0)``: the one definition.
+
+    The values ``z`` at which the Rosenbrock matrix ``[[zI − A, −B], [C, 0]]`` loses rank,
+    computed as the finite generalised eigenvalues of the pencil
+    ``([[A, B], [C, 0]], [[I, 0], [0, 0]])`` (the sign of the ``C`` block does not move
+    them). The same for a discrete model (zeros ``z``) and for a continuous linearisation
+    (zeros ``s``: :func:`nmpc_teach.examples.quadruple_tank.linearization` passes ``A, B, C``).
 
     Parameters
     ----------
-    model : LinearModel
-        A SISO linear model (e.g. :func:`~nmpc_teach.examples.robot.linearized_robot`).
+    system : LinearModel or array_like (n, n)
+        A linear model (its ``A``, ``B``, ``C``), or the state matrix ``A`` with ``B`` and ``C``.
+    B : array_like (n,) or (n, p), optional
+        The input matrix (with ``system = A``).
+    C : array_like (n,) or (p, n), optional
+        The output matrix, as many outputs as inputs (with ``system = A``).
 
     Returns
     -------
     ndarray of complex
-        The finite generalised eigenvalues of the pencil ``([A, B; C, 0], [I, 0; 0, 0])``,
-        sorted.
+        The finite zeros (eigenvalues above 1e12 in modulus are the pencil's infinite ones,
+        dropped), sorted by real part, then imaginary part (:func:`numpy.sort_complex`).
+
+    Raises
+    ------
+    ValueError
+        If only one of ``B``, ``C`` is given, or the shapes do not make a square system
+        (``A`` (n, n), ``B`` (n, p), ``C`` (p, n)).
 
     Examples
     --------
@@ -49,13 +64,27 @@ def transmission_zeros(model):
     >>> transmission_zeros(m).real.round(6)
     array([-1.])
     """
-    A, B, C = model.A, model.B.reshape(-1, 1), model.C.reshape(1, -1)
-    m = A.shape[0]
-    M = np.block([[A, B], [C, np.zeros((1, 1))]])
-    E = np.block([[np.eye(m), np.zeros((m, 1))], [np.zeros((1, m + 1))]])
+    from scipy.linalg import eigvals   # here: scipy.linalg is not loaded with the package
+
+    if (B is None) != (C is None):
+        raise ValueError("give a LinearModel alone, or A with both B and C")
+    if B is None:
+        A, B, C = system.A, system.B, system.C
+    else:
+        A = system
+    A = np.atleast_2d(np.asarray(A, dtype=float))
+    n = A.shape[0]
+    B = np.asarray(B, dtype=float).reshape(n, -1)
+    C = np.asarray(C, dtype=float).reshape(-1, n)
+    p = B.shape[1]
+    if A.shape != (n, n) or C.shape != (p, n):
+        raise ValueError(f"need A (n, n), B (n, p), C (p, n) with as many outputs as inputs; got "
+                         f"A {A.shape}, B {B.shape}, C {C.shape}")
+    M = np.block([[A, B], [C, np.zeros((p, p))]])
+    E = np.block([[np.eye(n), np.zeros((n, p))], [np.zeros((p, n + p))]])
     with np.errstate(divide="ignore", invalid="ignore"):
         z = eigvals(M, E)
-    return np.sort_complex(z[np.isfinite(z)])
+    return np.sort_complex(z[np.isfinite(z) & (np.abs(z) < 1e12)])
 
 
 def unconstrained_gain(model, Hp, Hu, Q, R):

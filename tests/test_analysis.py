@@ -58,3 +58,21 @@ def test_spectral_radius():
 def test_bad_horizons_are_named():
     with pytest.raises(ValueError, match="Hp must be at least 1"):
         unconstrained_gain(DOUBLE_INTEGRATOR, 0, 1, 1.0, 1.0)
+
+
+def test_one_transmission_zeros_for_a_model_and_for_matrices_square_mimo_included():
+    """A LinearModel and its (A, B, C) give the same zeros; a square 2x2 system's zeros make
+    its Rosenbrock matrix singular; a non-square one is refused by name."""
+    model = random_linear(3)
+    np.testing.assert_array_equal(transmission_zeros(model), transmission_zeros(model.A, model.B, model.C))
+    rng = np.random.default_rng(0)
+    A, B, C = 0.5 * rng.normal(size=(4, 4)), rng.normal(size=(4, 2)), rng.normal(size=(2, 4))
+    z = transmission_zeros(A, B, C)
+    assert z.size == 2
+    for s in z:
+        rosenbrock = np.block([[s * np.eye(4) - A, -B], [C, np.zeros((2, 2))]])
+        assert abs(np.linalg.det(rosenbrock)) < 1e-8 * max(1.0, abs(s)) ** 4
+    with pytest.raises(ValueError, match="as many outputs as inputs"):
+        transmission_zeros(A, B, C[:1])
+    with pytest.raises(ValueError, match="both B and C"):
+        transmission_zeros(A, B)

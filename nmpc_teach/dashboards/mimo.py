@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..analysis import transmission_zeros
 from ..examples import quadruple_tank as qt
 from ..studies import plots
 from ..studies.mimo import PAPER, tank_metrics, tank_run
@@ -43,7 +44,7 @@ class ValveSplitDashboard(Dashboard):
         p = qt.tank_parameters("P-", g)
         v0 = np.array(qt.OPERATING_POINTS["P-"]["v"])
         h0 = qt.steady_state(v0, p)
-        zero = float(qt.transmission_zeros(*qt.linearization(h0, p)).real.max())
+        zero = float(transmission_zeros(*qt.linearization(h0, p)).real.max())
         run = tank_run(PAPER, "P-", self.steps, STEPS[step], gamma=g)
         m = tank_metrics(run)
         top, bottom = self.axes

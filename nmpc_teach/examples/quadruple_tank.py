@@ -69,6 +69,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .._checks import as_real
+from ..analysis import transmission_zeros  # noqa: F401  (its one definition, named here for 09)
 from ..models import Model
 from ..settings import MPCSettings
 
@@ -361,40 +362,6 @@ def linearization(h, p):
     A[1, 3] = p.A[3] / (p.A[1] * T[3])
     C = np.eye(2, 4)
     return A, input_matrix(p), C
-
-
-def transmission_zeros(A, B, C):
-    """The finite transmission zeros of a square system ``(A, B, C, 0)``.
-
-    The values ``s`` at which the Rosenbrock matrix ``[[sI − A, −B], [C, 0]]`` loses rank: the
-    finite generalised eigenvalues of the pencil ``([[A, B], [−C, 0]], [[I, 0], [0, 0]])``.
-
-    Parameters
-    ----------
-    A : array_like (n, n)
-        State matrix.
-    B : array_like (n, m)
-        Input matrix.
-    C : array_like (m, n)
-        Output matrix (as many outputs as inputs).
-
-    Returns
-    -------
-    ndarray of complex
-        The finite zeros, sorted by real part.
-    """
-    A, B, C = (np.atleast_2d(np.asarray(M, dtype=float)) for M in (A, B, C))
-    n, m = B.shape
-    if A.shape != (n, n) or C.shape != (m, n):
-        raise ValueError(f"need A (n, n), B (n, m), C (m, n) with as many outputs as inputs; got "
-                         f"A {A.shape}, B {B.shape}, C {C.shape}")
-    M = np.block([[A, B], [-C, np.zeros((m, m))]])
-    N = np.block([[np.eye(n), np.zeros((n, m))], [np.zeros((m, n + m))]])
-    import scipy.linalg
-
-    w = scipy.linalg.eigvals(M, N)
-    w = w[np.isfinite(w) & (np.abs(w) < 1e12)]
-    return w[np.argsort(w.real)]
 
 
 def zero_closed_form(h, p):

@@ -33,6 +33,7 @@ import numpy as np
 import pandas as pd
 
 from .._checks import as_int
+from ..analysis import transmission_zeros
 from ..controllers import NMPC
 from ..controllers.full_nmpc import FullNMPC
 from ..controllers.linear_mpc import LinearMPC
@@ -468,7 +469,7 @@ def gamma_sweep(totals=(0.6, 0.8, 0.9, 1.1, 1.2, 1.4), kind=PAPER, n_steps=120, 
         p = qt.tank_parameters(setting, g)
         h = qt.steady_state(v0, p)
         A, B, C = qt.linearization(h, p)
-        z = qt.transmission_zeros(A, B, C)
+        z = transmission_zeros(A, B, C)
         run = tank_run(kind, setting, n_steps, step, gamma=g, settings=settings,
                        label=f"γ1+γ2 = {total:.2f}")
         points.append(GammaPoint(float(total), g, float(z.real.max()), qt.relative_gain(p), run))
