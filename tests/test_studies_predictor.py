@@ -164,3 +164,24 @@ def test_eq1_linear_table_matches_the_closed_form():
     assert len(df) == 3 + 6                         # F per j, G per (j, p < j)
     assert df["max |difference|"].max() < 1e-12
     assert df.loc["G, j = 3, p = 0", "closed form"] == "A²B"
+
+
+def test_prediction_trace_is_exact_on_a_linear_system_and_its_panels_draw():
+    """The dashboard's left panel: for a linear model the prediction (6) is the simulation."""
+    import matplotlib
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    import nmpc_teach as nt
+    from nmpc_teach.studies.predictor import (measure_accuracy, plot_accuracy, plot_prediction,
+                                              prediction_trace)
+    model = nt.LinearModel([[1.0, 0.1], [0.0, 0.9]], [0.0, 0.1], [1.0, 0.0])
+    x = np.array([0.3, -0.2])
+    tr = prediction_trace(model, x, 0.1, 6, 3, scale=0.5)
+    np.testing.assert_allclose(tr.predicted, tr.simulated, atol=1e-12)
+    np.testing.assert_allclose(tr.nominal, nt.predict(model, x, 0.1, 6, 3).CPsi)
+    assert tr.y0 == model.output(x) and not np.allclose(tr.predicted, tr.nominal)
+    ax1, ax2 = Figure().subplots(1, 2)
+    plot_prediction(ax1, tr)
+    plot_accuracy(ax2, measure_accuracy(model, x, 0.1, 6, 3, samples=3), "paper")
+    assert len(ax1.lines) == 3 and len(ax2.lines) == 4

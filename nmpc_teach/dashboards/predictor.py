@@ -6,18 +6,13 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from ..examples.systems import TEACHING_SYSTEMS, teaching_system
-from ..predictor import METHODS, predict, simulate_inputs
-from ..studies.predictor import EXACT_TOL, example_dU, measure_accuracy, state_for
+from ..predictor import METHODS
 from ..studies import plots
+from ..studies.predictor import measure_accuracy, plot_accuracy, plot_prediction, prediction_trace, state_for
 from . import Dashboard, dropdown, fixed_layout, int_slider, slider
 
 __all__ = ["PredictorDashboard"]
-
-FLOOR = 1e-17          # plotted in place of an exact zero on the log axis
-
 
 class PredictorDashboard(Dashboard):
     """Prediction ``Y = CΨ + CΩ ΔU`` (6) against simulation, and its error per step.
@@ -61,38 +56,11 @@ class PredictorDashboard(Dashboard):
         Hp = int(Hp)
         Hu_used = min(int(Hu), Hp)
         x = state_for(model, x1, x2)
-        dU = example_dU(Hu_used, scale)
-        pred = predict(model, x, u_prev, Hp, Hu_used, method)
-        y_sim = simulate_inputs(model, x, u_prev, dU, Hp) @ model.C
-        y0 = model.output(x)
-        j = np.arange(Hp + 1)
         ax, ax2 = self.axes
-        ax.plot(j, np.r_[y0, y_sim], "k-o", ms=4, label="simulated $y$")
-        ax.plot(j, np.r_[y0, pred.outputs(dU)], "C1--s", ms=4,
-                label=rf"predicted $C\Psi + C\Omega\,\Delta U$ ({method})")
-        ax.plot(j, np.r_[y0, pred.CPsi], ":", color="0.5", label=r"nominal $C\Psi$ ($\Delta U = 0$)")
-        ax.set_xlabel("horizon step $j$ (time $k+j$)")
-        ax.set_ylabel("output $y(k+j)$")
-        ax.set_title(f"{model.name}: one ΔU = scale·(1, −1/2, ...)")
-        plots.integer_ticks(ax, "x")
+        plot_prediction(ax, prediction_trace(model, x, u_prev, Hp, Hu_used, scale, method))
         _below(ax)
-
         acc = measure_accuracy(model, x, u_prev, Hp, Hu_used, scale, self.samples)
-        jj = np.arange(1, Hp + 1)
-        styles = {"paper": ("C1", "-s"), "linearized": ("C2", "-^"), "nonaffinity": ("C3", ":o")}
-        for key, (col, st) in styles.items():
-            vals = getattr(acc, key)
-            lw = 2.5 if key == method else 1.2
-            ax2.semilogy(jj, np.maximum(vals, FLOOR), st, color=col, lw=lw, ms=4,
-                         label=f"{key}: exact to j={acc.exact[key]}")
-        ax2.axhline(EXACT_TOL, color="0.6", lw=0.8, label=f"tolerance {EXACT_TOL:.0e} (exact below)")
-        ax2.set_ylim(FLOOR / 3, 1e2)
-        ax2.set_yticks(10.0 ** np.arange(-15, 1, 3))     # few ticks: drawing stays fast
-        ax2.minorticks_off()
-        ax2.set_xlabel("horizon step $j$")
-        ax2.set_ylabel(r"max $|$error$|$ over random $\Delta U$")
-        ax2.set_title("prediction error and non-affinity per step")
-        plots.integer_ticks(ax2, "x")
+        plot_accuracy(ax2, acc, method)
         _below(ax2)
         note = "" if Hu_used == int(Hu) else f" (Hu={int(Hu)} clipped to Hp={Hp})"
         err = getattr(acc, method)

@@ -12,7 +12,9 @@ prediction stops being exact.
   :func:`accuracy_table` and :func:`error_per_step_table` tabulate such measurements.
 * :func:`scale_study` measures the error at the last step for several ΔU scales (the order
   of the error beyond the exact horizon); :func:`scale_table` tabulates it.
-* :func:`example_dU` and :func:`state_for`: the ΔU and the state the dashboard draws.
+* :func:`example_dU` and :func:`state_for`: the ΔU and the state the dashboard draws;
+  :func:`prediction_trace` one prediction against simulation, :func:`plot_prediction` and
+  :func:`plot_accuracy` its two panels.
 """
 
 from __future__ import annotations
@@ -23,11 +25,16 @@ import numpy as np
 import pandas as pd
 
 from .._checks import as_int, as_real
-from ..predictor import METHODS, nonaffinity, predict, prediction_error
+from ..predictor import METHODS, nonaffinity, predict, prediction_error, simulate_inputs
+from . import plots
 
 __all__ = ["Eq1Terms", "eq1_terms", "eq1_linear_table", "exact_horizon", "check_exact_horizon",
            "EXACT_TOL", "Accuracy", "measure_accuracy", "accuracy_table", "error_per_step_table",
-           "ScaleStudy", "scale_study", "scale_table", "example_dU", "state_for"]
+           "ScaleStudy", "scale_study", "scale_table", "example_dU", "state_for", "PredictionTrace",
+           "prediction_trace", "plot_prediction", "plot_accuracy", "FLOOR"]
+
+FLOOR = 1e-17
+"""Plotted in place of an exact zero on :func:`plot_accuracy`'s log axis."""
 
 EXACT_TOL = 1e-9
 """What counts as exact: a per-step error at most this."""
@@ -452,3 +459,102 @@ def state_for(model, x1, x2):
     if model.m > 1:
         x[1] = x2
     return x
+
+
+@dataclass(frozen=True)
+class PredictionTrace:
+    """One prediction (6) against simulation, for one ΔU (:func:`prediction_trace`).
+
+    Attributes
+    ----------
+    y0 : float
+        The output ``y(k)`` now.
+    simulated, predicted, nominal : ndarray (Hp,)
+        ``y(k+1) … y(k+Hp)``: simulated with the model's own step, predicted
+        ``CΨ + CΩ ΔU``, and the nominal ``CΨ`` (ΔU = 0).
+    model_name, method : str
+        The system and the predictor's method.
+    """
+
+    y0: float
+    simulated: np.ndarray
+    predicted: np.ndarray
+    nominal: np.ndarray
+    model_name: str
+    method: str
+
+
+def prediction_trace(model, x, u_prev, Hp, Hu, scale=1.0, method="paper"):
+    """The prediction of eq. (6) for :func:`example_dU` against the simulated outputs.
+
+    Parameters
+    ----------
+    model : Model
+        A model with one output.
+    x : array_like (m,)
+        The state ``x(k)``.
+    u_prev : float
+        ``u(k−1)``.
+    Hp, Hu : int
+        The horizons.
+    scale : float
+        The first move of :func:`example_dU`.
+    method : {"paper", "linearized"}
+        The predictor.
+
+    Returns
+    -------
+    PredictionTrace
+    """
+    dU = example_dU(Hu, scale)
+    pred = predict(model, x, u_prev, Hp, Hu, method)
+    return PredictionTrace(model.output(x), simulate_inputs(model, x, u_prev, dU, Hp) @ model.C,
+                           pred.outputs(dU), pred.CPsi, model.name, method)
+
+
+def plot_prediction(ax, trace: PredictionTrace):
+    """Simulated, predicted and nominal outputs over the horizon (notebook 01's left panel).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    trace : PredictionTrace
+        From :func:`prediction_trace`.
+    """
+    j = np.arange(trace.simulated.size + 1)
+    ax.plot(j, np.r_[trace.y0, trace.simulated], "k-o", ms=4, label="simulated $y$")
+    ax.plot(j, np.r_[trace.y0, trace.predicted], "C1--s", ms=4,
+            label=rf"predicted $C\Psi + C\Omega\,\Delta U$ ({trace.method})")
+    ax.plot(j, np.r_[trace.y0, trace.nominal], ":", color="0.5", label=r"nominal $C\Psi$ ($\Delta U = 0$)")
+    ax.set_xlabel("horizon step $j$ (time $k+j$)")
+    ax.set_ylabel("output $y(k+j)$")
+    ax.set_title(f"{trace.model_name}: one ΔU = scale·(1, −1/2, ...)")
+    plots.integer_ticks(ax, "x")
+
+
+def plot_accuracy(ax, acc: Accuracy, method="paper"):
+    """Both predictors' error and the non-affinity per step, on a log axis (the right panel).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    acc : Accuracy
+        From :func:`measure_accuracy`.
+    method : {"paper", "linearized"}
+        The predictor drawn with a thicker line.
+    """
+    jj = np.arange(1, acc.paper.size + 1)
+    styles = {"paper": ("C1", "-s"), "linearized": ("C2", "-^"), "nonaffinity": ("C3", ":o")}
+    for key, (col, st) in styles.items():
+        ax.semilogy(jj, np.maximum(getattr(acc, key), FLOOR), st, color=col, lw=2.5 if key == method else 1.2,
+                    ms=4, label=f"{key}: exact to j={acc.exact[key]}")
+    ax.axhline(EXACT_TOL, color="0.6", lw=0.8, label=f"tolerance {EXACT_TOL:.0e} (exact below)")
+    ax.set_ylim(FLOOR / 3, 1e2)
+    ax.set_yticks(10.0 ** np.arange(-15, 1, 3))     # few ticks: drawing stays fast
+    ax.minorticks_off()
+    ax.set_xlabel("horizon step $j$")
+    ax.set_ylabel(r"max $|$error$|$ over random $\Delta U$")
+    ax.set_title("prediction error and non-affinity per step")
+    plots.integer_ticks(ax, "x")
