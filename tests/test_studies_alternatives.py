@@ -4,9 +4,12 @@ figures, on short windows."""
 import numpy as np
 import pytest
 
+import offset_free_runs
+
 from nmpc_teach.examples.robot import flexible_joint_robot
 from figure_checks import figure_problems
 from nmpc_teach.studies import alternatives as alt
+from nmpc_teach.studies import offset_free
 
 
 @pytest.fixture(scope="module")
@@ -16,10 +19,7 @@ def example1_runs():
 
 @pytest.fixture(scope="module")
 def example2_runs():
-    labels = ("none", "Sec. IV, Hh=1", "Sec. IV, Hh=5", "offset-free, gain 1", "offset-free, gain 0.3")
-    runs = [alt.correction_run(label, None, case, 120, 60) for case in ("unconstrained", "input") for label in labels]
-    runs.append(alt.correction_run("Sec. IV, bias only, Hh=1", None, "unconstrained", 120, 60))
-    return runs
+    return list(offset_free_runs.example2_runs())      # shared with the other module: run once
 
 
 def test_mismatch_plant_differs_from_the_model_only_by_the_payload():
@@ -65,17 +65,28 @@ def test_make_estimator_names_bad_labels():
 
 
 def test_verdicts_are_computed(example1_runs, example2_runs):
-    sweep = alt.frequency_sweep((0.05, np.pi), (1.0, 0.3), steps=240, start=100)
-    v = alt.verdicts(alt.correction_table(example2_runs), sweep, alt.estimator_table(example1_runs[1:]))
+    sweep = offset_free.frequency_sweep((0.05, np.pi), (1.0, 0.3), steps=240, start=100)
+    v = alt.verdicts(offset_free.correction_table(example2_runs), sweep, alt.estimator_table(example1_runs[1:]))
     assert v["verdict"].map(type).eq(bool).all()
     assert v.loc["gain 1 ≡ Section IV bias-only, Hh = 1", "verdict"]
     assert {"numbers", "reading"} <= set(v.columns)
 
 
 def test_figures_have_no_problems(example1_runs, example2_runs):
-    sweep = alt.frequency_sweep((0.5,), (1.0,), steps=100, start=50, sections=())
-    for fig in (alt.estimator_figure(example1_runs[1:4]), alt.frequency_figure(sweep),
-                alt.correction_figure([r for r in example2_runs if r.case == "input"][:3])):
+    sweep = offset_free.frequency_sweep((0.5,), (1.0,), steps=100, start=50, sections=())
+    for fig in (alt.estimator_figure(example1_runs[1:4]), offset_free.frequency_figure(sweep),
+                offset_free.correction_figure([r for r in example2_runs if r.case == "input"][:3])):
         assert figure_problems(fig) == []
 
 
+
+
+def test_estimator_metrics_are_the_table_s_row(example1_runs):
+    """The dashboard's numbers line and the table read one function."""
+    run = example1_runs[1]
+    met = alt.estimator_metrics(run)
+    e = run.estimation_error[10:]
+    np.testing.assert_allclose([met[f"RMS error x{i}"] for i in range(1, 5)], np.sqrt(np.nanmean(e ** 2, axis=0)))
+    assert met["RMS(y − r)"] == pytest.approx(np.sqrt(np.mean(run.result.error ** 2)))
+    row = alt.estimator_table(example1_runs[1:]).loc[run.name]
+    assert row["RMS error x4"] == met["RMS error x4"]

@@ -5,6 +5,8 @@ theory, on short windows."""
 import numpy as np
 import pytest
 
+import offset_free_runs
+
 from nmpc_teach.disturbance import filtered_error_ratio
 from nmpc_teach.examples.ge_li_lee import ge_li_lee_plant
 from nmpc_teach.examples.robot import flexible_joint_robot
@@ -13,10 +15,7 @@ from nmpc_teach.studies import offset_free as alt
 
 @pytest.fixture(scope="module")
 def example2_runs():
-    labels = ("none", "Sec. IV, Hh=1", "Sec. IV, Hh=5", "offset-free, gain 1", "offset-free, gain 0.3")
-    runs = [alt.correction_run(label, None, case, 120, 60) for case in ("unconstrained", "input") for label in labels]
-    runs.append(alt.correction_run("Sec. IV, bias only, Hh=1", None, "unconstrained", 120, 60))
-    return runs
+    return list(offset_free_runs.example2_runs())      # shared with the other module: run once
 
 
 def test_make_correction_names_bad_labels():

@@ -10,12 +10,10 @@ measured prediction-error ratio against the theory ``ρ_α(ω)``. The runs are t
 
 from __future__ import annotations
 
-import numpy as np
-
 from ..disturbance import filtered_error_ratio
 from ..examples.ge_li_lee import CASES, ge_li_lee_plant
 from ..studies import plots
-from ..studies.alternatives import ESTIMATORS, draw_estimators, estimator_run
+from ..studies.alternatives import ESTIMATORS, draw_estimators, estimator_metrics, estimator_run
 from ..studies.offset_free import correction_metrics, correction_run, draw_corrections, prediction_error_ratio
 from . import Dashboard, dropdown, int_slider, slider
 
@@ -50,14 +48,10 @@ class EstimatorDashboard(Dashboard):
                                f"ts = {ts:g} s")
         lines = []
         for run in runs:
-            e = run.estimation_error[10:]
-            ok = np.isfinite(e)
-            n_ok = ok.sum(axis=0)
-            rms = np.sqrt(np.where(ok, e, 0.0).__pow__(2).sum(axis=0) / np.maximum(n_ok, 1))
-            rms[n_ok == 0] = np.nan                  # no estimate after start-up (diverged)
-            track = float(np.sqrt(np.mean(run.result.error ** 2)))
-            status = "diverged" if run.diverged_at is not None else f"RMS(y − r) = {track:.4f}"
-            lines.append(f"{run.name}: RMS error x1…x4 = " + ", ".join(f"{v:.2e}" for v in rms)
+            met = estimator_metrics(run)
+            status = "diverged" if run.diverged_at is not None else f"RMS(y − r) = {met['RMS(y − r)']:.4f}"
+            lines.append(f"{run.name}: RMS error x1…x4 = "
+                         + ", ".join(f"{met[f'RMS error x{i}']:.2e}" for i in range(1, 5))
                          + f"; {status}; {1e3 * run.time_per_step:.3f} ms per update")
         return "<br>".join(lines)
 

@@ -35,7 +35,8 @@ from .offset_free import (CORRECTIONS, KALMAN_COVARIANCES, CorrectionRun, correc
                           offset_study, prediction_error_ratio, roughness)
 
 __all__ = ["ESTIMATORS", "PAYLOAD", "EKF_Q", "robot_mismatch_plant", "make_estimator", "TimedObserver",
-           "EstimatorRun", "estimator_run", "ekf_agreement", "estimator_table", "breaking_points", "breaking_table",
+           "EstimatorRun", "estimator_run", "ekf_agreement", "estimator_metrics", "estimator_table",
+           "breaking_points", "breaking_table",
            "estimator_figure", "CORRECTIONS", "make_correction", "CorrectionRun", "correction_run",
            "roughness", "correction_metrics", "prediction_error_ratio", "draw_estimators",
            "draw_corrections", "KALMAN_COVARIANCES", "correction_table", "frequency_sweep",
@@ -279,8 +280,23 @@ def ekf_agreement(run, noise_std=None):
     return worst
 
 
-def _metrics(run, skip=10):
-    """Estimation error per state (RMS after ``skip`` steps), tracking RMS, time."""
+def estimator_metrics(run, skip=10):
+    """One run's numbers: the estimation error per state, the tracking, the time per update.
+
+    Parameters
+    ----------
+    run : EstimatorRun
+        From :func:`estimator_run`.
+    skip : int
+        Steps left out of the estimation error (the observers' start-up).
+
+    Returns
+    -------
+    dict
+        ``"estimator"``, ``"noise σ"``, ``"ts [s]"``; ``"RMS error x1"`` … ``"RMS error x4"``
+        (of ``x̂ − x`` over the steps with an estimate after ``skip``; NaN with none);
+        ``"RMS(y − r)"`` (NaN after a divergence), ``"diverged"``, ``"time per update [ms]"``.
+    """
     e = run.estimation_error[skip:]
     out = {"estimator": run.name, "noise σ": run.noise_std, "ts [s]": run.ts}
     for i in range(4):
@@ -310,7 +326,7 @@ def estimator_table(runs, reference=None):
         One row per run: ``RMS error x1 … x4`` (of ``x̂ − x`` after the first 10 steps),
         ``RMS(y − r)``, ``diverged``, ``time per update [ms]`` and the time ratio.
     """
-    rows = [_metrics(r) for r in runs]
+    rows = [estimator_metrics(r) for r in runs]
     df = pd.DataFrame(rows).set_index("estimator")
     names = [r.name for r in runs]
     if reference is None:
