@@ -12,13 +12,18 @@ Models: ``Model``, ``LinearModel``, ``StrictFeedbackModel``.
 Predictor: ``predict``, ``Prediction``, ``input_map`` (eq. 3-4), ``prediction_error``, ``nonaffinity``.
 The QP: ``MPCSettings`` (horizons, weights, bounds) and ``nmpc_teach.qp``, the one formulation
 of cost (7) and constraints (8)-(11) that every solver path takes its data from.
-Controllers: ``NMPC``, ``StepResult``, ``RecedingHorizonController``, ``Controller`` (the
-protocol ``simulate`` asks for); the shelf ``nmpc_teach.controllers`` holds the paper's NMPC
-and everything it is compared against (``FullNMPC``, ``LinearMPC``, ``DoMPC``).
+Controllers: ``NMPC``, ``FullNMPC``, ``LinearMPC``, ``DoMPC`` (the last three imported on
+first use: CasADi, python-control, do-mpc), ``Solution``, ``StepResult``,
+``RecedingHorizonController``, ``Controller`` (the protocol ``simulate`` asks for); their
+modules are the shelf ``nmpc_teach.controllers``.
 Closed loop: ``simulate``, ``SimulationResult``.
 Section III: ``NewtonObserver``. Section IV: ``PastInformationCorrection``.
 Their textbook alternatives: ``ExtendedKalmanFilter``, ``DoMPCEKF``, ``DoMPCMHE`` (observers),
 ``DisturbanceEstimator`` (the offset-free disturbance model, a correction).
+
+The export rule: every controller, estimator and result type is a name of ``nmpc_teach``
+itself (those that need CasADi, python-control or do-mpc imported on first use), and of its
+home module too.
 
 The layers above them (imported on first use)
 ---------------------------------------------
@@ -34,7 +39,7 @@ import importlib
 from .models import LinearModel, Model, StrictFeedbackModel
 from .predictor import Prediction, input_map, nonaffinity, predict, prediction_error
 from .settings import MPCSettings
-from .controllers import NMPC, Controller, RecedingHorizonController, StepResult
+from .controllers import NMPC, Controller, RecedingHorizonController, Solution, StepResult
 from .simulation import SimulationResult, simulate
 from .observer import NewtonObserver
 from .correction import PastInformationCorrection
@@ -45,12 +50,13 @@ from . import controllers, qp
 __version__ = "0.1.0"
 
 _SUBPACKAGES = ("analysis", "examples", "studies", "dashboards")
+_LAZY_CONTROLLERS = ("FullNMPC", "LinearMPC", "DoMPC")
 
 __all__ = [
     "Model", "LinearModel", "StrictFeedbackModel",
     "Prediction", "predict", "input_map", "prediction_error", "nonaffinity",
-    "MPCSettings", "NMPC", "StepResult", "RecedingHorizonController", "Controller",
-    "simulate", "SimulationResult", "fast_mode",
+    "MPCSettings", "NMPC", *_LAZY_CONTROLLERS, "Solution", "StepResult", "RecedingHorizonController",
+    "Controller", "simulate", "SimulationResult", "fast_mode",
     "NewtonObserver", "PastInformationCorrection",
     "DisturbanceEstimator", "ExtendedKalmanFilter", "DoMPCEKF", "DoMPCMHE",
     "qp", "controllers", *_SUBPACKAGES,
@@ -64,4 +70,12 @@ def __getattr__(name):
         return importlib.import_module(f".{name}", __name__)
     if name == "fast_mode":             # the studies' switch, for the notebooks' first cell
         return importlib.import_module(".studies", __name__).fast_mode
+    if name in _LAZY_CONTROLLERS:       # CasADi, python-control, do-mpc: loaded when asked for
+        return getattr(controllers, name)
     raise AttributeError(f"module 'nmpc_teach' has no attribute {name!r}")
+
+
+def __dir__():
+    """What a user reaches here (Tab in a notebook): the public names, not the modules the
+    package is built of (``nmpc_teach.models`` and the like stay importable)."""
+    return sorted([*__all__, "__version__"])

@@ -32,9 +32,8 @@ _LAZY = {"FullNMPC": "full_nmpc", "LinearMPC": "linear_mpc", "DoMPC": "do_mpc",
          "full_nmpc": "full_nmpc", "linear_mpc": "linear_mpc", "do_mpc": "do_mpc",
          "naive_output": "naive_output", "fastqp": "fastqp"}
 
-__all__ = ["Controller", "CorrectionParameters", "RecedingHorizonController", "Solution",
-           "StepResult", "check_controller", "NMPC", "FullNMPC", "LinearMPC", "DoMPC",
-           "naive_output_constraint_solve"]
+__all__ = ["Controller", "RecedingHorizonController", "Solution", "StepResult", "NMPC", "FullNMPC",
+           "LinearMPC", "DoMPC", "naive_output_constraint_solve"]
 
 
 def __getattr__(name):
@@ -43,3 +42,8 @@ def __getattr__(name):
         module = importlib.import_module(f".{_LAZY[name]}", __name__)
         return module if name == _LAZY[name] else getattr(module, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    """The controllers and their protocol, the lazy ones included (not the module's imports)."""
+    return sorted([*__all__, *(m for m in set(_LAZY.values()))])

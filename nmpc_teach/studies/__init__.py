@@ -41,3 +41,8 @@ def __getattr__(name):
     if name in _STUDIES:
         return importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module 'nmpc_teach.studies' has no attribute {name!r}")
+
+
+def __dir__():
+    """``fast_mode`` and the studies (each imported on first use), not the module's imports."""
+    return sorted(__all__)
