@@ -246,6 +246,24 @@ class PastInformationCorrection:
         One entry per call: ``k``, ``df``, ``dg`` (the applied correction; NaN before
         ``start`` or without data), ``active`` (a corrected model was returned),
         ``guarded`` (rows whose guard fired), ``residual`` (the newest ``A`` row).
+
+    Examples
+    --------
+    A plant with Δf₂ = 0.05 and Δg₂ = 0.2 against its form (2) model: from two past
+    transitions (``Hh = 2``) the correction recovers both.
+
+    >>> import numpy as np, nmpc_teach as nt
+    >>> model = nt.StrictFeedbackModel(lambda x: np.array([0.5 * np.sin(x[0]), 0.0]),
+    ...                                lambda x: np.array([1.0, 1.0]), [1.0, 0.0])
+    >>> plant = model.corrected([0.0, 0.05], [0.0, 0.2])
+    >>> corr = nt.PastInformationCorrection(model, Hh=2)
+    >>> x, u_prev = np.array([0.1, 0.2]), 0.0
+    >>> for k, u in enumerate([0.3, -0.1, 0.2]):
+    ...     _ = corr.update(x, u_prev, k)            # x(k), u(k-1)
+    ...     x, u_prev = plant.step(x, u), u
+    >>> fixed = corr.update(x, u_prev, 3)
+    >>> fixed.delta_f.round(12), fixed.delta_g.round(12)
+    (array([0.  , 0.05]), array([0. , 0.2]))
     """
 
     def __init__(self, model, Hh=1, start=0, bias_only=False, gain_floor=0.1,

@@ -75,6 +75,18 @@ class Model:
         When ``C`` is not one row (or an ``(ny, m)`` matrix) of finite numbers, or a function, evaluated at
         ``x_check``, raises, returns the wrong shape (an ``f`` of 3 entries for a ``C``
         of 2, say) or a non-finite value; the message names the function and the shapes.
+
+    Examples
+    --------
+    A pendulum-like model: ``f`` carries the nonlinearity, ``G`` and ``b`` are constant:
+
+    >>> import numpy as np, nmpc_teach as nt
+    >>> m = nt.Model(lambda x: np.array([0.0, 0.1 * np.sin(x[0])]), [[1.0, 0.1], [0.0, 0.9]],
+    ...              [0.0, 0.1], [1.0, 0.0], name="pendulum-like")
+    >>> m.m, m.nu, m.ny
+    (2, 1, 1)
+    >>> m.step([0.5, 0.0], 1.0).round(4), m.output([0.5, 0.0])
+    (array([0.5   , 0.1479]), 0.5)
     """
 
     def __init__(self, f, G, b, C, m=None, jacobian=None, name="model", x_check=None, nu=None):
@@ -445,6 +457,15 @@ class LinearModel(Model):
     The matrices are taken as fixed: :func:`nmpc_teach.predict` caches Ω of a linear
     model per horizon and checks against a private copy that ``A`` and ``B`` did not
     change in place.
+
+    Examples
+    --------
+    The double integrator sampled at 0.1 with a zero-order hold:
+
+    >>> import nmpc_teach as nt
+    >>> m = nt.LinearModel([[1.0, 0.1], [0.0, 1.0]], [0.005, 0.1], [1.0, 0.0])
+    >>> m.step([0.0, 1.0], 2.0), m.output([0.3, 1.0])
+    (array([0.11, 1.2 ]), 0.3)
     """
 
     def __init__(self, A, B, C, name="linear"):

@@ -212,6 +212,21 @@ def predict(model: Model, x, u_prev, Hp, Hu, method="paper", nominal=None):
     models at any ``Hp``; for a nonlinear model up to the step at which the input first
     reaches an argument of a nonlinear term. Use :func:`prediction_error` and
     :func:`nonaffinity` to measure where that is.
+
+    Examples
+    --------
+    For a linear model the prediction (6) is the simulation, at any horizon:
+
+    >>> import numpy as np, nmpc_teach as nt
+    >>> m = nt.LinearModel([[1.0, 0.1], [0.0, 1.0]], [0.005, 0.1], [1.0, 0.0])
+    >>> pred = nt.predict(m, [0.0, 0.0], 0.0, 3, 2)
+    >>> pred.COmega
+    array([[0.005, 0.   ],
+           [0.02 , 0.005],
+           [0.045, 0.02 ]])
+    >>> y = pred.outputs([1.0, -1.0])                 # u = 1, 0, 0
+    >>> bool(np.allclose(y, nt.predictor.simulate_inputs(m, [0.0, 0.0], 0.0, [1.0, -1.0], 3) @ m.C))
+    True
     """
     _check_model(model)
     Hp, Hu = check_horizons(Hp, Hu)

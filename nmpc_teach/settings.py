@@ -238,6 +238,17 @@ class MPCSettings:
         The numbers of inputs and outputs (default 1, SISO). Explicit, so that a weight or
         bound can be checked when the settings are made; the soft outputs then have one
         slack per output and step (``ny·Hp``).
+
+    Examples
+    --------
+    Example 2's Fig. 5b settings: a scalar weight is that number times the identity.
+
+    >>> import nmpc_teach as nt
+    >>> s = nt.MPCSettings(Hp=3, Hu=2, Q=1.0, R=0.1, u_min=-0.5, u_max=0.5)
+    >>> s.Qm.shape, s.Rm.tolist(), s.u_max
+    ((3, 3), [[0.1, 0.0], [0.0, 0.1]], 0.5)
+    >>> s.replace(Hp=5).Qm.shape
+    (5, 5)
     """
 
     Hp: int

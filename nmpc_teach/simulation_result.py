@@ -50,6 +50,18 @@ class SimulationResult:
         The largest output-constraint slack per step.
     models : list
         The corrected model used per step (None where the nominal one was).
+
+    Examples
+    --------
+    >>> import numpy as np, nmpc_teach as nt
+    >>> m = nt.LinearModel([[1.0, 0.1], [0.0, 1.0]], [0.005, 0.1], [1.0, 0.0])
+    >>> mpc = nt.NMPC(m, nt.MPCSettings(Hp=10, Hu=3, Q=1.0, R=0.1, u_min=-1, u_max=1))
+    >>> res = nt.simulate(m, mpc, 1.0, 80, np.zeros(2))
+    >>> res.y.shape, res.x.shape, res.status[0]
+    ((80,), (81, 2), 'optimal')
+    >>> met = res.metrics(start=60)
+    >>> met["rms_error"] < 1e-3, met["u_min"] >= -1, met["steps_not_ok"]
+    (True, True, 0)
     """
 
     t: np.ndarray

@@ -23,3 +23,16 @@ def test_docstring_examples(name):
 def test_some_examples_exist():
     attempted = sum(doctest.testmod(importlib.import_module(n), report=False).attempted for n in MODULES)
     assert attempted >= 5
+
+
+FIRST_NAMES = ("Model", "LinearModel", "MPCSettings", "NMPC", "predict", "simulate", "SimulationResult",
+               "NewtonObserver", "PastInformationCorrection", "DisturbanceEstimator")
+
+
+@pytest.mark.parametrize("name", FIRST_NAMES)
+def test_the_names_a_student_meets_first_have_examples(name):
+    """Each has an Examples section with code, in its own docstring, that the run above executes."""
+    obj = getattr(nmpc_teach, name)
+    assert "Examples\n" in obj.__doc__, f"{name} has no Examples section"
+    own = [t for t in doctest.DocTestFinder(recurse=False).find(obj, name) if t.examples]
+    assert own, f"{name}'s Examples hold no code"
