@@ -24,6 +24,7 @@ Several inputs and outputs (``nu``, ``ny`` of the model) stack time-major:
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -35,6 +36,9 @@ __all__ = ["Prediction", "predict", "input_map", "stacked_input_map", "predictio
            "simulate_inputs", "stacked_reference"]
 
 METHODS = ("paper", "linearized")
+
+_OMEGA_CACHE = weakref.WeakKeyDictionary()
+"""Ω and CΩ of each LinearModel per ``(Hp, Hu)`` (see :func:`propagate`), gone with the model."""
 
 
 def check_horizons(Hp, Hu):
@@ -394,7 +398,7 @@ def _linear_sensitivity(model, Hp, Hu):
     """Ω and CΩ of a linear model (state independent), cached on the model per
     ``(Hp, Hu)``, read-only, and recomputed when ``A``, ``B`` or ``C`` differ from the
     copies stored with them (in-place changes included)."""
-    cache = model.__dict__.setdefault("_omega_cache", {})
+    cache = _OMEGA_CACHE.setdefault(model, {})
     A, B, C = model.A, model.B, model.C
     key = (Hp, Hu)
     hit = cache.get(key)

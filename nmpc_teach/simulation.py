@@ -310,7 +310,7 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
             mdl = correction.update(xh, u_prev, k) if correction is not None else None
             rec.models[k] = mdl
             res = controller.step(xh, u_prev, window(k), **({} if mdl is None else {"model": mdl}))
-            u, du = _channels(res.u, nu), _channels(res.du, nu)
+            u, du = _per_channel(res.u, nu), _per_channel(res.du, nu)
             st, good, sl = str(res.status), bool(res.ok), float(getattr(res, "slack", 0.0))
         rec.y[k], rec.u[k], rec.du[k], rec.r[k], rec.slack[k] = y, u, du, now(k), sl
         rec.status[k], rec.ok[k] = st, good
@@ -333,7 +333,7 @@ def _zero(n):
     return 0.0 if n == 1 else np.zeros(n)
 
 
-def _channels(v, n):
+def _per_channel(v, n):
     """A controller's ``u`` or ``Δu`` as the loop carries it: a float for one channel, an
     array ``(n,)`` for several."""
     return float(v) if n == 1 else np.asarray(v, dtype=float).reshape(n)

@@ -48,7 +48,7 @@ def cell():
     return build_it_functions(cell_source(CELL), f"{NOTEBOOK.name}:{CELL}")
 
 
-def _random_mimo(seed):
+def _random_several_inputs(seed):
     rng = np.random.default_rng(seed)
     A = rng.normal(size=(5, 5))
     A *= 0.9 / np.max(np.abs(np.linalg.eigvals(A)))
@@ -63,7 +63,7 @@ SYSTEMS = {
     "aircraft": (nt.LinearModel(ac.A, ac.B, ac.C), np.array([0.1, -0.2, 0.3, 0.0, 0.5]),
                  np.array([0.4, -1.0]), 6, 2),
     # a random plant with 3 inputs and 2 outputs
-    "random 5 states, 3 inputs, 2 outputs": (_random_mimo(3), np.random.default_rng(4).normal(size=5),
+    "random 5 states, 3 inputs, 2 outputs": (_random_several_inputs(3), np.random.default_rng(4).normal(size=5),
                                              np.array([0.2, -0.1, 0.3]), 4, 4),
 }
 

@@ -41,7 +41,7 @@ def _three_solutions(s, model=None, u_prev=U_PREV, ref=REF, x=X):
     return z, d, active, fast, slow
 
 
-def test_daqp_equals_cvxpy_equals_the_enumeration_with_bounds_active_on_different_channels():
+def test_daqp_equals_cvxpy_equals_the_enumeration_with_bounds_active_on_different_inputs_and_outputs():
     s = _settings()
     z, d, active, fast, slow = _three_solutions(s)
     assert z is not None and fast.status == slow.status == "optimal"
