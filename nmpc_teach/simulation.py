@@ -204,10 +204,8 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
              output=None, noise_std=0.0, seed=0, ts=1.0, progress=False):
     """Run the closed loop for ``steps`` samples and record every signal.
 
-    One loop for any number of inputs and outputs: with one of each (``nu = ny = 1``)
-    ``y``, ``u`` and ``r`` are floats per step and the result's arrays 1-D; with several,
-    ``y(k)`` and ``r(k)`` have ``ny`` entries, ``u(k)`` has ``nu`` (the numbers of the
-    controller's model).
+    One loop for any numbers of inputs and outputs (the controller model's ``nu``, ``ny``):
+    with one of each ``y``, ``u``, ``r`` are floats per step and the result's arrays 1-D.
 
     Parameters
     ----------
@@ -222,10 +220,8 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
         (constant) or ``(steps, ny)`` (one row per step).
     steps : int
         Number of samples, ≥ 1.
-    x0 : array_like (m,)
-        Initial plant state ``x(0)``.
-    u0 : float or array_like (nu,)
-        The input ``u(−1)`` before the first step (``nu`` entries with several inputs).
+    x0, u0 : array_like (m,), float or array_like (nu,)
+        The plant state ``x(0)`` and the input ``u(−1)`` before the first step.
     observer : object, optional
         ``update(y, u_prev) -> x_hat or None``. Without one, the controller gets ``x``.
     correction : object, optional
@@ -233,11 +229,8 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
     output : callable, optional
         ``output(x) -> y``; default: ``plant.output`` for a Model, else
         ``controller.model.output``.
-    noise_std : float
-        Standard deviation of white Gaussian noise added to the measured output (each
-        output).
-    seed : int
-        Seed of the noise.
+    noise_std, seed : float, int
+        White Gaussian noise on each measured output: its standard deviation and seed.
     ts : float
         Sampling period, used only for the time axis ``t``.
     progress : bool
@@ -251,15 +244,11 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
     Raises
     ------
     ValueError
-        On bad arguments, each named: ``steps`` not a positive integer, ``ts`` not
-        positive, ``noise_std`` negative, ``x0``/``u0`` of the wrong shape or not finite, a
-        reference that is empty, not finite or of the wrong shape, a plant that cannot be
-        called as ``plant(x, u, k)`` (its signature is read first, :func:`check_plant`; a
-        call that does not bind is named too), a controller, observer or correction
-        without the protocol's methods, blocks whose models disagree on the state
-        dimension; during the run, a plant returning a state of the wrong shape, an output
-        that is not ``ny`` finite numbers, or a callable reference whose ``r(k)`` is not
-        ``ny`` finite numbers (the step is named).
+        On bad arguments, each named: ``steps``, ``ts``, ``noise_std``, ``x0``, ``u0`` or the
+        reference of the wrong kind, shape or sign; a plant not callable as ``plant(x, u, k)``
+        (:func:`check_plant`); a block without its protocol's methods; blocks whose models
+        disagree on ``m``. During the run (the step named): a plant state of the wrong
+        shape, an output or a callable reference's ``r(k)`` that is not ``ny`` finite numbers.
     FloatingPointError
         When the plant state becomes non-finite (the step is named).
 
@@ -273,6 +262,37 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
     ((60,), True, True)
     """
     steps = _check_steps(steps)
+    _check_blocks(plant, controller, observer, correction, output, noise_std, ts)
+    x, u_prev, (m, nu, ny), output = _start(plant, controller, x0, u0, observer, correction, output)
+    window, now = _reference_functions(reference, steps, controller.Hp, ny)
+    rng = np.random.default_rng(seed)
+    rec = _Record(steps, m, nu, ny)
+    rec.x[0] = x
+    it = progress_bar(range(steps), desc="simulate", leave=False) if progress else range(steps)
+    for k in it:
+        y = _measure(output, x, ny, k)                                   # measure
+        if noise_std > 0:
+            y = y + rng.normal(0.0, noise_std, size=None if ny == 1 else ny)
+        xh = observer.update(y, u_prev) if observer is not None else x   # observe (Sec. III)
+        if xh is None:                   # the observer is starting up: hold the input
+            u, du, st, good, sl = u_prev, _zero(nu), "observer-startup", False, 0.0
+        else:
+            rec.x_hat[k] = xh
+            mdl = correction.update(xh, u_prev, k) if correction is not None else None   # Sec. IV
+            rec.models[k] = mdl
+            res = controller.step(xh, u_prev, window(k), **({} if mdl is None else {"model": mdl}))
+            u, du = _per_channel(res.u, nu), _per_channel(res.du, nu)
+            st, good, sl = str(res.status), bool(res.ok), float(getattr(res, "slack", 0.0))
+        rec.y[k], rec.u[k], rec.du[k], rec.r[k], rec.slack[k] = y, u, du, now(k), sl
+        rec.status[k], rec.ok[k] = st, good
+        x = _plant_step(plant, x, u, k, m)                               # the actual plant
+        rec.x[k + 1] = x
+        u_prev = u
+    return rec.result(ts)
+
+
+def _check_blocks(plant, controller, observer, correction, output, noise_std, ts):
+    """The loop's blocks and options: each with its protocol, each bad one named."""
     as_real(noise_std, "noise_std")
     if not noise_std >= 0:
         raise ValueError(f"noise_std must be ≥ 0, got {noise_std!r}")
@@ -284,6 +304,11 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
     check_plant(plant)
     if output is not None and not callable(output):
         raise ValueError(f"output must be None or a callable output(x) -> y, got {output!r}")
+
+
+def _start(plant, controller, x0, u0, observer, correction, output):
+    """``x(0)``, ``u(−1)``, ``(m, nu, ny)`` and the output map of a run: ``nu``, ``ny`` from the
+    controller's model (else the plant's), ``u(−1)`` a float with one input."""
     cmodel = getattr(controller, "model", None)
     m = (plant.m if isinstance(plant, Model) else cmodel.m)
     x = as_state(x0, m, "x0")
@@ -293,31 +318,7 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
     _check_dimensions(m, cmodel, observer, correction)
     if output is None:
         output = plant.output if isinstance(plant, Model) else cmodel.output
-    window, now = _reference_functions(reference, steps, controller.Hp, ny)
-    rng = np.random.default_rng(seed)
-    rec = _Record(steps, m, nu, ny)
-    rec.x[0] = x
-    it = progress_bar(range(steps), desc="simulate", leave=False) if progress else range(steps)
-    for k in it:
-        y = _measure(output, x, ny, k)
-        if noise_std > 0:
-            y = y + rng.normal(0.0, noise_std, size=None if ny == 1 else ny)
-        xh = observer.update(y, u_prev) if observer is not None else x
-        if xh is None:                   # the observer is starting up: hold the input
-            u, du, st, good, sl = u_prev, _zero(nu), "observer-startup", False, 0.0
-        else:
-            rec.x_hat[k] = xh
-            mdl = correction.update(xh, u_prev, k) if correction is not None else None
-            rec.models[k] = mdl
-            res = controller.step(xh, u_prev, window(k), **({} if mdl is None else {"model": mdl}))
-            u, du = _per_channel(res.u, nu), _per_channel(res.du, nu)
-            st, good, sl = str(res.status), bool(res.ok), float(getattr(res, "slack", 0.0))
-        rec.y[k], rec.u[k], rec.du[k], rec.r[k], rec.slack[k] = y, u, du, now(k), sl
-        rec.status[k], rec.ok[k] = st, good
-        x = _plant_step(plant, x, u, k, m)
-        rec.x[k + 1] = x
-        u_prev = u
-    return rec.result(ts)
+    return x, u_prev, (m, nu, ny), output
 
 
 def _check_steps(steps):
