@@ -29,6 +29,16 @@ from ..examples.robot import ROBOT_TABLE_I, flexible_joint_robot, robot_referenc
 from ..observer import NewtonObserver
 from ..simulation import DivergenceGuard, SimulationResult, simulate
 from . import plots
+from .alternatives_claims import (claim_output_model_removes_a_sensor_bias,
+                                  claim_state_model_removes_a_state_disturbance,
+                                  claim_gain_one_is_bias_only, claim_theory_predicts_the_runs,
+                                  claim_theory_tells_when_the_loop_gains,
+                                  claim_small_gain_on_a_fast_mismatch,
+                                  claim_large_gain_on_a_slow_mismatch,
+                                  claim_section_iv_agrees_with_gain_one,
+                                  claim_filter_gives_a_smoother_input,
+                                  claim_section_iv_tracks_better, claim_filters_estimate_x4_better,
+                                  claim_our_ekf_is_cheaper, claim_better_estimate_tracks_better)
 from .offset_free import (CORRECTIONS, KALMAN_COVARIANCES, CorrectionRun, correction_figure, correction_metrics,
                           correction_run, correction_table, corrections_ensemble, corrections_ensemble_table,
                           draw_corrections, filtered_rows, frequency_figure, frequency_sweep, make_correction,
@@ -475,7 +485,7 @@ def draw_estimators(axes, runs):
 
 
 def verdicts(table, sweep, estimators, offsets=None):
-    """The notebook's verdicts, each computed from the tables, with its reading.
+    """The notebook's verdicts, each computed from the tables by its ``claim_*`` function.
 
     Parameters
     ----------
@@ -492,126 +502,23 @@ def verdicts(table, sweep, estimators, offsets=None):
     Returns
     -------
     pandas.DataFrame
-        Columns ``verdict`` (``True``/``False``), ``numbers`` and ``reading``.
+        One row per claim (a claim whose rows are missing is left out): ``verdict``
+        (``True``/``False``), ``numbers`` and ``reading``.
     """
+    sections, filtered = sweep[sweep["gain α"].isna()], filtered_rows(sweep)
     rows = []
     if offsets is not None:
-        free, err = offsets["offset-free"], offsets["max |y − r|, last samples"]
-        key = ("stable", "output bias")
-        ok = bool(free[key + ("output, gain 1 (DMC)",)] and not free[key + ("state, gain 1",)])
-        rows.append({"claim": "the output disturbance removes a sensor bias that the state disturbance cannot see",
-                     "verdict": ok, "numbers": f"max |y − r| at the end, stable plant: output (DMC) "
-                     f"{err[key + ('output, gain 1 (DMC)',)]:.1e}, state {err[key + ('state, gain 1',)]:.3f}",
-                     "reading": "a measured state does not contain the bias of the output sensor; y does" if ok
-                     else "on these runs the state disturbance removed the bias too"})
-        key = ("integrating", "state w")
-        ok = bool(free[key + ("state, gain 1",)] and not free[key + ("output, gain 1 (DMC)",)])
-        rows.append({"claim": "on the integrating plant only the state disturbance removes a constant state "
-                              "disturbance", "verdict": ok,
-                     "numbers": f"max |y − r| at the end: state {err[key + ('state, gain 1',)]:.1e}, output (DMC) "
-                                f"{err[key + ('output, gain 1 (DMC)',)]:.3f}",
-                     "reading": "the output model runs its state open loop: through an integrator a constant "
-                                "input disturbance is a ramp, not a constant output offset" if ok
-                     else "on these runs the output disturbance removed the offset of the integrating plant"})
-    cases = list(table.index.get_level_values(0).unique())
-    both = [c for c in cases if (c, "Sec. IV, bias only, Hh=1") in table.index and (c, "offset-free, gain 1") in table.index]
-    if both:
-        eq = max(float(np.max(np.abs(table.loc[(c, "Sec. IV, bias only, Hh=1")] - table.loc[(c, "offset-free, gain 1")])))
-                 for c in both)
-        rows.append({"claim": "gain 1 ≡ Section IV bias-only, Hh = 1", "verdict": bool(eq == 0.0),
-                     "numbers": f"largest difference of any metric ({', '.join(both)}): {eq:.1e}",
-                     "reading": "the deadbeat estimate d̂(k) = z(k) is the last residual: the same model every step"})
-    sec = sweep[sweep["gain α"].isna()]
-    sweep = filtered_rows(sweep)
-    worst = float(np.max(np.abs(sweep["measured ratio"] - sweep["theory ρ_α(ω)"])))
-    rows.append({"claim": "the error-ratio theory predicts the runs (within 0.1)", "verdict": bool(worst < 0.1),
-                 "numbers": f"largest |measured − theory| = {worst:.3f}",
-                 "reading": "the closed loop barely changes the additive residual; ρ_α(ω) is its filter's gain"
-                 if worst < 0.1 else "the loop changes the residual it estimates: the derivation's assumption fails"})
-    agree = float(np.mean(sweep["theory: helps"] == sweep["run: helps"]))
-    rows.append({"claim": "ρ_α(ω) < 1 tells when the closed loop gains", "verdict": bool(agree == 1.0),
-                 "numbers": f"agreement on {agree:.0%} of the (ω, α) runs",
-                 "reading": "below ω* = arccos(1 − α/2) the estimate helps; above it the correction adds error"
-                 + ("" if agree == 1.0 else "; near ω* the closed loop's gain departs from the one-step ratio")})
-    fast = sweep[sweep["ω [rad/step]"] >= 1.5]
-    if len(fast):
-        by = fast.groupby("gain α")["closed-loop RMS / none"].mean()
-        ok = bool(by.idxmin() == by.index.min())
-        rows.append({"claim": "a smaller gain hurts less on a fast mismatch (ω ≥ 1.5)", "verdict": ok,
-                     "numbers": "mean closed-loop RMS / none: " + ", ".join(f"α={a:g}: {v:.2f}" for a, v in by.items()),
-                     "reading": "a slow filter averages a sign-flipping residual away instead of chasing it" if ok
-                     else "on these runs the smallest gain did not give the smallest ratio"})
-    slow = sweep[sweep["ω [rad/step]"] <= 0.1]
-    if len(slow):
-        by = slow.groupby("gain α")["closed-loop RMS / none"].mean()
-        ok = bool(by.idxmin() == by.index.max())
-        rows.append({"claim": "the largest gain wins on a slow mismatch (ω ≤ 0.1)", "verdict": ok,
-                     "numbers": "mean closed-loop RMS / none: " + ", ".join(f"α={a:g}: {v:.3f}" for a, v in by.items()),
-                     "reading": "a slowly varying residual is best predicted by the newest one (ρ_1 = 2 sin(ω/2))" if ok
-                     else "on these runs a filtered estimate beat the newest residual"})
-    if len(sec):
-        one = sweep[sweep["gain α"] == 1.0].set_index("ω [rad/step]")["closed-loop RMS / none"]
-        full = sec[sec["correction"] == "Sec. IV, Hh=1"].set_index("ω [rad/step]")["closed-loop RMS / none"]
-        common = one.index.intersection(full.index)
-        if len(common):
-            rel = float(np.max(np.abs(full[common] - one[common]) / one[common]))
-            same = rel < 0.02
-            rows.append({"claim": "Sec. IV Hh = 1 (Δf and Δg) and its bias-only form (gain 1) agree within 2 % "
-                                  "on the ω family",
-                         "verdict": bool(same),
-                         "numbers": f"largest relative difference {rel:.1e}; RMS / none, Hh = 1 vs gain 1: " + ", ".join(
-                             f"ω={w:.2g}: {full[w]:.3f} vs {one[w]:.3f}" for w in common),
-                         "reading": "with one equation the minimum-norm split predicts the next step as the bias "
-                                    "does while u(k+1) ≈ u(k): Δf + Δg u(k+1) ≈ z(k)" if same else
-                                    "the input moves enough per step for the split into Δg to matter"})
-    rough = {c: (table.loc[(c, "offset-free, gain 0.3"), "roughness"], table.loc[(c, "Sec. IV, Hh=1"), "roughness"])
-             for c in cases}
-    ok = bool(all(a < b for a, b in rough.values()))
-    rows.append({"claim": "the filtered estimate (α = 0.3) gives a smoother input than Sec. IV Hh = 1 in every case",
-                 "verdict": ok, "numbers": "roughness, α = 0.3 vs Hh = 1: "
-                 + "; ".join(f"{c}: {a:.4f} vs {b:.4f}" for c, (a, b) in rough.items()),
-                 "reading": "roughness = mean |Δu| after switch-on; " + (
-                     "the filter passes older residuals, weighted by (1 − α)^j, so less of their step-to-step "
-                     "change reaches the input" if ok else "in at least one case the filter's input moved more")})
-    track = {c: (table.loc[(c, "offset-free, gain 0.3"), "RMS(y − r)"], table.loc[(c, "Sec. IV, Hh=1"), "RMS(y − r)"])
-             for c in cases}
-    ok = bool(all(b < a for a, b in track.values()))
-    rows.append({"claim": "Sec. IV Hh = 1 tracks better than the filtered estimate (α = 0.3) in every case",
-                 "verdict": ok, "numbers": "RMS(y − r), Hh = 1 vs α = 0.3: "
-                 + "; ".join(f"{c}: {b:.3f} vs {a:.3f}" for c, (a, b) in track.items()),
-                 "reading": "smoothness is bought with tracking" if ok else
-                 "no single winner: on the printed plant the bursts of x1 (notebook 06) decide single runs; "
-                 "the ω sweep is the controlled comparison"})
-    errs = estimators[[f"RMS error x{i}" for i in range(1, 5)]]
-    newton = [n for n in errs.index if n.startswith("Newton")]
-    filters = [n for n in errs.index if not n.startswith("Newton")]
-    if newton and filters:
-        nx4 = float(errs.loc[newton, "RMS error x4"].min())
-        fx4 = float(errs.loc[filters, "RMS error x4"].max())
-        rows.append({"claim": "with output noise, every filter estimates x4 better than the Newton observers",
-                     "verdict": bool(fx4 < nx4), "numbers": f"RMS error x4: worst filter {fx4:.3g}, best Newton {nx4:.3g}",
-                     "reading": "the Newton step inverts a Jacobian of condition ~1e6 (notebook 03): the noise is "
-                                "amplified; a filter weighs it against the model" if fx4 < nx4 else
-                                "at this noise level the Newton observer's amplification does not yet dominate"})
-        times = estimators["time per update [ms]"]
-        cheap = float(times.loc[[n for n in filters if "ours" in n]].max()) if any("ours" in n for n in filters) else np.nan
-        if np.isfinite(cheap):
-            rows.append({"claim": "our EKF costs less per update than the Newton observer (N = 4)",
-                         "verdict": bool(cheap < float(times.loc[newton].min())),
-                         "numbers": ", ".join(f"{n}: {v:.3f} ms" for n, v in times.items()),
-                         "reading": "one Jacobian and one 4 x 4 update against two Newton steps through an N-step "
-                                    "window; do-mpc's steps go through CasADi (and IPOPT for the MHE)"
-                                    if cheap < float(times.loc[newton].min()) else
-                                    "timings move with the machine's load: see benchmarks/bench.py --only estimators"})
-        best_f = float(estimators.loc[filters, "RMS(y − r)"].min())
-        best_n = float(estimators.loc[newton, "RMS(y − r)"].min())
-        rows.append({"claim": "the filters' better x4 estimate also gives better tracking",
-                     "verdict": bool(best_f < best_n),
-                     "numbers": f"best RMS(y − r): filters {best_f:.4f}, Newton {best_n:.4f}",
-                     "reading": "the tracking follows the estimate" if best_f < best_n else
-                     "it does not here: estimation error and tracking are separate measures; the estimate best "
-                     "in x4 is not the one that tracks best"})
-    return pd.DataFrame(rows).set_index("claim")
+        rows += [claim_output_model_removes_a_sensor_bias(offsets),
+                 claim_state_model_removes_a_state_disturbance(offsets)]
+    rows += [claim_gain_one_is_bias_only(table), claim_theory_predicts_the_runs(filtered),
+             claim_theory_tells_when_the_loop_gains(filtered), claim_small_gain_on_a_fast_mismatch(filtered),
+             claim_large_gain_on_a_slow_mismatch(filtered)]
+    if len(sections):
+        rows.append(claim_section_iv_agrees_with_gain_one(filtered, sections))
+    rows += [claim_filter_gives_a_smoother_input(table), claim_section_iv_tracks_better(table),
+             claim_filters_estimate_x4_better(estimators), claim_our_ekf_is_cheaper(estimators),
+             claim_better_estimate_tracks_better(estimators)]
+    return pd.DataFrame([r for r in rows if r is not None]).set_index("claim")
 
 
 def what_you_should_see(estimators, points, table, sweep):
