@@ -340,14 +340,15 @@ def propagate(model: Model, xbar, u_prev, Hp, Hu, method="paper", nominal=None):
     Omega = np.zeros((Hp, m, nu * Hu))
     paper = method == "paper"
     U = _horizon_inputs(u_prev, Hp, Hu, nu, nominal)
+    coefficients, jacobian, step = model.shared_coefficients, model.jacobian, model.step
     for j in range(Hp):
         u = U[j]
         if paper:
-            f, A, B = model.shared_coefficients(xbar)
-            xnext = f + A @ xbar + _input_term(B, u, nu)
+            f, A, B = coefficients(xbar)
+            xnext = f + A @ xbar + (B * u if nu == 1 else B @ u)
         else:
-            A, B = model.jacobian(xbar, u)
-            xnext = model.step(xbar, u)
+            A, B = jacobian(xbar, u)
+            xnext = step(xbar, u)
         _sensitivity_step(Omega, j, A, B.reshape(m, nu), Hu, nu)
         Psi[j] = xnext
         xbar = xnext
@@ -376,9 +377,8 @@ def _sensitivity_step(Omega, j, A, B, Hu, nu):
     the input blocks ``0 … min(j, Hu−1)``."""
     if j:
         np.matmul(A, Omega[j - 1], out=Omega[j])
-    S = Omega[j]
-    for p in range(min(j, Hu - 1) + 1):
-        S[:, p * nu:(p + 1) * nu] += B
+    blocks = Omega[j].reshape(B.shape[0], Hu, nu)      # a view: row j is C-contiguous
+    blocks[:, :min(j, Hu - 1) + 1] += B[:, None, :]
 
 
 def _output_sensitivity(model, Omega):

@@ -202,6 +202,8 @@ class LinearMPC(RecedingHorizonController):
         The model the controller predicts with.
     ocp : control.optimal.OptimalControlProblem
         The problem over the time points ``0 ... Hp−1``, built once.
+    rows : nmpc_teach.qp.RangeRows
+        The ranges (8)-(10) of the settings: the OCP's bounds and the plan check.
     last : control.optimal.OptimalControlResult or None
         The last solve's result (``.success``, ``.message``, ``.nit``, ``.nfev``).
     solve_times : list of float
