@@ -82,7 +82,7 @@ class SimulationResult:
         return self.y - self.r
 
     def _window(self, start, stop):
-        n = self.y.size
+        n = self.y.shape[0]             # steps (y is (steps, ny) with several outputs)
         start = 0 if start is None else as_int(start, "start")
         stop = n if stop is None else as_int(stop, "stop")
         if not 0 <= start < stop <= n:

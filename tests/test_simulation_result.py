@@ -35,6 +35,8 @@ def test_several_channels_give_one_number_per_channel():
     np.testing.assert_allclose(res.violation([-0.5, 0.0], [1.5, 0.5]), [0.5, 1.0])
     with pytest.raises(ValueError, match="one per channel"):
         res.violation([0.0, 1.0, 2.0], None, "u")
+    with pytest.raises(ValueError, match="stop <= 3"):         # steps, not steps × channels
+        res.rms_error(0, 5)
 
 
 @pytest.mark.parametrize("window", [(2, 1), (0, 5), (-1, 2)])

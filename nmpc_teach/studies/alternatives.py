@@ -313,7 +313,7 @@ def estimator_metrics(run, skip=10):
         col = e[:, i]
         out[f"RMS error x{i + 1}"] = float(np.sqrt(np.nanmean(col ** 2))) if np.isfinite(col).any() else np.nan
     res = run.result
-    out["RMS(y − r)"] = float(np.sqrt(np.mean(res.error ** 2)))     # NaN after a divergence
+    out["RMS(y − r)"] = res.rms_error()                              # NaN after a divergence
     out["diverged"] = run.diverged_at is not None
     out["time per update [ms]"] = 1e3 * run.time_per_step
     return out
@@ -389,7 +389,7 @@ def breaking_points(names=ESTIMATORS[:3], noise_levels=(1e-6, 1e-4, 1e-2), ts_va
     n = as_int(steps, "steps", minimum=SETTLE + 10)
 
     def rms(run):
-        return float(np.sqrt(np.mean(run.result.error[SETTLE:] ** 2)))
+        return run.result.rms_error(SETTLE)
 
     rows = []
     for ts in ts_values:
