@@ -106,3 +106,11 @@ def test_first_moves_linear_mpc_is_the_paper_qp_at_a_steady_start():
 def test_unknown_controller_named():
     with pytest.raises(ValueError, match="unknown controller"):
         mimo.tank_controller("LQR", qt.quadruple_tank_model(), qt.quadruple_tank_settings())
+
+
+def test_valve_split_finds_the_zero_crossing_at_a_sum_of_one():
+    """Johansson: the linearisation is non-minimum phase exactly when γ1 + γ2 < 1, and then
+    the relative gain is negative."""
+    for total in (0.7, 0.95, 1.05, 1.3):
+        g, p, zero, lam = mimo.valve_split(total)
+        assert sum(g) == pytest.approx(total) and (zero > 0) == (total < 1) == (lam < 0)

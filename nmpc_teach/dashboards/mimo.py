@@ -8,12 +8,9 @@ gain and the tracking numbers (:func:`nmpc_teach.studies.mimo.tank_metrics`).
 
 from __future__ import annotations
 
-import numpy as np
-
-from ..analysis import transmission_zeros
 from ..examples import quadruple_tank as qt
 from ..studies import plots
-from ..studies.mimo import PAPER, tank_metrics, tank_run
+from ..studies.mimo import PAPER, tank_metrics, tank_run, valve_split
 from . import Dashboard, dropdown, slider
 
 __all__ = ["ValveSplitDashboard", "STEPS"]
@@ -40,11 +37,7 @@ class ValveSplitDashboard(Dashboard):
         super().__init__(controls, nrows=2, ncols=1, figsize=(plots.WIDTH, 5), sharex=True)
 
     def draw(self, total, step):
-        g = qt.gammas_for_sum(total)
-        p = qt.tank_parameters("P-", g)
-        v0 = np.array(qt.OPERATING_POINTS["P-"]["v"])
-        h0 = qt.steady_state(v0, p)
-        zero = float(transmission_zeros(*qt.linearization(h0, p)).real.max())
+        g, _, zero, lam = valve_split(total, "P-")
         run = tank_run(PAPER, "P-", self.steps, STEPS[step], gamma=g)
         m = tank_metrics(run)
         top, bottom = self.axes
@@ -65,7 +58,6 @@ class ValveSplitDashboard(Dashboard):
         handles = top.get_legend_handles_labels()
         hb = bottom.get_legend_handles_labels()
         self.fig.legend(handles[0] + hb[0], handles[1] + hb[1], loc="outside right upper")
-        lam = qt.relative_gain(p)
         return "<br>".join([
             f"zero of the linearisation: {zero:+.4f} 1/s ({phase}); relative gain λ = {lam:.2f}",
             f"IAE h1 {m['IAE h1 (cm·s)']:.1f} cm·s, h2 {m['IAE h2 (cm·s)']:.1f} cm·s; "

@@ -47,7 +47,8 @@ from .plots import new_figure
 
 __all__ = [*_AIRCRAFT, "FULL", "LINEAR", "TankRun", "tank_controller", "tank_scenario",
            "first_moves", "tank_run", "tank_metrics", "tank_comparison", "what_you_should_see_tank",
-           "what_you_should_see_sweep", "tank_table", "tank_figure", "GammaPoint", "gamma_sweep",
+           "what_you_should_see_sweep", "tank_table", "tank_figure", "GammaPoint", "valve_split",
+           "gamma_sweep",
            "gamma_table", "gamma_figure"]
 
 FULL = "exact NMPC (IPOPT)"
@@ -410,6 +411,35 @@ def what_you_should_see_sweep(points):
 
 
 # -- the valve split across the phase boundary ------------------------------------------
+def valve_split(total, setting="P-"):
+    """The valves at ``γ_1 + γ_2 = total``, the tanks, and what the linearisation at the
+    steady state of the setting's voltages says about them.
+
+    Parameters
+    ----------
+    total : float
+        ``γ_1 + γ_2`` (:func:`~nmpc_teach.examples.quadruple_tank.gammas_for_sum`).
+    setting : {"P-", "P+"}
+        Pump gains and voltages.
+
+    Returns
+    -------
+    gammas : tuple of float
+        ``(γ_1, γ_2)``.
+    params : TankParameters
+        The tanks with these valves.
+    zero : float
+        The largest real part of the linearisation's transmission zeros
+        (:func:`nmpc_teach.analysis.transmission_zeros`; positive: non-minimum phase).
+    relative_gain : float
+        Bristol's relative gain λ.
+    """
+    g = qt.gammas_for_sum(total)
+    p = qt.tank_parameters(setting, g)
+    h = qt.steady_state(np.array(qt.OPERATING_POINTS[setting]["v"], dtype=float), p)
+    return g, p, float(transmission_zeros(*qt.linearization(h, p)).real.max()), qt.relative_gain(p)
+
+
 @dataclass
 class GammaPoint:
     """One valve split of :func:`gamma_sweep`.
@@ -463,16 +493,11 @@ def gamma_sweep(totals=(0.6, 0.8, 0.9, 1.1, 1.2, 1.4), kind=PAPER, n_steps=120, 
     list of GammaPoint
     """
     points = []
-    v0 = np.array(qt.OPERATING_POINTS[setting]["v"], dtype=float)
     for total in totals:
-        g = qt.gammas_for_sum(total)
-        p = qt.tank_parameters(setting, g)
-        h = qt.steady_state(v0, p)
-        A, B, C = qt.linearization(h, p)
-        z = transmission_zeros(A, B, C)
+        g, _, zero, lam = valve_split(total, setting)
         run = tank_run(kind, setting, n_steps, step, gamma=g, settings=settings,
                        label=f"γ1+γ2 = {total:.2f}")
-        points.append(GammaPoint(float(total), g, float(z.real.max()), qt.relative_gain(p), run))
+        points.append(GammaPoint(float(total), g, zero, lam, run))
     return points
 
 
