@@ -75,6 +75,18 @@ class Model:
         When ``C`` is not one row (or an ``(ny, m)`` matrix) of finite numbers, or a function, evaluated at
         ``x_check``, raises, returns the wrong shape (an ``f`` of 3 entries for a ``C``
         of 2, say) or a non-finite value; the message names the function and the shapes.
+
+    Examples
+    --------
+    A pendulum-like model: ``f`` carries the nonlinearity, ``G`` and ``b`` are constant:
+
+    >>> import numpy as np, nmpc_teach as nt
+    >>> m = nt.Model(lambda x: np.array([0.0, 0.1 * np.sin(x[0])]), [[1.0, 0.1], [0.0, 0.9]],
+    ...              [0.0, 0.1], [1.0, 0.0], name="pendulum-like")
+    >>> m.m, m.nu, m.ny
+    (2, 1, 1)
+    >>> m.step([0.5, 0.0], 1.0).round(4), m.output([0.5, 0.0])
+    (array([0.5   , 0.1479]), 0.5)
     """
 
     def __init__(self, f, G, b, C, m=None, jacobian=None, name="model", x_check=None, nu=None):
@@ -186,9 +198,21 @@ class Model:
         """
         return self.f(x), self.G(x), self.b(x)
 
-    def _coefficients(self, x):
-        """:meth:`coefficients` for internal callers that do not modify the arrays (a
-        subclass may return cached, read-only ones)."""
+    def shared_coefficients(self, x):
+        """:meth:`coefficients` for a caller that only reads them: the predictor's once per
+        horizon step. A model may return cached, read-only arrays here
+        (:class:`StrictFeedbackModel` reuses ``G`` and ``b`` while ``g(x)`` is unchanged).
+
+        Parameters
+        ----------
+        x : array_like, shape (m,)
+            The state ``x(k)``.
+
+        Returns
+        -------
+        f, G, b : ndarray
+            As :meth:`coefficients`; not to be modified.
+        """
         return self.coefficients(x)
 
     # -- simulation ---------------------------------------------------------------------
@@ -288,6 +312,12 @@ class Model:
             ``x(k+1)``, as :meth:`step`.
         """
         return self.step(x, u)
+
+    @property
+    def has_exact_jacobian(self):
+        """True when the model was given its analytic ``jacobian`` (else :meth:`jacobian`
+        takes central finite differences)."""
+        return self._jacobian is not None
 
     def jacobian(self, x, u):
         """Jacobians of :meth:`step`: ``(dx+/dx (m x m), dx+/du (m,) or (m, nu))``.
@@ -427,6 +457,15 @@ class LinearModel(Model):
     The matrices are taken as fixed: :func:`nmpc_teach.predict` caches Ω of a linear
     model per horizon and checks against a private copy that ``A`` and ``B`` did not
     change in place.
+
+    Examples
+    --------
+    The double integrator sampled at 0.1 with a zero-order hold:
+
+    >>> import nmpc_teach as nt
+    >>> m = nt.LinearModel([[1.0, 0.1], [0.0, 1.0]], [0.005, 0.1], [1.0, 0.0])
+    >>> m.step([0.0, 1.0], 2.0), m.output([0.3, 1.0])
+    (array([0.11, 1.2 ]), 0.3)
     """
 
     def __init__(self, A, B, C, name="linear"):
@@ -591,7 +630,9 @@ class StrictFeedbackModel(Model):
         gv = self.g(x)
         return self.f(x), self._G_of(gv), gv[-1] * self._em
 
-    def _coefficients(self, x):
+    def shared_coefficients(self, x):
+        """``(f(x), G(x), b(x))``, ``G`` and ``b`` cached and read-only (see
+        :meth:`Model.shared_coefficients`)."""
         G, b = self._Gb_cached(self.g(x))
         return self.f(x), G, b
 

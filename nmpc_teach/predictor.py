@@ -24,6 +24,7 @@ Several inputs and outputs (``nu``, ``ny`` of the model) stack time-major:
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -35,6 +36,9 @@ __all__ = ["Prediction", "predict", "input_map", "stacked_input_map", "predictio
            "simulate_inputs", "stacked_reference"]
 
 METHODS = ("paper", "linearized")
+
+_OMEGA_CACHE = weakref.WeakKeyDictionary()
+"""Ω and CΩ of each LinearModel per ``(Hp, Hu)`` (see :func:`propagate`), gone with the model."""
 
 
 def check_horizons(Hp, Hu):
@@ -212,6 +216,21 @@ def predict(model: Model, x, u_prev, Hp, Hu, method="paper", nominal=None):
     models at any ``Hp``; for a nonlinear model up to the step at which the input first
     reaches an argument of a nonlinear term. Use :func:`prediction_error` and
     :func:`nonaffinity` to measure where that is.
+
+    Examples
+    --------
+    For a linear model the prediction (6) is the simulation, at any horizon:
+
+    >>> import numpy as np, nmpc_teach as nt
+    >>> m = nt.LinearModel([[1.0, 0.1], [0.0, 1.0]], [0.005, 0.1], [1.0, 0.0])
+    >>> pred = nt.predict(m, [0.0, 0.0], 0.0, 3, 2)
+    >>> pred.COmega
+    array([[0.005, 0.   ],
+           [0.02 , 0.005],
+           [0.045, 0.02 ]])
+    >>> y = pred.outputs([1.0, -1.0])                 # u = 1, 0, 0
+    >>> bool(np.allclose(y, nt.predictor.simulate_inputs(m, [0.0, 0.0], 0.0, [1.0, -1.0], 3) @ m.C))
+    True
     """
     _check_model(model)
     Hp, Hu = check_horizons(Hp, Hu)
@@ -313,61 +332,44 @@ def propagate(model: Model, xbar, u_prev, Hp, Hu, method="paper", nominal=None):
         pred = propagate(model.base.corrected(model.delta_f, model.delta_g), xbar, u_prev, Hp, Hu,
                          method, nominal)
         return replace(pred, CPsi=pred.CPsi + np.tile(dy, Hp))
-    if model.nu > 1 or model.ny > 1:
-        return _propagate_mimo(model, xbar, u_prev, Hp, Hu, method, nominal)
-    m = model.m
-    # Row j of the input map T (eq. 3-4) has ones in columns 0 ... min(j, Hu-1), so
-    # S(j+1) = A_j S(j) + B_j T[j] adds B_j to those columns of A_j S(j); S(0) = 0.
-    Psi = np.empty((Hp, m))
-    Omega = np.empty((Hp, m, Hu))
-    paper = method == "paper"
-    coefficients, jacobian, step = model._coefficients, model.jacobian, model.step
-    inputs = None if nominal is None else u_prev + input_map(Hp, Hu) @ nominal
-    u = u_prev
-    for j in range(Hp):
-        if inputs is not None:
-            u = inputs[j]
-        if paper:
-            f, A, B = coefficients(xbar)
-            xnext = f + A @ xbar + B * u
-        else:
-            A, B = jacobian(xbar, u)
-            xnext = step(xbar, u)
-        S = Omega[j]
-        np.matmul(A, Omega[j - 1] if j else np.zeros((m, Hu)), out=S)    # S(0) = 0
-        S[:, :min(j, Hu - 1) + 1] += B[:, None]
-        Psi[j] = xnext
-        xbar = xnext
-    C = model.C
-    if inputs is not None:              # Ψ = X(ΔU⁰) − Ω ΔU⁰: the prediction is exact at ΔU⁰
-        Psi -= Omega @ nominal
-    # C acts on each block row: CΨ = [C x(k+1); ...], CΩ = [C S(1); ...] (eq. 6)
-    return Prediction(Psi.reshape(Hp * m), Omega.reshape(Hp * m, Hu), Psi @ C, C @ Omega,
-                      Hp, Hu, m, method)
-
-
-def _propagate_mimo(model, xbar, u_prev, Hp, Hu, method, nominal):
-    """:func:`propagate` for ``nu`` inputs and ``ny`` outputs (time-major stacking)."""
     m, nu = model.m, model.nu
+    # Row j of the input map T ⊗ I_nu (eq. 3-4) has identity blocks in the input blocks
+    # 0 ... min(j, Hu-1), so S(j+1) = A_j S(j) + B_j (T[j] ⊗ I_nu) adds B_j to those blocks
+    # of A_j S(j); S(0) = 0.
     Psi = np.empty((Hp, m))
     Omega = np.zeros((Hp, m, nu * Hu))
     paper = method == "paper"
-    U = np.broadcast_to(u_prev, (Hp, nu)) if nominal is None else \
-        (np.tile(u_prev, Hp) + stacked_input_map(Hp, Hu, nu) @ nominal).reshape(Hp, nu)
+    U = _horizon_inputs(u_prev, Hp, Hu, nu, nominal)
+    coefficients, jacobian, step = model.shared_coefficients, model.jacobian, model.step
     for j in range(Hp):
-        u = U[j] if nu > 1 else float(U[j, 0])
+        u = U[j]
         if paper:
-            f, A, B = model._coefficients(xbar)
-            xnext = f + A @ xbar + (B @ u if nu > 1 else B * u)
+            f, A, B = coefficients(xbar)
+            xnext = f + A @ xbar + (B * u if nu == 1 else B @ u)
         else:
-            A, B = model.jacobian(xbar, u)
-            xnext = model.step(xbar, u)
+            A, B = jacobian(xbar, u)
+            xnext = step(xbar, u)
         _sensitivity_step(Omega, j, A, B.reshape(m, nu), Hu, nu)
         Psi[j] = xnext
         xbar = xnext
-    if nominal is not None:
+    if nominal is not None:             # Ψ = X(ΔU⁰) − Ω ΔU⁰: the prediction is exact at ΔU⁰
         Psi -= Omega @ nominal
-    return _stacked_prediction(model, Psi, Omega, Hp, Hu, method)
+    return _prediction(model, Psi, Omega.reshape(Hp * m, nu * Hu), _output_sensitivity(model, Omega),
+                       Hp, Hu, method)
+
+
+def _horizon_inputs(u_prev, Hp, Hu, nu, nominal):
+    """The inputs ``u(k) … u(k+Hp−1)`` of the nominal trajectory, one per step (a float for one
+    input, ``(nu,)`` for several): ``u(k−1)`` held, or ``1 ⊗ u(k−1) + (T ⊗ I_nu) ΔU⁰``."""
+    if nominal is None:
+        return [u_prev] * Hp
+    U = (np.tile(u_prev, Hp) + stacked_input_map(Hp, Hu, nu) @ nominal).reshape(Hp, nu)
+    return [float(row[0]) for row in U] if nu == 1 else list(U)
+
+
+def _input_term(B, u, nu):
+    """``b(x) u``: ``B`` (m,) times a float for one input, (m, nu) times (nu,) for several."""
+    return B * u if nu == 1 else B @ u
 
 
 def _sensitivity_step(Omega, j, A, B, Hu, nu):
@@ -375,50 +377,40 @@ def _sensitivity_step(Omega, j, A, B, Hu, nu):
     the input blocks ``0 … min(j, Hu−1)``."""
     if j:
         np.matmul(A, Omega[j - 1], out=Omega[j])
-    S = Omega[j]
-    for p in range(min(j, Hu - 1) + 1):
-        S[:, p * nu:(p + 1) * nu] += B
+    blocks = Omega[j].reshape(B.shape[0], Hu, nu)      # a view: row j is C-contiguous
+    blocks[:, :min(j, Hu - 1) + 1] += B[:, None, :]
 
 
-def _stacked_prediction(model, Psi, Omega, Hp, Hu, method):
-    """The :class:`Prediction` of a model with several inputs or outputs from Ψ (Hp, m) and
-    Ω (Hp, m, nu·Hu): ``CΨ = (I ⊗ C)Ψ``, ``CΩ = (I ⊗ C)Ω``, both time-major."""
-    C = model.C.reshape(model.ny, model.m)
+def _output_sensitivity(model, Omega):
+    """``CΩ = (I_Hp ⊗ C) Ω`` (time-major) from Ω of shape (Hp, m, nu·Hu)."""
+    Hp, _, n = Omega.shape
+    return (model.C @ Omega).reshape(Hp * model.ny, n)
+
+
+def _prediction(model, Psi, Omega, COmega, Hp, Hu, method):
+    """The :class:`Prediction` from Ψ (Hp, m), Ω and CΩ (stacked): ``CΨ = (I ⊗ C)Ψ``."""
     m, nu, ny = model.m, model.nu, model.ny
-    COmega = (C @ Omega).reshape(Hp * ny, nu * Hu)
-    return Prediction(Psi.reshape(Hp * m), Omega.reshape(Hp * m, nu * Hu), (Psi @ C.T).reshape(Hp * ny),
-                      COmega, Hp, Hu, m, method, nu, ny)
+    return Prediction(Psi.reshape(Hp * m), Omega, (Psi @ model.C.T).reshape(Hp * ny), COmega,
+                      Hp, Hu, m, method, nu, ny)
 
 
 def _linear_sensitivity(model, Hp, Hu):
     """Ω and CΩ of a linear model (state independent), cached on the model per
     ``(Hp, Hu)``, read-only, and recomputed when ``A``, ``B`` or ``C`` differ from the
     copies stored with them (in-place changes included)."""
-    cache = model.__dict__.setdefault("_omega_cache", {})
-    A, B, C = model._G(None), model._b(None), model.C
+    cache = _OMEGA_CACHE.setdefault(model, {})
+    A, B, C = model.A, model.B, model.C
     key = (Hp, Hu)
     hit = cache.get(key)
     if (hit is not None and np.array_equal(hit[2], A) and np.array_equal(hit[3], B)
             and np.array_equal(hit[4], C)):
         return hit[0], hit[1]
-    m, nu, ny = model.m, model.nu, model.ny
-    if nu > 1 or ny > 1:
-        Omega = np.zeros((Hp, m, nu * Hu))
-        for j in range(Hp):
-            _sensitivity_step(Omega, j, A, B.reshape(m, nu), Hu, nu)
-        COmega = (C.reshape(ny, m) @ Omega).reshape(Hp * ny, nu * Hu)
-        Omega = Omega.reshape(Hp * m, nu * Hu)
-        Omega.flags.writeable = False
-        COmega.flags.writeable = False
-        cache[key] = (Omega, COmega, A.copy(), B.copy(), C.copy())
-        return Omega, COmega
-    Omega = np.empty((Hp, m, Hu))
+    m, nu = model.m, model.nu
+    Omega = np.zeros((Hp, m, nu * Hu))
     for j in range(Hp):
-        S = Omega[j]
-        np.matmul(A, Omega[j - 1] if j else np.zeros((m, Hu)), out=S)    # S(0) = 0
-        S[:, :min(j, Hu - 1) + 1] += B[:, None]
-    COmega = C @ Omega
-    Omega = Omega.reshape(Hp * m, Hu)
+        _sensitivity_step(Omega, j, A, B.reshape(m, nu), Hu, nu)
+    COmega = _output_sensitivity(model, Omega)
+    Omega = Omega.reshape(Hp * m, nu * Hu)
     Omega.flags.writeable = False
     COmega.flags.writeable = False
     cache[key] = (Omega, COmega, A.copy(), B.copy(), C.copy())
@@ -428,22 +420,13 @@ def _linear_sensitivity(model, Hp, Hu):
 def _propagate_linear(model, xbar, u_prev, Hp, Hu, method):
     """:func:`propagate` for a :class:`LinearModel`: Ψ by the recursion, Ω from the cache."""
     Omega, COmega = _linear_sensitivity(model, Hp, Hu)
-    f, A, B = model.coefficients(xbar)
-    if model.nu > 1 or model.ny > 1:
-        Bu = B @ u_prev if model.nu > 1 else B * u_prev
-        Psi = np.empty((Hp, model.m))
-        for j in range(Hp):
-            xbar = f + A @ xbar + Bu
-            Psi[j] = xbar
-        C = model.C.reshape(model.ny, model.m)
-        return Prediction(Psi.reshape(-1), Omega, (Psi @ C.T).reshape(-1), COmega, Hp, Hu, model.m, method,
-                          model.nu, model.ny)
-    Bu = B * u_prev
+    f, A, B = model.shared_coefficients(xbar)
+    Bu = _input_term(B, u_prev, model.nu)
     Psi = np.empty((Hp, model.m))
     for j in range(Hp):
         xbar = f + A @ xbar + Bu
         Psi[j] = xbar
-    return Prediction(Psi.reshape(-1), Omega, Psi @ model.C, COmega, Hp, Hu, model.m, method)
+    return _prediction(model, Psi, Omega, COmega, Hp, Hu, method)
 
 
 def simulate_inputs(model: Model, x, u_prev, dU, Hp):
