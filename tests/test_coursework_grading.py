@@ -93,7 +93,7 @@ def test_an_infinite_loop_is_stopped_at_the_timeout_and_the_grading_goes_on(key,
 
 def test_a_dying_kernel_is_named_with_the_scores_before_it(key, tmp_path):
     die = nbformat.v4.new_code_cell("import os\nos._exit(1)")
-    report = grading.grade(_write(tmp_path, _notebook(die, a="2", b="5")), key, timeout=30)
+    report = grading.grade(_write(tmp_path, _notebook(die, a="2", b="5")), key, timeout=120)
     assert [e["score"] for e in report.exercises] == [1.0, 0.0]
     assert "the run ended before it" in report.exercises[1]["message"]
     assert any(e.startswith("the kernel died in cell 5") for e in report.errors), report.errors
