@@ -15,10 +15,10 @@ zero with a message, and zero to a function that returns the steps of this noteb
 import ast
 from pathlib import Path
 
-import nbformat
 import numpy as np
 import pytest
 
+import build_it_checks as checks
 import nmpc_teach as nt
 from key_for_tests import EXERCISES
 from nmpc_teach.studies.observer import open_loop_run
@@ -31,34 +31,20 @@ EXERCISE = next(e for e in EXERCISES if e.notebook == NAME and e.cell_id == "ex4
 
 def cell_source(cell_id):
     """The source of the notebook's cell ``cell_id``."""
-    (cell,) = [c for c in nbformat.read(NB, as_version=4).cells if c.get("id") == cell_id]
-    return cell.source
+    return checks.cell_source(NB, cell_id)
 
 
 def definitions(cell_id, **namespace):
     """The imports and ``def`` blocks of a cell, executed (nothing else of the cell runs)."""
-    tree = ast.parse(cell_source(cell_id))
-    kept = [n for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom, ast.FunctionDef))]
-    namespace = {"np": np, "nt": nt, **namespace}
-    exec(compile(ast.Module(body=kept, type_ignores=[]), cell_id, "exec"), namespace)
-    return namespace
+    return checks.definitions(cell_source(cell_id), cell_id, **namespace)
 
 
-def function(source, name):
-    """The function ``name`` defined by ``source`` (a key's answer, a stub), in a namespace with np."""
-    namespace = {"np": np, "nt": nt}
-    exec(source, namespace)
-    return namespace[name]
+function = checks.function
 
 
 def grade(fn, name="my_newton_step"):
     """The autograder's hidden test of exercise 4 on ``fn``: ``(score, possible, messages)``."""
-    from otter.test_files import ExceptionTestFile
-    from test_exercises import hidden_tests
-
-    test = ExceptionTestFile.from_file(hidden_tests(NAME)[EXERCISE.name])
-    test.run({name: fn})
-    return test.score, test.possible, [r.message or "" for r in test.test_case_results]
+    return checks.grade(NAME, EXERCISE, fn, name)
 
 
 def window(model, x, inputs):

@@ -8,15 +8,14 @@ order). Exercise 4's key: the solution scores full marks on the hidden test, the
 with a message, and a function that returns the notebook's own inputs scores zero.
 """
 
-import ast
 import contextlib
 import io
 from pathlib import Path
 
-import nbformat
 import numpy as np
 import pytest
 
+import build_it_checks as checks
 import nmpc_teach as nt
 from key_for_tests import KEY
 
@@ -30,18 +29,12 @@ CELL = "build-it-loop"
 
 
 def cell_source(cell_id=CELL):
-    nb = nbformat.read(NOTEBOOK, as_version=4)
-    (cell,) = [c for c in nb.cells if c.get("id") == cell_id]
-    return cell.source
+    return checks.cell_source(NOTEBOOK, cell_id)
 
 
 def definitions(source):
     """A namespace holding the cell's imports and functions (nothing else of it is run)."""
-    tree = ast.parse(source)
-    keep = [n for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom, ast.FunctionDef))]
-    namespace = {}
-    exec(compile(ast.Module(body=keep, type_ignores=[]), CELL, "exec"), namespace)
-    return namespace
+    return checks.definitions(source, CELL)
 
 
 @pytest.fixture(scope="module")

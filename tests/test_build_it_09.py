@@ -12,13 +12,13 @@ on the hidden test, the stub scores zero with a message, and a function that ret
 notebook's own matrices (the ones its visible check compares with) scores zero.
 """
 
-import ast
 from pathlib import Path
 
 import nbformat
 import numpy as np
 import pytest
 
+import build_it_checks as checks
 import nmpc_teach as nt
 from key_for_tests import KEY
 
@@ -31,18 +31,12 @@ CELL = "a09b0002"
 
 
 def cell_source(cell_id):
-    nb = nbformat.read(NOTEBOOK, as_version=4)
-    (source,) = [c.source for c in nb.cells if c.get("id") == cell_id]
-    return source
+    return checks.cell_source(NOTEBOOK, cell_id)
 
 
 def build_it_functions(source, name):
     """The imports and ``def`` blocks of a cell's source, executed."""
-    tree = ast.parse(source)
-    kept = [n for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom, ast.FunctionDef))]
-    namespace = {"np": np, "nt": nt}
-    exec(compile(ast.Module(body=kept, type_ignores=[]), name, "exec"), namespace)
-    return namespace
+    return checks.definitions(source, name)
 
 
 @pytest.fixture(scope="module")

@@ -13,13 +13,12 @@ score zero, and a function that returns the notebook's own estimates (those its 
 check compares with) scores zero.
 """
 
-import ast
 from pathlib import Path
 
-import nbformat
 import numpy as np
 import pytest
 
+import build_it_checks as checks
 import nmpc_teach as nt
 from key_for_tests import KEY
 
@@ -32,18 +31,12 @@ EKF_CELL, DMC_CELL = "a10b0002", "a10b0004"
 
 
 def cell_source(cell_id):
-    nb = nbformat.read(NOTEBOOK, as_version=4)
-    (source,) = [c.source for c in nb.cells if c.get("id") == cell_id]
-    return source
+    return checks.cell_source(NOTEBOOK, cell_id)
 
 
 def functions_of(source, name):
     """The imports and ``def`` blocks of a cell's source, executed."""
-    tree = ast.parse(source)
-    kept = [n for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom, ast.FunctionDef))]
-    namespace = {"np": np, "nt": nt}
-    exec(compile(ast.Module(body=kept, type_ignores=[]), name, "exec"), namespace)
-    return namespace
+    return checks.definitions(source, name)
 
 
 @pytest.fixture(scope="module")
