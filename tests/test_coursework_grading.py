@@ -134,6 +134,7 @@ def test_grade_a_folder_into_one_csv_table_through_the_command_line(key, tmp_pat
                            "--csv"], capture_output=True, text=True, timeout=600)
     assert proc.returncode == 1, proc.stderr[-2000:]                  # carol's file was refused
     assert "carol.ipynb: not a Jupyter notebook" in proc.stderr and "Traceback" not in proc.stderr
+    assert "IPKernelApp" not in proc.stderr                            # the kernels' own noise is not shown
     rows = list(csv.DictReader(io.StringIO(proc.stdout)))
     assert list(rows[0]) == grading.TABLE_COLUMNS
     totals = {r["file"].rsplit("/", 1)[-1]: float(r["score"]) for r in rows if r["exercise"] == "total"}

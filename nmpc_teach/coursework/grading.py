@@ -21,6 +21,7 @@ import json
 import os
 import pickle
 import re
+import subprocess
 import tempfile
 import zipfile
 from dataclasses import dataclass, field
@@ -216,6 +217,24 @@ def _cell_number(cell):
     return cell.get("metadata", {}).get(_INDEX)
 
 
+def _quiet_kernel_manager():
+    """A kernel manager whose kernel writes nothing to the grader's terminal.
+
+    The kernel's own stderr carries ipykernel's warnings (the TCP transport) and, when a cell
+    kills the kernel, zmq tracebacks from its shutdown: noise between the grader's lines. What
+    the student's cells print reaches the notebook through the kernel's messages, not this stream.
+    """
+    from jupyter_client.manager import AsyncKernelManager
+
+    class QuietKernelManager(AsyncKernelManager):
+        async def start_kernel(self, **kw):
+            kw.setdefault("stderr", subprocess.DEVNULL)
+            kw.setdefault("stdout", subprocess.DEVNULL)
+            return await super().start_kernel(**kw)
+
+    return QuietKernelManager
+
+
 def _run(nb, tests_dir, tests, timeout, cwd):
     """Execute the prepared notebook with otter's grading preprocessor; return
     (results by name, executed cells, what ended the run or None)."""
@@ -252,15 +271,18 @@ def _run(nb, tests_dir, tests, timeout, cwd):
         nb.cells = cells
         # at the timeout the kernel is interrupted: the cell ends in KeyboardInterrupt, the run goes on
         # the grader's own cells (otter's set-up, the hidden tests) get at least ten minutes
+        # the cell sent to the kernel last is the one running when the kernel dies (its execution
+        # count may or may not have come back before it died, so that count cannot say which)
+        sent = {}
         ep = ExecutePreprocessor(timeout=timeout, allow_errors=True, interrupt_on_timeout=True,
-                                 timeout_func=lambda cell: timeout if _cell_number(cell) else max(timeout, 600))
+                                 timeout_func=lambda cell: timeout if _cell_number(cell) else max(timeout, 600),
+                                 kernel_manager_class=_quiet_kernel_manager(),
+                                 on_cell_execute=lambda cell, cell_index: sent.update(cell=cell))
         try:
             ep.preprocess(nb, {"metadata": {"path": str(cwd)}})
         except Exception as err:                  # the kernel died (os._exit, a crash, out of memory)
-            code = [c for c in nb.cells if c.cell_type == "code"]
-            done = [i for i, c in enumerate(code) if c.get("execution_count") is not None]
-            after = code[(done[-1] + 1) if done else 0:]
-            running = after[0] if after and _cell_number(after[0]) else None
+            running = sent.get("cell")
+            running = running if running is not None and _cell_number(running) else None
             ended = (f"{type(err).__name__}: {str(err).strip() or 'the kernel died'}", running)
         finally:
             gp.cleanup()
