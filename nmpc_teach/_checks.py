@@ -15,7 +15,8 @@ import numpy as np
 
 __all__ = ["ArgumentTypeError", "as_int", "as_real", "as_bool", "as_callable", "as_state", "as_scalar",
            "all_finite", "format_vector", "shape_ok", "as_output_row", "as_output_matrix", "as_input",
-           "check_model_functions", "input_count", "differences_jacobian"]
+           "check_model_functions", "input_count", "input_shape", "input_matrix_problem",
+           "differences_jacobian"]
 
 
 class ArgumentTypeError(TypeError, ValueError):
@@ -462,12 +463,48 @@ def _evaluated(ctx, name, call, evaluate, kind, where, verb="return"):
                          f"at {where}") from None
     if not (arr.shape == want if isinstance(kind, tuple) else shape_ok(arr, m, kind)):
         raise ValueError(f"{label}: {call} must {verb} an array of shape {want} ({m_from}: m={m} states), "
-                         f"got shape {arr.shape} at {where}; either {name} or C (one entry per state) has "
+                         f"got shape {arr.shape} at {where}; either {name} or C (one column per state) has "
                          f"the wrong size")
     if not all_finite(arr):
         raise ValueError(f"{label}: {call} {'returned' if verb == 'return' else 'is'} a non-finite value at "
                          f"{where}: {format_vector(arr)}{hint}")
     return val
+
+
+def input_shape(b, m, x_check):
+    """The shape of a model's input coefficient: of a constant ``b``, or of ``b(x_check)``.
+
+    Parameters
+    ----------
+    b : callable or array_like
+        A constant ``b`` or ``b(x)``; it is evaluated once at ``x_check``.
+    m : int
+        The state dimension.
+    x_check : array_like (m,) or None
+        Where to evaluate a callable ``b`` (None: zeros).
+
+    Returns
+    -------
+    tuple or None
+        The shape, or None when ``b`` raises or is not numbers (left to
+        :func:`check_model_functions`, which names it).
+    """
+    try:
+        if callable(b):
+            x = np.zeros(m) if x_check is None else np.asarray(x_check, dtype=float).reshape(m)
+            with np.errstate(all="ignore"):
+                b = b(x)
+        return np.asarray(b, dtype=float).shape
+    except Exception:
+        return None
+
+
+def _columns(shape, m):
+    """The number of inputs a ``b`` of this shape has: 1 for a vector (also one row or one
+    column), else its number of columns."""
+    if len(shape) <= 1 or (len(shape) == 2 and (shape[1] == 1 or (shape[0] == 1 and shape[1] == m))):
+        return 1
+    return int(shape[1]) if len(shape) == 2 else 1
 
 
 def input_count(b, m, x_check):
@@ -485,21 +522,53 @@ def input_count(b, m, x_check):
     Returns
     -------
     int
-        The number of columns when ``b`` is an ``(m, nu)`` matrix with ``nu > 1``, else 1.
+        The number of columns when ``b`` is a matrix with more than one column (whatever
+        its number of rows: a wrong one is named by :func:`input_matrix_problem`), else 1.
         A ``b`` that fails here counts 1 and is left to :func:`check_model_functions`,
         which names it.
     """
-    try:
-        if callable(b):
-            x = np.zeros(m) if x_check is None else np.asarray(x_check, dtype=float).reshape(m)
-            with np.errstate(all="ignore"):
-                b = b(x)
-        arr = np.asarray(b, dtype=float)
-    except Exception:
-        return 1
-    if arr.ndim == 2 and arr.shape[0] == m and arr.shape[1] > 1:
-        return int(arr.shape[1])
-    return 1
+    shape = input_shape(b, m, x_check)
+    return 1 if shape is None else _columns(shape, m)
+
+
+def input_matrix_problem(shape, m, m_from, nu, nu_from, call):
+    """What is wrong with an input coefficient of ``shape`` for ``m`` states and ``nu``
+    inputs, as a message, or None when nothing is.
+
+    Parameters
+    ----------
+    shape : tuple
+        The shape ``b`` has (or ``b(x)`` returns).
+    m : int
+        The number of states (one row per state).
+    m_from : str
+        Where ``m`` comes from (``"C has shape (2, 3)"``).
+    nu : int
+        The number of inputs (one column per input).
+    nu_from : str
+        Where ``nu`` comes from (``"nu=2"``, ``"its 2 columns"``).
+    call : str
+        ``"b(x) must return"`` or ``"b must have"``.
+
+    Returns
+    -------
+    str or None
+        For example ``"b(x) must return shape (3, 2) (one column per input: nu=2), got
+        shape (3,): one column, that is one input"``.
+    """
+    want = (m,) if nu == 1 else (m, nu)
+    if nu == 1 and shape_ok(np.zeros(shape), m, "vector"):
+        return None
+    if nu > 1 and tuple(shape) == want:
+        return None
+    rows = shape[0] if len(shape) >= 1 else 1
+    cols = _columns(shape, m)
+    if len(shape) <= 2 and (rows == m or (len(shape) == 2 and shape[0] == 1 and shape[1] == m)) and cols != nu:
+        return (f"{call} shape {want} (one row per state, one column per input: {nu_from}), got shape "
+                f"{tuple(shape)}: {'one column, that is one input' if cols == 1 else f'{cols} columns, that is {cols} inputs'}"
+                f"{'; stack the columns, e.g. np.column_stack([b1, b2])' if cols == 1 else ''}")
+    return (f"{call} shape {want} (one row per state: {m_from}: m={m} states; one column per input: "
+            f"{nu_from}), got shape {tuple(shape)}; either b or C (one column per state) has the wrong size")
 
 
 def differences_jacobian(step, x, u):

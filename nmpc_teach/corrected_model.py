@@ -51,6 +51,8 @@ class CorrectedModel(Model):
         self.delta_g = delta_g
         self.delta_y = delta_y
         self.x_check = base.x_check
+        self._channel_sources = getattr(base, "_channel_sources", {})
+        self._b_word = getattr(base, "_b_word", "b(x)")
         self._dG = np.diag(delta_g[:-1], 1) if m > 1 else np.zeros((1, 1))
         db = np.zeros(m) if self.nu == 1 else np.zeros((m, self.nu))
         if self.nu == 1:

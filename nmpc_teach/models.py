@@ -24,8 +24,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._checks import (as_int, as_output_matrix, as_output_row, as_state, check_model_functions,
-                      differences_jacobian, input_count, shape_ok)
+from ._checks import (_columns, as_int, as_output_matrix, as_output_row, as_state, check_model_functions,
+                      differences_jacobian, input_matrix_problem, input_shape, shape_ok)
 
 __all__ = ["Model", "LinearModel", "StrictFeedbackModel", "CorrectedModel"]
 
@@ -62,7 +62,9 @@ class Model:
         NMPC checks its symbolic step there too).
     nu : int, optional
         The number of inputs; inferred from ``b`` when omitted (the number of columns of
-        a constant ``b``, or of ``b(x_check)``; one column, or a vector: 1).
+        a constant ``b``, or of ``b(x_check)``; one column, or a vector: 1). Given, it is
+        checked: a ``b`` of another width is refused here, with the shape it needs
+        (``b(x)`` of shape ``(m,)`` for ``nu=2`` is one column; ``(m, 2)`` is wanted).
 
     Attributes
     ----------
@@ -95,11 +97,28 @@ class Model:
         self.C = as_output_matrix(C, m)
         self.m = self.C.shape[-1]
         self.ny = 1 if self.C.ndim == 1 else self.C.shape[0]
-        self._m_from = f"m={m}" if m is not None else f"C has {self.m} entries"
-        self.nu = input_count(b, self.m, x_check) if nu is None else as_int(nu, "nu", minimum=1)
+        self._m_from = f"m={m}" if m is not None else \
+            f"C has {self.m} entries" if self.C.ndim == 1 else f"C has shape {self.C.shape}"
+        b_shape = input_shape(b, self.m, x_check) if self._checks_b else None
+        b_call = "b(x) returns" if callable(b) else "b has"
+        if nu is None:
+            self.nu = 1 if b_shape is None else _columns(b_shape, self.m)
+            nu_src = f"{b_call} shape {b_shape}" if b_shape is not None else None
+            nu_why = f"nu={self.nu} from {'its' if b_shape is None else 'the'} {_entries_word(self.nu)}"
+        else:
+            self.nu = as_int(nu, "nu", minimum=1)
+            nu_src = nu_why = f"nu={self.nu}"
+        self._channel_sources = {"nu": nu_src, "ny": self._m_from if m is None else
+                                 (f"C has {self.m} entries" if self.C.ndim == 1 else f"C has shape {self.C.shape}")}
+        self._b_word = "b(x)" if callable(b) else "b"
         self._b_kind = "vector" if self.nu == 1 else (self.m, self.nu)     # for the checks
         self._f = f if callable(f) else _const(self._constant(f, "vector", "f"))
         self._G = G if callable(G) else _const(self._constant(G, "matrix", "G"))
+        if b_shape is not None:           # b's width and rows, named with the shape it needs
+            problem = input_matrix_problem(b_shape, self.m, self._m_from, self.nu, nu_why,
+                                           "b(x) must return" if callable(b) else "b must have")
+            if problem:
+                raise ValueError(f"{type(self).__name__}(name={name!r}, m={self.m}): {problem}")
         self._b = b if callable(b) else _const(self._constant(b, self._b_kind, "b"))
         if jacobian is not None and not callable(jacobian):
             raise ValueError(f"jacobian must be None or a callable jacobian(x, u) -> (A, B), "
@@ -110,6 +129,47 @@ class Model:
                                              self._functions_to_check(f, G, b), jacobian, x_check,
                                              self.nu)
 
+
+    _checks_b = True            # the constructor checks a user's b (subclasses build their own)
+
+    # -- where nu and ny come from (for the settings' messages) ------------------------------
+    def channels_from(self, key):
+        """Where the model's number of inputs or outputs comes from, for a message.
+
+        Parameters
+        ----------
+        key : {"nu", "ny"}
+            The count.
+
+        Returns
+        -------
+        str or None
+            ``"b(x) returns shape (3,)"``, ``"nu=2"``, ``"C has shape (2, 3)"``, ...
+            (None when not known).
+        """
+        return getattr(self, "_channel_sources", {}).get(key)
+
+    def channels_fix(self, key, n):
+        """What the model would need to have ``n`` inputs (``key="nu"``) or outputs (``"ny"``).
+
+        Parameters
+        ----------
+        key : {"nu", "ny"}
+            The count.
+        n : int
+            The number wanted.
+
+        Returns
+        -------
+        str
+            ``"for 2 inputs b(x) must return shape (3, 2)"`` or ``"for 2 outputs C must have
+            shape (2, 3)"``.
+        """
+        if key == "ny":
+            return f"for {_count_words(n, 'output')} C must have shape {(self.m,) if n == 1 else (n, self.m)}"
+        word = getattr(self, "_b_word", "b(x)")
+        verb = "must return" if word.endswith(")") else "must have"
+        return f"for {_count_words(n, 'input')} {word} {verb} shape {(self.m,) if n == 1 else (self.m, n)}"
 
     # -- the check at construction -------------------------------------------------------
     def _functions_to_check(self, f, G, b):
@@ -431,6 +491,14 @@ def _const(value):
     return fn
 
 
+def _entries_word(k):
+    return "one column" if k == 1 else f"{k} columns"
+
+
+def _count_words(k, what):
+    return f"one {what}" if k == 1 else f"{k} {what}s"
+
+
 class LinearModel(Model):
     """A linear model ``x(k+1) = A x + B u``, ``y = C x`` (the paper's first class).
 
@@ -493,6 +561,11 @@ class LinearModel(Model):
         self._zero = zero
         super().__init__(_const(zero), _const(A), _const(B), C, m=m,
                          jacobian=lambda x, u: (A, B), name=name, nu=1 if B.ndim == 1 else B.shape[1])
+        self._channel_sources = {"nu": f"B has shape {B0.shape}",
+                                 "ny": f"C has {m} entries" if self.C.ndim == 1 else f"C has shape {self.C.shape}"}
+        self._b_word = "B"
+
+    _checks_b = False
 
     def _functions_to_check(self, f, G, b):
         return []           # constants, checked above
@@ -587,6 +660,9 @@ class StrictFeedbackModel(Model):
             return np.asarray(g(x), dtype=float).reshape(m)[-1] * em
 
         super().__init__(f, G, b, C, jacobian=jacobian, name=name, x_check=x_check, nu=1)
+        self._channel_sources = {"nu": "form (2) has one input (b = g_m e_m)", "ny": "C is one row"}
+
+    _checks_b = False
 
     def _functions_to_check(self, f, G, b):
         return [("f", self._fs, "vector"), ("g", self._gs, "vector")]     # G and b come from g

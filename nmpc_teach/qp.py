@@ -639,9 +639,7 @@ def qp_matrices(settings: MPCSettings, prediction: Prediction, u_prev, reference
     if (prediction.Hp, prediction.Hu) != (s.Hp, s.Hu):
         raise ValueError(f"prediction has Hp={prediction.Hp}, Hu={prediction.Hu} but settings have "
                          f"Hp={s.Hp}, Hu={s.Hu}")
-    if (prediction.nu, prediction.ny) != (s.nu, s.ny):
-        raise ValueError(f"prediction has nu={prediction.nu}, ny={prediction.ny} but settings have "
-                         f"nu={s.nu}, ny={s.ny}")
+    s = s.resolve(prediction, "qp_matrices")        # nu, ny from the prediction where open
     if s.nu > 1 or s.ny > 1:
         u_prev = as_input(u_prev, s.nu, "u_prev")
         ref = stacked_reference(reference, s.Hp, s.ny)

@@ -18,7 +18,7 @@ SOLVERS = ("CLARABEL", "OSQP", "DAQP", "SCS", "HIGHS", "PIQP", "PROXQP", "ECOS")
 ON_INFEASIBLE = ("hold", "raise")
 
 
-def weight_matrix(W, n, name):
+def weight_matrix(W, n, name, given=None):
     """Return a weight as a symmetric positive semi-definite ``n x n`` matrix.
 
     Parameters
@@ -29,6 +29,9 @@ def weight_matrix(W, n, name):
         The size (``Hp`` for Q, ``Hu`` for R).
     name : str
         Used in error messages.
+    given : object, optional
+        What the user wrote, shown in the messages instead of ``W`` (when ``W`` was
+        expanded from it, by :func:`stacked_weight`).
 
     Returns
     -------
@@ -54,15 +57,24 @@ def weight_matrix(W, n, name):
     elif arr.shape != (n, n):
         raise ValueError(f"{name} must be a scalar, a length-{n} diagonal or a {n}x{n} matrix, "
                          f"got shape {arr.shape}")
+    shown = _shown(W if given is None else given)
     if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite, got {W!r}")
+        raise ValueError(f"{name} must be finite, got {shown}")
     if not np.allclose(arr, arr.T, rtol=0, atol=1e-12 * max(1.0, np.abs(arr).max())):
-        raise ValueError(f"{name} must be symmetric, got {W!r}")
+        raise ValueError(f"{name} must be symmetric, got {shown}")
     lam = np.linalg.eigvalsh(arr).min()
     if lam < -1e-12 * max(1.0, np.abs(arr).max()):
         raise ValueError(f"{name} must be positive semi-definite; its smallest eigenvalue is {lam:g} "
-                         f"(weights {W!r})")
+                         f"({name}={shown})")
     return arr
+
+
+def _shown(W):
+    """A weight as the user wrote it, for a message: a list for an array (``[1, -1]``),
+    the value itself otherwise."""
+    if isinstance(W, np.ndarray):
+        return repr(W.tolist()) if W.size <= 64 else f"an array of shape {W.shape}"
+    return repr(W)
 
 
 def stacked_weight(W, channels, H, name):
@@ -111,13 +123,147 @@ def stacked_weight(W, channels, H, name):
         raise ValueError(f"{name} must be a scalar, a per-channel vector ({c},), a per-step matrix ({c}, {c}), "
                          f"the stacked diagonal ({n},) or the stacked matrix ({n}, {n}) ({c} channels over "
                          f"{H} steps), got shape {arr.shape}")
-    return weight_matrix(arr, n, name)
+    return weight_matrix(arr, n, name, given=W)
+
+
+_SIGNALS = {"nu": ("input", ("u_min", "u_max", "du_min", "du_max"), "R", "Hu"),
+            "ny": ("output", ("y_min", "y_max"), "Q", "Hp")}
+
+
+def _entries(k):
+    return f"{k} entr{'y' if k == 1 else 'ies'}"
+
+
+def _plural(k, what):
+    return f"{'one' if k == 1 else k} {what}{'' if k == 1 else 's'}"
+
+
+def _bound_count(value, name, what):
+    """The number of channels a bound fixes: its length when it is an array of numbers
+    (``[60, 285]`` fixes two), None for a number or None (every channel)."""
+    if value is None or isinstance(value, (numbers.Real, str, bytes)):
+        return None
+    nd = np.ndim(value)
+    if nd == 0:
+        return None
+    if nd != 1:
+        raise ValueError(f"{name} must be a number, None or one number per {what}, got shape "
+                         f"{np.shape(value)}: {value!r}")
+    return len(value)
+
+
+def weight_channels(W, H):
+    """The channel counts for which a weight is one of :func:`stacked_weight`'s forms.
+
+    A weight vector of length ``L`` over ``H`` steps is the per-channel diagonal of ``L``
+    channels, or the stacked diagonal of ``L / H`` channels when that is whole (with one
+    channel: the diagonal over the horizon); the same for an ``L x L`` matrix.
+
+    Parameters
+    ----------
+    W : float or array_like
+        The weight (``Q`` or ``R`` of eq. 7).
+    H : int
+        Its horizon (``Hp`` for Q, ``Hu`` for R).
+
+    Returns
+    -------
+    set of int or None
+        None for a scalar (any number of channels), else the counts (empty for a shape
+        that is none of the forms).
+
+    Examples
+    --------
+    >>> sorted(weight_channels([1.0, 2.0], 10)), sorted(weight_channels([1.0, 2.0], 2))
+    ([2], [1, 2])
+    """
+    shape = np.shape(W)
+    if len(shape) == 0:
+        return None
+    if len(shape) > 2 or (len(shape) == 2 and shape[0] != shape[1]) or shape[0] < 1:
+        return set()
+    L = shape[0]
+    return {L} | ({L // H} if L % H == 0 else set())
+
+
+def _weight_forms(name, k, H):
+    """The forms a weight takes for ``k`` channels over ``H`` steps, for a message."""
+    if k == 1:
+        return f"a number, {H} entries (the diagonal over {H} steps) or a ({H}, {H}) matrix"
+    return (f"a number, {k} entries (one per channel), a ({k}, {k}) matrix, {k * H} stacked entries "
+            f"or a ({k * H}, {k * H}) matrix")
+
+
+def _weight_reading(name, W, H, what):
+    """What a weight of this shape can mean, for a message."""
+    shape = np.shape(W)
+    cands = sorted(weight_channels(W, H) or ())
+    size = _entries(shape[0]) if len(shape) == 1 else f"shape {shape}"
+    readings = []
+    for c in cands:
+        if c == 1:
+            readings.append(f"the weights over {H} steps of one {what}")
+        elif c == shape[0]:
+            readings.append(f"one weight per {what} for {c} {what}s" if len(shape) == 1 else
+                            f"the weight of every step for {c} {what}s")
+        else:
+            readings.append(f"the stacked weight of {c} {what}s over {H} steps")
+    return f"{name} has {size}" + (f" ({' or '.join(readings)})" if readings else "")
+
+
+def _channel_count(s, key):
+    """``(count, source, open)`` of ``nu`` or ``ny``: given, fixed by a per-channel bound or
+    weight (``source`` names which), or open (``count`` 1, the SISO reading, until a
+    controller takes it from its model; ``open`` then holds the counts the weight allows,
+    None for any)."""
+    what, bounds, wname, hname = _SIGNALS[key]
+    W, H = getattr(s, wname), getattr(s, hname)
+    sources = []
+    for b in bounds:
+        k = _bound_count(getattr(s, b), b, what)
+        if k is not None:
+            sources.append((k, f"{b} has {_entries(k)}"))
+    given = getattr(s, key)
+    if given is not None:
+        n = as_int(given, key, minimum=1)
+        sources.append((n, f"{key}={n}"))
+    if given is not None:               # the count given: every per-channel bound must have it
+        n = sources[-1][0]
+        for k, src in sources[:-1]:
+            if k != n:
+                b = src.split()[0]
+                raise ValueError(f"{src} ({_plural(k, what)}), but {key}={n}: give {b} {_entries(n)} (one per "
+                                 f"{what}) or one number for every {what}, or leave {key} out")
+    for k, src in sources[1:]:
+        if k != sources[0][0]:
+            n0, src0 = sources[0]
+            raise ValueError(f"{src} ({_plural(k, what)}), but {src0} ({_plural(n0, what)}): give every "
+                             f"{what} bound {_entries(n0)} (one per {what}), or one number for all of them")
+    cands = weight_channels(W, H)
+    if cands is not None and not cands:
+        raise ValueError(f"{wname} must be a number, a vector or a square matrix, got shape {np.shape(W)}: "
+                         f"{_shown(W)}")
+    if sources:
+        n, src = sources[0]
+        if cands is not None and n not in cands:
+            raise ValueError(f"{_weight_reading(wname, W, H, what)}, but {src} ({_plural(n, what)}): for "
+                             f"{_plural(n, what)} give {wname} as {_weight_forms(wname, n, H)}")
+        return n, src, False
+    if cands is None or 1 in cands:
+        return 1, None, cands
+    if len(cands) == 1:
+        n = next(iter(cands))
+        return n, _weight_reading(wname, W, H, what), False
+    raise ValueError(f"{_weight_reading(wname, W, H, what)}: pass {key}= to say which, or build the "
+                     f"settings with MPCSettings.for_model(model, ...)")
 
 
 def _bounds(value, name, lower, n, what):
     """A bound of ``n`` channels: a float or None (:func:`_bound`), or, given as an array of
     ``n`` entries, a tuple of ``n`` floats with the free sides as the infinity of that side
     (None when every channel is free). With ``n = 1`` it is :func:`_bound` (a number or None)."""
+    if n == 1 and np.ndim(value) == 1 and len(value) == 1 and not isinstance(value, (str, bytes)):
+        value = value[0]              # one channel given as an array of one
     if n == 1:
         return _bound(value, name, lower)
     if value is None or isinstance(value, numbers.Real) or (isinstance(value, np.ndarray) and value.ndim == 0):
@@ -268,14 +414,17 @@ class MPCSettings:
     method: str = "paper"
     solver: str = "CLARABEL"
     on_infeasible: str = "hold"
-    nu: int = 1
-    ny: int = 1
+    nu: int | None = None
+    ny: int | None = None
 
     def __post_init__(self):
         Hp, Hu = check_horizons(self.Hp, self.Hu)
         object.__setattr__(self, "Hp", Hp)
         object.__setattr__(self, "Hu", Hu)
-        nu, ny = as_int(self.nu, "nu", minimum=1), as_int(self.ny, "ny", minimum=1)
+        counts = {key: _channel_count(self, key) for key in ("nu", "ny")}
+        object.__setattr__(self, "_counts", counts)     # (count, where it came from, open)
+        object.__setattr__(self, "_given", {key: getattr(self, key) is not None for key in counts})
+        nu, ny = counts["nu"][0], counts["ny"][0]
         object.__setattr__(self, "nu", nu)
         object.__setattr__(self, "ny", ny)
         stacked_weight(self.Q, ny, Hp, "Q")
@@ -324,6 +473,11 @@ class MPCSettings:
     def for_model(cls, model, **fields):
         """Settings whose ``nu``, ``ny`` are the model's.
 
+        The same as ``MPCSettings(**fields)`` handed to a controller of ``model``, which
+        takes ``nu`` and ``ny`` from its model (:meth:`resolve`); useful to check the
+        settings against the model before building one, or for a weight whose shape alone
+        does not say how many channels it has (the stacked forms).
+
         Parameters
         ----------
         model : Model
@@ -334,8 +488,114 @@ class MPCSettings:
         Returns
         -------
         MPCSettings
+
+        Raises
+        ------
+        ValueError
+            When a per-channel bound or weight does not fit the model (see :meth:`resolve`).
         """
-        return cls(nu=getattr(model, "nu", 1), ny=getattr(model, "ny", 1), **fields)
+        fields = dict(fields)
+        for key in ("nu", "ny"):
+            if fields.get(key) is None:
+                fields[key] = None
+        try:
+            settings = cls(**fields)
+        except ValueError as exc:       # a stacked weight needs the model's count: give it
+            if fields["nu"] is not None and fields["ny"] is not None:
+                raise
+            try:
+                settings = cls(**{**fields, "nu": fields["nu"] or getattr(model, "nu", 1),
+                                  "ny": fields["ny"] or getattr(model, "ny", 1)})
+            except ValueError:
+                raise exc from None
+        return settings.resolve(model, "MPCSettings.for_model")
+
+    def channels_from(self, key):
+        """Where ``nu`` or ``ny`` came from.
+
+        Parameters
+        ----------
+        key : {"nu", "ny"}
+            The count.
+
+        Returns
+        -------
+        str or None
+            ``"nu=2"`` (given), ``"u_min has 2 entries"`` (a per-channel bound),
+            ``"Q has 2 entries (...)"`` (a per-channel weight), or None when nothing fixed
+            it: then it reads 1 and a controller takes its model's (:meth:`resolve`).
+        """
+        if key not in _SIGNALS:
+            raise ValueError(f"key must be 'nu' or 'ny', got {key!r}")
+        return self._counts[key][1]
+
+    def resolve(self, model, who="controller"):
+        """These settings for ``model``: ``nu``, ``ny`` taken from it where nothing fixed
+        them, and refused where a per-channel bound, a weight or an explicit count disagrees.
+
+        Every controller calls this when it is built, so that ``MPCSettings(Hp=10, Hu=3,
+        u_min=[60, 285])`` needs no ``nu=``: its bounds fix ``nu = 2``, a scalar or a
+        horizon-long weight fits any count, and the model says the rest.
+
+        Parameters
+        ----------
+        model : Model or Prediction
+            Supplies ``nu`` and ``ny`` (a :class:`~nmpc_teach.Model` also says where they
+            came from, for the message).
+        who : str
+            The caller, named in the message.
+
+        Returns
+        -------
+        MPCSettings
+            ``self`` when the counts agree, else a copy with the model's.
+
+        Raises
+        ------
+        ValueError
+            Naming both sides (the setting and the model's ``b`` or ``C``) and the fix, e.g.
+            ``"u_min has 2 entries (2 inputs), but the model's b(x) returns shape (3,): one
+            input; for 2 inputs b(x) must return shape (3, 2)"``.
+        """
+        want = {"nu": int(getattr(model, "nu", 1)), "ny": int(getattr(model, "ny", 1))}
+        changes = {}
+        for key, (what, _, wname, hname) in _SIGNALS.items():
+            n, src, open_ = self._counts[key]
+            k = want[key]
+            if k == n:
+                continue
+            model_side = _model_side(model, key, k)
+            if src is None and (open_ is None or k in open_):
+                changes[key] = k
+                continue
+            if src is None:             # an open weight that fits neither one channel nor k
+                W, H = getattr(self, wname), getattr(self, hname)
+                raise ValueError(f"{who}: {_weight_reading(wname, W, H, what)}, but {model_side}; for "
+                                 f"{_plural(k, what)} give {wname} as {_weight_forms(wname, k, H)}")
+            fix = _model_fix(model, key, n)
+            mine = _settings_fix(self, key, k)
+            mine_count = "" if src.startswith(wname) else f" ({_plural(n, what)})"
+            raise ValueError(f"{who}: {src}{mine_count}, but {model_side}; {fix}, or {mine}")
+        if not changes:
+            return self
+        return self.replace(**changes)
+
+    def check_model(self, model, who="controller"):
+        """Refuse a model whose numbers of inputs or outputs the settings cannot take.
+
+        Parameters
+        ----------
+        model : Model
+            The model a controller is built on.
+        who : str
+            The controller, named in the message.
+
+        Raises
+        ------
+        ValueError
+            As :meth:`resolve`, which this calls (and whose result it drops).
+        """
+        self.resolve(model, who)
 
     @functools.cached_property
     def Qm(self):
@@ -374,26 +634,6 @@ class MPCSettings:
             return np.full(n, -np.inf if name.endswith("min") else np.inf)
         return np.array(v, dtype=float) if isinstance(v, tuple) else np.full(n, float(v))
 
-    def check_model(self, model, who="controller"):
-        """Refuse a model with other numbers of inputs or outputs than the settings'.
-
-        Parameters
-        ----------
-        model : Model
-            The model a controller is built on.
-        who : str
-            The controller, named in the message.
-
-        Raises
-        ------
-        ValueError
-            Naming both counts and the fix (``MPCSettings(..., nu=, ny=)``).
-        """
-        nu, ny = getattr(model, "nu", 1), getattr(model, "ny", 1)
-        if (nu, ny) != (self.nu, self.ny):
-            raise ValueError(f"{who}: the settings have nu={self.nu}, ny={self.ny} but {model!r} has "
-                             f"nu={nu} inputs and ny={ny} outputs; pass MPCSettings(..., nu={nu}, ny={ny})")
-
     @property
     def has_output_bounds(self):
         """Whether any output bound of (9) is set (``y_min`` or ``y_max`` not None)."""
@@ -401,6 +641,8 @@ class MPCSettings:
 
     def replace(self, **changes):
         """A copy with some fields changed (validated again).
+
+        A count (``nu``, ``ny``) that nothing fixed stays open in the copy.
 
         Parameters
         ----------
@@ -411,6 +653,9 @@ class MPCSettings:
         -------
         MPCSettings
         """
+        for key in ("nu", "ny"):
+            if key not in changes and self._counts[key][1] is None:
+                changes[key] = None
         return replace(self, **changes)
 
     def as_dict(self):
@@ -421,6 +666,41 @@ class MPCSettings:
         dict
         """
         return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+def _model_side(model, key, k):
+    """The model's side of a mismatch: ``"the model's b(x) returns shape (3,): one input"``."""
+    what = "input" if key == "nu" else "output"
+    src = getattr(model, "channels_from", None)
+    src = src(key) if callable(src) else None
+    who = "the prediction" if type(model).__name__ == "Prediction" else "the model"
+    label = f"{who}'s {src}" if src else f"{who} has {key}={k}"
+    return f"{label}: {_plural(k, what)}"
+
+
+def _model_fix(model, key, n):
+    """How the model would have ``n`` channels: ``"for 2 inputs b(x) must return shape (3, 2)"``."""
+    what = "input" if key == "nu" else "output"
+    fix = getattr(model, "channels_fix", None)
+    text = fix(key, n) if callable(fix) else None
+    return text or f"for {_plural(n, what)} the model must have {key}={n}"
+
+
+def _settings_fix(s, key, k):
+    """How the settings would have ``k`` channels (the other side of :func:`_model_fix`)."""
+    what, bounds, wname, hname = _SIGNALS[key]
+    named = [b for b in bounds if _bound_count(getattr(s, b), b, what) is not None]
+    parts = []
+    if named:
+        parts.append(f"give {', '.join(named)} {'one number' if k == 1 else f'{k} entries'} "
+                     f"({'for every' if k > 1 else 'for the'} {what})")
+    W, H = getattr(s, wname), getattr(s, hname)
+    cands = weight_channels(W, H)
+    if cands is not None and k not in cands:
+        parts.append(f"give {wname} as {_weight_forms(wname, k, H)}")
+    if s._given[key]:
+        parts.append(f"leave {key} out (the controller takes it from the model)")
+    return " and ".join(parts) or f"pass {key}={k}"
 
 
 def psd_factor(W):

@@ -8,6 +8,7 @@ repeated. The last tests pin behaviour that is deliberate: a diverged plant is r
 """
 
 import inspect
+import re
 
 import numpy as np
 import pytest
@@ -50,7 +51,7 @@ CASES = {
     "settings Q string": (lambda: nt.MPCSettings(Hp=3, Hu=2, Q="a"), "Q must be a number"),
     "settings u_min string": (lambda: nt.MPCSettings(Hp=3, Hu=2, u_min="x"), "u_min must be a number"),
     "settings u_min bool": (lambda: nt.MPCSettings(Hp=3, Hu=2, u_min=True), "u_min must be a number"),
-    "settings y_max list": (lambda: nt.MPCSettings(Hp=3, Hu=2, y_max=[0.5]), "y_max must be a number"),
+    "settings y_max nested list": (lambda: nt.MPCSettings(Hp=3, Hu=2, y_max=[[0.5]]), "y_max must be a number"),
     "settings soft_output string": (lambda: nt.MPCSettings(Hp=3, Hu=2, soft_output="yes"), "soft_output"),
     "settings soft_penalty None": (lambda: nt.MPCSettings(Hp=3, Hu=2, soft_penalty=None), "soft_penalty"),
     "settings Hp string": (lambda: nt.MPCSettings(Hp="3", Hu=2), "Hp must be an integer"),
@@ -410,7 +411,7 @@ CASES.update({
     "Model G(x) flat": (lambda: nt.Model(lambda x: np.zeros(2), lambda x: np.eye(2).ravel(), [0, 1], [1, 0]),
                         r"G\(x\) must return an array of shape \(2, 2\).*got shape \(4,\)"),
     "Model b(x) of 3 entries": (lambda: nt.Model(lambda x: np.zeros(2), np.eye(2), lambda x: np.ones(3), [1, 0]),
-                                r"b\(x\) must return an array of shape \(2,\).*got shape \(3,\)"),
+                                r"b\(x\) must return shape \(2,\) \(one row per state: C has 2 entries.*got shape \(3,\)"),
     "Model constant f for a C of 3": (lambda: nt.Model(np.zeros(2), np.eye(2), [0, 1], [1, 0, 0]),
                                       r"f must have shape \(3,\) \(C has 3 entries: m=3 states\), got shape \(2,\)"),
     "Model constant G flat": (lambda: nt.Model(np.zeros(2), np.ones(4), [0, 1], [1, 0]),
@@ -421,7 +422,7 @@ CASES.update({
                                  r"C must have m=2 columns \(one per state\), got shape \(2, 3\)"),
     "Model b(x) with 3 columns for nu=2": (
         lambda: nt.Model(np.zeros(2), np.eye(2), lambda x: np.ones((2, 3)), np.eye(2), nu=2),
-        r"b\(x\) must return an array of shape \(2, 2\).*got shape \(2, 3\)"),
+        r"b\(x\) must return shape \(2, 2\).*got shape \(2, 3\): 3 columns, that is 3 inputs"),
     "Model constant b with 3 columns for nu=2": (
         lambda: nt.Model(np.zeros(2), np.eye(2), np.ones((2, 3)), np.eye(2), nu=2),
         r"b must have shape \(2, 2\).*got shape \(2, 3\)"),
@@ -622,3 +623,94 @@ def test_full_nmpc_accepts_a_model_not_finite_at_one_of_its_sample_states():
         assert np.isnan(model.step([0.27392337, -0.46042657], 0.0)).any()
     res = FullNMPC(model, nt.MPCSettings(Hp=2, Hu=1)).step([0.0, 0.0], 0.0, 0.1)
     assert res.status == "optimal"
+
+
+# -- issue 32, "Bookkeeping": settings need no nu=/ny=, and every mismatch names both sides -----
+def _two_in_two_out(b=None, **kw):
+    """A model of 3 states, 2 outputs; b(x) of shape (3, 2) unless given."""
+    return nt.Model(lambda x: np.zeros(3), 0.9 * np.eye(3), b if b is not None else (lambda x: np.ones((3, 2))),
+                    np.eye(3)[:2], **kw)
+
+
+def test_per_channel_bounds_fix_nu_without_nu():
+    s = nt.MPCSettings(Hp=10, Hu=3, u_min=[60, 285], u_max=[120, 320])
+    assert (s.nu, s.channels_from("nu")) == (2, "u_min has 2 entries")
+    np.testing.assert_array_equal(s.channel_bounds("u_min"), [60.0, 285.0])
+
+
+def test_a_bound_of_one_entry_is_the_one_channel_bound():
+    s = nt.MPCSettings(Hp=3, Hu=2, y_max=[0.5])
+    assert (s.ny, s.y_max) == (1, 0.5)
+
+
+def test_a_per_channel_weight_fixes_ny_without_ny():
+    s = nt.MPCSettings(Hp=10, Hu=3, Q=[1.0, 2.0])
+    assert s.ny == 2 and s.Qm.shape == (20, 20)
+    np.testing.assert_array_equal(np.diag(s.Qm)[:4], [1.0, 2.0, 1.0, 2.0])
+
+
+def test_open_counts_are_taken_from_the_model_by_the_controller():
+    model = _two_in_two_out()
+    c = nt.NMPC(model, nt.MPCSettings(Hp=10, Hu=3, Q=1.0, R=0.1))
+    assert (c.settings.nu, c.settings.ny) == (2, 2)
+    # a weight as long as its horizon is one channel's diagonal, or one weight per channel:
+    # with Hp = Hu = 2 and a two-output model it is the latter
+    c = nt.NMPC(model, nt.MPCSettings(Hp=2, Hu=2, Q=[1.0, 3.0], R=[1.0, 2.0]))
+    np.testing.assert_array_equal(np.diag(c.settings.Rm), [1.0, 2.0, 1.0, 2.0])
+    res = c.step(np.zeros(3), [0.0, 0.0], np.ones((2, 2)))
+    assert res.ok and np.shape(res.u) == (2,)
+    # SISO settings stay SISO: nothing changes for a one-input one-output model
+    s = nt.MPCSettings(Hp=3, Hu=2, Q=[1.0, 2.0, 3.0])
+    assert (s.nu, s.ny, s.Qm.shape) == (1, 1, (3, 3)) and nt.NMPC(M, s).settings is s
+
+
+def test_two_bounds_for_one_input_model_name_both_sides_and_the_fix():
+    one_input = nt.Model(lambda x: np.zeros(3), 0.9 * np.eye(3), lambda x: np.ones(3), np.eye(3)[:2])
+    with pytest.raises(ValueError, match=re.escape(
+            "u_min has 2 entries (2 inputs), but the model's b(x) returns shape (3,): one input; "
+            "for 2 inputs b(x) must return shape (3, 2)")):
+        nt.NMPC(one_input, nt.MPCSettings(Hp=10, Hu=3, u_min=[60, 285], u_max=[120, 320]))
+    with pytest.raises(ValueError, match=re.escape("the model's b(x) returns shape (3, 3): 3 inputs")):
+        nt.NMPC(_two_in_two_out(lambda x: np.ones((3, 3))), nt.MPCSettings(Hp=10, Hu=3, u_min=[60, 285]))
+    with pytest.raises(ValueError, match=r"but the model's C has shape \(2, 3\): 2 outputs.*give Q as .*2 entries"):
+        nt.NMPC(_two_in_two_out(), nt.MPCSettings(Hp=10, Hu=3, Q=[1, 2, 3]))
+    with pytest.raises(ValueError, match=r"u_min has 2 entries .*but the model's B has shape \(3,\)"):
+        nt.NMPC(OTHER_M, nt.MPCSettings(Hp=3, Hu=2, u_min=[0, 0]))
+
+
+def test_mismatches_inside_the_settings_name_both_sides():
+    with pytest.raises(ValueError, match=r"u_max has 3 entries \(3 inputs\), but u_min has 2 entries"):
+        nt.MPCSettings(Hp=10, Hu=3, u_min=[0, 0], u_max=[1, 2, 3])
+    with pytest.raises(ValueError, match=r"Q has 3 entries .*but y_min has 2 entries \(2 outputs\)"):
+        nt.MPCSettings(Hp=10, Hu=3, Q=[1, 2, 3], y_min=[0, 0])
+    with pytest.raises(ValueError, match=r"pass ny= .*MPCSettings.for_model"):
+        nt.MPCSettings(Hp=10, Hu=3, Q=np.ones(20))        # 20 outputs, or 2 outputs stacked
+    assert nt.MPCSettings.for_model(_two_in_two_out(), Hp=10, Hu=3, Q=np.ones(20)).ny == 2
+
+
+def test_model_declared_with_nu_refuses_b_of_another_width_with_the_shape_it_needs():
+    with pytest.raises(ValueError, match=re.escape(
+            "b(x) must return shape (3, 2) (one row per state, one column per input: nu=2), got shape (3,): "
+            "one column")):
+        _two_in_two_out(lambda x: np.ones(3), nu=2)
+    with pytest.raises(ValueError, match=r"must return shape \(3, 2\).*got shape \(3, 3\): 3 columns"):
+        _two_in_two_out(lambda x: np.ones((3, 3)), nu=2)
+    assert _two_in_two_out(nu=2).nu == 2
+
+
+def test_a_b_with_the_wrong_number_of_rows_is_named_as_rows_not_as_a_vector():
+    with pytest.raises(ValueError, match=r"b must have shape \(2, 2\) \(one row per state.*got shape \(3, 2\)"):
+        nt.Model(lambda x: np.zeros(2), np.eye(2), np.ones((3, 2)), np.eye(2))
+
+
+def test_a_two_row_c_is_named_by_its_shape():
+    with pytest.raises(ValueError, match=r"\(C has shape \(2, 3\): m=3 states\)") as info:
+        nt.Model(lambda x: np.zeros(2), np.eye(3), np.ones((3, 2)), np.eye(3)[:2])
+    assert "C has 3 entries" not in str(info.value)
+
+
+@pytest.mark.parametrize("kw, shown", [(dict(Q=[1, -1], ny=2), "Q=[1, -1]"), (dict(R=[1, -1], nu=2), "R=[1, -1]")])
+def test_a_weight_that_is_not_psd_is_shown_as_given(kw, shown):
+    with pytest.raises(ValueError, match=re.escape(shown)) as info:
+        nt.MPCSettings(Hp=10, Hu=3, **kw)
+    assert "0." not in str(info.value)           # not the expanded 20 x 20 matrix

@@ -90,7 +90,7 @@ def test_nonlinear_prediction_exact_at_one_step_and_linearized_is_the_jacobian()
 
 
 def test_shape_errors_name_the_function_and_the_shapes():
-    with pytest.raises(ValueError, match=r"b\(x\) must return an array of shape \(3, 2\).*got shape \(3, 3\)"):
+    with pytest.raises(ValueError, match=r"b\(x\) must return shape \(3, 2\).*got shape \(3, 3\): 3 columns"):
         nt.Model(np.zeros(3), np.eye(3), lambda x: np.ones((3, 3)), np.eye(3)[:2], nu=2)
     with pytest.raises(ValueError, match=r"LinearModel: B must have 4 rows.*got shape \(3, 2\)"):
         nt.LinearModel(np.eye(4), np.ones((3, 2)), np.eye(4))

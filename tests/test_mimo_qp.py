@@ -111,10 +111,10 @@ def test_iterations_on_a_nonlinear_mimo_model_reach_a_fixed_point():
 
 
 @pytest.mark.parametrize("kwargs, match", [
-    (dict(u_max=[1.0, 2.0, 3.0]), r"u_max must be a number, None or an array of 2 \(one per input.*shape \(3,\)"),
-    (dict(y_min=[0.0]), r"y_min must be a number, None or an array of 2 \(one per output.*shape \(1,\)"),
-    (dict(Q=np.ones(3)), r"Q must be a scalar, a per-channel vector \(2,\).*got shape \(3,\)"),
-    (dict(R=np.eye(3)), r"R must be a scalar, a per-channel vector \(2,\).*got shape \(3, 3\)"),
+    (dict(u_max=[1.0, 2.0, 3.0]), r"u_max has 3 entries \(3 inputs\), but nu=2: give u_max 2 entries"),
+    (dict(y_min=[0.0]), r"y_min has 1 entry \(one output\), but ny=2: give y_min 2 entries"),
+    (dict(Q=np.ones(3)), r"Q has 3 entries .*but ny=2 \(2 outputs\): for 2 outputs give Q as a number, 2 entries"),
+    (dict(R=np.eye(3)), r"R has shape \(3, 3\) .*but nu=2 \(2 inputs\): for 2 inputs give R as .*a \(2, 2\) matrix"),
     (dict(u_min=[0.0, 1.0], u_max=[1.0, 0.5]), r"u_min\[1\]=1.0 is above u_max\[1\]=0.5"),
     (dict(du_min=[-1.0, 0.1]), r"du_min=\(-1.0, 0.1\) must be ≤ 0"),
     (dict(y_max=[0.0, np.nan]), r"y_max\[1\] must be a number or None"),
@@ -133,9 +133,10 @@ def test_controllers_and_qp_name_shape_errors():
         mpc.step(X, U_PREV, [1.0, 2.0, 3.0])
     with pytest.raises(ValueError, match=r"u_prev must have shape \(2,\)"):
         mpc.step(X, 0.0, REF)
-    with pytest.raises(ValueError, match=r"NMPC: the settings have nu=1, ny=1 but .* nu=2 inputs and ny=2 "
-                                         r"outputs; pass MPCSettings\(\.\.\., nu=2, ny=2\)"):
-        nt.NMPC(model, nt.MPCSettings(Hp=3, Hu=2))
+    assert (nt.NMPC(model, nt.MPCSettings(Hp=3, Hu=2)).settings.nu, model.nu) == (2, 2)   # from the model
+    with pytest.raises(ValueError, match=r"NMPC: nu=1 \(one input\), but the model's .*: 2 inputs; for one input "
+                                         r".*, or leave nu out"):
+        nt.NMPC(model, nt.MPCSettings(Hp=3, Hu=2, nu=1))
     pred = nt.predict(model, X, U_PREV, 4, 2)
     with pytest.raises(ValueError, match=r"reference must have shape"):
         qp.qp_matrices(s, pred, U_PREV, np.zeros(5))

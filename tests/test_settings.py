@@ -13,7 +13,7 @@ from nmpc_teach.settings import weight_matrix
     (dict(Hp=2, Hu=3), "Hu must not exceed Hp"),
     (dict(Hp=3, Hu=2, Q=-1.0), "Q must be positive semi-definite"),
     (dict(Hp=2, Hu=1, Q=[[1.0, 0.5], [0.0, 1.0]]), "Q must be symmetric"),
-    (dict(Hp=3, Hu=2, R=[1.0, 2.0, 3.0]), "R as a diagonal must have 2"),
+    (dict(Hp=3, Hu=2, R=[[1.0, 2.0, 3.0]]), "R must be a number, a vector or a square matrix"),
     (dict(Hp=3, Hu=2, R=[[1.0, 0.0], [0.0, -2.0]]), "R must be positive semi-definite"),
     (dict(Hp=3, Hu=2, Q=np.nan), "Q must be finite"),
     (dict(Hp=3, Hu=2, u_min=1.0, u_max=0.5), "u_min=1.0 is above u_max=0.5"),
@@ -49,3 +49,19 @@ def test_replace_revalidates():
     assert s.replace(Hp=5).Hp == 5 and s.Hp == 3
     with pytest.raises(ValueError, match="u_min"):
         s.replace(u_min=2.0)
+
+
+def test_a_weight_of_another_length_than_its_horizon_is_one_weight_per_channel():
+    s = nt.MPCSettings(Hp=3, Hu=2, R=[1.0, 2.0, 3.0])
+    assert s.nu == 3 and s.Rm.shape == (6, 6)
+    siso = nt.LinearModel([[1.0, 0.1], [0.0, 1.0]], [0.0, 0.1], [1.0, 0.0])
+    with pytest.raises(ValueError, match=r"R has 3 entries \(one weight per input for 3 inputs\), but the "
+                                         r"model's B has shape \(2,\): one input.*2 entries \(the diagonal"):
+        nt.NMPC(siso, s)
+
+
+def test_replace_keeps_an_open_count_open():
+    s = nt.MPCSettings(Hp=3, Hu=2, R=[1.0, 2.0])        # the diagonal over Hu = 2, or 2 inputs
+    assert s.nu == 1 and s.channels_from("nu") is None
+    t = s.replace(Hu=3, R=[1.0, 2.0])                   # now only 2 inputs fit
+    assert t.nu == 2 and t.channels_from("nu").startswith("R has 2 entries")

@@ -278,9 +278,8 @@ class RecedingHorizonController:
             raise ValueError(f"model must be an nmpc_teach.Model, got {type(model).__name__}")
         if not isinstance(settings, MPCSettings):
             raise ValueError(f"settings must be an MPCSettings, got {type(settings).__name__}")
-        settings.check_model(model, type(self).__name__)
         self.model = model
-        self.settings = settings
+        self.settings = settings.resolve(model, type(self).__name__)    # nu, ny from the model
         self._plan = []
 
     @property

@@ -91,7 +91,7 @@ class DoMPC(CorrectionParameters, RecedingHorizonController):
         self.tol = as_real(tol, "tol", positive=True)
         self.statuses = []
         self._offsets = (np.zeros(model.m), np.zeros(model.m))
-        self._ref = np.zeros(settings.ny * settings.Hp)
+        self._ref = np.zeros(self.settings.ny * self.settings.Hp)
         with warnings.catch_warnings():    # do-mpc's setup calls numpy on CasADi values
             warnings.simplefilter("ignore", FutureWarning)
             self.mpc = self._build()

@@ -215,6 +215,7 @@ class LinearMPC(RecedingHorizonController):
     def __init__(self, model: Model, settings: MPCSettings, x_op=None, u_op=0.0, ftol=1e-10,
                  maxiter=200, warm_start=True, constraint_tol=1e-6, scale_cost=False):
         super().__init__(model, settings)
+        settings = self.settings                # nu, ny resolved against the model
         if settings.Hp < 2:
             raise ValueError(f"LinearMPC needs Hp ≥ 2 (python-control's simulation over a single time "
                              f"point fails with an IndexError), got Hp={settings.Hp}")

@@ -149,7 +149,7 @@ class NMPC(RecedingHorizonController):
         if backend == "cvxpy":
             self._build()
         # with DAQP the cvxpy Problem (and cvxpy itself) is built when first asked for
-        self.fast = FastQP(settings) if backend == "daqp" else None
+        self.fast = FastQP(self.settings) if backend == "daqp" else None
 
     _LAZY = ("problem", "dU", "params", "eps")
 
