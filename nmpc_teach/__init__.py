@@ -16,7 +16,9 @@ Controllers: ``NMPC``, ``FullNMPC``, ``LinearMPC``, ``DoMPC`` (the last three im
 first use: CasADi, python-control, do-mpc), ``Solution``, ``StepResult``,
 ``RecedingHorizonController``, ``Controller`` (the protocol ``simulate`` asks for); their
 modules are the shelf ``nmpc_teach.controllers``.
-Closed loop: ``simulate``, ``SimulationResult``.
+Closed loop: ``simulate``, ``SimulationResult`` (its ``plot()`` draws any run),
+``SimulationStopped`` (a run that blew up, with its steps so far as ``.result``) and
+``DivergenceGuard`` (a plant wrapper that holds the state instead).
 Section III: ``NewtonObserver``. Section IV: ``PastInformationCorrection``.
 Their textbook alternatives: ``ExtendedKalmanFilter``, ``DoMPCEKF``, ``DoMPCMHE`` (observers),
 ``DisturbanceEstimator`` (the offset-free disturbance model, a correction).
@@ -40,7 +42,7 @@ from .models import LinearModel, Model, StrictFeedbackModel
 from .predictor import Prediction, input_map, nonaffinity, predict, prediction_error
 from .settings import MPCSettings
 from .controllers import NMPC, Controller, RecedingHorizonController, Solution, StepResult
-from .simulation import SimulationResult, simulate
+from .simulation import DivergenceGuard, SimulationResult, SimulationStopped, simulate
 from .observer import NewtonObserver
 from .correction import PastInformationCorrection
 from .disturbance import DisturbanceEstimator
@@ -56,7 +58,7 @@ __all__ = [
     "Model", "LinearModel", "StrictFeedbackModel",
     "Prediction", "predict", "input_map", "prediction_error", "nonaffinity",
     "MPCSettings", "NMPC", *_LAZY_CONTROLLERS, "Solution", "StepResult", "RecedingHorizonController",
-    "Controller", "simulate", "SimulationResult", "fast_mode",
+    "Controller", "simulate", "SimulationResult", "SimulationStopped", "DivergenceGuard", "fast_mode",
     "NewtonObserver", "PastInformationCorrection",
     "DisturbanceEstimator", "ExtendedKalmanFilter", "DoMPCEKF", "DoMPCMHE",
     "qp", "controllers", *_SUBPACKAGES,

@@ -24,8 +24,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._checks import (_columns, as_int, as_output_matrix, as_output_row, as_state, check_model_functions,
+from ._checks import (as_int, as_output_matrix, as_output_row, as_state, check_model_functions,
                       differences_jacobian, input_matrix_problem, input_shape, shape_ok)
+from .channels import input_count_from, output_source
 
 __all__ = ["Model", "LinearModel", "StrictFeedbackModel", "CorrectedModel"]
 
@@ -100,22 +101,15 @@ class Model:
         self._m_from = f"m={m}" if m is not None else \
             f"C has {self.m} entries" if self.C.ndim == 1 else f"C has shape {self.C.shape}"
         b_shape = input_shape(b, self.m, x_check) if self._checks_b else None
-        b_call = "b(x) returns" if callable(b) else "b has"
-        if nu is None:
-            self.nu = 1 if b_shape is None else _columns(b_shape, self.m)
-            nu_src = f"{b_call} shape {b_shape}" if b_shape is not None else None
-            nu_why = f"nu={self.nu} from {'its' if b_shape is None else 'the'} {_entries_word(self.nu)}"
-        else:
-            self.nu = as_int(nu, "nu", minimum=1)
-            nu_src = nu_why = f"nu={self.nu}"
-        self._channel_sources = {"nu": nu_src, "ny": self._m_from if m is None else
-                                 (f"C has {self.m} entries" if self.C.ndim == 1 else f"C has shape {self.C.shape}")}
+        self.nu, nu_src = input_count_from(b, b_shape, self.m, nu)
+        self._channel_sources = {"nu": nu_src, "ny": output_source(self.C)}
         self._b_word = "b(x)" if callable(b) else "b"
         self._b_kind = "vector" if self.nu == 1 else (self.m, self.nu)     # for the checks
         self._f = f if callable(f) else _const(self._constant(f, "vector", "f"))
         self._G = G if callable(G) else _const(self._constant(G, "matrix", "G"))
         if b_shape is not None:           # b's width and rows, named with the shape it needs
-            problem = input_matrix_problem(b_shape, self.m, self._m_from, self.nu, nu_why,
+            problem = input_matrix_problem(b_shape, self.m, self._m_from, self.nu,
+                                           nu_src if nu is not None else f"nu={self.nu}, its columns",
                                            "b(x) must return" if callable(b) else "b must have")
             if problem:
                 raise ValueError(f"{type(self).__name__}(name={name!r}, m={self.m}): {problem}")
@@ -129,47 +123,7 @@ class Model:
                                              self._functions_to_check(f, G, b), jacobian, x_check,
                                              self.nu)
 
-
     _checks_b = True            # the constructor checks a user's b (subclasses build their own)
-
-    # -- where nu and ny come from (for the settings' messages) ------------------------------
-    def channels_from(self, key):
-        """Where the model's number of inputs or outputs comes from, for a message.
-
-        Parameters
-        ----------
-        key : {"nu", "ny"}
-            The count.
-
-        Returns
-        -------
-        str or None
-            ``"b(x) returns shape (3,)"``, ``"nu=2"``, ``"C has shape (2, 3)"``, ...
-            (None when not known).
-        """
-        return getattr(self, "_channel_sources", {}).get(key)
-
-    def channels_fix(self, key, n):
-        """What the model would need to have ``n`` inputs (``key="nu"``) or outputs (``"ny"``).
-
-        Parameters
-        ----------
-        key : {"nu", "ny"}
-            The count.
-        n : int
-            The number wanted.
-
-        Returns
-        -------
-        str
-            ``"for 2 inputs b(x) must return shape (3, 2)"`` or ``"for 2 outputs C must have
-            shape (2, 3)"``.
-        """
-        if key == "ny":
-            return f"for {_count_words(n, 'output')} C must have shape {(self.m,) if n == 1 else (n, self.m)}"
-        word = getattr(self, "_b_word", "b(x)")
-        verb = "must return" if word.endswith(")") else "must have"
-        return f"for {_count_words(n, 'input')} {word} {verb} shape {(self.m,) if n == 1 else (self.m, n)}"
 
     # -- the check at construction -------------------------------------------------------
     def _functions_to_check(self, f, G, b):
@@ -491,14 +445,6 @@ def _const(value):
     return fn
 
 
-def _entries_word(k):
-    return "one column" if k == 1 else f"{k} columns"
-
-
-def _count_words(k, what):
-    return f"one {what}" if k == 1 else f"{k} {what}s"
-
-
 class LinearModel(Model):
     """A linear model ``x(k+1) = A x + B u``, ``y = C x`` (the paper's first class).
 
@@ -561,8 +507,7 @@ class LinearModel(Model):
         self._zero = zero
         super().__init__(_const(zero), _const(A), _const(B), C, m=m,
                          jacobian=lambda x, u: (A, B), name=name, nu=1 if B.ndim == 1 else B.shape[1])
-        self._channel_sources = {"nu": f"B has shape {B0.shape}",
-                                 "ny": f"C has {m} entries" if self.C.ndim == 1 else f"C has shape {self.C.shape}"}
+        self._channel_sources = {"nu": f"B has shape {B0.shape}", "ny": output_source(self.C)}
         self._b_word = "B"
 
     _checks_b = False

@@ -9,6 +9,10 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 
 from ._checks import ArgumentTypeError, as_bool, as_int, as_real
+from .channels import (SIGNALS as _SIGNALS, bound_count as _bound_count, channel_count as _channel_count,
+                       model_fix as _model_fix, model_side as _model_side, plural as _plural,
+                       settings_fix as _settings_fix, shown as _shown, weight_channels, weight_forms as _weight_forms,
+                       weight_reading as _weight_reading)
 from .predictor import METHODS, check_horizons
 
 __all__ = ["MPCSettings", "weight_matrix", "stacked_weight", "psd_factor"]
@@ -69,14 +73,6 @@ def weight_matrix(W, n, name, given=None):
     return arr
 
 
-def _shown(W):
-    """A weight as the user wrote it, for a message: a list for an array (``[1, -1]``),
-    the value itself otherwise."""
-    if isinstance(W, np.ndarray):
-        return repr(W.tolist()) if W.size <= 64 else f"an array of shape {W.shape}"
-    return repr(W)
-
-
 def stacked_weight(W, channels, H, name):
     """A weight of ``channels`` signals over ``H`` steps as the stacked (time-major) matrix.
 
@@ -124,138 +120,6 @@ def stacked_weight(W, channels, H, name):
                          f"the stacked diagonal ({n},) or the stacked matrix ({n}, {n}) ({c} channels over "
                          f"{H} steps), got shape {arr.shape}")
     return weight_matrix(arr, n, name, given=W)
-
-
-_SIGNALS = {"nu": ("input", ("u_min", "u_max", "du_min", "du_max"), "R", "Hu"),
-            "ny": ("output", ("y_min", "y_max"), "Q", "Hp")}
-
-
-def _entries(k):
-    return f"{k} entr{'y' if k == 1 else 'ies'}"
-
-
-def _plural(k, what):
-    return f"{'one' if k == 1 else k} {what}{'' if k == 1 else 's'}"
-
-
-def _bound_count(value, name, what):
-    """The number of channels a bound fixes: its length when it is an array of numbers
-    (``[60, 285]`` fixes two), None for a number or None (every channel)."""
-    if value is None or isinstance(value, (numbers.Real, str, bytes)):
-        return None
-    nd = np.ndim(value)
-    if nd == 0:
-        return None
-    if nd != 1:
-        raise ValueError(f"{name} must be a number, None or one number per {what}, got shape "
-                         f"{np.shape(value)}: {value!r}")
-    return len(value)
-
-
-def weight_channels(W, H):
-    """The channel counts for which a weight is one of :func:`stacked_weight`'s forms.
-
-    A weight vector of length ``L`` over ``H`` steps is the per-channel diagonal of ``L``
-    channels, or the stacked diagonal of ``L / H`` channels when that is whole (with one
-    channel: the diagonal over the horizon); the same for an ``L x L`` matrix.
-
-    Parameters
-    ----------
-    W : float or array_like
-        The weight (``Q`` or ``R`` of eq. 7).
-    H : int
-        Its horizon (``Hp`` for Q, ``Hu`` for R).
-
-    Returns
-    -------
-    set of int or None
-        None for a scalar (any number of channels), else the counts (empty for a shape
-        that is none of the forms).
-
-    Examples
-    --------
-    >>> sorted(weight_channels([1.0, 2.0], 10)), sorted(weight_channels([1.0, 2.0], 2))
-    ([2], [1, 2])
-    """
-    shape = np.shape(W)
-    if len(shape) == 0:
-        return None
-    if len(shape) > 2 or (len(shape) == 2 and shape[0] != shape[1]) or shape[0] < 1:
-        return set()
-    L = shape[0]
-    return {L} | ({L // H} if L % H == 0 else set())
-
-
-def _weight_forms(name, k, H):
-    """The forms a weight takes for ``k`` channels over ``H`` steps, for a message."""
-    if k == 1:
-        return f"a number, {H} entries (the diagonal over {H} steps) or a ({H}, {H}) matrix"
-    return (f"a number, {k} entries (one per channel), a ({k}, {k}) matrix, {k * H} stacked entries "
-            f"or a ({k * H}, {k * H}) matrix")
-
-
-def _weight_reading(name, W, H, what):
-    """What a weight of this shape can mean, for a message."""
-    shape = np.shape(W)
-    cands = sorted(weight_channels(W, H) or ())
-    size = _entries(shape[0]) if len(shape) == 1 else f"shape {shape}"
-    readings = []
-    for c in cands:
-        if c == 1:
-            readings.append(f"the weights over {H} steps of one {what}")
-        elif c == shape[0]:
-            readings.append(f"one weight per {what} for {c} {what}s" if len(shape) == 1 else
-                            f"the weight of every step for {c} {what}s")
-        else:
-            readings.append(f"the stacked weight of {c} {what}s over {H} steps")
-    return f"{name} has {size}" + (f" ({' or '.join(readings)})" if readings else "")
-
-
-def _channel_count(s, key):
-    """``(count, source, open)`` of ``nu`` or ``ny``: given, fixed by a per-channel bound or
-    weight (``source`` names which), or open (``count`` 1, the SISO reading, until a
-    controller takes it from its model; ``open`` then holds the counts the weight allows,
-    None for any)."""
-    what, bounds, wname, hname = _SIGNALS[key]
-    W, H = getattr(s, wname), getattr(s, hname)
-    sources = []
-    for b in bounds:
-        k = _bound_count(getattr(s, b), b, what)
-        if k is not None:
-            sources.append((k, f"{b} has {_entries(k)}"))
-    given = getattr(s, key)
-    if given is not None:
-        n = as_int(given, key, minimum=1)
-        sources.append((n, f"{key}={n}"))
-    if given is not None:               # the count given: every per-channel bound must have it
-        n = sources[-1][0]
-        for k, src in sources[:-1]:
-            if k != n:
-                b = src.split()[0]
-                raise ValueError(f"{src} ({_plural(k, what)}), but {key}={n}: give {b} {_entries(n)} (one per "
-                                 f"{what}) or one number for every {what}, or leave {key} out")
-    for k, src in sources[1:]:
-        if k != sources[0][0]:
-            n0, src0 = sources[0]
-            raise ValueError(f"{src} ({_plural(k, what)}), but {src0} ({_plural(n0, what)}): give every "
-                             f"{what} bound {_entries(n0)} (one per {what}), or one number for all of them")
-    cands = weight_channels(W, H)
-    if cands is not None and not cands:
-        raise ValueError(f"{wname} must be a number, a vector or a square matrix, got shape {np.shape(W)}: "
-                         f"{_shown(W)}")
-    if sources:
-        n, src = sources[0]
-        if cands is not None and n not in cands:
-            raise ValueError(f"{_weight_reading(wname, W, H, what)}, but {src} ({_plural(n, what)}): for "
-                             f"{_plural(n, what)} give {wname} as {_weight_forms(wname, n, H)}")
-        return n, src, False
-    if cands is None or 1 in cands:
-        return 1, None, cands
-    if len(cands) == 1:
-        n = next(iter(cands))
-        return n, _weight_reading(wname, W, H, what), False
-    raise ValueError(f"{_weight_reading(wname, W, H, what)}: pass {key}= to say which, or build the "
-                     f"settings with MPCSettings.for_model(model, ...)")
 
 
 def _bounds(value, name, lower, n, what):
@@ -666,41 +530,6 @@ class MPCSettings:
         dict
         """
         return {f.name: getattr(self, f.name) for f in fields(self)}
-
-
-def _model_side(model, key, k):
-    """The model's side of a mismatch: ``"the model's b(x) returns shape (3,): one input"``."""
-    what = "input" if key == "nu" else "output"
-    src = getattr(model, "channels_from", None)
-    src = src(key) if callable(src) else None
-    who = "the prediction" if type(model).__name__ == "Prediction" else "the model"
-    label = f"{who}'s {src}" if src else f"{who} has {key}={k}"
-    return f"{label}: {_plural(k, what)}"
-
-
-def _model_fix(model, key, n):
-    """How the model would have ``n`` channels: ``"for 2 inputs b(x) must return shape (3, 2)"``."""
-    what = "input" if key == "nu" else "output"
-    fix = getattr(model, "channels_fix", None)
-    text = fix(key, n) if callable(fix) else None
-    return text or f"for {_plural(n, what)} the model must have {key}={n}"
-
-
-def _settings_fix(s, key, k):
-    """How the settings would have ``k`` channels (the other side of :func:`_model_fix`)."""
-    what, bounds, wname, hname = _SIGNALS[key]
-    named = [b for b in bounds if _bound_count(getattr(s, b), b, what) is not None]
-    parts = []
-    if named:
-        parts.append(f"give {', '.join(named)} {'one number' if k == 1 else f'{k} entries'} "
-                     f"({'for every' if k > 1 else 'for the'} {what})")
-    W, H = getattr(s, wname), getattr(s, hname)
-    cands = weight_channels(W, H)
-    if cands is not None and k not in cands:
-        parts.append(f"give {wname} as {_weight_forms(wname, k, H)}")
-    if s._given[key]:
-        parts.append(f"leave {key} out (the controller takes it from the model)")
-    return " and ".join(parts) or f"pass {key}={k}"
 
 
 def psd_factor(W):

@@ -27,13 +27,13 @@ import numbers
 
 import numpy as np
 
-from ._checks import ArgumentTypeError, all_finite, as_input, as_int, as_real, as_scalar, as_state
+from ._checks import ArgumentTypeError, all_finite, as_input, as_int, as_real, as_scalar, as_state, format_vector
 from .controllers import check_controller
 from .models import Model
 from .simulation_result import VIOLATION_SIGNALS, SimulationResult  # noqa: F401  (its home)
 
-__all__ = ["simulate", "SimulationResult", "progress_bar", "reference_window", "DivergenceGuard",
-           "check_plant"]
+__all__ = ["simulate", "SimulationResult", "SimulationStopped", "progress_bar", "reference_window",
+           "DivergenceGuard", "check_plant"]
 
 
 def progress_bar(iterable=None, **kwargs):
@@ -241,6 +241,19 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
     SimulationResult
         Every signal of the run.
 
+    Notes
+    -----
+    **A run that stops keeps its steps.** When the plant state becomes non-finite, or a
+    block (the controller, observer, correction, the plant or the output map) raises during
+    the run, :func:`simulate` raises, and the error carries the run so far as ``.result``:
+    a :class:`SimulationResult` of the steps ``0 … k`` (``k`` the step that stopped it), whose
+    last ``status`` says where and why (``"stopped: …"``), ``ok`` False there, and ``NaN``
+    where the step did not get that far (the input when the controller raised, the next
+    state when the plant did). A non-finite state raises :class:`SimulationStopped` (a
+    ``FloatingPointError``) whose message names :class:`DivergenceGuard`, the plant
+    wrapper that holds the state instead so that the run goes on to its end; any other
+    error is re-raised as it is (its type unchanged), with ``.result`` and a note added.
+
     Raises
     ------
     ValueError
@@ -249,8 +262,9 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
         (:func:`check_plant`); a block without its protocol's methods; blocks whose models
         disagree on ``m``. During the run (the step named): a plant state of the wrong
         shape, an output or a callable reference's ``r(k)`` that is not ``ny`` finite numbers.
-    FloatingPointError
-        When the plant state becomes non-finite (the step is named).
+    SimulationStopped
+        When the plant state becomes non-finite (the step is named; ``.result`` holds the
+        run up to it, see Notes).
 
     Examples
     --------
@@ -269,26 +283,109 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
     rec = _Record(steps, m, nu, ny)
     rec.x[0] = x
     it = progress_bar(range(steps), desc="simulate", leave=False) if progress else range(steps)
-    for k in it:
-        y = _measure(output, x, ny, k)                                   # measure
-        if noise_std > 0:
-            y = y + rng.normal(0.0, noise_std, size=None if ny == 1 else ny)
-        xh = observer.update(y, u_prev) if observer is not None else x   # observe (Sec. III)
-        if xh is None:                   # the observer is starting up: hold the input
-            u, du, st, good, sl = u_prev, _zero(nu), "observer-startup", False, 0.0
-        else:
-            rec.x_hat[k] = xh
-            mdl = correction.update(xh, u_prev, k) if correction is not None else None   # Sec. IV
-            rec.models[k] = mdl
-            res = controller.step(xh, u_prev, window(k), **({} if mdl is None else {"model": mdl}))
-            u, du = _per_channel(res.u, nu), _per_channel(res.du, nu)
-            st, good, sl = str(res.status), bool(res.ok), float(getattr(res, "slack", 0.0))
-        rec.y[k], rec.u[k], rec.du[k], rec.r[k], rec.slack[k] = y, u, du, now(k), sl
-        rec.status[k], rec.ok[k] = st, good
-        x = _plant_step(plant, x, u, k, m)                               # the actual plant
-        rec.x[k + 1] = x
-        u_prev = u
+    stage = "the output map"
+    k = 0
+    try:
+        for k in it:
+            stage = "the output map"
+            y = _measure(output, x, ny, k)                                   # measure
+            if noise_std > 0:
+                y = y + rng.normal(0.0, noise_std, size=None if ny == 1 else ny)
+            stage = "the reference"
+            rec.y[k], rec.r[k] = y, now(k)
+            stage = "the observer"
+            xh = observer.update(y, u_prev) if observer is not None else x   # observe (Sec. III)
+            if xh is None:                   # the observer is starting up: hold the input
+                u, du, st, good, sl = u_prev, _zero(nu), "observer-startup", False, 0.0
+            else:
+                rec.x_hat[k] = xh
+                stage = "the correction"
+                mdl = correction.update(xh, u_prev, k) if correction is not None else None   # Sec. IV
+                rec.models[k] = mdl
+                stage = "the controller"
+                res = controller.step(xh, u_prev, window(k), **({} if mdl is None else {"model": mdl}))
+                u, du = _per_channel(res.u, nu), _per_channel(res.du, nu)
+                st, good, sl = str(res.status), bool(res.ok), float(getattr(res, "slack", 0.0))
+            rec.u[k], rec.du[k], rec.slack[k] = u, du, sl
+            rec.status[k], rec.ok[k] = st, good
+            stage = "the plant"
+            x = _plant_step(plant, x, u, k, m)                               # the actual plant
+            rec.x[k + 1] = x
+            u_prev = u
+    except SimulationStopped as exc:
+        rec.x[k + 1] = exc.state
+        exc.result = rec.stopped(ts, k, f"stopped: {exc}")
+        exc.step = k
+        raise
+    except Exception as exc:
+        _keep_run(exc, rec.stopped(ts, k, f"stopped: {stage} raised {type(exc).__name__}: "
+                                          f"{_first_line(exc)}"), k, stage)
+        raise
     return rec.result(ts)
+
+
+class SimulationStopped(FloatingPointError):
+    """The plant state became non-finite during :func:`simulate`; the run so far is kept.
+
+    Raised instead of returning (so that a blown-up run is never taken for a finished
+    one); ``result`` holds every step up to the one that stopped it, whose status says
+    where and why. Wrap the plant in :class:`DivergenceGuard` to hold the state instead
+    and run to the end.
+
+    Parameters
+    ----------
+    message : str
+        What happened (the step and the state).
+    state : ndarray (m,)
+        The non-finite state the plant returned.
+
+    Attributes
+    ----------
+    result : SimulationResult
+        The steps ``0 … step`` (set by :func:`simulate`).
+    step : int
+        The step ``k`` whose plant step ``x(k+1)`` was not finite.
+    state : ndarray (m,)
+        That state.
+
+    Examples
+    --------
+    >>> import numpy as np, nmpc_teach as nt
+    >>> model = nt.LinearModel([[1.0, 0.1], [0.0, 1.0]], [0.0, 0.1], [1.0, 0.0])
+    >>> mpc = nt.NMPC(model, nt.MPCSettings(Hp=10, Hu=3))
+    >>> def plant(x, u, k):
+    ...     return np.full(2, np.inf) if k == 5 else model.step(x, u)
+    >>> try:
+    ...     nt.simulate(plant, mpc, 1.0, 20, np.zeros(2))
+    ... except nt.SimulationStopped as err:
+    ...     stopped = err
+    >>> stopped.step, stopped.result.y.shape, stopped.result.status[-1][:45]
+    (5, (6,), 'stopped: the plant state became non-finite at')
+    """
+
+    def __init__(self, message, state):
+        super().__init__(message)
+        self.state = np.asarray(state, dtype=float)
+        self.result = None
+        self.step = None
+
+
+def _first_line(exc):
+    """An exception's message, one line of at most 200 characters (for a status)."""
+    text = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+    return text if len(text) <= 200 else text[:197] + "..."
+
+
+def _keep_run(exc, result, k, stage):
+    """Attach the run so far to an exception raised inside the loop (``.result``), and say
+    so in a note; an exception that takes no attribute is left as it is."""
+    try:
+        exc.result = result
+    except (AttributeError, TypeError):   # pragma: no cover - a built-in without __dict__
+        return
+    if hasattr(exc, "add_note"):
+        exc.add_note(f"simulate: {stage} raised at step {k}; the run up to it is in this exception's "
+                     f".result (SimulationResult of {k + 1} steps, the last one's status says why)")
 
 
 def _check_blocks(plant, controller, observer, correction, output, noise_std, ts):
@@ -346,21 +443,29 @@ class _Record:
 
     def __init__(self, steps, m, nu, ny):
         self.nu, self.ny = nu, ny
-        self.x = np.empty((steps + 1, m))
+        self.x = np.full((steps + 1, m), np.nan)     # NaN: not reached (a run that stopped)
         self.x_hat = np.full((steps, m), np.nan)
-        self.y, self.r = np.empty((steps, ny)), np.empty((steps, ny))
-        self.u, self.du = np.empty((steps, nu)), np.empty((steps, nu))
-        self.slack = np.empty(steps)
+        self.y, self.r = np.full((steps, ny), np.nan), np.full((steps, ny), np.nan)
+        self.u, self.du = np.full((steps, nu), np.nan), np.full((steps, nu), np.nan)
+        self.slack = np.full(steps, np.nan)
         self.status = np.empty(steps, dtype=object)
         self.ok = np.zeros(steps, dtype=bool)
         self.models = [None] * steps
 
-    def result(self, ts):
+    def result(self, ts, n=None):
+        """The :class:`SimulationResult` of the first ``n`` steps (all by default)."""
+        n = self.slack.size if n is None else n
+
         def squeeze(a):
-            return a[:, 0] if a.shape[1] == 1 else a
-        return SimulationResult(np.arange(self.slack.size) * ts, self.x, self.x_hat, squeeze(self.y),
-                                squeeze(self.u), squeeze(self.du), squeeze(self.r), self.status, self.ok,
-                                self.slack, self.models)
+            return a[:n, 0] if a.shape[1] == 1 else a[:n]
+        return SimulationResult(np.arange(n) * ts, self.x[:n + 1], self.x_hat[:n], squeeze(self.y),
+                                squeeze(self.u), squeeze(self.du), squeeze(self.r), self.status[:n],
+                                self.ok[:n], self.slack[:n], self.models[:n])
+
+    def stopped(self, ts, k, status):
+        """The steps ``0 … k`` of a run that stopped at step ``k``, its status there set."""
+        self.status[k], self.ok[k] = status, False
+        return self.result(ts, k + 1)
 
 
 def _measure(output, x, ny, k):
@@ -395,7 +500,10 @@ def _plant_step(plant, x, u, k, m):
         raise ValueError(f"plant(x, u, k) must return a state of shape ({m},), got {xn!r} "
                          f"at step {k}") from None
     if not all_finite(x):
-        raise FloatingPointError(f"the plant state became non-finite at step {k}: {x!r} (u={u!r})")
+        raise SimulationStopped(f"the plant state became non-finite at step {k}: x({k + 1})={format_vector(x)} "
+                                f"(u={format_vector(u)}); the run up to it is in this error's .result; to hold "
+                                f"the state instead and run on, wrap the plant: "
+                                f"simulate(nmpc_teach.DivergenceGuard(plant, limit=...), ...)", x)
     return x
 
 
@@ -442,7 +550,10 @@ class DivergenceGuard:
     """Wrap a plant; once ``‖x‖_inf`` (or ``|u|``) exceeds ``limit``, stop moving (hold the state).
 
     A closed loop that goes unstable would otherwise run into floating-point overflow (and
-    :func:`simulate` would stop at the first non-finite state). ``diverged_at`` is the first
+    :func:`simulate` would stop at the first non-finite state, raising
+    :class:`SimulationStopped` with the steps so far). Use it as
+    ``simulate(DivergenceGuard(plant, limit=1e3), controller, ...)``: the run then goes
+    to its end. ``diverged_at`` is the first
     step whose input or next state crossed the limit (None if none); a study can then blank
     every signal after it (NaN, as :func:`nmpc_teach.studies.example1.run_example1` does), so
     metrics over the run are NaN and a diverged run cannot pass for a tracking one.
@@ -458,6 +569,16 @@ class DivergenceGuard:
     ----------
     diverged_at : int or None
         The step at which the limit was first crossed.
+
+    Examples
+    --------
+    >>> import numpy as np, nmpc_teach as nt
+    >>> guard = nt.DivergenceGuard(lambda x, u, k: 10.0 * np.asarray(x), limit=1e3)
+    >>> x = np.ones(2)
+    >>> for k in range(5):
+    ...     x = guard(x, 0.0, k)
+    >>> guard.diverged_at, x.tolist()
+    (3, [1000.0, 1000.0])
     """
 
     def __init__(self, plant, limit=1e3):

@@ -3,11 +3,13 @@
 :class:`SimulationResult` holds every signal of the loop, one row per step (1-D arrays with
 one input and one output, ``(steps, n)`` per channel with several), and computes the numbers
 the notebooks report over a window: RMS and largest tracking error, bound violations, the
-input's range and moves.
+input's range and moves; :meth:`SimulationResult.plot` draws it (any numbers of inputs and
+outputs).
 """
 
 from __future__ import annotations
 
+import io
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -221,6 +223,154 @@ class SimulationResult:
             "du_max_abs": float(np.abs(self.du[w]).max()),
             "steps_not_ok": int(np.sum(~self.ok[w])),
         }
+
+
+    # -- the figure ----------------------------------------------------------------------
+    def channels(self):
+        """``(nu, ny)``: the numbers of inputs and outputs of the run.
+
+        Returns
+        -------
+        tuple of int
+        """
+        return (1 if self.u.ndim == 1 else self.u.shape[1]), (1 if self.y.ndim == 1 else self.y.shape[1])
+
+    def plot(self, settings=None, title="", **bounds):
+        """Draw the run: every output with its reference and bounds (9), every input with
+        its bounds (8), every move ``Δu`` with its bounds (10), one panel per channel.
+
+        Panels are stacked top to bottom, outputs ``y_1 … y_ny``, then inputs
+        ``u_1 … u_nu``, then moves ``Δu_1 … Δu_nu`` (three panels for a SISO run), sharing
+        the step axis. Steps whose input did not come from a solved problem (``ok``
+        False) are marked with a cross on the outputs.
+
+        Parameters
+        ----------
+        settings : MPCSettings, optional
+            Supplies the bounds (:meth:`~nmpc_teach.MPCSettings.channel_bounds`); its
+            ``nu``, ``ny`` must be the run's.
+        title : str
+            The figure's title (none when empty).
+        **bounds
+            ``y_min``, ``y_max``, ``u_min``, ``u_max``, ``du_min``, ``du_max``: a number
+            (every channel), an array per channel, or None; each given one replaces the
+            settings' bound.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            With its own Agg canvas (no pyplot); a notebook shows it as a PNG when it is
+            the cell's value, and ``fig.savefig(path)`` saves it.
+
+        Raises
+        ------
+        ValueError
+            On a bound name that is none of the six, a bound of the wrong number of
+            channels, or settings of other ``nu``, ``ny`` than the run's.
+
+        Examples
+        --------
+        >>> import numpy as np, nmpc_teach as nt
+        >>> m = nt.LinearModel([[1.0, 0.1], [0.0, 1.0]], [0.005, 0.1], [1.0, 0.0])
+        >>> s = nt.MPCSettings(Hp=10, Hu=3, u_min=-1, u_max=1)
+        >>> fig = nt.simulate(m, nt.NMPC(m, s), 1.0, 40, np.zeros(2)).plot(s)
+        >>> [ax.get_ylabel() for ax in fig.axes]
+        ['output $y$', 'input $u$', 'move $\\Delta u$']
+        """
+        nu, ny = self.channels()
+        lims = _plot_bounds(settings, bounds, nu, ny)
+        return _draw(self, lims, nu, ny, title)
+
+
+_BOUND_NAMES = ("y_min", "y_max", "u_min", "u_max", "du_min", "du_max")
+
+
+def _plot_bounds(settings, given, nu, ny):
+    """The six bounds as arrays per channel (±inf: none), from the settings and the keywords."""
+    bad = sorted(set(given) - set(_BOUND_NAMES))
+    if bad:
+        raise ValueError(f"plot() takes the bounds {_BOUND_NAMES} as keywords, got {bad}")
+    if settings is not None and (getattr(settings, "nu", nu), getattr(settings, "ny", ny)) != (nu, ny):
+        raise ValueError(f"the settings have nu={settings.nu}, ny={settings.ny} but the run has {nu} "
+                         f"input(s) and {ny} output(s); pass the settings the controller used "
+                         f"(controller.settings)")
+    out = {}
+    for name in _BOUND_NAMES:
+        n = ny if name.startswith("y") else nu
+        free = -np.inf if name.endswith("min") else np.inf
+        if name in given:
+            v = given[name]
+            arr = np.full(n, free) if v is None else np.asarray(v, dtype=float)
+            if arr.ndim == 0:
+                arr = np.full(n, float(arr))
+            if arr.shape != (n,):
+                raise ValueError(f"{name} must be a number, None or {n} numbers (one per channel), got {v!r}")
+            out[name] = np.where(np.isnan(arr), free, arr)
+        elif settings is not None:
+            out[name] = np.asarray(settings.channel_bounds(name), dtype=float)
+        else:
+            out[name] = np.full(n, free)
+    return out
+
+
+def _draw(res, lims, nu, ny, title):
+    """The figure of :meth:`SimulationResult.plot`."""
+    from matplotlib.ticker import MaxNLocator
+
+    panels = ([("y", i) for i in range(ny)] + [("u", j) for j in range(nu)]
+              + [("du", j) for j in range(nu)])
+    fig = _new_figure(figsize=(9.0, 0.6 + 1.55 * len(panels)), layout="constrained")
+    axs = fig.subplots(len(panels), 1, sharex=True, squeeze=False)[:, 0]
+    k = np.arange(res.y.shape[0])
+    bad = ~np.asarray(res.ok, dtype=bool)
+    words = {"y": "output", "u": "input", "du": "move"}
+    for ax, (sig, i) in zip(axs, panels):
+        data = getattr(res, sig)
+        many = ny if sig == "y" else nu
+        v = data if data.ndim == 1 else data[:, i]
+        sym = (r"\Delta u" if sig == "du" else sig) + (f"_{i + 1}" if many > 1 else "")
+        ax.step(k, v, where="post", color="#0072B2", lw=1.3, label=f"${sym}$")
+        if sig == "y":
+            r = res.r if res.r.ndim == 1 else res.r[:, i]
+            ax.step(k, r, where="post", color="black", ls=":", lw=1.5, zorder=2.5, label=f"reference $r{sym[1:]}$")
+            if bad.any():
+                ax.plot(k[bad], v[bad], "x", color="#D55E00", ms=4.5, label="not solved (input held)")
+        lo, hi = lims[f"{sig}_min"][i], lims[f"{sig}_max"][i]
+        label = _bound_label(sym, lo, hi)
+        for b in (lo, hi):
+            if np.isfinite(b):
+                ax.axhline(b, color="0.35", ls="--", lw=0.9, label=label)
+                label = None
+        ax.set_ylabel(f"{words[sig]} ${sym}$")
+        ax.grid(True, alpha=0.35, lw=0.6)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=8.5)
+    axs[-1].set_xlabel("step $k$")
+    axs[-1].xaxis.set_major_locator(MaxNLocator(integer=True))
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def _bound_label(sym, lo, hi):
+    parts = ([f"{lo:g}"] if np.isfinite(lo) else []) + [sym] + ([f"{hi:g}"] if np.isfinite(hi) else [])
+    return "bounds $" + r" \leq ".join(parts) + "$"
+
+
+def _new_figure(**kwargs):
+    """A matplotlib ``Figure`` with its own Agg canvas (no pyplot, no global backend) that a
+    notebook shows as a PNG when it is a cell's value (its ``_repr_png_``)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(**kwargs)
+    FigureCanvasAgg(fig)
+
+    def _repr_png_():
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=100)
+        return buf.getvalue()
+    fig._repr_png_ = _repr_png_
+    return fig
 
 
 def _channel_violation(v, lo, hi, signal):

@@ -515,8 +515,52 @@ def test_dashboard_accepts_the_ends_of_its_ranges_and_rejects_just_outside():
 def test_simulate_names_the_step_at_which_the_plant_diverges():
     def plant(x, u, k):
         return np.array([np.nan, 0.0]) if k == 2 else M.step(x, u)
-    with pytest.raises(FloatingPointError, match="non-finite at step 2"):
+    with pytest.raises(FloatingPointError, match="non-finite at step 2") as info:
         _sim(plant=plant)
+    assert isinstance(info.value, nt.SimulationStopped) and "nmpc_teach.DivergenceGuard(plant" in str(info.value)
+
+
+def test_a_run_that_blows_up_keeps_its_steps():
+    """The steps before a non-finite state are the same as those of the run that did not
+    blow up; the last step's status says where and why."""
+    full = _sim(steps=5)
+
+    def plant(x, u, k):
+        return np.array([np.inf, 0.0]) if k == 3 else M.step(x, u)
+    with pytest.raises(nt.SimulationStopped) as info:
+        _sim(plant=plant)
+    res, err = info.value.result, info.value
+    assert err.step == 3 and res.y.shape == (4,) and res.x.shape == (5, 2) and np.isinf(res.x[4, 0])
+    np.testing.assert_array_equal(res.u, full.u[:4])
+    np.testing.assert_array_equal(res.x[:4], full.x[:4])
+    assert list(res.status[:3]) == list(full.status[:3]) and not res.ok[3]
+    assert res.status[3].startswith("stopped: the plant state became non-finite at step 3: x(4)=[inf, 0]")
+
+
+def test_a_controller_that_raises_keeps_the_run_and_its_error_type():
+    class Failing:
+        def __init__(self):
+            self.inner, self.model, self.Hp, self.calls = _mpc(), M, 3, 0
+
+        def step(self, x, u_prev, reference, model=None):
+            self.calls += 1
+            if self.calls == 3:
+                raise RuntimeError("the solver gave up\nsecond line")
+            return self.inner.step(x, u_prev, reference)
+
+        def reset(self):
+            pass
+    with pytest.raises(RuntimeError, match="the solver gave up") as info:
+        _sim(controller=Failing())
+    res = info.value.result
+    assert res.y.shape == (3,) and res.ok[:2].all() and np.isnan(res.u[2]) and np.isnan(res.x[3]).all()
+    assert res.status[2] == "stopped: the controller raised RuntimeError: the solver gave up"
+    assert any(".result" in note for note in info.value.__notes__)
+
+
+def test_divergence_guard_is_public():
+    assert nt.DivergenceGuard is simulation.DivergenceGuard and "DivergenceGuard" in nt.__all__
+    assert "SimulationStopped" in nt.__all__ and issubclass(nt.SimulationStopped, FloatingPointError)
 
 
 def test_example1_guard_records_divergence_instead_of_raising():

@@ -17,7 +17,7 @@ LAYERS = {"blocks": 0, "examples": 1, "studies": 2, "dashboards": 3, "coursework
 BLOCKS = {"models", "predictor", "settings", "qp", "controllers", "observer", "correction", "simulation",
           "simulation_result",
           "analysis", "_checks", "_optional", "check", "disturbance", "enumeration", "estimators",
-          "corrected_model", "variants"}
+          "corrected_model", "variants", "channels"}
 
 
 def _layer(module):

@@ -362,7 +362,8 @@ def plot_closed_loop(result, settings: MPCSettings, title=""):
     """Output, input and input move of a run of :func:`~nmpc_teach.simulate`, with bounds.
 
     The teaching systems are dimensionless; the three panels share the step axis and each
-    has its legend to its right.
+    has its legend to its right. A run with several inputs or outputs is drawn by
+    :meth:`~nmpc_teach.SimulationResult.plot` (one panel per channel, in this style).
 
     Parameters
     ----------
@@ -377,6 +378,8 @@ def plot_closed_loop(result, settings: MPCSettings, title=""):
     -------
     matplotlib.figure.Figure
     """
+    if result.y.ndim == 2 or result.u.ndim == 2:        # several channels: the run's own figure
+        return result.plot(settings, title=title)
     fig, axs = plots.new_figure((plots.WIDTH, 5.5), 3, 1, sharex=True)
     k = np.arange(result.y.size)
     rows = ((result.y, "y", "output $y$", settings.y_min, settings.y_max),
