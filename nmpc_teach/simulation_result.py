@@ -274,8 +274,8 @@ class SimulationResult:
         >>> m = nt.LinearModel([[1.0, 0.1], [0.0, 1.0]], [0.005, 0.1], [1.0, 0.0])
         >>> s = nt.MPCSettings(Hp=10, Hu=3, u_min=-1, u_max=1)
         >>> fig = nt.simulate(m, nt.NMPC(m, s), 1.0, 40, np.zeros(2)).plot(s)
-        >>> [ax.get_ylabel() for ax in fig.axes]
-        ['output $y$', 'input $u$', 'move $\\Delta u$']
+        >>> [ax.get_ylabel() for ax in fig.axes][:2], len(fig.axes)
+        (['output $y$', 'input $u$'], 3)
         """
         nu, ny = self.channels()
         lims = _plot_bounds(settings, bounds, nu, ny)

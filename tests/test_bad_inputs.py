@@ -758,3 +758,13 @@ def test_a_weight_that_is_not_psd_is_shown_as_given(kw, shown):
     with pytest.raises(ValueError, match=re.escape(shown)) as info:
         nt.MPCSettings(Hp=10, Hu=3, **kw)
     assert "0." not in str(info.value)           # not the expanded 20 x 20 matrix
+
+
+def test_a_linearisation_point_where_the_model_is_not_finite_is_refused_naming_it():
+    from nmpc_teach.controllers.linear_mpc import LinearMPC
+    model = nt.Model(lambda x: np.array([np.log(x[0]), 0.0]), np.eye(2), [0.0, 1.0], [1.0, 0.0],
+                     x_check=[1.0, 0.0])
+    with pytest.raises(ValueError, match=r"not finite at the linearisation point x_op=\[-1, 0\], u_op=\[0\]: "
+                                         r"A, B, c have non-finite entries"):
+        LinearMPC(model, nt.MPCSettings(Hp=3, Hu=2), x_op=[-1.0, 0.0])
+    assert LinearMPC(model, nt.MPCSettings(Hp=3, Hu=2), x_op=[1.0, 0.0]).lin.A.shape == (2, 2)

@@ -29,7 +29,7 @@ def test_weight_channels_are_the_counts_stacked_weight_accepts(W, H, want):
 
 def test_channel_count_says_where_the_count_comes_from():
     s = nt.MPCSettings(Hp=4, Hu=2, Q=[1.0, 2.0, 3.0], u_min=[0.0, 0.0], du_max=0.5)
-    assert channel_count(s, "nu")[:2] == (2, "u_min has 2 entries")
+    assert (s.nu, s.channels_from("nu")) == (2, "u_min has 2 entries")
     assert s.ny == 3 and s.channels_from("ny").startswith("Q has 3 entries (one weight per output")
     t = nt.MPCSettings(Hp=2, Hu=2, R=[1.0, 2.0])
     assert (t.nu, t.channels_from("nu")) == (1, None)        # open: the diagonal over Hu, or 2 inputs

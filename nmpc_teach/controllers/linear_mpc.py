@@ -34,12 +34,17 @@ from ..qp import objective, range_rows
 from ..settings import MPCSettings
 from .base import RecedingHorizonController, Solution
 from .linearization import Linearization, as_iosystem, linearize, operating_point
+from .nmpc import NMPC
 
 __all__ = ["Linearization", "as_iosystem", "linearize", "operating_point", "velocity_form",
            "MoveBlocking", "LinearMPC", "FAILED_WARNING"]
 
 FAILED_WARNING = "unable to solve optimal control problem"
 """The text of python-control's warning on a failed solve (caught and turned into a status)."""
+
+INITIAL_GUESSES = ("previous", "qp")
+"""Where SLSQP starts: the previous plan shifted by one step (zeros without ``warm_start``), or
+the paper's QP (:class:`~nmpc_teach.NMPC`, DAQP) on the same linearisation."""
 
 
 # -- 2. velocity form ------------------------------------------------------------------
@@ -154,6 +159,13 @@ class MoveBlocking(BasisFamily):
         return 1.0 if int(round(float(t))) == int(i) else 0.0
 
 
+def _guess_qp(lin, settings):
+    """The paper's QP on the linearisation ``x+ = A x + B u + c`` (a model with constant
+    coefficients, for which the paper's prediction (5) is exact): the same problem as the OCP."""
+    model = Model(lin.c.copy(), lin.A, lin.B, lin.C, name="linearisation")
+    return NMPC(model, settings.replace(apply_moves=1, on_infeasible="hold"))
+
+
 # -- 4. the controller -----------------------------------------------------------------
 class LinearMPC(RecedingHorizonController):
     """Linear MPC with python-control's ``OptimalControlProblem`` (SLSQP), velocity form.
@@ -183,6 +195,12 @@ class LinearMPC(RecedingHorizonController):
     constraint_tol : float
         A returned plan violating a range constraint by more than this is rejected
         (status ``"constraint-violation"``, input held).
+    initial_guess : {"previous", "qp"}
+        Where SLSQP starts: ``"previous"``, the previous plan shifted (or zeros, see
+        ``warm_start``); ``"qp"``, the plan of the paper's QP (eq. 7 s.t. 11, DAQP) on this
+        same linearisation, which is the problem's optimum, so that SLSQP only confirms it
+        (python-control's own ``initial_guess``: the answer is SLSQP's, to its ``ftol``; a
+        QP that finds no plan leaves the previous one).
 
     Raises
     ------
@@ -213,7 +231,7 @@ class LinearMPC(RecedingHorizonController):
     label = "python-control MPC"
 
     def __init__(self, model: Model, settings: MPCSettings, x_op=None, u_op=0.0, ftol=1e-10,
-                 maxiter=200, warm_start=True, constraint_tol=1e-6, scale_cost=False):
+                 maxiter=200, warm_start=True, constraint_tol=1e-6, scale_cost=False, initial_guess="previous"):
         super().__init__(model, settings)
         settings = self.settings                # nu, ny resolved against the model
         if settings.Hp < 2:
@@ -227,6 +245,10 @@ class LinearMPC(RecedingHorizonController):
         self.lin = linearize(model, x_op, u_op)
         self.ftol, self.maxiter = ftol, maxiter
         self.warm_start = as_bool(warm_start, "warm_start")
+        if initial_guess not in INITIAL_GUESSES:
+            raise ValueError(f"initial_guess must be one of {INITIAL_GUESSES}, got {initial_guess!r}")
+        self.initial_guess = initial_guess
+        self._qp = _guess_qp(self.lin, settings) if initial_guess == "qp" else None
         self.scale_cost = as_bool(scale_cost, "scale_cost")
         self.constraint_tol = constraint_tol
         nu, ny = settings.nu, settings.ny
@@ -416,7 +438,11 @@ class LinearMPC(RecedingHorizonController):
         self._ref = reference
         self._scale = 1.0 + (self._cost(x, u_prev, reference, np.zeros(nu * Hu)) if self.scale_cost else 0.0)
         guess = np.zeros((nu, self.Hp))
-        guess[:, :Hu] = (self._guess if self.warm_start else np.zeros(nu * Hu)).reshape(Hu, nu).T
+        start = self._guess if self.warm_start else np.zeros(nu * Hu)
+        if self._qp is not None:          # the paper's QP on this linearisation: its optimum
+            qp = self._qp.step(x, u_prev, reference)
+            start = qp.dU if qp.ok else start
+        guess[:, :Hu] = start.reshape(Hu, nu).T
         t0 = time.perf_counter()
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")

@@ -14,7 +14,7 @@ import control
 import numpy as np
 from scipy.optimize import fsolve
 
-from .._checks import as_input, as_scalar, as_state
+from .._checks import as_input, as_scalar, as_state, format_vector
 from ..models import Model
 
 __all__ = ["Linearization", "as_iosystem", "linearize", "operating_point"]
@@ -166,7 +166,9 @@ def linearize(model: Model, x_op=None, u_op=0.0):
     ------
     ValueError
         If ``model`` is not a :class:`~nmpc_teach.Model`, ``x_op`` not ``m`` finite numbers
-        or ``u_op`` not one finite number.
+        or ``u_op`` not one finite number; or when the model is not finite at the point
+        (``A``, ``B`` or ``c`` with a NaN or an inf), naming the point: every solve on such a
+        linearisation would fail (SLSQP: "Rank-deficient equality constraint subproblem").
 
     Notes
     -----
@@ -185,15 +187,32 @@ def linearize(model: Model, x_op=None, u_op=0.0):
         A = np.asarray(sys.A, float)
         B = np.asarray(sys.B, float).reshape((model.m, model.nu) if model.nu > 1 else -1)
         C = np.asarray(sys.C, float).reshape((model.ny, model.m) if model.ny > 1 else -1)
-        c = model.step(x_op, u_op) - A @ x_op - (B @ u_op if model.nu > 1 else B * u_op)
-        return Linearization(A, B, C, c, x_op, u_op, sys)
+        with np.errstate(all="ignore"):
+            c = model.step(x_op, u_op) - A @ x_op - (B @ u_op if model.nu > 1 else B * u_op)
+        return _finite(model, Linearization(A, B, C, c, x_op, u_op, sys))
     u_op = as_scalar(u_op, "u_op")
     sys = control.linearize(as_iosystem(model), x_op, [u_op])
     A = np.asarray(sys.A, float)
     B = np.asarray(sys.B, float).reshape(-1)
     C = np.asarray(sys.C, float).reshape(-1)
-    c = model.step(x_op, u_op) - A @ x_op - B * u_op
-    return Linearization(A, B, C, c, x_op, u_op, sys)
+    with np.errstate(all="ignore"):
+        c = model.step(x_op, u_op) - A @ x_op - B * u_op
+    return _finite(model, Linearization(A, B, C, c, x_op, u_op, sys))
+
+
+def _finite(model, lin):
+    """``lin``, refused when the model is not finite at its operating point (its ``A``, ``B``
+    or ``c`` has a NaN or an inf): every solve on it would fail."""
+    bad = [name for name in ("A", "B", "c") if not np.all(np.isfinite(getattr(lin, name)))]
+    if bad:
+        with np.errstate(all="ignore"):
+            nxt = format_vector(model.step(lin.x_op, lin.u_op))
+        u = format_vector(np.atleast_1d(lin.u_op))
+        raise ValueError(f"{model!r} is not finite at the linearisation point x_op={format_vector(lin.x_op)}, "
+                         f"u_op={u}: {', '.join(bad)} {'has' if len(bad) == 1 else 'have'} non-finite entries "
+                         f"(step(x_op, u_op) = {nxt}); pass an "
+                         f"x_op, u_op where the model is defined (an operating point: operating_point)")
+    return lin
 
 
 def operating_point(model: Model, y_op, x_guess=None, u_guess=0.0):
