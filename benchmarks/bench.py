@@ -18,7 +18,10 @@ It prints, measured in this run on this machine:
    * ``python-control``: :class:`nmpc_teach.controllers.linear_mpc.LinearMPC`, python-control's
      ``OptimalControlProblem.compute_trajectory`` in velocity form (state ``[x; u(k-1)]``,
      input Δu). The plant is linear, so its linearisation is exact and all three solve the
-     same QP.
+     same QP;
+   * ``pc, QP start``: the same ``LinearMPC`` with ``initial_guess="qp"`` (SLSQP started at
+     the paper's QP plan on the same linearisation, python-control's own ``initial_guess``),
+     with its speed-up over the previous-plan start and the largest ΔU difference.
 
    the ratios (fast vs python-control, fast vs cvxpy) and the largest ΔU difference
    between the paths over the same sampled states.
@@ -214,6 +217,7 @@ def make_controllers(model, settings, with_pc):
     if with_pc:
         from nmpc_teach.controllers.linear_mpc import LinearMPC
         ctrls["python-control"] = lambda: LinearMPC(model, settings)
+        ctrls["pc, QP start"] = lambda: LinearMPC(model, settings, initial_guess="qp")
     return ctrls
 
 
@@ -237,8 +241,9 @@ def bench_qp(Hp, Hu, args):
         ctrl = make()
         ctrl.step(*samples[0])                      # first solve: cvxpy compiles here
         times, dUs = [], []
-        reps = 1 if name == "python-control" else 5
-        slow_pc = name == "python-control" and Hp > 3     # about a second a step
+        is_pc = name in ("python-control", "pc, QP start")
+        reps = 1 if is_pc else 5
+        slow_pc = is_pc and Hp > 3                        # about a second a step
         for x, u_prev, r in (samples[:20] if slow_pc else samples):
             best = float("inf")
             for _ in range(reps):                   # best of a few per state, then median
@@ -248,7 +253,7 @@ def bench_qp(Hp, Hu, args):
             times.append(best)
             dUs.append(np.asarray(res.dU, float) if res.ok else None)
         step_t[name], plans[name] = statistics.median(times), dUs
-        loop_reps = 1 if name == "python-control" else (2 if name == "cvxpy" else 5)
+        loop_reps = 1 if is_pc else (2 if name == "cvxpy" else 5)
         steps = 20 if slow_pc else loop_steps
         t = median_time(lambda: nt.simulate(model, make(), ref, steps, np.zeros(model.m)), loop_reps)
         loop_t[name] = (t, steps)
@@ -314,6 +319,13 @@ def bench_qp(Hp, Hu, args):
         print(f"  largest |ΔU_fast − ΔU_python-control| = {d2:.2e}  (both failed: {bf2}, only one: "
               f"{of2}; SLSQP with finite-difference gradients)")
         out["du_pc"] = d2
+    if "pc, QP start" in ctrls:           # python-control's own initial_guess: the QP's plan
+        r_start = ratio(step_t["python-control"], step_t["pc, QP start"])
+        d3, bf3, of3 = max_diff("python-control", "pc, QP start")
+        print(f"  python-control started at the paper's QP plan (initial_guess='qp') is {r_start:5.1f}x faster "
+              f"per step than from the previous plan; largest |ΔU difference| = {d3:.2e} (both failed: {bf3}, "
+              f"only one: {of3})")
+        out["ratio_pc_qp_start"], out["du_pc_qp_start"] = r_start, d3
     return out
 
 
@@ -662,8 +674,10 @@ def bench_mimo(args):
              "exact NMPC (IPOPT)": lambda: FullNMPC(model, settings)}
     if not args.no_python_control:
         ctrls["python-control (linear)"] = lambda: LinearMPC(model, settings, x_op=x0, u_op=v0)
+        ctrls["python-control, QP start"] = lambda: LinearMPC(model, settings, x_op=x0, u_op=v0,
+                                                              initial_guess="qp")
     tank = _mimo_rows(f"Quadruple tank P+ (2 pumps, 2 levels), Hp = 30, Hu = 3, {steps} states of one loop",
-                      ctrls, samples, n_slow, {"python-control (linear)"})
+                      ctrls, samples, n_slow, {"python-control (linear)", "python-control, QP start"})
 
     reg = sa.aircraft_loop(sa.regulation_controller(), steps, regulation=True)
     ref = sa.regulation_reference()

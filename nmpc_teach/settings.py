@@ -8,11 +8,16 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
-from ._checks import ArgumentTypeError, as_bool, as_int, as_real
-from .channels import (SIGNALS as _SIGNALS, bound_count as _bound_count, channel_count as _channel_count,
-                       model_fix as _model_fix, model_side as _model_side, plural as _plural,
-                       settings_fix as _settings_fix, shown as _shown, weight_channels, weight_forms as _weight_forms,
-                       weight_reading as _weight_reading)
+from ._checks import ArgumentTypeError, as_bool, as_real
+from .channels import SIGNALS as _SIGNALS
+from .channels import channel_count as _channel_count
+from .channels import model_fix as _model_fix
+from .channels import model_side as _model_side
+from .channels import plural as _plural
+from .channels import settings_fix as _settings_fix
+from .channels import shown as _shown
+from .channels import weight_forms as _weight_forms
+from .channels import weight_reading as _weight_reading
 from .predictor import METHODS, check_horizons
 
 __all__ = ["MPCSettings", "weight_matrix", "stacked_weight", "psd_factor"]

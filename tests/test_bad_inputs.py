@@ -753,7 +753,7 @@ def test_a_two_row_c_is_named_by_its_shape():
     assert "C has 3 entries" not in str(info.value)
 
 
-@pytest.mark.parametrize("kw, shown", [(dict(Q=[1, -1], ny=2), "Q=[1, -1]"), (dict(R=[1, -1], nu=2), "R=[1, -1]")])
+@pytest.mark.parametrize("kw, shown", [({"Q": [1, -1], "ny": 2}, "Q=[1, -1]"), ({"R": [1, -1], "nu": 2}, "R=[1, -1]")])
 def test_a_weight_that_is_not_psd_is_shown_as_given(kw, shown):
     with pytest.raises(ValueError, match=re.escape(shown)) as info:
         nt.MPCSettings(Hp=10, Hu=3, **kw)

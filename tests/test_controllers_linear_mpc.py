@@ -282,3 +282,26 @@ def test_relative_ftol_stops_at_the_first_iterate_on_a_badly_scaled_problem():
     plain = LinearMPC(model, s, ftol=1e-10).step(x, 0.0, r)
     assert scaled.ok and abs(scaled.dU[0]) < 1e-3 * abs(exact[0])
     np.testing.assert_allclose(plain.dU, exact, rtol=1e-3, atol=1e-9)
+
+
+def test_the_qp_start_gives_the_same_moves_in_fewer_simulations():
+    """initial_guess="qp" (SLSQP started at the paper's QP plan on the same linearisation):
+    the same closed loop as the previous-plan start, to SLSQP's tolerance, with fewer
+    simulations of the velocity form per step (measured: 230 against 561 over 16 steps; with
+    ftol=1e-12 the previous-plan start fails 'Positive directional derivative for linesearch'
+    at 4 of the 16 steps, the QP start at none)."""
+    kw = dict(Hp=8, Hu=3, Q=10.0, R=0.1, u_min=-1.0, u_max=1.0, du_min=-0.3, du_max=0.3, y_min=-1.2, y_max=1.2)
+    s = nt.MPCSettings(**kw)
+    ref = np.where(np.arange(40) < 12, 1.0, -1.0)
+    runs, sims = [], []
+    for guess in ("previous", "qp"):
+        ctrl = LinearMPC(THIRD, s, initial_guess=guess)        # SLSQP's default ftol here, 1e-10
+        runs.append(nt.simulate(THIRD, ctrl, ref, 16, np.zeros(3)))
+        sims.append(ctrl.ocp.system_simulations)
+    assert runs[0].ok.all() and runs[1].ok.all()
+    np.testing.assert_allclose(runs[1].u, runs[0].u, atol=AGREE_TOL)
+    ours = nt.simulate(THIRD, nt.NMPC(THIRD, s), ref, 16, np.zeros(3))
+    np.testing.assert_allclose(runs[1].u, ours.u, atol=AGREE_TOL)
+    assert sims[1] < sims[0]
+    with pytest.raises(ValueError, match="initial_guess must be one of"):
+        LinearMPC(THIRD, s, initial_guess="warm")

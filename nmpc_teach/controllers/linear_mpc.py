@@ -200,7 +200,11 @@ class LinearMPC(RecedingHorizonController):
         ``warm_start``); ``"qp"``, the plan of the paper's QP (eq. 7 s.t. 11, DAQP) on this
         same linearisation, which is the problem's optimum, so that SLSQP only confirms it
         (python-control's own ``initial_guess``: the answer is SLSQP's, to its ``ftol``; a
-        QP that finds no plan leaves the previous one).
+        QP that finds no plan leaves the previous one). Each SLSQP iteration simulates the
+        velocity form ``nu·Hu + 1`` times or more (finite differences), so fewer iterations
+        is what saves time: measured on the quadruple tank (2 inputs, Hp = 30, Hu = 3),
+        115 simulations in 4 steps against 839 and 6-8x less time per step, the first
+        moves equal to 1e-5 (``ftol=1e-10``); see ``benchmarks/bench.py``.
 
     Raises
     ------
