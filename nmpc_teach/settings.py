@@ -197,11 +197,15 @@ class MPCSettings:
     larger ``Q`` tracks harder, a larger ``R`` moves the input more gently; only the ratio
     of the two matters (with hard bounds).
 
-    With ``nu`` inputs and ``ny`` outputs (the fields ``nu``, ``ny``, default 1: give them
-    for a model with several; the controllers refuse settings whose ``nu``, ``ny`` differ
-    from their model's), every signal above is a vector per step and the sums run over
-    channels too: ``ΔU = [Δu(k); …; Δu(k+Hu−1)]`` (length ``nu·Hu``) and the outputs stack
-    the same way (``ny·Hp``); ``Q`` and ``R`` act on those stacked vectors (see
+    With ``nu`` inputs and ``ny`` outputs every signal above is a vector per step and the
+    sums run over channels too. The counts need no bookkeeping: a per-channel bound
+    (``u_min=[60, 285]``: two inputs) or a weight of another length than its horizon
+    (``Q=[1, 2]`` with ``Hp=10``: two outputs) fixes them, and where nothing does (scalar
+    weights and bounds) a controller takes its model's (:meth:`resolve`); ``nu=``, ``ny=``
+    may still be given. A mismatch names both sides and the fix (``"u_min has 2 entries
+    (2 inputs), but the model's b(x) returns shape (3,): one input; for 2 inputs b(x) must
+    return shape (3, 2) ..."``). Stacked per channel: ``ΔU = [Δu(k); …; Δu(k+Hu−1)]``
+    (length ``nu·Hu``) and the outputs the same way (``ny·Hp``); ``Q`` and ``R`` act on those stacked vectors (see
     :func:`stacked_weight`), each bound holds per channel. ``nu = ny = 1`` is the problem
     above, unchanged.
 
@@ -249,10 +253,11 @@ class MPCSettings:
         What the controller does when the QP has no (converged) solution: ``"hold"``
         applies ``Δu = 0`` (``u(k) = u(k-1)``) and records the status; ``"raise"``
         raises ``RuntimeError``. An unconverged or garbage ΔU is never applied.
-    nu, ny : int
-        The numbers of inputs and outputs (default 1, SISO). Explicit, so that a weight or
-        bound can be checked when the settings are made; the soft outputs then have one
-        slack per output and step (``ny·Hp``).
+    nu, ny : int, optional
+        The numbers of inputs and outputs. Omitted, they come from the per-channel bounds
+        and weights, else they read 1 (SISO) until a controller takes its model's
+        (:meth:`channels_from` says which); given, every bound and weight is checked
+        against them. The soft outputs have one slack per output and step (``ny·Hp``).
 
     Examples
     --------

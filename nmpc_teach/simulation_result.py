@@ -353,7 +353,7 @@ def _draw(res, lims, nu, ny, title):
 
 def _bound_label(sym, lo, hi):
     parts = ([f"{lo:g}"] if np.isfinite(lo) else []) + [sym] + ([f"{hi:g}"] if np.isfinite(hi) else [])
-    return "bounds $" + r" \leq ".join(parts) + "$"
+    return ("bounds $" if len(parts) == 3 else "bound $") + r" \leq ".join(parts) + "$"
 
 
 def _new_figure(**kwargs):
