@@ -564,9 +564,10 @@ def input_matrix_problem(shape, m, m_from, nu, nu_from, call):
     rows = shape[0] if len(shape) >= 1 else 1
     cols = _columns(shape, m)
     if len(shape) <= 2 and (rows == m or (len(shape) == 2 and shape[0] == 1 and shape[1] == m)) and cols != nu:
+        got = "one column, that is one input" if cols == 1 else f"{cols} columns, that is {cols} inputs"
+        hint = "; stack the columns, e.g. np.column_stack([b1, b2])" if cols == 1 else ""
         return (f"{call} shape {want} (one row per state, one column per input: {nu_from}), got shape "
-                f"{tuple(shape)}: {'one column, that is one input' if cols == 1 else f'{cols} columns, that is {cols} inputs'}"
-                f"{'; stack the columns, e.g. np.column_stack([b1, b2])' if cols == 1 else ''}")
+                f"{tuple(shape)}: {got}{hint}")
     return (f"{call} shape {want} (one row per state: {m_from}: m={m} states; one column per input: "
             f"{nu_from}), got shape {tuple(shape)}; either b or C (one column per state) has the wrong size")
 

@@ -205,8 +205,8 @@ class MPCSettings:
     may still be given. A mismatch names both sides and the fix (``"u_min has 2 entries
     (2 inputs), but the model's b(x) returns shape (3,): one input; for 2 inputs b(x) must
     return shape (3, 2) ..."``). Stacked per channel: ``ΔU = [Δu(k); …; Δu(k+Hu−1)]``
-    (length ``nu·Hu``) and the outputs the same way (``ny·Hp``); ``Q`` and ``R`` act on those stacked vectors (see
-    :func:`stacked_weight`), each bound holds per channel. ``nu = ny = 1`` is the problem
+    (length ``nu·Hu``) and the outputs the same way (``ny·Hp``); ``Q`` and ``R`` act on
+    those stacked vectors (see :func:`stacked_weight`), each bound holds per channel. ``nu = ny = 1`` is the problem
     above, unchanged.
 
     Parameters

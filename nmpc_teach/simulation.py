@@ -27,7 +27,8 @@ import numbers
 
 import numpy as np
 
-from ._checks import ArgumentTypeError, all_finite, as_input, as_int, as_real, as_scalar, as_state, format_vector
+from ._checks import (ArgumentTypeError, all_finite, as_input, as_int, as_real, as_scalar, as_state,
+                      format_vector)
 from .controllers import check_controller
 from .models import Model
 from .simulation_result import VIOLATION_SIGNALS, SimulationResult  # noqa: F401  (its home)
@@ -314,7 +315,7 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
             u_prev = u
     except SimulationStopped as exc:
         rec.x[k + 1] = exc.state
-        exc.result = rec.stopped(ts, k, f"stopped: {exc}")
+        exc.result = rec.stopped(ts, k, f"stopped: {exc.reason}")
         exc.step = k
         raise
     except Exception as exc:
@@ -347,6 +348,8 @@ class SimulationStopped(FloatingPointError):
         The step ``k`` whose plant step ``x(k+1)`` was not finite.
     state : ndarray (m,)
         That state.
+    reason : str
+        The message's first clause (the step and the state), the last step's status.
 
     Examples
     --------
@@ -365,6 +368,7 @@ class SimulationStopped(FloatingPointError):
 
     def __init__(self, message, state):
         super().__init__(message)
+        self.reason = message.split(";")[0]          # the step's status: what happened, where
         self.state = np.asarray(state, dtype=float)
         self.result = None
         self.step = None

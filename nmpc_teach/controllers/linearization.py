@@ -183,7 +183,8 @@ def linearize(model: Model, x_op=None, u_op=0.0):
         if model.nu > 1 and np.ndim(u_op) == 0 and u_op == 0.0:
             u_op = np.zeros(model.nu)             # the default, for every input
         u_op = as_input(u_op, model.nu, "u_op")
-        sys = control.linearize(as_iosystem(model), x_op, np.atleast_1d(u_op))
+        with np.errstate(all="ignore"):           # a model not finite here is refused below
+            sys = control.linearize(as_iosystem(model), x_op, np.atleast_1d(u_op))
         A = np.asarray(sys.A, float)
         B = np.asarray(sys.B, float).reshape((model.m, model.nu) if model.nu > 1 else -1)
         C = np.asarray(sys.C, float).reshape((model.ny, model.m) if model.ny > 1 else -1)
@@ -191,7 +192,8 @@ def linearize(model: Model, x_op=None, u_op=0.0):
             c = model.step(x_op, u_op) - A @ x_op - (B @ u_op if model.nu > 1 else B * u_op)
         return _finite(model, Linearization(A, B, C, c, x_op, u_op, sys))
     u_op = as_scalar(u_op, "u_op")
-    sys = control.linearize(as_iosystem(model), x_op, [u_op])
+    with np.errstate(all="ignore"):               # a model not finite here is refused below
+        sys = control.linearize(as_iosystem(model), x_op, [u_op])
     A = np.asarray(sys.A, float)
     B = np.asarray(sys.B, float).reshape(-1)
     C = np.asarray(sys.C, float).reshape(-1)
