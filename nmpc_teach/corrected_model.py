@@ -57,6 +57,7 @@ class CorrectedModel(Model):
             db[-1] = delta_g[-1]
         self._db = db
         self._jacobian = self._corrected_jacobian if base.has_exact_jacobian else None
+        self._shared = (None, None, None, None)     # base's shared G, b and G + ΔG, b + Δb
 
     def f(self, x):
         """``base.f(x) + Δf``."""
@@ -74,6 +75,21 @@ class CorrectedModel(Model):
         """``(f(x), G(x), b(x))`` from one evaluation of ``base``'s coefficients."""
         f, G, b = self.base.shared_coefficients(x)
         return f + self.delta_f, G + self._dG, b + self._db
+
+    def shared_coefficients(self, x):
+        """:meth:`coefficients` for a caller that only reads them (the predictor, once per
+        horizon step): ``G + ΔG`` and ``b + Δb`` are read-only and reused while ``base``
+        hands out the same shared ``G`` and ``b`` (the same sums, computed once)."""
+        f, G, b = self.base.shared_coefficients(x)
+        G_in, b_in, Gc, bc = self._shared
+        if G is not G_in or b is not b_in:
+            Gc, bc = G + self._dG, b + self._db
+            if G.flags.writeable or b.flags.writeable:     # not base's cached arrays: no reuse
+                return f + self.delta_f, Gc, bc
+            Gc.flags.writeable = False
+            bc.flags.writeable = False
+            self._shared = (G, b, Gc, bc)
+        return f + self.delta_f, Gc, bc
 
     def step(self, x, u):
         """One step of the corrected model (see :meth:`Model.step`)."""

@@ -161,6 +161,36 @@ def _fit_row(a, c, bias_only, rcond):
     return float(X[0]), float(X[1])
 
 
+def _stacked_lstsq(A, C, rcond):
+    """``(Δf, Δg)`` of every row from one call of LAPACK's ``gelsd`` over the stack of the
+    rows' problems ``[1, c_i] X_i ≈ a_i``, or None when that call is not available.
+
+    It is the routine :func:`numpy.linalg.lstsq` calls (numpy's ``_umath_linalg.lstsq``
+    gufunc, with lstsq's default ``rcond``), on the same matrices: every row's solution is
+    bit for bit :func:`_fit_row`'s, at one Python call for all rows instead of one per row.
+    """
+    if _GELSD is None:
+        return None
+    n, m = A.shape
+    B = np.empty((m, n, 2))
+    B[:, :, 0] = 1.0
+    B[:, :, 1] = C.T
+    cond = _EPS * max(n, 2) if rcond is None else rcond
+    X = _GELSD(B, A.T.reshape(m, n, 1), cond, signature="ddd->ddid")[0]
+    df, dg = X[:, 0, 0].copy(), X[:, 1, 0].copy()
+    if not (all_finite(df) and all_finite(dg)):     # lstsq's "SVD did not converge"
+        raise np.linalg.LinAlgError("SVD did not converge in Linear Least Squares")
+    return df, dg
+
+
+try:        # the gufunc behind numpy.linalg.lstsq; without it, lstsq row by row
+    from numpy.linalg import _umath_linalg as _linalg_core
+    _GELSD = _linalg_core.lstsq
+except (ImportError, AttributeError):     # pragma: no cover - another numpy layout
+    _GELSD = None
+_EPS = float(np.finfo(float).eps)
+
+
 def fit_rows(A, C, bias_only=False, rcond=None):
     """:func:`fit_row` for every row ``i`` of the model at once.
 
@@ -201,6 +231,10 @@ def fit_rows(A, C, bias_only=False, rcond=None):
 def _fit_rows(A, C, bias_only, rcond):
     """:func:`fit_rows` on checked float arrays of shape ``(n, m)``."""
     m = A.shape[1]
+    if not bias_only:
+        both = _stacked_lstsq(A, C, rcond)
+        if both is not None:
+            return both
     df, dg = np.empty(m), np.empty(m)
     for i in range(m):
         df[i], dg[i] = _fit_row(A[:, i], C[:, i], bias_only, rcond)

@@ -163,3 +163,32 @@ def test_the_significantly_reading_is_the_last_claim():
     assert c[-1].holds and not st.paper_claims(_metrics(rms=(0.4, 0.21)))[-1].holds
     assert not st.paper_claims(_metrics(rms=(0.0, 0.0)))[-1].holds    # nothing to halve
     assert [x.reading for x in st.paper_claims(m, figures=("Fig. 5a",))] == [""]
+
+
+def _same_bits(a, b):
+    """Every signal of two runs and of their corrections equal bit for bit."""
+    for name in ("t", "x", "x_hat", "y", "u", "du", "r", "slack", "ok"):
+        x, y = getattr(a.result, name), getattr(b.result, name)
+        assert x.shape == y.shape and x.tobytes() == y.tobytes(), name
+    assert list(a.result.status) == list(b.result.status)
+    assert [m is None for m in a.result.models] == [m is None for m in b.result.models]
+    for key in ("residuals", "delta_f", "delta_g", "steps"):
+        assert getattr(a.correction, key).tobytes() == getattr(b.correction, key).tobytes(), key
+    assert repr(a.correction) == repr(b.correction)
+    assert a.correction.guard_count == b.correction.guard_count
+
+
+@pytest.mark.parametrize("plant", [None, "nominal", "perturbed"])
+def test_compare_correction_shares_the_first_steps_and_equals_two_separate_runs(plant):
+    """compare_correction simulates the steps before the switch-on once (both runs are the
+    same run there) and continues each run from there: the printed plant's closed loop is
+    chaotic, so only bit-for-bit equal arithmetic keeps both runs equal to separate ones."""
+    from nmpc_teach.examples import ge_li_lee_model
+    plant = {None: None, "nominal": ge_li_lee_model(),
+             "perturbed": ge_li_lee_plant(perturbation=1e-13, seed=3)}[plant]
+    for case in ("output", "input"):
+        c = st.compare_correction(plant, case, 240, 80)
+        _same_bits(c.without, st.run_example2(plant, case, False, 240, 80))
+        _same_bits(c.with_, st.run_example2(plant, case, True, 240, 80))
+        assert c.with_.result.models[79] is None and c.with_.result.models[80] is not None
+        assert c.with_.correction.steps.tolist() == list(range(240))

@@ -157,7 +157,10 @@ class GeLiLeePlant:
         M1, M2 : float
             The factors of ``f̂1`` and ``f̂2`` (see the class docstring).
         """
-        x1, x2 = as_state(x, 2, "x")
+        return self._multipliers(as_state(x, 2, "x"))
+
+    def _multipliers(self, x):          # on a checked state (the per-step path)
+        x1, x2 = x
         m1 = 1.0 + self.blend * (self.sin_factor * np.sin(x1) - 1.0)
         m2 = 1.0 + self.blend * (self.product_scale * x1 * x2 - 1.0) if self.product_factor else 1.0
         return m1, m2
@@ -176,8 +179,10 @@ class GeLiLeePlant:
         -------
         float
         """
-        x1 = as_state(x, 2, "x")[0]
-        return self.amplitude * np.cos(self.frequency * k) * np.cos(x1)
+        return self._disturbance(as_state(x, 2, "x"), k)
+
+    def _disturbance(self, x, k):       # on a checked state (the per-step path)
+        return self.amplitude * np.cos(self.frequency * k) * np.cos(x[0])
 
     def __call__(self, x, u, k):
         """One step of the actual plant, ``x(k+1)``.
@@ -198,8 +203,8 @@ class GeLiLeePlant:
         x = as_state(x, 2, "x")
         u = as_scalar(u, "u")
         f1, f2 = _f_hat(x)
-        m1, m2 = self.multipliers(x)
-        d = self.disturbance(x, k)
+        m1, m2 = self._multipliers(x)
+        d = self._disturbance(x, k)
         nxt = np.array([f1 * m1 + 0.3 * x[1] - d, f2 * m2 + u + d])
         return nxt + self.noise(k) if self.perturbation else nxt
 

@@ -9,6 +9,8 @@ printed plant, the reference and the settings are :mod:`nmpc_teach.examples.ge_l
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 import functools
 import os
 from dataclasses import dataclass
@@ -18,8 +20,9 @@ import pandas as pd
 from .._checks import as_int
 from ..controllers import NMPC
 from ..correction import PastInformationCorrection
-from ..examples.ge_li_lee import (CASES, GE_LI_LEE_X0, ge_li_lee_model, ge_li_lee_plant,
+from ..examples.ge_li_lee import (CASES, GE_LI_LEE_X0, GeLiLeePlant, ge_li_lee_model, ge_li_lee_plant,
                                   ge_li_lee_reference, ge_li_lee_settings)
+from ..models import Model
 from ..simulation import progress_bar as tqdm  # tqdm.auto's bar; none under the docs build
 from ..simulation import simulate
 from . import plots, tables
@@ -160,8 +163,24 @@ def run_example2(plant=None, case="unconstrained", correct=True, steps=1500, sta
     Example2Run
         The run, its correction object and ``start`` (its :attr:`~Example2Run.metrics`).
     """
+    return _example2_runs(plant, case, (correct,), steps, start, Hh, bias_only, soft_output, x0,
+                          progress, du_bound, correction_kw)[0]
+
+
+def _example2_runs(plant, case, corrects, steps, start, Hh, bias_only, soft_output, x0, progress,
+                   du_bound, correction_kw):
+    """:func:`run_example2` for each of ``corrects`` (the same run but for the correction).
+
+    Two runs that differ only in ``correct`` are one run up to step ``start``: before it the
+    correction returns None in both (it only records the residuals), so every number of the
+    first ``start`` steps is the same, bit for bit. With a stateless plant (the printed one,
+    a :class:`~nmpc_teach.Model`) those steps are simulated once and each run continues from
+    step ``start`` with its own copy of the controller and the correction
+    (:func:`_continued`); the joined runs are equal to separate ones in every bit
+    (``tests/test_studies_example2.py`` checks it).
+    """
     steps = as_int(steps, "steps", minimum=1)
-    if correct and not 0 <= as_int(start, "start") < steps:
+    if any(corrects) and not 0 <= as_int(start, "start") < steps:
         raise ValueError(f"start must satisfy 0 ≤ start < steps={steps} (else the correction "
                          f"never acts), got start={start!r}")
     model = ge_li_lee_model()
@@ -170,10 +189,88 @@ def run_example2(plant=None, case="unconstrained", correct=True, steps=1500, sta
         raise ValueError(f"plant must be a callable plant(x, u, k), got {plant!r}")
     rate = {} if du_bound is None else {"du_min": -float(du_bound), "du_max": float(du_bound)}
     mpc = NMPC(model, ge_li_lee_settings(case, soft_output=soft_output, **rate))
-    corr = PastInformationCorrection(model, Hh=Hh, start=start if correct else steps + 1,
-                                     bias_only=bias_only, **correction_kw)
-    res = simulate(plant, mpc, ge_li_lee_reference, steps, x0, correction=corr, progress=progress)
-    return Example2Run(res, corr, int(start))
+
+    def correction(correct):
+        return PastInformationCorrection(model, Hh=Hh, start=start if correct else steps + 1,
+                                         bias_only=bias_only, **correction_kw)
+
+    # the reference as the array of the values r(0) … r(steps + Hp) the run reads: the same
+    # numbers as the callable's, evaluated in one call instead of Hp + 1 calls per step
+    reference = ge_li_lee_reference(np.arange(steps + mpc.Hp + 1))
+    return [Example2Run(res, corr, int(start)) for res, corr in
+            _runs_by_correction(plant, mpc, reference, steps, int(start), x0, corrects, correction,
+                                progress)]
+
+
+def _runs_by_correction(plant, controller, reference, steps, start, x0, corrects, correction,
+                        progress=False):
+    """``[(SimulationResult, correction) for correct in corrects]``: the closed loop with
+    ``correction(correct)`` (a fresh :class:`~nmpc_teach.PastInformationCorrection` from step
+    ``start``, or recording only), the reference an array of ``steps + Hp + 1`` values or more.
+
+    Runs that differ only in ``correct`` are one run up to step ``start``: before it the
+    correction returns None in all of them (it only records the residuals), so every number of
+    the first ``start`` steps is the same, bit for bit. With a stateless plant (the printed
+    one, a :class:`~nmpc_teach.Model`) those steps are simulated once and each run continues
+    from step ``start`` with its own copy of the controller and the correction
+    (:func:`_continued`): the joined runs equal separate ones in every bit
+    (``tests/test_studies_example2.py`` checks it).
+    """
+    if len(corrects) < 2 or not 0 < start < steps or not isinstance(plant, (GeLiLeePlant, Model)):
+        out = []
+        for correct in corrects:
+            ctrl = controller if len(corrects) == 1 else copy.deepcopy(controller)
+            corr = correction(correct)
+            out.append((simulate(plant, ctrl, reference, steps, x0, correction=corr,
+                                 progress=progress), corr))
+        return out
+    corr = correction(True)            # before `start` the same as the uncorrected one's
+    head = simulate(plant, controller, reference[:start + controller.Hp + 1], start, x0,
+                    correction=corr, progress=progress)
+    out = []
+    for correct in corrects:
+        branch, ctrl = copy.deepcopy((corr, controller))
+        branch.start = correction(correct).start
+        out.append((_continued(head, plant, ctrl, reference, steps, branch, progress), branch))
+    return out
+
+
+class _FromStep:
+    """A stateless plant or a correction seen from step ``k0`` on: step ``k`` of the
+    continued run is step ``k0 + k`` of the whole run."""
+
+    def __init__(self, block, k0):
+        self.block, self.k0 = block, k0
+        self.model = getattr(block, "model", None)
+
+    def __call__(self, x, u, k):
+        return self.block(x, u, k + self.k0)
+
+    def update(self, x, u_prev, k):
+        return self.block.update(x, u_prev, k + self.k0)
+
+
+def _continued(head, plant, controller, reference, steps, correction, progress=False):
+    """The run of ``steps`` steps whose first ``n = len(head.y)`` steps are ``head``: from
+    ``x(n)`` and ``u(n−1)`` on, with the controller and the correction as they were at step
+    ``n``, then both joined into one :class:`~nmpc_teach.SimulationResult`."""
+    n = head.y.size
+    if not isinstance(plant, Model):        # a Model is time-invariant: k does not matter
+        plant = _FromStep(plant, n)
+    tail = simulate(plant, controller, reference[n:], steps - n, head.x[-1], u0=float(head.u[-1]),
+                    correction=_FromStep(correction, n), progress=progress)
+    joined = {}
+    for f in dataclasses.fields(head):
+        a, b = getattr(head, f.name), getattr(tail, f.name)
+        if f.name == "t":                   # k · ts with simulate's default ts = 1
+            joined["t"] = np.arange(steps) * 1.0
+        elif f.name == "x":
+            joined["x"] = np.concatenate((a[:-1], b))
+        elif isinstance(a, list):
+            joined[f.name] = a + b
+        else:
+            joined[f.name] = np.concatenate((a, b))
+    return dataclasses.replace(head, **joined)
 
 
 def uncorrected_run(plant, case, steps, start, progress=False, cache=None):
@@ -286,8 +383,8 @@ def compare_correction(plant=None, case="unconstrained", steps=1500, start=500, 
     Comparison
         Both runs (each with its :func:`run_metrics`).
     """
-    without, with_ = (run_example2(plant, case, correct, steps, start, Hh, bias_only, soft_output,
-                                   **correction_kw) for correct in (False, True))
+    without, with_ = _example2_runs(plant, case, (False, True), steps, start, Hh, bias_only,
+                                    soft_output, GE_LI_LEE_X0, False, None, correction_kw)
     return Comparison(case, without, with_)
 
 
