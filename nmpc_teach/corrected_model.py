@@ -59,6 +59,11 @@ class CorrectedModel(Model):
         self._jacobian = self._corrected_jacobian if base.has_exact_jacobian else None
         self._shared = (None, None, None, None)     # base's shared G, b and G + ΔG, b + Δb
 
+    def __reduce__(self):
+        # pickled as its constructor's arguments (a run keeps one corrected model per step:
+        # the ensembles' worker processes send them back); the rest is rebuilt from them
+        return type(self), (self.base, self.delta_f, self.delta_g, self.delta_y)
+
     def f(self, x):
         """``base.f(x) + Δf``."""
         return self.base.f(x) + self.delta_f

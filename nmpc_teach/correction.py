@@ -456,6 +456,19 @@ class PastInformationCorrection:
             return CorrectedModel(model, df, dg)
         return model.corrected(df, dg)     # checks (and raises on non-finite values)
 
+    # -- pickling: the history as a few arrays (the ensembles' workers send runs back) ---
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        packed = _pack_history(state["history"], self.model.m)
+        if packed is not None:
+            state["history"] = packed
+        return state
+
+    def __setstate__(self, state):
+        if isinstance(state.get("history"), tuple):
+            state = dict(state, history=_unpack_history(state["history"]))
+        self.__dict__.update(state)
+
     # -- the record --------------------------------------------------------------------
     def _stack(self, key):
         return np.array([h[key] for h in self.history]).reshape(-1, self.model.m)
@@ -495,3 +508,35 @@ class PastInformationCorrection:
                 f"bias_only={self.bias_only}, gain_floor={self.gain_floor}, "
                 f"gain_ceiling={self.gain_ceiling}, "
                 f"guard_policy={self.guard_policy!r})")
+
+
+_HISTORY_KEYS = ("k", "df", "dg", "active", "guarded", "residual")
+
+
+def _pack_history(history, m):
+    """:attr:`PastInformationCorrection.history` as ``("packed", k, df, dg, residual, active,
+    guarded)`` (one array per key), or None when an entry is not of the form update writes."""
+    rows = {key: [] for key in _HISTORY_KEYS}
+    for h in history:
+        if tuple(h) != _HISTORY_KEYS or type(h["k"]) is not int:
+            return None
+        for key in ("df", "dg", "residual"):
+            v = h[key]
+            if type(v) is not np.ndarray or v.dtype != np.float64 or v.shape != (m,):
+                return None
+        for key in _HISTORY_KEYS:
+            rows[key].append(h[key])
+
+    def stack(key):
+        return np.array(rows[key], dtype=float).reshape(-1, m)
+
+    return ("packed", np.array(rows["k"], dtype=np.int64), stack("df"), stack("dg"),
+            stack("residual"), np.array(rows["active"], dtype=bool),
+            [list(g) for g in rows["guarded"]])
+
+
+def _unpack_history(packed):
+    """The list of dicts of :func:`_pack_history`'s arrays (the same numbers, bit for bit)."""
+    _, k, df, dg, res, active, guarded = packed
+    return [{"k": int(k[i]), "df": df[i].copy(), "dg": dg[i].copy(), "active": bool(active[i]),
+             "guarded": guarded[i], "residual": res[i].copy()} for i in range(k.size)]

@@ -50,3 +50,15 @@ def test_an_output_offset_of_the_wrong_size_is_named():
         model15().corrected([0.0, 0.0], [0.0, 0.0], delta_y=[0.1, 0.2])
     with pytest.raises(ValueError, match="delta_y"):
         model15().corrected([0.0, 0.0], [0.0, 0.0], delta_y=float("nan"))
+
+
+def test_a_pickled_corrected_model_steps_as_the_original():
+    import cloudpickle as pickle  # as joblib's workers send results (the models hold closures)
+
+    from nmpc_teach.examples import ge_li_lee_model
+    cm = ge_li_lee_model().corrected([0.01, -0.02], [0.0, 0.3])
+    back = pickle.loads(pickle.dumps(cm))
+    x = np.array([0.2, -0.1])
+    assert back.step(x, 0.4).tobytes() == cm.step(x, 0.4).tobytes()
+    for a, b in zip(back.shared_coefficients(x), cm.shared_coefficients(x)):
+        assert a.tobytes() == b.tobytes()

@@ -232,3 +232,29 @@ def test_fit_rows_rejects_mismatched_shapes():
         fit_rows([[0.1, 0.2]], [[1.0]])
     with pytest.raises(ValueError, match="same shape"):
         fit_rows(np.zeros((0, 2)), np.zeros((0, 2)))
+
+
+def test_a_pickled_correction_keeps_its_history_bit_for_bit():
+    """The history travels as a few arrays (an ensemble's workers send runs back) and comes
+    back as the same list of dicts: the same keys, types and bits."""
+    import cloudpickle as pickle  # as joblib's workers send results (the models hold closures)
+
+    from nmpc_teach.examples import ge_li_lee_model, ge_li_lee_plant
+    model, plant = ge_li_lee_model(), ge_li_lee_plant()
+    corr = PastInformationCorrection(model, Hh=2, start=5)
+    x, u = np.array([0.1, 0.1]), 0.0
+    for k in range(30):
+        corr.update(x, u, k)
+        u = 0.3 * np.sin(k)
+        x = plant(x, u, k)
+    back = pickle.loads(pickle.dumps(corr))
+    assert len(back.history) == len(corr.history) == 30
+    for a, b in zip(corr.history, back.history):
+        assert list(a) == list(b)
+        for key, v in a.items():
+            w = b[key]
+            assert type(w) is type(v)
+            assert (v.tobytes() == w.tobytes()) if isinstance(v, np.ndarray) else v == w
+    assert back.guard_count == corr.guard_count and repr(back) == repr(corr)
+    nxt = plant(x, u, 30)
+    assert corr.update(nxt, u, 30).delta_f.tobytes() == back.update(nxt, u, 30).delta_f.tobytes()
