@@ -336,6 +336,18 @@ class PastInformationCorrection:
         self._last = None
         self.history = []
 
+    def _continue_from(self, other):
+        """Take over the recorded past of ``other`` (the same model and ``H_h``): its window,
+        its last state and its history, as if this object had made ``other``'s calls (its own
+        settings kept). For runs that are the same up to a step (a study continues each from
+        there); the history's entries are shared, never changed after they are written."""
+        if other.Hh != self.Hh or other.model is not self.model:
+            raise ValueError("_continue_from needs a correction of the same model and Hh")
+        self._A = deque(other._A, maxlen=self.Hh)
+        self._C = deque(other._C, maxlen=self.Hh)
+        self._last = other._last
+        self.history = list(other.history)
+
     # -- the past ----------------------------------------------------------------------
     def observe(self, x, u_prev):
         """Store the transition ``(x(k−1), u(k−1)) → x(k)`` (if there was an ``x(k−1)``).

@@ -50,3 +50,13 @@ def test_horizon_study_uses_a_given_run_and_gives_the_rows_it_would_compute():
 
 # -- where the claims hold: the map over the plant's factors and the thresholds ---------------
 
+
+
+def test_horizon_study_runs_equal_separate_runs():
+    """The two variants of one Hh share their steps before the switch-on (simulated once):
+    their metrics equal those of separate runs exactly (the printed plant is chaotic, so only
+    the same arithmetic gives the same numbers)."""
+    rows = mis.horizon_study(None, "input", (1, 3), 200, 70)
+    assert [(r.Hh, r.bias_only) for r in rows] == [(1, False), (1, True), (3, False), (3, True)]
+    for r in rows:
+        assert r.metrics == st.run_example2(None, "input", True, 200, 70, r.Hh, r.bias_only).metrics

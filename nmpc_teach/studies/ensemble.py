@@ -238,7 +238,8 @@ def member_case(member, case, plant_kw=None, keep=False):
 
     # the two runs share their first `start` steps: simulated once (the same numbers as two runs)
     pair = _runs_by_correction(plant, NMPC(model, ge_li_lee_settings(case)), _reference(member),
-                               member.steps, member.start, member.x0, (False, True), correction)
+                               member.steps, member.start, member.x0,
+                               [correction(False), correction(True)])
     metrics, runs = {}, {}
     for label, (res, corr) in zip(("without", "with"), pair):
         metrics[label], runs[label] = run_metrics(res, corr, member.start), res

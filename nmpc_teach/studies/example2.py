@@ -163,24 +163,18 @@ def run_example2(plant=None, case="unconstrained", correct=True, steps=1500, sta
     Example2Run
         The run, its correction object and ``start`` (its :attr:`~Example2Run.metrics`).
     """
-    return _example2_runs(plant, case, (correct,), steps, start, Hh, bias_only, soft_output, x0,
+    return _example2_runs(plant, case, [(correct, Hh, bias_only)], steps, start, soft_output, x0,
                           progress, du_bound, correction_kw)[0]
 
 
-def _example2_runs(plant, case, corrects, steps, start, Hh, bias_only, soft_output, x0, progress,
-                   du_bound, correction_kw):
-    """:func:`run_example2` for each of ``corrects`` (the same run but for the correction).
-
-    Two runs that differ only in ``correct`` are one run up to step ``start``: before it the
-    correction returns None in both (it only records the residuals), so every number of the
-    first ``start`` steps is the same, bit for bit. With a stateless plant (the printed one,
-    a :class:`~nmpc_teach.Model`) those steps are simulated once and each run continues from
-    step ``start`` with its own copy of the controller and the correction
-    (:func:`_continued`); the joined runs are equal to separate ones in every bit
-    (``tests/test_studies_example2.py`` checks it).
+def _example2_runs(plant, case, variants, steps, start, soft_output, x0, progress, du_bound,
+                   correction_kw):
+    """:func:`run_example2` for each ``(correct, Hh, bias_only)`` of ``variants``: runs that differ
+    only in their correction, which share their steps before ``start``
+    (:func:`_runs_by_correction`).
     """
     steps = as_int(steps, "steps", minimum=1)
-    if any(corrects) and not 0 <= as_int(start, "start") < steps:
+    if any(v[0] for v in variants) and not 0 <= as_int(start, "start") < steps:
         raise ValueError(f"start must satisfy 0 ≤ start < steps={steps} (else the correction "
                          f"never acts), got start={start!r}")
     model = ge_li_lee_model()
@@ -190,7 +184,7 @@ def _example2_runs(plant, case, corrects, steps, start, Hh, bias_only, soft_outp
     rate = {} if du_bound is None else {"du_min": -float(du_bound), "du_max": float(du_bound)}
     mpc = NMPC(model, ge_li_lee_settings(case, soft_output=soft_output, **rate))
 
-    def correction(correct):
+    def correction(correct, Hh, bias_only):
         return PastInformationCorrection(model, Hh=Hh, start=start if correct else steps + 1,
                                          bias_only=bias_only, **correction_kw)
 
@@ -198,40 +192,45 @@ def _example2_runs(plant, case, corrects, steps, start, Hh, bias_only, soft_outp
     # numbers as the callable's, evaluated in one call instead of Hp + 1 calls per step
     reference = ge_li_lee_reference(np.arange(steps + mpc.Hp + 1))
     return [Example2Run(res, corr, int(start)) for res, corr in
-            _runs_by_correction(plant, mpc, reference, steps, int(start), x0, corrects, correction,
-                                progress)]
+            _runs_by_correction(plant, mpc, reference, steps, int(start), x0,
+                                [correction(*v) for v in variants], progress)]
 
 
-def _runs_by_correction(plant, controller, reference, steps, start, x0, corrects, correction,
+def _runs_by_correction(plant, controller, reference, steps, start, x0, corrections,
                         progress=False):
-    """``[(SimulationResult, correction) for correct in corrects]``: the closed loop with
-    ``correction(correct)`` (a fresh :class:`~nmpc_teach.PastInformationCorrection` from step
-    ``start``, or recording only), the reference an array of ``steps + Hp + 1`` values or more.
+    """``[(SimulationResult, correction) for correction in corrections]``: the closed loop with
+    each of the fresh :class:`~nmpc_teach.PastInformationCorrection` objects ``corrections``
+    (the reference an array of ``steps + Hp + 1`` values or more).
 
-    Runs that differ only in ``correct`` are one run up to step ``start``: before it the
-    correction returns None in all of them (it only records the residuals), so every number of
-    the first ``start`` steps is the same, bit for bit. With a stateless plant (the printed
-    one, a :class:`~nmpc_teach.Model`) those steps are simulated once and each run continues
-    from step ``start`` with its own copy of the controller and the correction
-    (:func:`_continued`): the joined runs equal separate ones in every bit
+    Runs whose corrections have the same ``H_h`` and act from step ``start`` or later (or
+    never: they record only) are one run up to step ``start``: before it every correction
+    returns None (it only records the residuals), so every number of the first ``start`` steps
+    is the same, bit for bit. With a stateless plant (the printed one, a
+    :class:`~nmpc_teach.Model`) those steps are simulated once and each run continues from step
+    ``start`` with its own copy of the controller and its own correction holding the recorded
+    past (:func:`_continued`): the joined runs equal separate ones in every bit
     (``tests/test_studies_example2.py`` checks it).
     """
-    if len(corrects) < 2 or not 0 < start < steps or not isinstance(plant, (GeLiLeePlant, Model)):
+    shared = (len(corrections) > 1 and 0 < start < steps
+              and isinstance(plant, (GeLiLeePlant, Model))
+              and len({(c.Hh, id(c.model)) for c in corrections}) == 1
+              and min(c.start for c in corrections) >= start)
+    if not shared:
         out = []
-        for correct in corrects:
-            ctrl = controller if len(corrects) == 1 else copy.deepcopy(controller)
-            corr = correction(correct)
+        for corr in corrections:
+            ctrl = controller if len(corrections) == 1 else copy.deepcopy(controller)
             out.append((simulate(plant, ctrl, reference, steps, x0, correction=corr,
                                  progress=progress), corr))
         return out
-    corr = correction(True)            # before `start` the same as the uncorrected one's
+    recorder = copy.copy(corrections[0])      # its settings; it never acts within the head
+    recorder.reset()
     head = simulate(plant, controller, reference[:start + controller.Hp + 1], start, x0,
-                    correction=corr, progress=progress)
+                    correction=recorder, progress=progress)
     out = []
-    for correct in corrects:
-        branch, ctrl = copy.deepcopy((corr, controller))
-        branch.start = correction(correct).start
-        out.append((_continued(head, plant, ctrl, reference, steps, branch, progress), branch))
+    for corr in corrections:
+        corr._continue_from(recorder)
+        ctrl = copy.deepcopy(controller)
+        out.append((_continued(head, plant, ctrl, reference, steps, corr, progress), corr))
     return out
 
 
@@ -383,8 +382,9 @@ def compare_correction(plant=None, case="unconstrained", steps=1500, start=500, 
     Comparison
         Both runs (each with its :func:`run_metrics`).
     """
-    without, with_ = _example2_runs(plant, case, (False, True), steps, start, Hh, bias_only,
-                                    soft_output, GE_LI_LEE_X0, False, None, correction_kw)
+    without, with_ = _example2_runs(plant, case, [(False, Hh, bias_only), (True, Hh, bias_only)],
+                                    steps, start, soft_output, GE_LI_LEE_X0, False, None,
+                                    correction_kw)
     return Comparison(case, without, with_)
 
 

@@ -17,8 +17,8 @@ import pandas as pd
 from ..simulation import progress_bar as tqdm  # tqdm.auto's bar; none under the docs build
 
 from .._checks import as_int
-from ..examples.ge_li_lee import CASES, ge_li_lee_plant
-from .example2 import METRIC_HEADERS, compare_correction, run_example2
+from ..examples.ge_li_lee import CASES, GE_LI_LEE_X0, ge_li_lee_plant
+from .example2 import METRIC_HEADERS, _example2_runs, compare_correction
 
 __all__ = ["MismatchRow", "HorizonRow", "STUDY_PLANTS", "mismatch_study", "horizon_study",
            "mismatch_table", "horizon_table", "helps_summary", "horizon_summary"]
@@ -208,10 +208,15 @@ def horizon_study(plant=None, case="unconstrained", Hhs=(1, 2, 5, 20), steps=150
             raise ValueError(f"runs[{key!r}] is a run of {len(run.result.y)} steps from "
                              f"k={getattr(run, 'start', None)}, not of steps={steps} from start={start}")
     rows = []
-    variants = [(Hh, bias_only) for Hh in Hhs for bias_only in (False, True)]
-    for Hh, bias_only in tqdm(variants, desc=f"H_h study ({case})", disable=not progress, leave=False):
-        run = runs.get((Hh, bias_only)) or run_example2(plant, case, True, steps, start, Hh, bias_only)
-        rows.append(HorizonRow(int(Hh), bias_only, run.metrics))
+    for Hh in tqdm(Hhs, desc=f"H_h study ({case})", disable=not progress, leave=False):
+        todo = [b for b in (False, True) if not runs.get((Hh, b))]
+        # the two variants of one Hh are one run before the switch-on: its steps simulated once
+        made = dict(zip(todo, _example2_runs(plant, case, [(True, Hh, b) for b in todo], steps,
+                                             start, False, GE_LI_LEE_X0, False, None, {})
+                        if todo else []))
+        for bias_only in (False, True):
+            run = runs.get((Hh, bias_only)) or made[bias_only]
+            rows.append(HorizonRow(int(Hh), bias_only, run.metrics))
     return rows
 
 
