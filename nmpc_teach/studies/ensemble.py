@@ -35,9 +35,10 @@ from ..examples.ge_li_lee import (CASES, ge_li_lee_model, ge_li_lee_plant, ge_li
 from ..simulation import simulate
 from .claims_scan import CLAIM_NAMES, claim_holds, claim_name
 from .engine import check_engine, run_tasks
-from .example2 import _runs_by_correction, claims_table, paper_claims, run_metrics
+from .example2 import claims_table, paper_claims, run_metrics
 from .full_comparison import FULL, PAPER
 from .sensitivity import PERTURBATION
+from .shared_start import runs_by_correction
 from .shares import (DEPENDS, FAILS_UP_TO, HOLDS_FROM, MIN_MEMBERS, Share, ensemble_verdict,
                      wilson_interval)
 
@@ -237,9 +238,9 @@ def member_case(member, case, plant_kw=None, keep=False):
         return PastInformationCorrection(model, Hh=1, start=member.start if correct else member.steps + 1)
 
     # the two runs share their first `start` steps: simulated once (the same numbers as two runs)
-    pair = _runs_by_correction(plant, NMPC(model, ge_li_lee_settings(case)), _reference(member),
-                               member.steps, member.start, member.x0,
-                               [correction(False), correction(True)])
+    pair = runs_by_correction(plant, NMPC(model, ge_li_lee_settings(case)), _reference(member),
+                              member.steps, member.start, member.x0,
+                              [correction(False), correction(True)])
     metrics, runs = {}, {}
     for label, (res, corr) in zip(("without", "with"), pair):
         metrics[label], runs[label] = run_metrics(res, corr, member.start), res

@@ -9,8 +9,6 @@ printed plant, the reference and the settings are :mod:`nmpc_teach.examples.ge_l
 
 from __future__ import annotations
 
-import copy
-import dataclasses
 import functools
 import os
 from dataclasses import dataclass
@@ -20,14 +18,13 @@ import pandas as pd
 from .._checks import as_int
 from ..controllers import NMPC
 from ..correction import PastInformationCorrection
-from ..examples.ge_li_lee import (CASES, GE_LI_LEE_X0, GeLiLeePlant, ge_li_lee_model, ge_li_lee_plant,
+from ..examples.ge_li_lee import (CASES, GE_LI_LEE_X0, ge_li_lee_model, ge_li_lee_plant,
                                   ge_li_lee_reference, ge_li_lee_settings)
-from ..models import Model
 from ..simulation import progress_bar as tqdm  # tqdm.auto's bar; none under the docs build
-from ..simulation import simulate
 from . import plots, tables
 from .input_signal import input_roughness, input_sign_flips
 from .correction import CorrectedRun
+from .shared_start import runs_by_correction
 
 __all__ = ["Example2Run", "Comparison", "innovation_ratio", "run_example2", "uncorrected_run",
            "input_roughness", "input_sign_flips", "run_metrics", "compare_correction",
@@ -171,7 +168,7 @@ def _example2_runs(plant, case, variants, steps, start, soft_output, x0, progres
                    correction_kw):
     """:func:`run_example2` for each ``(correct, Hh, bias_only)`` of ``variants``: runs that differ
     only in their correction, which share their steps before ``start``
-    (:func:`_runs_by_correction`).
+    (:func:`~nmpc_teach.studies.shared_start.runs_by_correction`).
     """
     steps = as_int(steps, "steps", minimum=1)
     if any(v[0] for v in variants) and not 0 <= as_int(start, "start") < steps:
@@ -192,84 +189,8 @@ def _example2_runs(plant, case, variants, steps, start, soft_output, x0, progres
     # numbers as the callable's, evaluated in one call instead of Hp + 1 calls per step
     reference = ge_li_lee_reference(np.arange(steps + mpc.Hp + 1))
     return [Example2Run(res, corr, int(start)) for res, corr in
-            _runs_by_correction(plant, mpc, reference, steps, int(start), x0,
+            runs_by_correction(plant, mpc, reference, steps, int(start), x0,
                                 [correction(*v) for v in variants], progress)]
-
-
-def _runs_by_correction(plant, controller, reference, steps, start, x0, corrections,
-                        progress=False):
-    """``[(SimulationResult, correction) for correction in corrections]``: the closed loop with
-    each of the fresh :class:`~nmpc_teach.PastInformationCorrection` objects ``corrections``
-    (the reference an array of ``steps + Hp + 1`` values or more).
-
-    Runs whose corrections have the same ``H_h`` and act from step ``start`` or later (or
-    never: they record only) are one run up to step ``start``: before it every correction
-    returns None (it only records the residuals), so every number of the first ``start`` steps
-    is the same, bit for bit. With a stateless plant (the printed one, a
-    :class:`~nmpc_teach.Model`) those steps are simulated once and each run continues from step
-    ``start`` with its own copy of the controller and its own correction holding the recorded
-    past (:func:`_continued`): the joined runs equal separate ones in every bit
-    (``tests/test_studies_example2.py`` checks it).
-    """
-    shared = (len(corrections) > 1 and 0 < start < steps
-              and isinstance(plant, (GeLiLeePlant, Model))
-              and len({(c.Hh, id(c.model)) for c in corrections}) == 1
-              and min(c.start for c in corrections) >= start)
-    if not shared:
-        out = []
-        for corr in corrections:
-            ctrl = controller if len(corrections) == 1 else copy.deepcopy(controller)
-            out.append((simulate(plant, ctrl, reference, steps, x0, correction=corr,
-                                 progress=progress), corr))
-        return out
-    recorder = copy.copy(corrections[0])      # its settings; it never acts within the head
-    recorder.reset()
-    head = simulate(plant, controller, reference[:start + controller.Hp + 1], start, x0,
-                    correction=recorder, progress=progress)
-    out = []
-    for corr in corrections:
-        corr._continue_from(recorder)
-        ctrl = copy.deepcopy(controller)
-        out.append((_continued(head, plant, ctrl, reference, steps, corr, progress), corr))
-    return out
-
-
-class _FromStep:
-    """A stateless plant or a correction seen from step ``k0`` on: step ``k`` of the
-    continued run is step ``k0 + k`` of the whole run."""
-
-    def __init__(self, block, k0):
-        self.block, self.k0 = block, k0
-        self.model = getattr(block, "model", None)
-
-    def __call__(self, x, u, k):
-        return self.block(x, u, k + self.k0)
-
-    def update(self, x, u_prev, k):
-        return self.block.update(x, u_prev, k + self.k0)
-
-
-def _continued(head, plant, controller, reference, steps, correction, progress=False):
-    """The run of ``steps`` steps whose first ``n = len(head.y)`` steps are ``head``: from
-    ``x(n)`` and ``u(n−1)`` on, with the controller and the correction as they were at step
-    ``n``, then both joined into one :class:`~nmpc_teach.SimulationResult`."""
-    n = head.y.size
-    if not isinstance(plant, Model):        # a Model is time-invariant: k does not matter
-        plant = _FromStep(plant, n)
-    tail = simulate(plant, controller, reference[n:], steps - n, head.x[-1], u0=float(head.u[-1]),
-                    correction=_FromStep(correction, n), progress=progress)
-    joined = {}
-    for f in dataclasses.fields(head):
-        a, b = getattr(head, f.name), getattr(tail, f.name)
-        if f.name == "t":                   # k · ts with simulate's default ts = 1
-            joined["t"] = np.arange(steps) * 1.0
-        elif f.name == "x":
-            joined["x"] = np.concatenate((a[:-1], b))
-        elif isinstance(a, list):
-            joined[f.name] = a + b
-        else:
-            joined[f.name] = np.concatenate((a, b))
-    return dataclasses.replace(head, **joined)
 
 
 def uncorrected_run(plant, case, steps, start, progress=False, cache=None):
