@@ -338,9 +338,11 @@ def propagate(model: Model, xbar, u_prev, Hp, Hu, method="paper", nominal=None):
     # of A_j S(j); S(0) = 0.
     Psi = np.empty((Hp, m))
     Omega = np.zeros((Hp, m, nu * Hu))
+    blocks = Omega.reshape(Hp, m, Hu, nu)       # a view: block row j, input block i
     paper = method == "paper"
     U = _horizon_inputs(u_prev, Hp, Hu, nu, nominal)
     coefficients, jacobian, step = model.shared_coefficients, model.jacobian, model.step
+    matmul = np.matmul
     for j in range(Hp):
         u = U[j]
         if paper:
@@ -349,7 +351,10 @@ def propagate(model: Model, xbar, u_prev, Hp, Hu, method="paper", nominal=None):
         else:
             A, B = jacobian(xbar, u)
             xnext = step(xbar, u)
-        _sensitivity_step(Omega, j, A, B.reshape(m, nu), Hu, nu)
+        # _sensitivity_step inlined (the same operations): S(j+1) = A S(j) + B (T[j] ⊗ I_nu)
+        if j:
+            matmul(A, Omega[j - 1], out=Omega[j])
+        blocks[j, :, :min(j, Hu - 1) + 1] += B.reshape(m, 1, nu)
         Psi[j] = xnext
         xbar = xnext
     if nominal is not None:             # Ψ = X(ΔU⁰) − Ω ΔU⁰: the prediction is exact at ΔU⁰
