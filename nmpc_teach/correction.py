@@ -161,6 +161,36 @@ def _fit_row(a, c, bias_only, rcond):
     return float(X[0]), float(X[1])
 
 
+def _stacked_lstsq(A, C, rcond):
+    """``(Δf, Δg)`` of every row from one call of LAPACK's ``gelsd`` over the stack of the
+    rows' problems ``[1, c_i] X_i ≈ a_i``, or None when that call is not available.
+
+    It is the routine :func:`numpy.linalg.lstsq` calls (numpy's ``_umath_linalg.lstsq``
+    gufunc, with lstsq's default ``rcond``), on the same matrices: every row's solution is
+    bit for bit :func:`_fit_row`'s, at one Python call for all rows instead of one per row.
+    """
+    if _GELSD is None:
+        return None
+    n, m = A.shape
+    B = np.empty((m, n, 2))
+    B[:, :, 0] = 1.0
+    B[:, :, 1] = C.T
+    cond = _EPS * max(n, 2) if rcond is None else rcond
+    X = _GELSD(B, A.T.reshape(m, n, 1), cond, signature="ddd->ddid")[0]
+    df, dg = X[:, 0, 0].copy(), X[:, 1, 0].copy()
+    if not (all_finite(df) and all_finite(dg)):     # lstsq's "SVD did not converge"
+        raise np.linalg.LinAlgError("SVD did not converge in Linear Least Squares")
+    return df, dg
+
+
+try:        # the gufunc behind numpy.linalg.lstsq; without it, lstsq row by row
+    from numpy.linalg import _umath_linalg as _linalg_core
+    _GELSD = _linalg_core.lstsq
+except (ImportError, AttributeError):     # pragma: no cover - another numpy layout
+    _GELSD = None
+_EPS = float(np.finfo(float).eps)
+
+
 def fit_rows(A, C, bias_only=False, rcond=None):
     """:func:`fit_row` for every row ``i`` of the model at once.
 
@@ -201,6 +231,10 @@ def fit_rows(A, C, bias_only=False, rcond=None):
 def _fit_rows(A, C, bias_only, rcond):
     """:func:`fit_rows` on checked float arrays of shape ``(n, m)``."""
     m = A.shape[1]
+    if not bias_only:
+        both = _stacked_lstsq(A, C, rcond)
+        if both is not None:
+            return both
     df, dg = np.empty(m), np.empty(m)
     for i in range(m):
         df[i], dg[i] = _fit_row(A[:, i], C[:, i], bias_only, rcond)
@@ -301,6 +335,18 @@ class PastInformationCorrection:
         self._C = deque(maxlen=self.Hh)
         self._last = None
         self.history = []
+
+    def _continue_from(self, other):
+        """Take over the recorded past of ``other`` (the same model and ``H_h``): its window,
+        its last state and its history, as if this object had made ``other``'s calls (its own
+        settings kept). For runs that are the same up to a step (a study continues each from
+        there); the history's entries are shared, never changed after they are written."""
+        if other.Hh != self.Hh or other.model is not self.model:
+            raise ValueError("_continue_from needs a correction of the same model and Hh")
+        self._A = deque(other._A, maxlen=self.Hh)
+        self._C = deque(other._C, maxlen=self.Hh)
+        self._last = other._last
+        self.history = list(other.history)
 
     # -- the past ----------------------------------------------------------------------
     def observe(self, x, u_prev):
@@ -422,6 +468,19 @@ class PastInformationCorrection:
             return CorrectedModel(model, df, dg)
         return model.corrected(df, dg)     # checks (and raises on non-finite values)
 
+    # -- pickling: the history as a few arrays (the ensembles' workers send runs back) ---
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        packed = _pack_history(state["history"], self.model.m)
+        if packed is not None:
+            state["history"] = packed
+        return state
+
+    def __setstate__(self, state):
+        if isinstance(state.get("history"), tuple):
+            state = dict(state, history=_unpack_history(state["history"]))
+        self.__dict__.update(state)
+
     # -- the record --------------------------------------------------------------------
     def _stack(self, key):
         return np.array([h[key] for h in self.history]).reshape(-1, self.model.m)
@@ -461,3 +520,35 @@ class PastInformationCorrection:
                 f"bias_only={self.bias_only}, gain_floor={self.gain_floor}, "
                 f"gain_ceiling={self.gain_ceiling}, "
                 f"guard_policy={self.guard_policy!r})")
+
+
+_HISTORY_KEYS = ("k", "df", "dg", "active", "guarded", "residual")
+
+
+def _pack_history(history, m):
+    """:attr:`PastInformationCorrection.history` as ``("packed", k, df, dg, residual, active,
+    guarded)`` (one array per key), or None when an entry is not of the form update writes."""
+    rows = {key: [] for key in _HISTORY_KEYS}
+    for h in history:
+        if tuple(h) != _HISTORY_KEYS or type(h["k"]) is not int:
+            return None
+        for key in ("df", "dg", "residual"):
+            v = h[key]
+            if type(v) is not np.ndarray or v.dtype != np.float64 or v.shape != (m,):
+                return None
+        for key in _HISTORY_KEYS:
+            rows[key].append(h[key])
+
+    def stack(key):
+        return np.array(rows[key], dtype=float).reshape(-1, m)
+
+    return ("packed", np.array(rows["k"], dtype=np.int64), stack("df"), stack("dg"),
+            stack("residual"), np.array(rows["active"], dtype=bool),
+            [list(g) for g in rows["guarded"]])
+
+
+def _unpack_history(packed):
+    """The list of dicts of :func:`_pack_history`'s arrays (the same numbers, bit for bit)."""
+    _, k, df, dg, res, active, guarded = packed
+    return [{"k": int(k[i]), "df": df[i].copy(), "dg": dg[i].copy(), "active": bool(active[i]),
+             "guarded": guarded[i], "residual": res[i].copy()} for i in range(k.size)]
