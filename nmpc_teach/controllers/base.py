@@ -17,11 +17,12 @@ import numpy as np
 
 from .._checks import all_finite, as_input, as_scalar, as_state, format_vector
 from ..models import CorrectedModel, Model
-from ..predictor import Prediction, stacked_reference
+from ..predictor import Prediction, simulate_inputs, stacked_reference
+from ..qp import objective, range_rows
 from ..settings import MPCSettings
 
 __all__ = ["StepResult", "Controller", "check_controller", "Solution", "RecedingHorizonController",
-           "CorrectionParameters", "MODEL_ERROR", "model_error", "nominal_model_error"]
+           "CorrectionParameters", "MODEL_ERROR", "model_error", "nominal_model_error", "cost_on_model"]
 
 MODEL_ERROR = "model_error"
 """The prefix of the status of a step whose model returned a non-finite value (the input
@@ -102,6 +103,52 @@ def nominal_model_error(model, x, u_prev, Hp, jacobian=False):
     return None
 
 
+def cost_on_model(settings, model, x, u_prev, dU, reference):
+    """``V(k)`` of a plan on the model itself: the cost (7) along the model's own nonlinear step.
+
+    The controllers' :attr:`StepResult.cost` is ``V(k)`` on the prediction they optimised
+    (for the paper's QP, the frozen-coefficient prediction (5)-(6)); this is the same cost
+    with the outputs of the plan simulated on ``model`` (:func:`~nmpc_teach.predictor.simulate_inputs`,
+    ``Hp`` model steps). With soft output bounds the slack term is charged on the smallest
+    ε that the simulated outputs need; hard bounds are not part of the cost (see the
+    returned violation).
+
+    Parameters
+    ----------
+    settings : MPCSettings
+        Horizons, weights, bounds.
+    model : Model
+        The model the plan is simulated on.
+    x : ndarray (m,)
+        ``x(k)``.
+    u_prev : float or ndarray (nu,)
+        ``u(k−1)``.
+    dU : ndarray (nu·Hu,)
+        The plan ΔU.
+    reference : ndarray (ny·Hp,)
+        Υ.
+
+    Returns
+    -------
+    cost : float
+        ``V(k)`` of the plan on the model (NaN when the model is not finite along it).
+    violation : float
+        The largest violation of an output bound by the simulated outputs (0 when none).
+    """
+    with np.errstate(all="ignore"):
+        xs = simulate_inputs(model, x, u_prev, dU, settings.Hp)
+        y = (xs @ np.atleast_2d(model.C).T).reshape(-1)
+        dy = getattr(model, "delta_y", None)               # a corrected model's output offset
+        if dy is not None:
+            y = y + np.tile(dy, settings.Hp)
+        if not all_finite(y):
+            return float("nan"), float("nan")
+        rr = range_rows(settings)
+        gap = np.maximum(np.maximum(rr.y_lo - y, y - rr.y_hi), 0.0)
+        cost = objective(settings, y, reference, np.asarray(dU, float), gap if rr.soft else None)
+    return float(cost), float(gap.max(initial=0.0))
+
+
 @dataclass(frozen=True)
 class StepResult:
     """What one controller step returns.
@@ -117,17 +164,55 @@ class StepResult:
     y_pred : ndarray (ny·Hp,)
         The predicted outputs ``CΨ + CΩ ΔU`` for that ΔU, time-major.
     status : str
-        ``"optimal"``; ``"plan"`` for a move taken from an earlier plan
-        (``apply_moves > 1``); else the solver's status (``"infeasible"``, ...) or, when
-        the model returned NaN or inf, ``"model_error: <model name> returned a non-finite
-        value at x=[...]"`` (:func:`model_error`); in both cases the input was held.
+        What was solved, in the package's words:
+
+        - ``"optimal"``: the controller's problem was solved — for the paper's
+          :class:`~nmpc_teach.NMPC` the QP on its prediction (with ``iterations=n``: the
+          iteration converged), for :class:`~nmpc_teach.controllers.FullNMPC` a local
+          optimum of the exact problem;
+        - ``"not_converged"``: the iterated QP stopped at its cap (or a later QP failed),
+          or IPOPT stopped before converging; ``"cycling"``: the iterated QP alternates
+          between two plans. The iterated QP applies its last solved plan (``ok`` is
+          True: that QP was solved); IPOPT's unconverged point is not applied;
+        - ``"infeasible"`` (no plan within the bounds on the controller's prediction; see
+          ``message``), ``"locally_infeasible"`` (IPOPT stopped at a point of locally
+          least constraint violation: a feasible plan may still exist), or a solver's
+          status (``"unbounded"``, ``"solver_error: ..."``);
+        - ``"model_error: <model name> returned a non-finite value at x=[...]"``
+          (:func:`model_error`), also when the prediction ran away to numbers the QP
+          cannot take;
+        - ``"plan"``: a move taken from an earlier plan (``apply_moves > 1``).
+
+        Unless ``ok``, the input was held.
     ok : bool
-        True when ``u`` comes from a converged solution (or its plan).
+        True when ``u`` comes from a solved problem (or its plan).
     slack : float
         The largest output-constraint slack ε (0 with hard constraints).
     cost : float
-        V(k) of eq. (7) (with the slack penalty) at ΔU, NaN when not solved.
+        ``V(k)`` of eq. (7) (with the slack penalty) at ΔU *on the controller's own
+        prediction* — for the paper's QP the frozen-coefficient prediction, not the model;
+        NaN when not solved.
     prediction : Prediction or None
+        The prediction (5)-(6) the problem was built on, where there is one.
+    cost_on_model : float
+        ``V(k)`` of the same ΔU on the model's own nonlinear step (:func:`cost_on_model`);
+        equal to ``cost`` where the prediction is exact (a linear model, FullNMPC). NaN
+        when not solved.
+    raw_status : str
+        The solver's own status of the solve that decided the step (DAQP's or cvxpy's
+        status, IPOPT's return status such as ``"Infeasible_Problem_Detected"``); empty
+        where there is none.
+    message : str
+        A sentence on what happened and what to try, empty when ``status`` says all.
+    iterations : int
+        QPs solved in this step (:class:`~nmpc_teach.NMPC`) or IPOPT's iterations of the
+        chosen solve (:class:`~nmpc_teach.controllers.FullNMPC`); 0 where not counted.
+    step_size : float
+        The iterated QP (``iterations=n``): the largest change of a move in its last
+        iteration (NaN with one QP).
+    cost_change : float
+        The iterated QP: the change of ``cost_on_model`` in its last iteration (NaN with
+        one QP).
     """
 
     u: float
@@ -139,6 +224,12 @@ class StepResult:
     slack: float = 0.0
     cost: float = float("nan")
     prediction: Prediction | None = None
+    cost_on_model: float = float("nan")
+    raw_status: str = ""
+    message: str = ""
+    iterations: int = 0
+    step_size: float = float("nan")
+    cost_change: float = float("nan")
 
 
 @runtime_checkable
@@ -216,16 +307,19 @@ class Solution:
     dU : ndarray (Hu,) or None
         The optimal moves; None when the problem was not solved (the input is then held).
     status : str
-        ``"optimal"``, the solver's status, or a :func:`model_error` status.
+        ``"optimal"``, the solver's status, or a :func:`model_error` status (the words of
+        :attr:`StepResult.status`).
     y_pred : ndarray (Hp,)
         The predicted outputs for ``dU`` (for zero moves when not solved; NaN when the
         model was not finite at ``x(k)``).
     cost : float
-        V(k) of eq. (7) at ``dU`` (NaN when not solved).
+        V(k) of eq. (7) at ``dU`` on the prediction (NaN when not solved).
     slack : float
         The largest output-constraint slack ε (0 with hard constraints).
     prediction : Prediction or None
         The prediction (5)-(6) the problem was built on, where there is one.
+    cost_on_model, raw_status, message, iterations, step_size, cost_change
+        Passed to the :class:`StepResult` as they are.
     """
 
     dU: np.ndarray | None
@@ -234,6 +328,17 @@ class Solution:
     cost: float = float("nan")
     slack: float = 0.0
     prediction: Prediction | None = None
+    cost_on_model: float = float("nan")
+    raw_status: str = ""
+    message: str = ""
+    iterations: int = 0
+    step_size: float = float("nan")
+    cost_change: float = float("nan")
+
+    def extras(self):
+        """The fields a :class:`StepResult` takes from this solution beyond the first nine."""
+        return dict(cost_on_model=self.cost_on_model, raw_status=self.raw_status, message=self.message,
+                    iterations=self.iterations, step_size=self.step_size, cost_change=self.cost_change)
 
 
 class RecedingHorizonController:
@@ -472,19 +577,21 @@ class RecedingHorizonController:
             sol = self.optimize(x, u_prev, r, mdl)
         if sol.dU is None:
             if s.on_infeasible == "raise":
-                raise RuntimeError(f"{self.label} not solved: status {sol.status!r} at x={x!r}, "
+                why = f" ({sol.message})" if sol.message else ""
+                raise RuntimeError(f"{self.label} not solved: status {sol.status!r}{why} at x={x!r}, "
                                    f"u_prev={u_prev!r}")
             return StepResult(u_prev, 0.0 if s.nu == 1 else np.zeros(s.nu), np.zeros(s.nu * s.Hu), sol.y_pred,
-                              sol.status, False, 0.0, float("nan"), sol.prediction)
+                              sol.status, False, 0.0, float("nan"), sol.prediction,
+                              **{**sol.extras(), "cost_on_model": float("nan")})
         dU = sol.dU
         if s.nu > 1:                     # moves of nu inputs, time-major
             moves = dU.reshape(s.Hu, s.nu)
             self._plan = [moves[i].copy() for i in range(1, s.apply_moves)]
             return StepResult(u_prev + moves[0], moves[0].copy(), dU, sol.y_pred, sol.status, True,
-                              sol.slack, sol.cost, sol.prediction)
+                              sol.slack, sol.cost, sol.prediction, **sol.extras())
         self._plan = [float(v) for v in dU[1:s.apply_moves]]
         return StepResult(u_prev + float(dU[0]), float(dU[0]), dU, sol.y_pred, sol.status, True,
-                          sol.slack, sol.cost, sol.prediction)
+                          sol.slack, sol.cost, sol.prediction, **sol.extras())
 
 
 class CorrectionParameters:

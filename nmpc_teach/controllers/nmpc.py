@@ -25,15 +25,16 @@ import math
 
 import numpy as np
 
-from .._checks import all_finite, as_int, as_real
-from ..models import Model
+from .._checks import all_finite, as_int, as_real, format_vector
+from ..models import LinearModel, Model
 from ..predictor import Prediction, predict, propagate
 from ..qp import objective, psd_factor, range_rows
 from ..settings import MPCSettings
-from .base import RecedingHorizonController, Solution
+from .base import MODEL_ERROR, RecedingHorizonController, Solution, cost_on_model
 from .fastqp import FastQP
 
-__all__ = ["NMPC", "BACKENDS", "ITERATIONS", "OK_STATUSES"]
+__all__ = ["NMPC", "BACKENDS", "ITERATIONS", "OK_STATUSES", "ITERATED_STATUSES", "CYCLE_RATIO",
+           "RUNAWAY", "infeasible_message", "runaway_error"]
 
 OK_STATUSES = ("optimal",)
 """The cvxpy statuses whose ΔU a controller applies."""
@@ -41,6 +42,86 @@ BACKENDS = ("daqp", "cvxpy")
 """Who solves NMPC's QP: DAQP on the explicit matrices (fast, the default) or cvxpy."""
 ITERATIONS = ("gauss-newton", "paper")
 """How :class:`NMPC` re-evaluates the prediction after the first QP (``iteration=``)."""
+ITERATED_STATUSES = ("optimal", "not_converged", "cycling")
+"""The statuses of an iterated QP (``iterations > 1``) that applies a plan: converged
+(``"optimal"``), stopped at the cap or at a failed QP (``"not_converged"``), or alternating
+between two plans (``"cycling"``)."""
+CYCLE_RATIO = 1e-3
+"""The iterated QP is ``"cycling"`` when its plan returns to the one of two iterations
+before to within this fraction of its last step (a period-2 pattern that would need
+thousands of iterations to settle, if it ever does)."""
+RUNAWAY = 1e10
+"""A prediction with an entry of ``CΨ`` or ``CΩ`` beyond this that the QP cannot solve is a
+``model_error`` (the model ran away along the horizon), not the solver's failure."""
+
+
+def runaway_error(prediction, model, x):
+    """The ``model_error`` status of a finite prediction too large for the QP, else None.
+
+    A model that runs away along the horizon (the nominal trajectory Ψ of eq. 5 at 1e26,
+    say) gives a QP whose Hessian ``Ω'C'QCΩ + R`` loses ``R`` to round-off: DAQP then
+    reports the convex QP "nonconvex". That is the model's doing, and is named so.
+
+    Parameters
+    ----------
+    prediction : Prediction
+        The prediction the QP was built on (finite).
+    model : Model
+        The prediction model (named in the status).
+    x : ndarray (m,)
+        ``x(k)``.
+
+    Returns
+    -------
+    str or None
+        ``"model_error: the prediction of <name> from x=[...] runs away ..."`` when the
+        largest entry of ``CΨ`` or ``CΩ`` exceeds :data:`RUNAWAY`.
+    """
+    size = max(float(np.max(np.abs(prediction.CPsi), initial=0.0)),
+               float(np.max(np.abs(prediction.COmega), initial=0.0)))
+    if not size > RUNAWAY:
+        return None
+    return (f"{MODEL_ERROR}: the prediction of {model.name} from x={format_vector(x)} runs away "
+            f"(an output or its sensitivity reaches {size:.3g}): the QP cannot be solved on it")
+
+
+def infeasible_message(model, settings, iterated=False, started=False):
+    """What an infeasible QP of :class:`NMPC` says: whose verdict it is, and what to try.
+
+    Parameters
+    ----------
+    model : Model
+        The prediction model (a :class:`~nmpc_teach.LinearModel` is predicted exactly).
+    settings : MPCSettings
+        ``method`` names the prediction; ``soft_output`` is False (soft bounds are never
+        infeasible on the output side).
+    iterated : bool
+        The iterated QP ran (from the soft QP's plan) and found no plan either.
+    started : bool
+        The iterated QP had a plan to linearise along.
+
+    Returns
+    -------
+    str
+    """
+    if type(model) is LinearModel:
+        what = ("the prediction (exact for this linear model) admits no plan within the bounds "
+                "(8)-(10): the problem itself is infeasible here")
+    elif settings.method == "paper":
+        what = ("the approximation — the paper's frozen-coefficient prediction (eq. 5: f, G, b "
+                "evaluated along u(k-1) held) — admits no plan within the bounds (8)-(10); the "
+                "exact problem may still be feasible")
+    else:
+        what = ("the approximation — the prediction linearised along u(k-1) held — admits no "
+                "plan within the bounds (8)-(10); the exact problem may still be feasible")
+    if iterated and started:
+        what += "; neither did the iterated QP linearised along the soft-output QP's plan"
+    remedies = "soft_output=True (an exact penalty keeps a plan when the bounds cannot be met)"
+    if type(model) is not LinearModel:
+        remedies += ", FullNMPC (the exact prediction)"
+        if not iterated:
+            remedies += " or iterations=n (relinearised along the soft-output plan)"
+    return f"{what}; the input is held. Try {remedies}"
 
 
 class NMPC(RecedingHorizonController):
@@ -63,9 +144,18 @@ class NMPC(RecedingHorizonController):
     and applies ``u(k) = u(k−1) + Δu(k)``. ``Q``, ``R``, the horizons ``Hp``, ``Hu`` and
     every bound are fields of :class:`~nmpc_teach.MPCSettings` (a scalar weight means
     that number times the identity; a bound of None means no bound). This is eq. (7)
-    subject to (11); the one definition of the problem is :mod:`nmpc_teach.qp`, and
-    :attr:`StepResult.cost <nmpc_teach.StepResult.cost>` reports ``V(k)`` at the solution.
-    When the QP is not solved the input is held (``Δu = 0``) and the status recorded.
+    subject to (11); the one definition of the problem is :mod:`nmpc_teach.qp`.
+    :attr:`StepResult.cost <nmpc_teach.StepResult.cost>` is ``V(k)`` of the plan *on the
+    prediction* (the frozen-coefficient approximation for a nonlinear model), and
+    :attr:`StepResult.cost_on_model <nmpc_teach.StepResult.cost_on_model>` the same plan's
+    ``V(k)`` on the model's own step (``Hp`` model steps; the two agree for a linear model).
+    When the QP is not solved the input is held (``Δu = 0``) and the status recorded:
+    ``"infeasible"`` when no plan meets the bounds *on the prediction* — for a nonlinear
+    model that is the approximation's verdict, not the exact problem's, and
+    :attr:`StepResult.message <nmpc_teach.StepResult.message>` says so and names the
+    remedies (``soft_output=True``, :class:`~nmpc_teach.controllers.FullNMPC`,
+    ``iterations=n``); a non-finite prediction, or one that runs away to numbers the QP
+    cannot take, is a ``model_error`` (:func:`runaway_error`).
 
     Parameters
     ----------
@@ -83,10 +173,19 @@ class NMPC(RecedingHorizonController):
         tolerances: ``{"tol_gap_abs": 1e-12, "tol_gap_rel": 1e-12, "tol_feas": 1e-12}``
         for Clarabel, whose defaults leave ΔU about 1e-6 from the exact minimiser.
     iterations : int
-        QPs per step (default 1: the paper's one QP). Each further QP evaluates the
-        prediction along the last plan instead of along ``u(k−1)`` held
+        The most QPs per step (default 1: the paper's one QP). Each further QP evaluates
+        the prediction along the last plan instead of along ``u(k−1)`` held
         (:func:`~nmpc_teach.predict` with ``nominal=``) and solves again, until no move
-        changes by more than ``iteration_tol``.
+        changes by more than ``iteration_tol`` (status ``"optimal"``). It may not get
+        there: at the cap the status is ``"not_converged"``, and a plan that alternates
+        between two (its distance to the plan of two iterations before below
+        :data:`CYCLE_RATIO` times its last step) stops early as ``"cycling"``; both apply
+        the last solved plan and report ``step_size`` and ``cost_change`` (of the cost on
+        the model) of the last iteration in the :class:`~nmpc_teach.StepResult`. Gauss–Newton
+        is not globalised (no line search), so it can cycle far from the optimum. When
+        the first QP admits no plan within hard output bounds, the iteration starts from
+        the plan of the same QP with soft outputs (a phase 1, not applied and not counted):
+        without a plan there is no trajectory to linearise along.
     iteration : {"gauss-newton", "paper"}
         How the further QPs predict. ``"gauss-newton"`` (default): with the full Jacobian
         along the last plan (``method="linearized"``), a Gauss–Newton SQP whose fixed point
@@ -138,6 +237,7 @@ class NMPC(RecedingHorizonController):
         self._next_method = "linearized" if iteration == "gauss-newton" else settings.method
         self.iteration_tol = as_real(iteration_tol, "iteration_tol", minimum=0.0)
         self.iterations_used = []
+        self._soft = None               # the soft-output QP of the iteration's phase 1, when needed
         if backend not in BACKENDS:
             raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
         self.backend = backend
@@ -283,7 +383,8 @@ class NMPC(RecedingHorizonController):
         return np.array(dU, dtype=float), eps, status
 
     def optimize(self, x, u_prev, reference, model):
-        """The paper's one QP: predict (5)-(6) along ``u(k−1)`` held, solve (7) s.t. (8)-(10).
+        """The paper's one QP (predict (5)-(6) along ``u(k−1)`` held, solve (7) s.t. (8)-(10)),
+        then, with ``iterations > 1``, the iterated QP.
 
         Parameters
         ----------
@@ -299,29 +400,104 @@ class NMPC(RecedingHorizonController):
         Returns
         -------
         Solution
+            With the status words of :attr:`StepResult.status <nmpc_teach.StepResult.status>`
+            (``"optimal"``, ``"not_converged"``, ``"cycling"``, ``"infeasible"``, a
+            ``model_error`` ...), ``cost_on_model``, ``iterations`` (QPs solved),
+            ``step_size`` and ``cost_change`` of the last iteration.
         """
         s = self.settings
         pred = propagate(model, x, u_prev, s.Hp, s.Hu, s.method)    # x, u_prev checked
         dU, eps, status = self._solve(pred, u_prev, reference)
-        used = 1
-        while dU is not None and used < self.iterations:            # the iterated QP
-            nxt = propagate(model, x, u_prev, s.Hp, s.Hu, self._next_method, dU)
+        used, plans, along = 1, [], None
+        if dU is not None:
+            plans.append((dU, pred, eps, status))
+            along = dU
+        elif self.iterations > 1 and status == "infeasible" and s.has_output_bounds and not s.soft_output:
+            along = self._soft_plan(pred, u_prev, reference)     # a trajectory to linearise along
+        failed, stop = None, None
+        while along is not None and used < self.iterations:        # the iterated QP
+            nxt = propagate(model, x, u_prev, s.Hp, s.Hu, self._next_method, along)
             dU_n, eps_n, status_n = self._solve(nxt, u_prev, reference)
-            if dU_n is None:            # keep the last solved iterate: its QP was solved
-                break
-            change = float(np.max(np.abs(dU_n - dU)))
-            pred, dU, eps, status = nxt, dU_n, eps_n, status_n
             used += 1
-            if change <= self.iteration_tol:
+            if dU_n is None:            # keep the last solved iterate: its QP was solved
+                failed = (nxt, status_n)
                 break
+            plans.append((dU_n, nxt, eps_n, status_n))
+            along = dU_n
+            if len(plans) >= 2:
+                change = float(np.max(np.abs(plans[-1][0] - plans[-2][0])))
+                if change <= self.iteration_tol:
+                    stop = "converged"
+                    break
+                if len(plans) >= 3 and \
+                        float(np.max(np.abs(plans[-1][0] - plans[-3][0]))) <= CYCLE_RATIO * change:
+                    stop = "cycling"
+                    break
         self.iterations_used.append(used)
-        if dU is None:                     # not solved: a non-finite prediction is a model_error
-            return Solution(None, self.prediction_error(pred, x, u_prev, model) or status,
-                            pred.outputs(np.zeros(s.nu * s.Hu)), prediction=pred)
+        if not plans:                      # not solved
+            return self._not_solved(pred if failed is None else failed[0], x, u_prev, model,
+                                    status if failed is None else failed[1], used, along is not None)
+        costs = [cost_on_model(s, model, x, u_prev, p[0], reference)[0] for p in plans[-2:]]
+        step = change_cost = float("nan")
+        pick = -1
+        if len(plans) >= 2:
+            step = float(np.max(np.abs(plans[-1][0] - plans[-2][0])))
+            change_cost = costs[-1] - costs[-2]
+            if stop != "converged" and costs[-2] < costs[-1]:   # unconverged: the better of the last two
+                pick = -2
+        dU, pred, eps, status = plans[pick]
+        on_model = costs[pick]
         y_pred = pred.CPsi + pred.COmega @ dU                      # eq. (6)
         cost = objective(s, y_pred, reference, dU, eps)
         if not math.isfinite(cost):        # a non-finite prediction reached V(k)
             return Solution(None, self.prediction_error(pred, x, u_prev, model) or "solver_error: V(k) "
-                            "is not finite", pred.outputs(np.zeros(s.nu * s.Hu)), prediction=pred)
+                            "is not finite", pred.outputs(np.zeros(s.nu * s.Hu)), prediction=pred,
+                            raw_status=status, iterations=used)
         slack = max(float(eps.max()), 0.0) if eps.size else 0.0
-        return Solution(dU, status, y_pred, cost, slack, pred)
+        word, message = status, ""
+        if self.iterations > 1 and stop != "converged":
+            word, message = self._unconverged(stop, failed, used, step, change_cost, pick)
+        return Solution(dU, word, y_pred, cost, slack, pred, cost_on_model=on_model, raw_status=status,
+                        message=message, iterations=used, step_size=step, cost_change=change_cost)
+
+    def _soft_plan(self, prediction, u_prev, reference):
+        """The plan of the same QP with soft output bounds (a phase 1): where the hard QP on
+        the paper's prediction admits no plan, the iteration linearises along this one."""
+        if self._soft is None:
+            soft = self.settings.replace(soft_output=True)
+            self._soft = NMPC(self.model, soft, backend=self.backend, solver_options=self.solver_options or None)
+        dU, _, _ = self._soft._solve(prediction, u_prev, reference)
+        return dU
+
+    def _unconverged(self, stop, failed, used, step, change_cost, pick):
+        """The status word and message of an iterated QP that did not converge."""
+        moved = (f"the last iteration changed a move by {step:.3g} and the cost on the model by "
+                 f"{change_cost:+.3g}")
+        applied = "the last plan is applied" if pick == -1 else \
+            "the plan before it is applied (lower cost on the model)"
+        if stop == "cycling":
+            return "cycling", (f"the iterated QP alternates between two plans ({moved}); {applied}; "
+                               f"it is not the exact optimum (compare FullNMPC)")
+        if failed is not None:
+            return "not_converged", (f"the QP along the last plan was {failed[1]} after {used - 1} "
+                                     f"QP(s); the last solved plan is applied")
+        if math.isnan(step):
+            return "not_converged", f"stopped after {used} QP(s) with one solved plan; raise iterations="
+        return "not_converged", (f"stopped at the cap of {used} QPs: {moved} "
+                                 f"(iteration_tol={self.iteration_tol:.3g}); {applied}")
+
+    def _not_solved(self, pred, x, u_prev, model, status, used, started):
+        """The Solution of a step whose QP was not solved: a non-finite or runaway
+        prediction is a model_error; an infeasible QP says whose verdict it is."""
+        s = self.settings
+        y0 = pred.outputs(np.zeros(s.nu * s.Hu))
+        error = self.prediction_error(pred, x, u_prev, model) or runaway_error(pred, model, x)
+        if error is not None:
+            return Solution(None, error, y0, prediction=pred, raw_status=status, iterations=used,
+                            message="the input is held; a model that runs away along the horizon "
+                                    "cannot be optimised on")
+        message = ""
+        if status == "infeasible":
+            message = infeasible_message(model, s, self.iterations > 1 and used > 1, started)
+        return Solution(None, status, y0, prediction=pred, raw_status=status, iterations=used,
+                        message=message)
