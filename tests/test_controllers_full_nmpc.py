@@ -139,7 +139,8 @@ def test_an_infeasible_problem_holds_the_input_and_records_ipopts_status():
     # y(k+1) = x1/(1 + x1² + x2²) + u(k) ≥ 0.99 > y_max for u(k−1) = 1 and |Δu| ≤ 0.01
     res = mpc.step([0.0, 3.0], 1.0, np.zeros(3))
     assert not res.ok and res.u == 1.0 and res.du == 0.0
-    assert res.status != "optimal" and res.status == mpc.statuses[-1]
+    assert res.status == "locally_infeasible" and res.raw_status == mpc.statuses[-1] == "Infeasible_Problem_Detected"
+    assert "local" in res.message and "soft_output=True" in res.message and "starts=k" in res.message
     with pytest.raises(RuntimeError, match="not solved"):
         FullNMPC(model, s.replace(on_infeasible="raise")).step([0.0, 3.0], 1.0, np.zeros(3))
     soft = FullNMPC(model, s.replace(soft_output=True)).step([0.0, 3.0], 1.0, np.zeros(3))
@@ -179,7 +180,8 @@ def test_a_model_that_refuses_symbols_is_named():
 
 @pytest.mark.parametrize("kw, match", [(dict(tol=-1.0), "tol"), (dict(max_iter=0), "max_iter"),
                                        (dict(warm_start="yes"), "warm_start"),
-                                       (dict(ipopt_options=3), "ipopt_options")])
+                                       (dict(ipopt_options=3), "ipopt_options"),
+                                       (dict(starts=0), "starts"), (dict(seed=-1), "seed")])
 def test_bad_options_are_named(kw, match):
     with pytest.raises(ValueError, match=match):
         FullNMPC(model15(), nt.MPCSettings(Hp=3, Hu=2), **kw)
@@ -206,3 +208,73 @@ def test_iterations_alone_reach_the_exact_move_and_the_paper_iteration_is_named(
     assert nt.NMPC(model, s, iterations=1, iteration="paper").step(x, u_prev, ref).du == one.du
     with pytest.raises(ValueError, match="iteration must be one of"):
         nt.NMPC(model, s, iteration="newton")
+
+
+def unicycle(dt=0.5):
+    """A kinematic unicycle x = (px, py, θ), u = (v, ω), y = (px, py), Euler-discretised:
+    the input coefficient b(x) turns with the heading, G = I, f = 0."""
+    def b(x):
+        return np.array([[dt * np.cos(x[2]), 0.0], [dt * np.sin(x[2]), 0.0], [0.0, dt]])
+    return nt.Model(lambda x: np.zeros(3), np.eye(3), b, [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+                    name="unicycle")
+
+
+def corridor():
+    """The unicycle driving forward (0.4 ≤ v ≤ 1) in the corridor |py| ≤ 0.3 towards px = 3."""
+    model = unicycle()
+    s = nt.MPCSettings.for_model(model, Hp=6, Hu=3, Q=1.0, R=0.1, u_min=[0.4, -1], u_max=[1, 1],
+                                 y_min=[-5, -0.3], y_max=[5, 0.3])
+    return model, s, np.tile([3.0, 0.0], s.Hp)
+
+
+@pytest.mark.parametrize("x, u_prev", [([0.0, 0.12, -2.32], [0.8, 0.3]), ([0.0, -0.16, 2.0], [0.77, 0.0])])
+def test_the_cold_start_is_locally_infeasible_where_the_default_start_solves(x, u_prev):
+    """Heading almost backwards near a wall: IPOPT from ΔU = 0 (the cold start) stops at a point
+    of locally least violation; from the paper's QP plan (the default first start) it finds a
+    plan that meets every bound on the model itself."""
+    model, s, ref = corridor()
+    cold = FullNMPC(model, s, warm_start=False).step(x, u_prev, ref)
+    assert not cold.ok and cold.status == "locally_infeasible"
+    assert cold.raw_status == "Infeasible_Problem_Detected" and "starts=k" in cold.message
+    warm = FullNMPC(model, s).step(x, u_prev, ref)
+    assert warm.ok and warm.status == "optimal" and warm.raw_status in ("Solve_Succeeded",
+                                                                          "Solved_To_Acceptable_Level")
+    y = (simulate_inputs(model, x, u_prev, warm.dU, s.Hp) @ model.C.T)
+    assert np.all(np.abs(y[:, 1]) <= 0.3 + 1e-7)                          # inside the corridor
+    U = np.asarray(u_prev) + np.cumsum(warm.dU.reshape(s.Hu, 2), axis=0)
+    assert np.all(U >= np.array([0.4, -1]) - 1e-8) and np.all(U <= 1 + 1e-8)
+    np.testing.assert_allclose(warm.cost_on_model, warm.cost, rtol=1e-12)
+    assert warm.iterations > 0
+
+
+def test_more_starts_find_a_lower_local_minimum_reproducibly():
+    """FullNMPC is local: at this state the default start stops at V = 78.7, and six seeded starts
+    find a lower minimum (V = 74.5); the same seed gives the same answer, and the result is the
+    best of the starts (never worse than the default start)."""
+    model, s, ref = corridor()
+    x, u_prev = [0.0, 0.27, -2.6], [0.6, 0.45]
+    one = FullNMPC(model, s).step(x, u_prev, ref)
+    a = FullNMPC(model, s, starts=6)
+    many = a.step(x, u_prev, ref)
+    again = FullNMPC(model, s, starts=6).step(x, u_prev, ref)
+    assert one.ok and many.ok and many.cost < one.cost - 1.0
+    np.testing.assert_array_equal(many.dU, again.dU)
+    assert len(a.statuses) == 6
+    a.reset()
+    np.testing.assert_array_equal(a.step(x, u_prev, ref).dU, many.dU)     # reset re-seeds
+
+
+def test_ipopt_statuses_are_named_in_the_packages_words():
+    from nmpc_teach.controllers.full_nmpc import ipopt_status
+    assert ipopt_status("Solve_Succeeded") == "optimal"
+    assert ipopt_status("Infeasible_Problem_Detected") == "locally_infeasible"
+    assert ipopt_status("Maximum_Iterations_Exceeded") == "not_converged"
+    assert ipopt_status("Internal_Error") == "solver_error: Internal_Error"
+    mpc = FullNMPC(unicycle(), corridor()[1], max_iter=2)
+    res = mpc.step([0.0, 0.12, -2.32], [0.8, 0.3], corridor()[2])
+    assert res.status == "not_converged" and res.raw_status == "Maximum_Iterations_Exceeded" and not res.ok
+
+
+def test_the_docstring_says_the_solve_is_local():
+    doc = FullNMPC.__doc__
+    assert "local" in doc and "locally_infeasible" in doc and "starts=k" in doc

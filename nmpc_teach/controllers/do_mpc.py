@@ -13,7 +13,8 @@ current one included, instead of on ``y(k+1) … y(k+Hp)``.
 
 A failed solve is never applied; its status is the exact NMPC's
 (:func:`~nmpc_teach.controllers.full_nmpc.failure_status`): ``model_error`` where the model
-is not finite along the nominal prediction or IPOPT met an invalid number, else IPOPT's.
+is not finite along the nominal prediction or IPOPT met an invalid number, else IPOPT's
+status in the package's words (:func:`~nmpc_teach.controllers.full_nmpc.ipopt_status`).
 """
 
 from __future__ import annotations
@@ -190,8 +191,8 @@ class DoMPC(CorrectionParameters, RecedingHorizonController):
             mpc.x0, mpc.u0 = x, up
             mpc.set_initial_guess()                     # do not warm-start from a failed solve
             y0 = (simulate_inputs(model, x, u_prev, np.zeros(nu * s.Hu), s.Hp) @ model.C.T).reshape(-1)
-            return Solution(None, failure_status(model, x, u_prev, s.Hp, status), y0)
+            return Solution(None, failure_status(model, x, u_prev, s.Hp, status), y0, raw_status=status)
         y_pred = np.concatenate([np.atleast_1d(model.C @ np.asarray(mpc.opt_x_num["_x", j, 0, -1],
                                                                     dtype=float).reshape(-1))
                                  for j in range(1, s.Hp + 1)])
-        return Solution(dU, "optimal", y_pred, objective(s, y_pred, reference, dU))
+        return Solution(dU, "optimal", y_pred, objective(s, y_pred, reference, dU), raw_status=status)

@@ -10,9 +10,12 @@ prediction (eq. 5). :class:`FullNMPC` keeps everything else of Section II — co
 
 and solves the resulting nonlinear program with IPOPT through CasADi. The solver is built
 once per controller, with the state ``x(k)``, ``u(k−1)``, the reference Υ and Section
-IV's offsets ``Δf``, ``Δg`` as parameters, and warm-started from the previous plan.
+IV's offsets ``Δf``, ``Δg`` as parameters. IPOPT is a *local* solver: it is started
+from the previous plan shifted by one move or, at the first step (and after a failed
+one), from the plan of the paper's QP, and can be asked for several starts (``starts=k``).
 An unconverged solve is never applied: the receding-horizon base holds the input and
-records IPOPT's status (:class:`~nmpc_teach.controllers.base.RecedingHorizonController`).
+records the status (IPOPT's return status mapped to the package's words by
+:func:`ipopt_status`, the raw one in ``StepResult.raw_status``).
 A model that is not finite at ``x(k)`` is found by the base before IPOPT runs; one that is
 not finite along the nominal prediction, or makes IPOPT stop on an invalid number, gives
 the same ``model_error`` status as the paper's NMPC.
@@ -25,19 +28,63 @@ import warnings
 import casadi as ca
 import numpy as np
 
-from .._checks import all_finite, as_real, format_vector
+from .._checks import all_finite, as_int, as_real, format_vector
 from ..models import Model
 from ..qp import objective, range_rows
 from ..settings import MPCSettings
 from .base import MODEL_ERROR, CorrectionParameters, RecedingHorizonController, Solution, nominal_model_error
 
-__all__ = ["FullNMPC", "IPOPT_SUCCESS", "IPOPT_INVALID_NUMBER", "failure_status", "symbolic_step"]
+__all__ = ["FullNMPC", "IPOPT_SUCCESS", "IPOPT_INVALID_NUMBER", "IPOPT_STATUS", "ipopt_status",
+           "failure_status", "symbolic_step"]
 
 IPOPT_SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
-"""IPOPT's return statuses that count as solved (``"optimal"`` in the StepResult)."""
+"""IPOPT's return statuses that count as solved (``"optimal"`` in the StepResult: a local
+optimum; ``raw_status`` tells the two apart)."""
 IPOPT_INVALID_NUMBER = ("Invalid_Number_Detected",)
 """IPOPT's return status when the model returned NaN or inf at a trial point: a
 ``model_error`` status (see :class:`~nmpc_teach.controllers.base.RecedingHorizonController`)."""
+IPOPT_STATUS = {
+    "Solve_Succeeded": "optimal",
+    "Solved_To_Acceptable_Level": "optimal",
+    "Infeasible_Problem_Detected": "locally_infeasible",
+    "Maximum_Iterations_Exceeded": "not_converged",
+    "Maximum_CpuTime_Exceeded": "not_converged",
+    "Maximum_WallTime_Exceeded": "not_converged",
+    "Search_Direction_Becomes_Too_Small": "not_converged",
+    "Restoration_Failed": "not_converged",
+    "Error_In_Step_Computation": "not_converged",
+    "Feasible_Point_Found": "not_converged",
+    "Diverging_Iterates": "unbounded",
+    "User_Requested_Stop": "not_converged",
+}
+"""IPOPT's return statuses in the package's words (:attr:`nmpc_teach.StepResult.status`);
+any other (``Invalid_Option``, ``Internal_Error``, ...) is ``"solver_error: <IPOPT's status>"``,
+and ``Invalid_Number_Detected`` a ``model_error`` (:func:`failure_status`)."""
+
+_IPOPT_MESSAGE = {
+    "locally_infeasible": ("IPOPT ({raw}) stopped at a point of locally least constraint violation: "
+                           "a local verdict, a feasible plan may exist elsewhere: try starts=k "
+                           "(more starts) or soft_output=True"),
+    "not_converged": "IPOPT stopped before converging ({raw}); its point is not applied",
+    "unbounded": "IPOPT's iterates diverged ({raw})",
+}
+
+
+def ipopt_status(raw):
+    """IPOPT's return status in the package's status words.
+
+    Parameters
+    ----------
+    raw : str
+        IPOPT's ``return_status`` (``solver.stats()["return_status"]``).
+
+    Returns
+    -------
+    str
+        ``"optimal"``, ``"locally_infeasible"``, ``"not_converged"``, ``"unbounded"`` or
+        ``"solver_error: <raw>"`` (:data:`IPOPT_STATUS`).
+    """
+    return IPOPT_STATUS.get(str(raw), f"solver_error: {raw}")
 
 
 def failure_status(model, x, u_prev, Hp, status):
@@ -69,7 +116,7 @@ def failure_status(model, x, u_prev, Hp, status):
     if error is None and status in IPOPT_INVALID_NUMBER:
         error = (f"{MODEL_ERROR}: {model.name} returned a non-finite value along IPOPT's trial "
                  f"moves from x={format_vector(x)} ({status})")
-    return error or status
+    return error or ipopt_status(status)
 
 
 def symbolic_step(model, x, u, df, dg):
@@ -180,7 +227,27 @@ def _range_constraints(rr, U, Y, eps):
 
 
 class FullNMPC(CorrectionParameters, RecedingHorizonController):
-    """Section II's problem with the exact nonlinear prediction, solved by IPOPT.
+    """Section II's problem with the exact nonlinear prediction, solved locally by IPOPT.
+
+    The same cost (7) and ranges (8)-(10) as :class:`~nmpc_teach.NMPC`, with the outputs of
+    the model's own step instead of the frozen-coefficient prediction (5): the problem the
+    paper approximates. It is a nonconvex program, and IPOPT is a *local* method: it
+    returns a KKT point near where it starts. Here that means
+
+    - ``"optimal"`` is a local minimum (an exact minimum along the model, not necessarily
+      the best plan): another start can find a lower cost;
+    - ``"locally_infeasible"`` (IPOPT's ``Infeasible_Problem_Detected``) means IPOPT
+      converged to a point of locally least constraint violation, *not* that no plan
+      meets the bounds: a feasible plan may exist elsewhere.
+
+    So where it starts matters. By default (``warm_start=True``) each solve starts from
+    the previous plan shifted by one move (the last move repeated as zero), and at the
+    first step, after :meth:`reset` or after a failed step, from the plan of the paper's
+    QP at the same state (with soft outputs when the hard QP admits none; zeros when
+    neither solves). ``warm_start=False`` starts from ``ΔU = 0`` (the cold start).
+    ``starts=k`` adds ``k − 1`` seeded random starts (input sequences drawn inside the
+    input ranges, reproducible: the generator is re-seeded by :meth:`reset`) and keeps
+    the solved plan of lowest cost.
 
     Parameters
     ----------
@@ -189,24 +256,36 @@ class FullNMPC(CorrectionParameters, RecedingHorizonController):
         (:meth:`~nmpc_teach.Model.symbolic_coefficients`), as every model of the package does.
     settings : MPCSettings
         The same settings as :class:`~nmpc_teach.NMPC` (``method`` is not used: the
-        prediction is exact).
+        prediction is exact; the start's QP uses it).
     tol : float
         IPOPT's convergence tolerance (``ipopt.tol``).
     max_iter : int
         IPOPT's iteration limit.
     warm_start : bool
-        Start each solve from the previous plan shifted by one move (else from zero).
+        Start from the previous plan shifted, or the paper's QP plan (default); else from zero.
     ipopt_options : dict, optional
         More IPOPT options, e.g. ``{"ipopt.print_level": 5}``.
+    starts : int
+        IPOPT solves per step: the start above and ``starts − 1`` random ones (default 1).
+    seed : int
+        The seed of the random starts.
 
     Attributes
     ----------
     solver : casadi.Function
         The NLP solver, built once.
     statuses : list of str
-        IPOPT's return status of every solve.
+        IPOPT's return status of every solve (every start).
     iterations : list of int
         IPOPT's iteration count of every solve.
+
+    Notes
+    -----
+    The :class:`~nmpc_teach.StepResult`'s ``status`` is IPOPT's return status in the
+    package's words (:func:`ipopt_status`: ``"optimal"``, ``"locally_infeasible"``,
+    ``"not_converged"``, ...), ``raw_status`` IPOPT's own, ``iterations`` IPOPT's
+    iterations of the chosen solve, ``message`` what a failure means; ``cost`` and
+    ``cost_on_model`` agree (the prediction is exact).
 
     Examples
     --------
@@ -215,14 +294,14 @@ class FullNMPC(CorrectionParameters, RecedingHorizonController):
     >>> model = nt.LinearModel([[1.0, 0.1], [0.0, 1.0]], [0.0, 0.1], [1.0, 0.0])
     >>> mpc = FullNMPC(model, nt.MPCSettings(Hp=10, Hu=3, Q=1.0, R=0.1, u_min=-1, u_max=1))
     >>> res = mpc.step(np.zeros(2), 0.0, np.ones(10))
-    >>> res.status, -1 <= res.u <= 1
-    ('optimal', True)
+    >>> res.status, res.raw_status, -1 <= res.u <= 1
+    ('optimal', 'Solve_Succeeded', True)
     """
 
     label = "exact NMPC (IPOPT)"
 
     def __init__(self, model: Model, settings: MPCSettings, tol=1e-10, max_iter=200, warm_start=True,
-                 ipopt_options=None):
+                 ipopt_options=None, starts=1, seed=0):
         super().__init__(model, settings)
         _check_symbolic_step(model)
         self.tol = as_real(tol, "tol", positive=True)
@@ -232,16 +311,20 @@ class FullNMPC(CorrectionParameters, RecedingHorizonController):
             raise ValueError(f"warm_start must be True or False, got {warm_start!r}")
         if ipopt_options is not None and not isinstance(ipopt_options, dict):
             raise ValueError(f"ipopt_options must be None or a dict, got {ipopt_options!r}")
+        self.starts = as_int(starts, "starts", minimum=1)
+        self.seed = as_int(seed, "seed", minimum=0)
         self.max_iter = int(max_iter)
         self.warm_start = warm_start
         self.statuses, self.iterations = [], []
         self._build(dict(ipopt_options or {}))
-        self._guess = np.zeros(self._nz)
+        self._qp = None                 # the paper's QP for the first start, built when needed
+        self.reset()
 
     def reset(self):
-        """Forget the stored plan and the warm start."""
+        """Forget the stored plan and the warm start; re-seed the random starts."""
         super().reset()
-        self._guess = np.zeros(self._nz)
+        self._guess = None
+        self._rng = np.random.default_rng(self.seed)
 
     # -- the NLP, built once ---------------------------------------------------------------
     def _build(self, extra):
@@ -293,8 +376,43 @@ class FullNMPC(CorrectionParameters, RecedingHorizonController):
     def _parameters(self, x, u_prev, reference, model):
         return np.r_[x, u_prev, reference, *self.offsets(model)]
 
+    def _qp_start(self, x, u_prev, reference, model):
+        """The first start: the plan of the paper's QP at this state (its soft-output QP
+        when the hard one admits no plan), slacks included; zeros when neither solves."""
+        from .nmpc import NMPC      # the same layer; imported here to keep the modules apart
+
+        s = self.settings
+        if self._qp is None:
+            self._qp = [NMPC(self.model, s)]
+            if s.has_output_bounds and not s.soft_output:
+                self._qp.append(NMPC(self.model, s.replace(soft_output=True)))
+        for qp in self._qp:
+            with np.errstate(all="ignore"):
+                sol = qp.optimize(x, u_prev, reference, model)
+            if sol.dU is not None:
+                eps = np.zeros(self._nz - sol.dU.size)
+                if eps.size and sol.prediction is not None:      # the slacks the plan needs
+                    rr = range_rows(s)
+                    y = sol.y_pred
+                    eps = np.maximum(np.maximum(rr.y_lo - y, y - rr.y_hi), 0.0)
+                return np.r_[sol.dU, eps]
+        return np.zeros(self._nz)
+
+    def _random_start(self, u_prev):
+        """A seeded random start: inputs drawn inside the input range (``u(k−1) ± 1`` where a
+        side is unbounded), as moves clipped to the move range; slacks zero."""
+        s, nu, Hu = self.settings, self.settings.nu, self.settings.Hu
+        rr = range_rows(s)
+        held = np.tile(np.reshape(u_prev, -1), Hu)
+        lo = np.where(np.isfinite(rr.u_lo), rr.u_lo, held - 1.0)
+        hi = np.where(np.isfinite(rr.u_hi), rr.u_hi, held + 1.0)
+        U = self._rng.uniform(lo, hi).reshape(Hu, nu)
+        dU = np.diff(np.vstack([np.reshape(u_prev, (1, nu)), U]), axis=0).reshape(-1)
+        dU = np.clip(dU, rr.du_lo, rr.du_hi)
+        return np.r_[dU, np.zeros(self._nz - dU.size)]
+
     def optimize(self, x, u_prev, reference, model):
-        """One IPOPT solve of the exact NLP from the warm start.
+        """IPOPT solves of the exact NLP from the start (and ``starts − 1`` random ones).
 
         Parameters
         ----------
@@ -310,26 +428,48 @@ class FullNMPC(CorrectionParameters, RecedingHorizonController):
         Returns
         -------
         nmpc_teach.controllers.base.Solution
-            ``status`` is ``"optimal"`` when IPOPT returns one of :data:`IPOPT_SUCCESS`
-            with a finite plan, else IPOPT's return status.
+            The solved plan of lowest cost: ``status`` ``"optimal"`` when IPOPT returns one
+            of :data:`IPOPT_SUCCESS` with a finite plan; else the status of the first
+            start (:func:`failure_status`), ``raw_status`` IPOPT's own.
         """
-        nu = self.settings.nu
-        Hu = nu * self.settings.Hu                                   # the length of ΔU
+        s, nu = self.settings, self.settings.nu
+        Hu = nu * s.Hu                                               # the length of ΔU
         p = self._parameters(x, u_prev, reference, model)
-        guess = self._guess if self.warm_start else np.zeros(self._nz)
-        sol = self.solver(x0=guess, p=p, lbx=self._lbx, ubx=self._ubx, lbg=self._lbg, ubg=self._ubg)
-        stats = self.solver.stats()
-        status = str(stats.get("return_status", "unknown"))
-        self.statuses.append(status)
-        self.iterations.append(int(stats.get("iter_count", -1)))
-        z = np.asarray(sol["x"], dtype=float).reshape(-1)
-        if status not in IPOPT_SUCCESS or not all_finite(z):
-            self._guess = np.zeros(self._nz)
+        if not self.warm_start:
+            first = np.zeros(self._nz)
+        elif self._guess is not None:
+            first = self._guess
+        else:
+            first = self._qp_start(x, u_prev, reference, model)
+        best, failure = None, None
+        for i in range(self.starts):
+            guess = first if i == 0 else self._random_start(u_prev)
+            sol = self.solver(x0=guess, p=p, lbx=self._lbx, ubx=self._ubx, lbg=self._lbg, ubg=self._ubg)
+            stats = self.solver.stats()
+            raw = str(stats.get("return_status", "unknown"))
+            self.statuses.append(raw)
+            self.iterations.append(int(stats.get("iter_count", -1)))
+            z = np.asarray(sol["x"], dtype=float).reshape(-1)
+            cost = float(sol["f"])
+            if raw in IPOPT_SUCCESS and all_finite(z) and np.isfinite(cost):
+                if best is None or cost < best[1]:
+                    best = (z, cost, raw, self.iterations[-1])
+            elif failure is None:
+                failure = (raw, self.iterations[-1])
+        if best is None:
+            self._guess = None                          # the next step starts from the QP's plan
             zero = np.zeros(Hu)
-            return Solution(None, failure_status(model, x, u_prev, self.settings.Hp, status),
-                            np.asarray(self._outputs(zero, p), float).reshape(-1))
+            raw, its = failure
+            status = failure_status(model, x, u_prev, s.Hp, raw)
+            message = _IPOPT_MESSAGE.get(status, "").format(raw=raw)
+            if self.starts > 1 and message:
+                message += f" (all {self.starts} starts failed)"
+            return Solution(None, status, np.asarray(self._outputs(zero, p), float).reshape(-1),
+                            raw_status=raw, message=message, iterations=its)
+        z, cost, raw, its = best
         dU = z[:Hu].copy()
         self._guess = np.r_[dU[nu:], np.zeros(nu), z[Hu:]]
         y_pred = np.asarray(self._outputs(dU, p), float).reshape(-1)
         slack = max(float(np.max(z[Hu:], initial=0.0)), 0.0)
-        return Solution(dU, "optimal", y_pred, float(sol["f"]), slack)
+        return Solution(dU, "optimal", y_pred, cost, slack, cost_on_model=cost, raw_status=raw,
+                        iterations=its)
