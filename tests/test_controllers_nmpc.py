@@ -117,3 +117,138 @@ def test_the_daqp_backend_builds_the_cvxpy_problem_only_when_asked():
             "print(np.allclose(nt.NMPC(m, s, backend='cvxpy').step(np.zeros(2), 0.0, 1.0).dU, r.dU, atol=1e-6))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.split("\n")[:3] == ["False", "True True (2,) None", "True"], out
+
+
+# -- what the iterated QP and an infeasible QP say they solved ---------------------------------
+
+def unicycle(dt=0.5):
+    """A kinematic unicycle x = (px, py, θ), u = (v, ω), y = (px, py), Euler-discretised."""
+    def b(x):
+        return np.array([[dt * np.cos(x[2]), 0.0], [dt * np.sin(x[2]), 0.0], [0.0, dt]])
+    return nt.Model(lambda x: np.zeros(3), np.eye(3), b, [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+                    name="unicycle")
+
+
+def bilinear():
+    """x(k+1) = x − 0.5 + x·u (b(x) = x): the input's authority grows with the state it raises.
+    Along u(k−1) = 0 held the state decays, so the frozen coefficients (eq. 5) under-rate the
+    input at later steps."""
+    return nt.Model(lambda x: np.array([-0.5]), np.eye(1), lambda x: np.array([x[0]]), [1.0],
+                    name="bilinear")
+
+
+def _uni_settings(model):
+    return nt.MPCSettings.for_model(model, Hp=6, Hu=3, Q=1.0, R=0.1, u_min=[-1, -1], u_max=[1, 1])
+
+
+def test_the_iterated_qp_reaches_the_exact_plan_or_does_not_say_optimal():
+    """Gauss–Newton on the unicycle: where it stops on FullNMPC's plan it says optimal; where
+    it does not (it cycles, or runs out of iterations), it says so."""
+    from nmpc_teach.controllers.full_nmpc import FullNMPC
+    model = unicycle()
+    s = _uni_settings(model)
+    rng = np.random.default_rng(0)
+    words = set()
+    for _ in range(10):
+        x = np.r_[rng.uniform(-1, 1, 2), rng.uniform(-np.pi, np.pi)]
+        u_prev, ref = np.zeros(2), np.tile(rng.uniform(-3, 3, 2), s.Hp)
+        it = nt.NMPC(model, s, iterations=30).step(x, u_prev, ref)
+        exact = FullNMPC(model, s).step(x, u_prev, ref)
+        assert it.ok and exact.ok
+        reached = np.max(np.abs(it.dU - exact.dU)) < 1e-6
+        assert reached or it.status != "optimal", (x, it.status)
+        assert it.status in ("optimal", "not_converged", "cycling")
+        assert it.cost_on_model >= exact.cost - 1e-7          # never below the exact optimum
+        words.add(it.status)
+    assert {"optimal", "cycling"} <= words
+
+
+def test_a_cycling_iteration_is_named_with_its_step_size_and_cost_change():
+    model = unicycle()
+    s = _uni_settings(model)
+    x, u_prev, ref = np.array([0.27, -0.46, -2.88]), np.zeros(2), np.tile([-2.9, 1.88], 6)
+    mpc = nt.NMPC(model, s, iterations=50)
+    res = mpc.step(x, u_prev, ref)
+    assert res.status == "cycling" and res.ok and res.iterations < 50 == mpc.iterations
+    assert res.step_size > 0.1 and np.isfinite(res.cost_change) and "FullNMPC" in res.message
+    # its last two plans alternate: one more iteration from the applied plan goes back
+    capped = nt.NMPC(model, s, iterations=res.iterations - 1).step(x, u_prev, ref)
+    assert capped.status in ("not_converged", "cycling")
+    assert "cap of" in capped.message or capped.status == "cycling"
+
+
+def test_the_cap_says_not_converged_with_the_last_step():
+    model = unicycle()
+    s = _uni_settings(model)
+    x, u_prev, ref = np.array([0.27, -0.46, -2.88]), np.zeros(2), np.tile([-2.9, 1.88], 6)
+    res = nt.NMPC(model, s, iterations=3).step(x, u_prev, ref)
+    assert res.status == "not_converged" and res.ok and res.iterations == 3
+    assert res.step_size > 1e-3 and "cap of 3 QPs" in res.message
+    one = nt.NMPC(model, s).step(x, u_prev, ref)                   # one QP: no iteration to report
+    assert one.status == "optimal" and one.iterations == 1 and np.isnan(one.step_size)
+
+
+def test_cost_is_on_the_prediction_and_cost_on_model_on_the_model():
+    """On model (15) at Hp = 6 the frozen-coefficient prediction is not the model (the input
+    reaches the nonlinear x1 after two steps): the two costs of the same plan differ."""
+    from nmpc_teach.predictor import simulate_inputs
+    from nmpc_teach.qp import objective
+    model = model15()
+    s = nt.MPCSettings(Hp=6, Hu=2, Q=1.0, R=0.1)
+    x, u_prev, ref = np.array([0.8, -0.5]), 0.2, np.full(6, 2.0)
+    res = nt.NMPC(model, s).step(x, u_prev, ref)
+    np.testing.assert_allclose(res.cost, objective(s, res.y_pred, ref, res.dU), rtol=1e-12)
+    y = simulate_inputs(model, x, u_prev, res.dU, s.Hp) @ model.C
+    np.testing.assert_allclose(res.cost_on_model, objective(s, y, ref, res.dU), rtol=1e-12)
+    assert abs(res.cost - res.cost_on_model) > 0.1 * res.cost      # the frozen prediction is not the model
+    lin = random_linear(2)
+    r = nt.NMPC(lin, nt.MPCSettings(Hp=8, Hu=3, u_min=-0.2, u_max=0.2)).step([0.2, -0.1, 0.3], 0.0, 1.0)
+    np.testing.assert_allclose(r.cost, r.cost_on_model, rtol=1e-9)   # exact for a linear model
+
+
+def test_an_infeasible_approximation_says_so_and_names_the_remedies():
+    """At x = 1 with u(k−1) = 0 the exact problem keeps y ≥ 0.5 (u = 0.4: y = 0.9, 0.76, 0.564),
+    the frozen-coefficient prediction cannot (its best y(k+3) is 0.1)."""
+    from nmpc_teach.controllers.full_nmpc import FullNMPC
+    from nmpc_teach.predictor import simulate_inputs
+    model = bilinear()
+    s = nt.MPCSettings(Hp=3, Hu=1, Q=1.0, R=0.1, u_min=-1, u_max=0.4, y_min=0.5)
+    res = nt.NMPC(model, s).step([1.0], 0.0, 1.0)
+    assert res.status == "infeasible" and not res.ok and res.raw_status == "infeasible"
+    assert "approximation" in res.message and "frozen-coefficient" in res.message
+    assert "soft_output=True" in res.message and "FullNMPC" in res.message
+    with pytest.raises(RuntimeError, match="soft_output=True"):
+        nt.NMPC(model, s.replace(on_infeasible="raise")).step([1.0], 0.0, 1.0)
+    exact = FullNMPC(model, s).step([1.0], 0.0, 1.0)
+    assert exact.ok and exact.du == pytest.approx(0.4, abs=1e-7)
+    assert np.all(simulate_inputs(model, [1.0], 0.0, exact.dU, 3)[:, 0] >= 0.5 - 1e-9)
+    # the iterated QP now starts (from the soft-output QP's plan) and reaches the exact plan
+    it = nt.NMPC(model, s, iterations=10).step([1.0], 0.0, 1.0)
+    assert it.status == "optimal" and it.ok
+    np.testing.assert_allclose(it.dU, exact.dU, atol=1e-7)
+    np.testing.assert_allclose(it.cost_on_model, exact.cost, rtol=1e-7)
+    soft = nt.NMPC(model, s.replace(soft_output=True)).step([1.0], 0.0, 1.0)
+    assert soft.ok and soft.slack > 0.1                             # the approximation needs a slack
+
+
+def test_an_infeasible_linear_problem_is_not_blamed_on_an_approximation():
+    s = nt.MPCSettings(Hp=1, Hu=1, du_min=-0.01, du_max=0.01, y_max=0.1)
+    lin = nt.LinearModel([[0.9]], [1.0], [1.0])
+    res = nt.NMPC(lin, s).step([2.0], 0.3, [0.0])
+    assert res.status == "infeasible" and "itself is infeasible" in res.message
+    assert "soft_output=True" in res.message and "FullNMPC" not in res.message
+
+
+def test_a_prediction_that_runs_away_is_a_model_error_not_a_nonconvex_qp():
+    """x(k+1) = x²·x + u (G = x²) from x = 10: the nominal prediction reaches 1e27 and its
+    sensitivity CΩ 1e24, both finite; DAQP calls the (convex) QP nonconvex, R lost to round-off
+    in its Hessian. From x = 1000 (1e81) cvxpy's Clarabel fails too."""
+    model = nt.Model(lambda x: np.zeros(1), lambda x: np.array([[x[0] ** 2]]), [1.0], [1.0], name="cubic")
+    for backend, x0 in (("daqp", 10.0), ("cvxpy", 1000.0)):
+        mpc = nt.NMPC(model, nt.MPCSettings(Hp=3, Hu=2), backend=backend)
+        assert np.all(np.isfinite(mpc.predict([x0], 0.0).CPsi))
+        with np.errstate(all="ignore"):
+            res = mpc.step([x0], 0.0, 0.0)
+        assert not res.ok and res.status.startswith("model_error: the prediction of cubic"), (backend, res.status)
+        assert "runs away" in res.status and "nonconvex" not in res.status
+        assert res.raw_status.startswith("solver_error")             # what the solver said is kept
