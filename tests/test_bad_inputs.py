@@ -455,7 +455,16 @@ CASES.update({
                                            r"plant must be callable as plant\(x, u, k\).* at step 0 raised TypeError"),
     "DivergenceGuard two-argument plant": (lambda: simulation.DivergenceGuard(lambda x, u: x),
                                            r"plant must be callable as plant\(x, u, k\)"),
+    # FullNMPC's starts: at least one, a seed for the random ones
+    "FullNMPC starts 0": (lambda: _full(starts=0), r"starts must be"),
+    "FullNMPC starts 1.5": (lambda: _full(starts=1.5), r"starts must be"),
+    "FullNMPC seed -1": (lambda: _full(seed=-1), r"seed must be"),
 })
+
+
+def _full(**kw):
+    from nmpc_teach.controllers.full_nmpc import FullNMPC
+    return FullNMPC(M, S, **kw)
 
 
 class _TwoArgumentPlant:
@@ -622,3 +631,19 @@ def test_full_nmpc_accepts_a_model_not_finite_at_one_of_its_sample_states():
         assert np.isnan(model.step([0.27392337, -0.46042657], 0.0)).any()
     res = FullNMPC(model, nt.MPCSettings(Hp=2, Hu=1)).step([0.0, 0.0], 0.0, 0.1)
     assert res.status == "optimal"
+
+
+def test_an_infeasible_approximation_names_soft_output_on_every_path():
+    """The paper's QP on a bilinear model (x+ = x − 0.5 + x·u) whose frozen coefficients admit no
+    plan with y ≥ 0.5 while the exact problem does: the step's message, the raised error and
+    both backends name the approximation and soft_output=True; FullNMPC solves it."""
+    from nmpc_teach.controllers.full_nmpc import FullNMPC
+    model = nt.Model(lambda x: np.array([-0.5]), np.eye(1), lambda x: np.array([x[0]]), [1.0], name="bilinear")
+    s = nt.MPCSettings(Hp=3, Hu=1, Q=1.0, R=0.1, u_min=-1, u_max=0.4, y_min=0.5)
+    for backend in ("daqp", "cvxpy"):
+        res = nt.NMPC(model, s, backend=backend).step([1.0], 0.0, 1.0)
+        assert res.status == "infeasible" and "approximation" in res.message, backend
+        assert "soft_output=True" in res.message and "FullNMPC" in res.message, backend
+    with pytest.raises(RuntimeError, match=r"approximation.*soft_output=True"):
+        nt.NMPC(model, s.replace(on_infeasible="raise")).step([1.0], 0.0, 1.0)
+    assert FullNMPC(model, s).step([1.0], 0.0, 1.0).status == "optimal"

@@ -318,8 +318,20 @@ class Solution:
         The largest output-constraint slack ε (0 with hard constraints).
     prediction : Prediction or None
         The prediction (5)-(6) the problem was built on, where there is one.
-    cost_on_model, raw_status, message, iterations, step_size, cost_change
-        Passed to the :class:`StepResult` as they are.
+    cost_on_model : float
+        V(k) of ``dU`` on the model's own step (:func:`cost_on_model`).
+    raw_status : str
+        The solver's own status.
+    message : str
+        What happened and what to try.
+    iterations : int
+        QPs solved, or the solver's iterations.
+    step_size : float
+        The iterated QP's last change of a move.
+    cost_change : float
+        The iterated QP's last change of ``cost_on_model``.
+
+    Each of the last six is passed to the :class:`StepResult` as it is (see there).
     """
 
     dU: np.ndarray | None

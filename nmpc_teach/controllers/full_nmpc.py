@@ -33,6 +33,7 @@ from ..models import Model
 from ..qp import objective, range_rows
 from ..settings import MPCSettings
 from .base import MODEL_ERROR, CorrectionParameters, RecedingHorizonController, Solution, nominal_model_error
+from .nmpc import NMPC
 
 __all__ = ["FullNMPC", "IPOPT_SUCCESS", "IPOPT_INVALID_NUMBER", "IPOPT_STATUS", "ipopt_status",
            "failure_status", "symbolic_step"]
@@ -379,8 +380,6 @@ class FullNMPC(CorrectionParameters, RecedingHorizonController):
     def _qp_start(self, x, u_prev, reference, model):
         """The first start: the plan of the paper's QP at this state (its soft-output QP
         when the hard one admits no plan), slacks included; zeros when neither solves."""
-        from .nmpc import NMPC      # the same layer; imported here to keep the modules apart
-
         s = self.settings
         if self._qp is None:
             self._qp = [NMPC(self.model, s)]
