@@ -172,8 +172,9 @@ class StepResult:
           optimum of the exact problem;
         - ``"not_converged"``: the iterated QP stopped at its cap (or a later QP failed),
           or IPOPT stopped before converging; ``"cycling"``: the iterated QP alternates
-          between two plans. The iterated QP applies its last solved plan (``ok`` is
-          True: that QP was solved); IPOPT's unconverged point is not applied;
+          between two plans. The iterated QP applies a solved plan (``ok`` is True:
+          that QP was solved; the last one, or the better on the model of the two it
+          alternates between); IPOPT's unconverged point is not applied;
         - ``"infeasible"`` (no plan within the bounds on the controller's prediction; see
           ``message``), ``"locally_infeasible"`` (IPOPT stopped at a point of locally
           least constraint violation: a feasible plan may still exist), or a solver's

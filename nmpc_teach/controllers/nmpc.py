@@ -33,7 +33,7 @@ from ..settings import MPCSettings
 from .base import MODEL_ERROR, RecedingHorizonController, Solution, cost_on_model
 from .fastqp import FastQP
 
-__all__ = ["NMPC", "BACKENDS", "ITERATIONS", "OK_STATUSES", "ITERATED_STATUSES", "CYCLE_RATIO",
+__all__ = ["NMPC", "BACKENDS", "ITERATIONS", "OK_STATUSES", "ITERATED_STATUSES", "CYCLE_RATIO", "CYCLE_FLOOR",
            "RUNAWAY", "infeasible_message", "runaway_error"]
 
 OK_STATUSES = ("optimal",)
@@ -50,6 +50,8 @@ CYCLE_RATIO = 1e-3
 """The iterated QP is ``"cycling"`` when its plan returns to the one of two iterations
 before to within this fraction of its last step (a period-2 pattern that would need
 thousands of iterations to settle, if it ever does)."""
+CYCLE_FLOOR = 1e-8
+"""A step below this (relative to the size of ΔU) is round-off, never called cycling."""
 RUNAWAY = 1e10
 """A prediction with an entry of ``CΨ`` or ``CΩ`` beyond this that the QP cannot solve is a
 ``model_error`` (the model ran away along the horizon), not the solver's failure."""
@@ -179,9 +181,10 @@ class NMPC(RecedingHorizonController):
         changes by more than ``iteration_tol`` (status ``"optimal"``). It may not get
         there: at the cap the status is ``"not_converged"``, and a plan that alternates
         between two (its distance to the plan of two iterations before below
-        :data:`CYCLE_RATIO` times its last step) stops early as ``"cycling"``; both apply
-        the last solved plan and report ``step_size`` and ``cost_change`` (of the cost on
-        the model) of the last iteration in the :class:`~nmpc_teach.StepResult`. Gauss–Newton
+        :data:`CYCLE_RATIO` times its last step) stops early as ``"cycling"``. At the cap
+        the last solved plan is applied; when cycling, the better on the model of the two
+        it alternates between. Both report ``step_size`` and ``cost_change`` (of the cost
+        on the model) of the last iteration in the :class:`~nmpc_teach.StepResult`. Gauss–Newton
         is not globalised (no line search), so it can cycle far from the optimum. When
         the first QP admits no plan within hard output bounds, the iteration starts from
         the plan of the same QP with soft outputs (a phase 1, not applied and not counted):
@@ -429,7 +432,7 @@ class NMPC(RecedingHorizonController):
                 if change <= self.iteration_tol:
                     stop = "converged"
                     break
-                if len(plans) >= 3 and \
+                if len(plans) >= 3 and change > CYCLE_FLOOR * (1.0 + float(np.max(np.abs(dU_n)))) and \
                         float(np.max(np.abs(plans[-1][0] - plans[-3][0]))) <= CYCLE_RATIO * change:
                     stop = "cycling"
                     break
@@ -443,7 +446,7 @@ class NMPC(RecedingHorizonController):
         if len(plans) >= 2:
             step = float(np.max(np.abs(plans[-1][0] - plans[-2][0])))
             change_cost = costs[-1] - costs[-2]
-            if stop != "converged" and costs[-2] < costs[-1]:   # unconverged: the better of the last two
+            if stop == "cycling" and costs[-2] < costs[-1]:     # alternating: the better of the two
                 pick = -2
         dU, pred, eps, status = plans[pick]
         on_model = costs[pick]
