@@ -10,7 +10,7 @@ optimises (:meth:`RecedingHorizonController.optimize`). :class:`Controller` is t
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -198,7 +198,8 @@ class StepResult:
     cost_on_model : float
         ``V(k)`` of the same ΔU on the model's own nonlinear step (:func:`cost_on_model`);
         equal to ``cost`` where the prediction is exact (a linear model, FullNMPC). NaN
-        when not solved.
+        when not solved. A property: the paper's QP computes it (``Hp`` model steps) on
+        first access, so a closed loop that never reads it does not pay for it.
     raw_status : str
         The solver's own status of the solve that decided the step (DAQP's or cvxpy's
         status, IPOPT's return status such as ``"Infeasible_Problem_Detected"``); empty
@@ -214,6 +215,9 @@ class StepResult:
     cost_change : float
         The iterated QP: the change of ``cost_on_model`` in its last iteration (NaN with
         one QP).
+    model_cost : float or callable
+        What ``cost_on_model`` reads: the number, or a function of no arguments that
+        computes it on first access (then the number is kept).
     """
 
     u: float
@@ -225,12 +229,21 @@ class StepResult:
     slack: float = 0.0
     cost: float = float("nan")
     prediction: Prediction | None = None
-    cost_on_model: float = float("nan")
     raw_status: str = ""
     message: str = ""
     iterations: int = 0
     step_size: float = float("nan")
     cost_change: float = float("nan")
+    model_cost: object = field(default=float("nan"), repr=False, compare=False)
+
+    @property
+    def cost_on_model(self):
+        """``V(k)`` of ΔU on the model's own step (see the class docstring), computed once."""
+        value = self.model_cost
+        if callable(value):
+            value = float(value())
+            object.__setattr__(self, "model_cost", value)     # keep the number (frozen dataclass)
+        return float(value)
 
 
 @runtime_checkable
@@ -319,8 +332,9 @@ class Solution:
         The largest output-constraint slack ε (0 with hard constraints).
     prediction : Prediction or None
         The prediction (5)-(6) the problem was built on, where there is one.
-    cost_on_model : float
-        V(k) of ``dU`` on the model's own step (:func:`cost_on_model`).
+    model_cost : float or callable
+        V(k) of ``dU`` on the model's own step (:func:`cost_on_model`), or a function of no
+        arguments computing it (:attr:`StepResult.cost_on_model` calls it on first access).
     raw_status : str
         The solver's own status.
     message : str
@@ -341,7 +355,7 @@ class Solution:
     cost: float = float("nan")
     slack: float = 0.0
     prediction: Prediction | None = None
-    cost_on_model: float = float("nan")
+    model_cost: object = float("nan")
     raw_status: str = ""
     message: str = ""
     iterations: int = 0
@@ -350,7 +364,7 @@ class Solution:
 
     def extras(self):
         """The fields a :class:`StepResult` takes from this solution beyond the first nine."""
-        return dict(cost_on_model=self.cost_on_model, raw_status=self.raw_status, message=self.message,
+        return dict(model_cost=self.model_cost, raw_status=self.raw_status, message=self.message,
                     iterations=self.iterations, step_size=self.step_size, cost_change=self.cost_change)
 
 
@@ -595,7 +609,7 @@ class RecedingHorizonController:
                                    f"u_prev={u_prev!r}")
             return StepResult(u_prev, 0.0 if s.nu == 1 else np.zeros(s.nu), np.zeros(s.nu * s.Hu), sol.y_pred,
                               sol.status, False, 0.0, float("nan"), sol.prediction,
-                              **{**sol.extras(), "cost_on_model": float("nan")})
+                              **{**sol.extras(), "model_cost": float("nan")})
         dU = sol.dU
         if s.nu > 1:                     # moves of nu inputs, time-major
             moves = dU.reshape(s.Hu, s.nu)

@@ -470,5 +470,5 @@ class FullNMPC(CorrectionParameters, RecedingHorizonController):
         self._guess = np.r_[dU[nu:], np.zeros(nu), z[Hu:]]
         y_pred = np.asarray(self._outputs(dU, p), float).reshape(-1)
         slack = max(float(np.max(z[Hu:], initial=0.0)), 0.0)
-        return Solution(dU, "optimal", y_pred, cost, slack, cost_on_model=cost, raw_status=raw,
+        return Solution(dU, "optimal", y_pred, cost, slack, model_cost=cost, raw_status=raw,
                         iterations=its)

@@ -21,6 +21,7 @@ checks that both give the same ΔU to 1e-6 and the same infeasibility verdicts).
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -55,6 +56,10 @@ CYCLE_FLOOR = 1e-8
 RUNAWAY = 1e10
 """A prediction with an entry of ``CΨ`` or ``CΩ`` beyond this that the QP cannot solve is a
 ``model_error`` (the model ran away along the horizon), not the solver's failure."""
+
+
+def _model_cost(settings, model, x, u_prev, dU, reference):
+    return cost_on_model(settings, model, x, u_prev, dU, reference)[0]
 
 
 def runaway_error(prediction, model, x):
@@ -440,10 +445,12 @@ class NMPC(RecedingHorizonController):
         if not plans:                      # not solved
             return self._not_solved(pred if failed is None else failed[0], x, u_prev, model,
                                     status if failed is None else failed[1], used, along is not None)
-        costs = [cost_on_model(s, model, x, u_prev, p[0], reference)[0] for p in plans[-2:]]
         step = change_cost = float("nan")
         pick = -1
+        costs = [functools.partial(_model_cost, s, model, np.array(x), np.copy(u_prev), plans[-1][0],
+                                   np.array(reference))]       # computed when first read
         if len(plans) >= 2:
+            costs = [_model_cost(s, model, x, u_prev, p[0], reference) for p in plans[-2:]]
             step = float(np.max(np.abs(plans[-1][0] - plans[-2][0])))
             change_cost = costs[-1] - costs[-2]
             if stop == "cycling" and costs[-2] < costs[-1]:     # alternating: the better of the two
@@ -460,7 +467,7 @@ class NMPC(RecedingHorizonController):
         word, message = status, ""
         if self.iterations > 1 and stop != "converged":
             word, message = self._unconverged(stop, failed, used, step, change_cost, pick)
-        return Solution(dU, word, y_pred, cost, slack, pred, cost_on_model=on_model, raw_status=status,
+        return Solution(dU, word, y_pred, cost, slack, pred, model_cost=on_model, raw_status=status,
                         message=message, iterations=used, step_size=step, cost_change=change_cost)
 
     def _soft_plan(self, prediction, u_prev, reference):
