@@ -242,7 +242,7 @@ class FullNMPC(CorrectionParameters, RecedingHorizonController):
       meets the bounds: a feasible plan may exist elsewhere.
 
     So where it starts matters. By default (``warm_start=True``) each solve starts from
-    the previous plan shifted by one move (the last move repeated as zero), and at the
+    the previous plan shifted by one move (a zero move appended), and at the
     first step, after :meth:`reset` or after a failed step, from the plan of the paper's
     QP at the same state (with soft outputs when the hard QP admits none; zeros when
     neither solves). ``warm_start=False`` starts from ``ΔU = 0`` (the cold start).

@@ -501,11 +501,14 @@ class NMPC(RecedingHorizonController):
         prediction is a model_error; an infeasible QP says whose verdict it is."""
         s = self.settings
         y0 = pred.outputs(np.zeros(s.nu * s.Hu))
-        error = self.prediction_error(pred, x, u_prev, model) or runaway_error(pred, model, x)
+        error = self.prediction_error(pred, x, u_prev, model)
+        if error is not None:
+            return Solution(None, error, y0, prediction=pred, raw_status=status, iterations=used)
+        error = runaway_error(pred, model, x)
         if error is not None:
             return Solution(None, error, y0, prediction=pred, raw_status=status, iterations=used,
-                            message="the input is held; a model that runs away along the horizon "
-                                    "cannot be optimised on")
+                            message=f"the solver said {status!r} of a QP built on that prediction; "
+                                    f"the input is held")
         message = ""
         if status == "infeasible":
             message = infeasible_message(model, s, self.iterations > 1 and used > 1, started)
