@@ -213,8 +213,8 @@ class StepResult:
         The iterated QP (``iterations=n``): the largest change of a move in its last
         iteration (NaN with one QP).
     cost_change : float
-        The iterated QP: the change of ``cost_on_model`` in its last iteration (NaN with
-        one QP).
+        The iterated QP that did not converge: the change of ``cost_on_model`` in its
+        last iteration (NaN with one QP or when it converged).
     model_cost : float or callable
         What ``cost_on_model`` reads: the number, or a function of no arguments that
         computes it on first access (then the number is kept).

@@ -450,8 +450,9 @@ class NMPC(RecedingHorizonController):
         costs = [functools.partial(_model_cost, s, model, np.array(x), np.copy(u_prev), plans[-1][0],
                                    np.array(reference))]       # computed when first read
         if len(plans) >= 2:
-            costs = [_model_cost(s, model, x, u_prev, p[0], reference) for p in plans[-2:]]
             step = float(np.max(np.abs(plans[-1][0] - plans[-2][0])))
+        if len(plans) >= 2 and stop != "converged":     # 2·Hp model steps, only when it did not converge
+            costs = [_model_cost(s, model, x, u_prev, p[0], reference) for p in plans[-2:]]
             change_cost = costs[-1] - costs[-2]
             if stop == "cycling" and costs[-2] < costs[-1]:     # alternating: the better of the two
                 pick = -2
