@@ -523,6 +523,7 @@ def bench_estimators(args):
     from nmpc_teach.estimators import DoMPCEKF, DoMPCMHE, ExtendedKalmanFilter
     from nmpc_teach.examples import ge_li_lee as gl
     from nmpc_teach.studies import alternatives as alt
+    from nmpc_teach.studies import offset_free as of
 
     steps = 100 if args.quick else 400
     run = alt.estimator_run("full state", steps, 0.01, 1e-4)
@@ -553,7 +554,7 @@ def bench_estimators(args):
     corrs = {"Sec. IV, Hh=1": lambda: nt.PastInformationCorrection(gm, Hh=1),
              "Sec. IV, Hh=5": lambda: nt.PastInformationCorrection(gm, Hh=5),
              "offset-free, gain 0.3": lambda: nt.DisturbanceEstimator(gm, gain=0.3),
-             "offset-free, Kalman": lambda: nt.DisturbanceEstimator(gm, covariances=alt.KALMAN_COVARIANCES)}
+             "offset-free, Kalman": lambda: nt.DisturbanceEstimator(gm, covariances=of.KALMAN_COVARIANCES)}
 
     def per_correction(corr):
         t0 = time.perf_counter()
@@ -654,7 +655,7 @@ def bench_mimo(args):
 
     steps, n_slow = (20, 2) if args.quick else (60, 5)
     model, settings = qt.quadruple_tank_model("P+"), qt.quadruple_tank_settings()
-    run = mimo.tank_run(mimo.PAPER, "P+", steps)
+    run = mimo.tank_run(sa.PAPER, "P+", steps)
     u_prev = np.vstack([run.u[:1] * 0 + np.array(qt.OPERATING_POINTS["P+"]["v"]), run.u[:-1]])
     samples = [(run.x[k], u_prev[k], run.reference[k]) for k in range(steps)]
     x0, v0 = run.x[0], u_prev[0]

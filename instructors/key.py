@@ -750,10 +750,11 @@ EXERCISES = [
     import nmpc_teach as nt
     from nmpc_teach.check import as_integer
     from nmpc_teach.examples import aircraft as ac
-    from nmpc_teach.studies import mimo
+    from nmpc_teach.studies import aircraft
     H = as_integer(my_Hp)
-    s = mimo.regulation_controller().settings.replace(Hp=H, Hu=H)
-    res = nt.NMPC(mimo.regulation_model(), s).step(np.zeros(7), np.zeros(2), mimo.regulation_reference())
+    s = aircraft.regulation_controller().settings.replace(Hp=H, Hu=H)
+    ref = aircraft.regulation_reference()
+    res = nt.NMPC(aircraft.regulation_model(), s).step(np.zeros(7), np.zeros(2), ref)
     exact = ac.stage_cost_problem().solve(np.zeros(5))[:2]
     assert np.max(np.abs(np.asarray(res.u) - exact)) < 1e-6, "not python-control's first move"''',
              "the first move of the paper's QP against the exact solution of python-control's problem to 1e-6 "
@@ -853,12 +854,12 @@ EXERCISES = [
     from nmpc_teach.check import as_number
     from nmpc_teach.disturbance import filtered_error_ratio
     from nmpc_teach.examples.ge_li_lee import ge_li_lee_plant
-    from nmpc_teach.studies import alternatives as alt
+    from nmpc_teach.studies import offset_free as of
     steps, start = (160, 80) if nt.fast_mode() else (240, 120)     # the notebook's STEPS_2, START_2
     w = as_number(my_omega_star)
     rho = lambda v: filtered_error_ratio(v, 0.5)
     assert 1e-3 < w <= np.pi - 1e-3 and rho(w - 1e-3) < 1 < rho(w + 1e-3), "rho_0.5 does not pass 1 within 1e-3"
-    ratio = lambda d: alt.prediction_error_ratio(alt.correction_run(
+    ratio = lambda d: of.prediction_error_ratio(of.correction_run(
         "offset-free, gain 0.5", ge_li_lee_plant(blend=0.0, frequency=w + d), "unconstrained", steps, start))
     assert ratio(-0.2) < 1 < ratio(0.2), "the measured ratios at w -/+ 0.2 do not bracket 1"''',
              "the exercise's 1e-3 rad/step: rho_0.5 (the theory function, not helping_band) must pass 1 within "

@@ -151,8 +151,8 @@ def test_wrong_functions_score_zero():
 
 def test_a_function_returning_the_notebooks_own_estimates_scores_zero():
     # the estimates the visible check compares with, replayed from the same run and copied
-    from nmpc_teach.studies import alternatives as alt
-    run = alt.correction_run("offset-free, gain 0.3", None, "input", 40, 20)
+    from nmpc_teach.studies import offset_free
+    run = offset_free.correction_run("offset-free, gain 0.3", None, "input", 40, 20)
     xs, us, m15 = run.result.x, run.result.u, ge_li_lee_model()
     copied = {}
     for E in (np.eye(2), np.array([[0.0], [1.0]])):

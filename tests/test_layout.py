@@ -6,6 +6,8 @@ Read from the source (``ast``), so a forbidden import fails here even if nothing
 """
 
 import ast
+import json
+import re
 from pathlib import Path
 
 import pytest
@@ -110,6 +112,110 @@ def test_modules_stay_small(module, path):
     """One size limit for every module of the package: a module past it holds two subjects."""
     n = len(path.read_text().splitlines())
     assert n <= MAX_LINES, f"{module} has {n} lines (limit {MAX_LINES}): split it by subject"
+
+
+STUDIES = [(m, p) for m, p in MODULES if m.startswith("nmpc_teach.studies.")]
+
+
+def _defined(tree):
+    """The names a module's own top-level statements bind (def, class, assignment)."""
+    names = set()
+    for node in tree.body:
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            names.add(node.name)
+        elif isinstance(node, (ast.Assign, ast.AnnAssign)):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            for t in targets:
+                names |= {n.id for n in ast.walk(t) if isinstance(n, ast.Name)}
+    return names
+
+
+def _all(tree):
+    for node in tree.body:
+        if isinstance(node, ast.Assign) and any(getattr(t, "id", None) == "__all__"
+                                                for t in node.targets):
+            return ast.literal_eval(node.value)
+    return []
+
+
+@pytest.mark.parametrize("module, path", STUDIES, ids=[m for m, _ in STUDIES])
+def test_no_study_re_exports_another(module, path):
+    """A study's ``__all__`` names only what it defines: each name is read from one module."""
+    tree = ast.parse(path.read_text())
+    stars = [n.module for n in tree.body if isinstance(n, ast.ImportFrom)
+             and any(a.name == "*" for a in n.names)]
+    assert not stars, f"{module} imports * from {stars}"
+    foreign = sorted(set(_all(tree)) - _defined(tree))
+    assert not foreign, f"{module} exports {foreign}, defined elsewhere: import them from there"
+
+
+def _from_other_studies(tree):
+    """The names a study imports from another study module (``from .x import name``)."""
+    return {a.asname or a.name for n in tree.body if isinstance(n, ast.ImportFrom)
+            and n.level == 1 and n.module for a in n.names}
+
+
+def _trees(path):
+    """The syntax trees of a file: a notebook's code cells, a script and its string constants
+    that are code (the key's hidden tests)."""
+    text = path.read_text(encoding="utf-8")
+    sources = ([c["source"] if isinstance(c["source"], str) else "".join(c["source"])
+                for c in json.loads(text)["cells"] if c["cell_type"] == "code"]
+               if path.suffix == ".ipynb" else [text])
+    trees = []
+    for source in sources:
+        try:
+            tree = ast.parse(source)
+        except SyntaxError:
+            continue
+        trees.append(tree)
+        trees += [ast.parse(c.value) for c in ast.walk(tree) if isinstance(c, ast.Constant)
+                  and isinstance(c.value, str) and "from nmpc_teach.studies import" in c.value
+                  and _parses(c.value)]
+    return trees
+
+
+def _parses(source):
+    try:
+        ast.parse(source)
+    except SyntaxError:
+        return False
+    return True
+
+
+_USERS = [*sorted((PKG.parent / "notebooks").glob("*.ipynb")),
+          *sorted((PKG.parent / "tests").glob("*.py")), PKG.parent / "instructors" / "key.py",
+          *sorted((PKG.parent / "benchmarks").glob("*.py"))]
+
+
+@pytest.mark.parametrize("path", _USERS, ids=lambda p: p.name)
+def test_a_study_name_is_read_from_the_study_that_defines_it(path):
+    """``alias.name`` where ``alias`` is a study (``from nmpc_teach.studies import x as
+    alias``) names what ``x`` defines: never what it imports from another study, never a name
+    it does not have."""
+    if not path.exists():
+        pytest.skip(f"{path.name} is not in this checkout")
+    wrong, trees, aliases = set(), _trees(path), {}
+    for tree in trees:                  # a notebook imports in one cell, uses in others
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and node.module == "nmpc_teach.studies":
+                for a in node.names:
+                    source = PKG / "studies" / f"{a.name}.py"
+                    if source.exists():
+                        study = ast.parse(source.read_text())
+                        bound = _defined(study) | {x.asname or x.name.partition(".")[0]
+                                                   for n in study.body
+                                                   if isinstance(n, (ast.Import, ast.ImportFrom))
+                                                   for x in n.names}
+                        aliases[a.asname or a.name] = (_from_other_studies(study), bound)
+    for tree in trees:
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) \
+                    and node.value.id in aliases and not node.attr.startswith("__"):
+                imported, bound = aliases[node.value.id]
+                if node.attr in imported or node.attr not in bound:
+                    wrong.add(f"{node.value.id}.{node.attr}")
+    assert not wrong, f"{path.name} reads {sorted(wrong)} through a study that does not define them"
 
 
 def test_controllers_share_the_receding_horizon_base():

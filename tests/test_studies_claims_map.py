@@ -36,9 +36,9 @@ SHORT = dict(steps=200, start=100)       # the short window of these tests (fast
 
 def test_claims_plant_scales_or_switches_off_the_product_factor():
     x = [0.3, -0.4]
-    assert cmp.claims_plant().multipliers(x) == ge_li_lee_plant().multipliers(x)
-    assert cmp.claims_plant(2.0, None).multipliers(x)[1] == 1.0
-    np.testing.assert_allclose(cmp.claims_plant(2.0, 0.5).multipliers(x)[1], 0.5 * 0.3 * -0.4)
+    assert cs.claims_plant().multipliers(x) == ge_li_lee_plant().multipliers(x)
+    assert cs.claims_plant(2.0, None).multipliers(x)[1] == 1.0
+    np.testing.assert_allclose(cs.claims_plant(2.0, 0.5).multipliers(x)[1], 0.5 * 0.3 * -0.4)
 
 
 def test_claims_map_checks_the_claims_exactly_as_paper_claims():
@@ -46,10 +46,10 @@ def test_claims_map_checks_the_claims_exactly_as_paper_claims():
     assert len(cmap.points) == 4 and cmap.verdicts("Fig. 5a").shape == (2, 2)
     nominal = st.nominal_input_metrics(**SHORT)
     for p in cmap.points:
-        plant = cmp.claims_plant(p.sin_factor, p.product_factor)
+        plant = cs.claims_plant(p.sin_factor, p.product_factor)
         metrics = {case: st.compare_correction(plant, case, **SHORT).metrics for case in st.CASES}
         assert list(p.claims) == st.paper_claims(metrics, nominal=nominal)
-        assert p.holds(cmp.MAP_CLAIMS[1]) == (p.rms_ratio <= cmp.SIGNIFICANT_RATIO)
+        assert p.holds(cs.MAP_CLAIMS[1]) == (p.rms_ratio <= st.SIGNIFICANT_RATIO)
         assert p.all_hold == all(p.claim(f).holds for f in st.CLAIM_CASES)
     printed = cmap.point(4.0, 1.0)
     assert printed.claim("Fig. 5b").holds                    # the input bound is respected
@@ -69,7 +69,7 @@ def test_claims_map_checks_the_claims_exactly_as_paper_claims():
 
 def test_claim_thresholds_locate_every_change_to_the_tolerance():
     found = cmp.claim_thresholds((0.0, 2.0, 4.0), tol=0.25, n_jobs=1, **SHORT)
-    assert set(found) == set(cmp.MAP_CLAIMS)
+    assert set(found) == set(cs.MAP_CLAIMS)
     for name, t in found.items():
         assert all(b - a <= 0.25 + 1e-9 for a, b in t.changes)
         pts = t.evaluations
@@ -85,8 +85,8 @@ def test_claim_thresholds_locate_every_change_to_the_tolerance():
     title = cmp.claims_map_figure(cmap, found).axes[2].get_title()
     assert f"changes found: {len(found['Fig. 5a'].changes)}" in title
     table = cmp.thresholds_table(found, cmp.fold_threshold())
-    assert table["claim"].tolist() == list(cmp.MAP_CLAIMS)
-    assert table["verdict changes found"].tolist() == [len(found[n].changes) for n in cmp.MAP_CLAIMS]
+    assert table["claim"].tolist() == list(cs.MAP_CLAIMS)
+    assert table["verdict changes found"].tolist() == [len(found[n].changes) for n in cs.MAP_CLAIMS]
 
 
 def _grid(verdicts_5a, sins, steps=60, start=30):

@@ -16,7 +16,7 @@ def _uniform_significance(lo, hi, step, steps, start):
     for s in np.round(np.arange(lo, hi + step / 2, step), 10):
         plant = cs.claims_plant(float(s), 1.0)
         rms = [st.run_example2(plant, "unconstrained", c, steps, start).metrics["rms_after"] for c in (False, True)]
-        out.append((float(s), rms[1] / rms[0] <= cs.SIGNIFICANT_RATIO))
+        out.append((float(s), rms[1] / rms[0] <= st.SIGNIFICANT_RATIO))
     return out
 
 

@@ -9,7 +9,7 @@ from nmpc_teach.examples import ge_li_lee_plant
 
 from nmpc_teach.studies import ensemble as en
 from nmpc_teach.studies import example2 as st
-from nmpc_teach.studies import tables
+from nmpc_teach.studies import shares, tables
 from nmpc_teach.studies.claims_scan import CLAIM_NAMES, MAP_CLAIMS, claim_holds, claim_name
 
 SMALL = dict(n=3, seed=1, steps=(60, 80), start=(20, 40))
@@ -107,7 +107,7 @@ def test_the_ensemble_table_and_magnitudes_follow_the_members(perturbed):
     for _, row in table.iterrows():
         vs = perturbed.verdicts["paper's QP", row["claim"]]
         k = sum(v[0] for v in vs)
-        assert row["verdict"] == en.ensemble_verdict(k, 3)
+        assert row["verdict"] == shares.ensemble_verdict(k, 3)
         assert row["lowest with"] == min(v[2] for v in vs) and row["highest with"] == max(v[2] for v in vs)
     mags = perturbed.magnitudes().set_index("quantity")
     assert list(mags.index) == list(en.MAGNITUDES)
@@ -140,7 +140,7 @@ def test_the_full_length_ensemble_reports_what_independent_runs_measured():
     assert ens.count(MAP_CLAIMS[4]).verdict == tables.FAILS
     assert ens.count("Fig. 4").verdict == tables.HOLDS
     sig = ens.count(MAP_CLAIMS[1])
-    assert sig.verdict == en.DEPENDS and 0.25 <= sig.share <= 0.9
+    assert sig.verdict == shares.DEPENDS and 0.25 <= sig.share <= 0.9
     lo, hi = sig.interval
     assert lo <= 8 / 11 <= hi or lo <= 20 / 25 <= hi                  # the referee's noisy shares
     ratio = ens.values("Fig. 4: RMS error after, with ÷ without")

@@ -8,6 +8,7 @@ import nmpc_teach as nt
 from figure_checks import figure_problems
 from nmpc_teach.examples import quadruple_tank as qt
 from nmpc_teach.studies import mimo
+from nmpc_teach.studies.aircraft import PAPER
 
 
 def _single_shooting(model, s, x, u_prev, ref):
@@ -62,7 +63,7 @@ def test_full_nmpc_equals_single_shooting_on_the_tank():
 
 @pytest.mark.parametrize("setting", qt.SETTINGS)
 def test_paper_qp_tracks_within_bounds(setting):
-    run = mimo.tank_run(mimo.PAPER, setting, 60 if setting == "P-" else 120)
+    run = mimo.tank_run(PAPER, setting, 60 if setting == "P-" else 120)
     m = mimo.tank_metrics(run)
     assert m["failed steps"] == 0
     assert np.all(run.u >= -1e-7) and np.all(run.u <= qt.V_MAX + 1e-7)
@@ -72,8 +73,8 @@ def test_paper_qp_tracks_within_bounds(setting):
 
 
 def test_secant_split_is_worse_in_p_plus():
-    tan = mimo.tank_metrics(mimo.tank_run(mimo.PAPER, "P+", 40))
-    sec = mimo.tank_metrics(mimo.tank_run(mimo.PAPER, "P+", 40, split="secant"))
+    tan = mimo.tank_metrics(mimo.tank_run(PAPER, "P+", 40))
+    sec = mimo.tank_metrics(mimo.tank_run(PAPER, "P+", 40, split="secant"))
     assert sec["IAE h1 (cm·s)"] + sec["IAE h2 (cm·s)"] > 2 * (tan["IAE h1 (cm·s)"] + tan["IAE h2 (cm·s)"])
 
 
@@ -89,7 +90,7 @@ def test_gamma_sweep_crosses_the_boundary():
 
 
 def test_tank_figure_and_lines():
-    runs = mimo.tank_comparison(("P-",), (mimo.PAPER,), 8)
+    runs = mimo.tank_comparison(("P-",), (PAPER,), 8)
     assert figure_problems(mimo.tank_figure(runs)) == []
     lines = mimo.what_you_should_see_tank(mimo.tank_table(runs))
     assert lines[0].startswith("P-: smallest IAE") and all(len(x) <= 100 for x in lines)
@@ -98,8 +99,8 @@ def test_tank_figure_and_lines():
 def test_first_moves_linear_mpc_is_the_paper_qp_at_a_steady_start():
     t = mimo.first_moves("P+", settings=qt.quadruple_tank_settings(Hp=12, Hu=3))
     u = t[["v1(0) (V)", "v2(0) (V)"]]
-    assert (u.loc[mimo.LINEAR] - u.loc[mimo.PAPER]).abs().max() < 1e-4   # SLSQP's tolerance
-    assert (u.loc[mimo.FULL] - u.loc[mimo.PAPER]).abs().max() > 1e-2
+    assert (u.loc[mimo.LINEAR] - u.loc[PAPER]).abs().max() < 1e-4   # SLSQP's tolerance
+    assert (u.loc[mimo.FULL] - u.loc[PAPER]).abs().max() > 1e-2
     assert set(t["status"]) == {"optimal"}
 
 

@@ -10,7 +10,8 @@ from __future__ import annotations
 
 from ..examples import quadruple_tank as qt
 from ..studies import plots
-from ..studies.mimo import PAPER, tank_metrics, tank_run, valve_split
+from ..studies.aircraft import PAPER
+from ..studies.mimo import tank_metrics, tank_run, valve_split
 from . import Dashboard, dropdown, slider
 
 __all__ = ["ValveSplitDashboard", "STEPS"]

@@ -9,8 +9,8 @@ carries a payload of 1.2 kg, the model Table I's 1.0 kg). :func:`estimator_run` 
 :func:`breaking_points` finds where each breaks as the noise grows, per sample time.
 
 Section IV against the offset-free disturbance model (Example 2) is
-:mod:`nmpc_teach.studies.offset_free` (its names are re-exported here, so the notebook reads
-one module); :func:`verdicts` and :func:`what_you_should_see` combine both.
+:mod:`nmpc_teach.studies.offset_free` (import its names from there); :func:`verdicts` and
+:func:`what_you_should_see` combine both.
 """
 
 from __future__ import annotations
@@ -39,18 +39,12 @@ from .alternatives_claims import (claim_output_model_removes_a_sensor_bias,
                                   claim_filter_gives_a_smoother_input,
                                   claim_section_iv_tracks_better, claim_filters_estimate_x4_better,
                                   claim_our_ekf_is_cheaper, claim_better_estimate_tracks_better)
-from .offset_free import (CORRECTIONS, KALMAN_COVARIANCES, CorrectionRun, correction_figure, correction_metrics,
-                          correction_run, correction_table, corrections_ensemble, corrections_ensemble_table,
-                          draw_corrections, filtered_rows, frequency_figure, frequency_sweep, make_correction,
-                          offset_study, prediction_error_ratio, roughness)
+from .offset_free import filtered_rows
 
-__all__ = ["ESTIMATORS", "PAYLOAD", "EKF_Q", "robot_mismatch_plant", "make_estimator", "TimedObserver",
-           "EstimatorRun", "estimator_run", "ekf_agreement", "estimator_metrics", "estimator_table",
-           "breaking_points", "breaking_table",
-           "estimator_figure", "CORRECTIONS", "make_correction", "CorrectionRun", "correction_run",
-           "roughness", "correction_metrics", "prediction_error_ratio", "draw_estimators",
-           "draw_corrections", "KALMAN_COVARIANCES", "correction_table", "frequency_sweep",
-           "frequency_figure", "correction_figure", "offset_study", "corrections_ensemble", "corrections_ensemble_table", "verdicts", "what_you_should_see"]
+__all__ = ["ESTIMATORS", "PAYLOAD", "EKF_Q", "robot_mismatch_plant", "make_estimator",
+           "TimedObserver", "EstimatorRun", "estimator_run", "ekf_agreement", "estimator_metrics",
+           "estimator_table", "breaking_points", "breaking_table", "estimator_figure",
+           "draw_estimators", "verdicts", "what_you_should_see"]
 
 #: The estimators of the Section III comparison (names used in every table).
 ESTIMATORS = ("Newton N=4", "Newton N=8", "EKF (ours)", "EKF (do-mpc)", "MHE (do-mpc)")
@@ -490,14 +484,14 @@ def verdicts(table, sweep, estimators, offsets=None):
     Parameters
     ----------
     table : pandas.DataFrame
-        :func:`correction_table` over the three cases (it needs the rows "none",
+        :func:`~nmpc_teach.studies.offset_free.correction_table` over the three cases (it needs the rows "none",
         "Sec. IV, bias only, Hh=1", "offset-free, gain 1" and "offset-free, gain 0.3").
     sweep : pandas.DataFrame
-        :func:`frequency_sweep`'s table.
+        :func:`~nmpc_teach.studies.offset_free.frequency_sweep`'s table.
     estimators : pandas.DataFrame
         :func:`estimator_table` of Example 1 runs at one noise level.
     offsets : pandas.DataFrame, optional
-        :func:`offset_study`'s table (two verdicts on the state and output disturbance).
+        :func:`~nmpc_teach.studies.offset_free.offset_study`'s table (two verdicts on the state and output disturbance).
 
     Returns
     -------
@@ -531,10 +525,10 @@ def what_you_should_see(estimators, points, table, sweep):
     points : pandas.DataFrame
         :func:`breaking_points`' table.
     table : pandas.DataFrame
-        :func:`correction_table` (with the ``unconstrained`` case's rows "none",
+        :func:`~nmpc_teach.studies.offset_free.correction_table` (with the ``unconstrained`` case's rows "none",
         "Sec. IV, bias only, Hh=1", "offset-free, gain 1").
     sweep : pandas.DataFrame
-        :func:`frequency_sweep`'s table.
+        :func:`~nmpc_teach.studies.offset_free.frequency_sweep`'s table.
 
     Returns
     -------

@@ -19,11 +19,11 @@ from .claims_scan import (MAP_CLAIMS, SIGNIFICANT_RATIO, claim_holds, claims_pla
 from .example2 import (CLAIM_CASES, nominal_input_metrics, paper_claims, run_example2,
                        uncorrected_run)
 
-__all__ = ["SIGNIFICANT_RATIO", "PRINTED_SIN_FACTOR", "PRINTED_PRODUCT_FACTOR", "MAP_SIN_FACTORS",
-           "MAP_PRODUCT_FACTORS", "MAP_CLAIMS", "claims_plant", "plant_claims", "ClaimsPoint",
-           "ClaimsMap", "claims_map", "ClaimThreshold", "claim_thresholds", "x1_escape_drive",
-           "fold_threshold", "claims_map_table", "MAP_VERDICT_COLUMNS", "thresholds_table",
-           "claims_map_figure", "largest_drive"]
+__all__ = ["PRINTED_SIN_FACTOR", "PRINTED_PRODUCT_FACTOR", "MAP_SIN_FACTORS",
+           "MAP_PRODUCT_FACTORS", "plant_claims", "ClaimsPoint", "ClaimsMap", "claims_map",
+           "ClaimThreshold", "claim_thresholds", "x1_escape_drive", "fold_threshold",
+           "claims_map_table", "MAP_VERDICT_COLUMNS", "thresholds_table", "claims_map_figure",
+           "largest_drive"]
 
 
 def x1_escape_drive(sin_factor=4.0, blend=1.0, x_max=3.0, n=30001):

@@ -29,10 +29,9 @@ from .engine import check_engine, run_tasks
 from .example2 import (CLAIM_CASES, SIGNIFICANT_RATIO, nominal_input_metrics, paper_claims,
                        run_example2)
 
-__all__ = ["SIGNIFICANT_RATIO", "MAP_CLAIMS", "OURS_CLAIM", "CLAIM_NAMES", "CLAIM_CASE", "claim_name",
-           "claims_plant", "case_metrics",
-           "claim_holds", "ClaimScan", "FineScan", "fine_scan", "SCAN_FACTORS", "flicker_regions",
-           "FLICKER_WIDTH"]
+__all__ = ["MAP_CLAIMS", "OURS_CLAIM", "CLAIM_NAMES", "CLAIM_CASE", "claim_name", "claims_plant",
+           "case_metrics", "claim_holds", "ClaimScan", "FineScan", "fine_scan", "SCAN_FACTORS",
+           "flicker_regions", "FLICKER_WIDTH"]
 
 #: A verdict that changes more than twice within this width of the factor flickers
 #: (:func:`flicker_regions`): a scan reports the region, not every change.

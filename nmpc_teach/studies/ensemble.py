@@ -41,11 +41,10 @@ from .sensitivity import PERTURBATION
 from .shares import (DEPENDS, FAILS_UP_TO, HOLDS_FROM, MIN_MEMBERS, Share, ensemble_verdict,
                      wilson_interval)
 
-__all__ = ["Member", "ensemble_members", "perturbed_members", "wilson_interval", "member_run",
-           "member_case", "claims_member", "claims_ensemble", "perturbed_ensemble", "controllers_member",
-           "controllers_ensemble", "Ensemble", "Share", "ensemble_verdict", "claims_share_table",
-           "MAGNITUDES", "HOLDS_FROM", "FAILS_UP_TO", "DEPENDS", "MIN_MEMBERS", "CONTROLLER_CLAIMS",
-           "REFERENCE_PERIOD", "PERTURBATION"]
+__all__ = ["Member", "ensemble_members", "perturbed_members", "member_run", "member_case",
+           "claims_member", "claims_ensemble", "perturbed_ensemble", "controllers_member",
+           "controllers_ensemble", "Ensemble", "claims_share_table", "MAGNITUDES",
+           "CONTROLLER_CLAIMS", "REFERENCE_PERIOD"]
 
 
 #: One period of the reference ``0.5 sin(k/120) + 0.5 sin(k/60)``: ``2π · 120`` steps.

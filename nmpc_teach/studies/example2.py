@@ -27,11 +27,10 @@ from .input_signal import input_roughness, input_sign_flips
 from .correction import CorrectedRun
 
 __all__ = ["Example2Run", "Comparison", "innovation_ratio", "run_example2", "uncorrected_run",
-           "input_roughness", "input_sign_flips", "run_metrics", "compare_correction",
-           "FIGURE_NAMES", "TITLES", "plot_case", "case_figure",
-           "METRIC_HEADERS", "TABLE_METRICS", "metrics_table", "UNAFFECTED_RATIO", "CLAIM_CASES",
-           "Claim", "nominal_input_metrics", "SIGNIFICANT_RATIO",
-           "paper_claims", "claims_table", "reproduce_fig4_fig5"]
+           "run_metrics", "compare_correction", "FIGURE_NAMES", "TITLES", "plot_case",
+           "case_figure", "METRIC_HEADERS", "TABLE_METRICS", "metrics_table", "UNAFFECTED_RATIO",
+           "CLAIM_CASES", "Claim", "nominal_input_metrics", "SIGNIFICANT_RATIO", "paper_claims",
+           "claims_table", "reproduce_fig4_fig5"]
 
 
 @dataclass(frozen=True)

@@ -3,18 +3,20 @@
 Two plants.
 
 **python-control's aircraft example** (:mod:`nmpc_teach.examples.aircraft`: five states, two
-inputs, four outputs). :func:`python_control_example` runs it exactly as that example does
-(``create_mpc_iosystem``, ``feedback``, ``input_output_response``). Its problem is not the
+inputs, four outputs) is :mod:`nmpc_teach.studies.aircraft` (import its names from there):
+:func:`~nmpc_teach.studies.aircraft.python_control_example` runs it exactly as that example
+does (``create_mpc_iosystem``, ``feedback``, ``input_output_response``). Its problem is not the
 paper's: it *regulates* the state and the input to a target pair ``(x_d, u_d)``, with a cost on
 ``u − u_d``, while the paper *tracks* an output reference ``y_d`` with a cost on the moves
-``Δu`` (eq. 7). :func:`paper_controller` is the paper's formulation on the same plant (the
-same weights, Δu in place of ``u − u_d``, ``Hp = Hu = 6``). To show that the paper's blocks
-solve python-control's problem when given it, :func:`regulation_controller` writes that
-problem in the paper's terms: the state ``z = [x; u(k−1)]``, the outputs ``[C x; u(k−1)]``
-with the reference ``[y_d; u_d]``, the weight ``blockdiag(10 I, R)`` on them, no move weight
-and ``Hp = Hu = 4`` (python-control's six time points put cost on ``x_0 … x_4`` and
-``u_0 … u_4``; ``x_0`` is fixed and ``u_4 = u_d`` at the optimum). Its first move equals
-python-control's (:func:`agreement`).
+``Δu`` (eq. 7). :func:`~nmpc_teach.studies.aircraft.paper_controller` is the paper's
+formulation on the same plant (the same weights, Δu in place of ``u − u_d``, ``Hp = Hu = 6``).
+To show that the paper's blocks solve python-control's problem when given it,
+:func:`~nmpc_teach.studies.aircraft.regulation_controller` writes that problem in the paper's
+terms: the state ``z = [x; u(k−1)]``, the outputs ``[C x; u(k−1)]`` with the reference
+``[y_d; u_d]``, the weight ``blockdiag(10 I, R)`` on them, no move weight and ``Hp = Hu = 4``
+(python-control's six time points put cost on ``x_0 … x_4`` and ``u_0 … u_4``; ``x_0`` is fixed
+and ``u_4 = u_d`` at the optimum). Its first move equals python-control's
+(:func:`~nmpc_teach.studies.aircraft.agreement`).
 
 **Johansson's quadruple tank** (:mod:`nmpc_teach.examples.quadruple_tank`: two pumps, two
 levels, nonlinear through ``√h``). :func:`tank_run` tracks a level step under pump and level
@@ -37,15 +39,13 @@ from ..analysis import transmission_zeros
 from ..controllers import NMPC
 from ..controllers.full_nmpc import FullNMPC
 from ..controllers.linear_mpc import LinearMPC
-from ..examples import aircraft as ac  # noqa: F401  (the notebook's one namespace)
 from ..examples import quadruple_tank as qt
 from ..settings import MPCSettings
 from . import plots
-from .aircraft import *  # noqa: F401,F403  (the aircraft study, in the notebook's one namespace)
-from .aircraft import PAPER, __all__ as _AIRCRAFT
+from .aircraft import PAPER
 from .plots import new_figure
 
-__all__ = [*_AIRCRAFT, "FULL", "LINEAR", "TankRun", "tank_controller", "tank_scenario",
+__all__ = ["FULL", "LINEAR", "TankRun", "tank_controller", "tank_scenario",
            "first_moves", "tank_run", "tank_metrics", "tank_comparison", "what_you_should_see_tank",
            "what_you_should_see_sweep", "tank_table", "tank_figure", "GammaPoint", "valve_split",
            "gamma_sweep",
@@ -132,7 +132,7 @@ def tank_controller(kind, model, settings, x_op=None, u_op=None):
     Parameters
     ----------
     kind : str
-        :data:`PAPER`, :data:`FULL` or :data:`LINEAR`.
+        :data:`~nmpc_teach.studies.aircraft.PAPER`, :data:`FULL` or :data:`LINEAR`.
     model : Model
         The prediction model.
     settings : MPCSettings
@@ -160,7 +160,7 @@ def tank_run(kind=PAPER, setting="P-", n_steps=120, step=(2.0, 0.0), gamma=None,
     Parameters
     ----------
     kind : str
-        :data:`PAPER`, :data:`FULL` or :data:`LINEAR`.
+        :data:`~nmpc_teach.studies.aircraft.PAPER`, :data:`FULL` or :data:`LINEAR`.
     setting : {"P-", "P+"}
         Johansson's pump gains and valves (the start is their steady state).
     n_steps : int
@@ -478,7 +478,7 @@ def gamma_sweep(totals=(0.6, 0.8, 0.9, 1.1, 1.2, 1.4), kind=PAPER, n_steps=120, 
     totals : sequence of float
         Values of ``γ_1 + γ_2``.
     kind : str
-        The controller (:data:`PAPER` by default).
+        The controller (:data:`~nmpc_teach.studies.aircraft.PAPER` by default).
     n_steps : int
         Samples of each run.
     step : tuple of 2 float
