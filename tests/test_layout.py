@@ -320,3 +320,17 @@ def test_the_examples_load_neither_casadi_nor_scipy_integrate_until_used():
             "if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]", out.stdout
+
+
+MAX_FUNCTION_LINES = 90
+
+
+@pytest.mark.parametrize("module, path", MODULES, ids=[m for m, _ in MODULES])
+def test_functions_stay_short(module, path):
+    """No function or method of the package over 90 lines (its docstring included): a reader
+    holds one on a screen; a longer one holds two steps to split."""
+    tree = ast.parse(path.read_text())
+    long = [(n.name, n.lineno, n.end_lineno - n.lineno + 1) for n in ast.walk(tree)
+            if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))
+            and n.end_lineno - n.lineno + 1 > MAX_FUNCTION_LINES]
+    assert not long, f"{module}: (name, line, length) over {MAX_FUNCTION_LINES} lines: {long}"

@@ -116,3 +116,57 @@ def test_a_flickering_verdict_is_resolved_point_by_point(monkeypatch):
     assert [(a, b) for a, b, _ in found.changes] == want
     alone = cs.fine_scan((SIG,), grid, steps=10, start=5, n_jobs=1, settle=0).scans[SIG]
     assert len(alone.changes) < len(want)                    # bisection alone misses the cluster
+
+
+def _search(verdict_at, grid, tol, settle):
+    """next_factors driven to the end on a verdict function of the factor (no run)."""
+    f0, last = grid[0], round((grid[-1] - grid[0]) / tol)
+    known = {f: verdict_at(f) for f in grid}
+    rounds = 0
+    while todo := cs.next_factors(known, f0, tol, last, settle):
+        assert not set(todo) & set(known), "a known factor asked again"
+        known |= {f: verdict_at(f) for f in todo}
+        rounds += 1
+        assert rounds < 100
+    return known
+
+
+@pytest.mark.parametrize("edges", [(1.234,), (0.517, 3.981), (0.999, 1.001)])
+def test_next_factors_locates_every_change_the_grid_sees_to_one_step(edges):
+    """Bisection on a known step function (each change in its own grid interval): every change
+    is bracketed by two neighbouring lattice points, flanked by `settle` points on each side
+    inside the grid."""
+    tol, grid, settle = 0.01, tuple(np.round(np.arange(0.0, 5.0 + 1e-9, 0.5), 10)), 2
+    verdict_at = lambda f: sum(f > e for e in edges) % 2 == 0
+    known = _search(verdict_at, grid, tol, settle)
+    done = sorted(known)
+    found = [(a, b) for a, b in zip(done, done[1:]) if known[a] != known[b]]
+    assert len(found) == len(edges)
+    assert all(b - a < tol + 1e-9 and a < e <= b for (a, b), e in zip(found, edges)), found
+    for a, b in found:
+        for k in range(1, settle + 1):
+            for f in (round(a - k * tol, 10), round(b + k * tol, 10)):
+                assert f in known or not 0 <= f <= 5.0, f"flank {f} not evaluated"
+    assert len(known) < len(grid) + 40 * len(edges), "not a bisection: too many points"
+
+
+def test_next_factors_misses_a_pair_of_changes_inside_one_grid_interval():
+    """The documented blind spot: two changes between grid factors that agree are not seen."""
+    known = _search(lambda f: not 1.1 < f < 1.3, (0.0, 1.0, 2.0), 0.01, 3)
+    assert sorted(known) == [0.0, 1.0, 2.0]
+
+
+def test_next_factors_agrees_with_the_scan_on_its_own_pairs():
+    """fine_scan's result is a fixed point: one more round of next_factors asks for nothing."""
+    steps, start = 10, 5
+    scan = cs.fine_scan((SIG,), (1.0, 1.5, 2.0), steps=steps, start=start, tol=0.1, n_jobs=1,
+                        settle=1).scans[SIG]
+    known = {s: v for s, v, *_ in scan.points}
+    assert cs.next_factors(known, 1.0, 0.1, 10, settle=1) == []
+
+
+def test_next_factors_refuses_a_bad_step():
+    with pytest.raises(ValueError, match="tol"):
+        cs.next_factors({0.0: True}, 0.0, 0.0, 3)
+    with pytest.raises(ValueError, match="settle"):
+        cs.next_factors({0.0: True}, 0.0, 0.1, 3, settle=-1)

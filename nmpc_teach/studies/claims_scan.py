@@ -30,7 +30,8 @@ from .example2 import (CLAIM_CASES, SIGNIFICANT_RATIO, nominal_input_metrics, pa
                        run_example2)
 
 __all__ = ["MAP_CLAIMS", "OURS_CLAIM", "CLAIM_NAMES", "CLAIM_CASE", "claim_name", "claims_plant",
-           "case_metrics", "claim_holds", "ClaimScan", "FineScan", "fine_scan", "SCAN_FACTORS",
+           "case_metrics", "claim_holds", "ClaimScan", "FineScan", "next_factors", "fine_scan",
+           "SCAN_FACTORS",
            "flicker_regions", "FLICKER_WIDTH"]
 
 #: A verdict that changes more than twice within this width of the factor flickers
@@ -365,6 +366,68 @@ def _lattice(factors, tol):
     return f0, idx
 
 
+def next_factors(verdicts, f0, tol, last, settle=3):
+    """One round of :func:`fine_scan`'s search: the lattice factors to evaluate next.
+
+    Pure (no run): from the verdicts known so far at factors of the lattice
+    ``f0 + i · tol`` (``i = 0 … last``), every interval between neighbouring known factors
+    whose verdicts differ is either halved (its lattice midpoint, when it spans more than one
+    step) or, once one step wide (the change is located), flanked by the ``settle`` lattice
+    points on each side of it that lie within the grid and are not known yet.
+
+    Parameters
+    ----------
+    verdicts : dict
+        ``{factor: verdict}``, the verdicts known so far (any comparable values, a tuple of
+        several claims' verdicts for instance); the factors on the lattice.
+    f0, tol : float
+        The lattice's first factor and its step (positive).
+    last : int
+        The index of the grid's last factor (no flank beyond ``0 … last``).
+    settle : int
+        Lattice points evaluated on each side of every located change (0: bisection only).
+
+    Returns
+    -------
+    list of float
+        The factors to evaluate, each once, in the order found (empty: the search is done).
+
+    Examples
+    --------
+    >>> next_factors({0.0: False, 0.4: True}, 0.0, 0.1, 4, settle=1)
+    [0.2]
+    >>> next_factors({0.0: False, 0.2: False, 0.3: True, 0.4: True}, 0.0, 0.1, 4, settle=1)
+    [0.1]
+    """
+    tol = as_real(tol, "tol", positive=True)
+    settle = as_int(settle, "settle", minimum=0)
+    at = lambda i: round(f0 + i * tol, 10)                          # noqa: E731
+    done = sorted(verdicts)
+    todo = []
+    for a, b in zip(done, done[1:]):
+        if verdicts[a] == verdicts[b]:
+            continue
+        ia, ib = round((a - f0) / tol), round((b - f0) / tol)
+        if ib - ia > 1:
+            todo.append(at((ia + ib) // 2))
+        else:   # located: flank it, within the grid
+            flank = (at(i) for i in range(ia - settle, ib + settle + 1) if 0 <= i <= last)
+            todo += [f for f in flank if f not in verdicts]
+    return list(dict.fromkeys(todo))
+
+
+def _scan_grid(names, factors):
+    """:func:`fine_scan`'s claims and starting grid, checked (ValueError naming the bad one)."""
+    names = tuple(names)
+    bad = [n for n in names if n not in MAP_CLAIMS]
+    if bad or not names:
+        raise ValueError(f"names must be a non-empty sequence of {MAP_CLAIMS}, got {names!r}")
+    factors = tuple(as_real(f, "factors entry") for f in factors)
+    if not factors or any(b <= a for a, b in zip(factors, factors[1:])):
+        raise ValueError(f"factors must be a non-empty increasing sequence, got {factors}")
+    return names, factors
+
+
 def fine_scan(names=MAP_CLAIMS, factors=SCAN_FACTORS, product_factor=1.0, steps=1500, start=500, tol=0.01,
               n_jobs=-1, client=None, progress=False, known=None, settle=3):
     """Every verdict change of every claim over the factor of ``sin x1``, located to ``tol``.
@@ -406,20 +469,13 @@ def fine_scan(names=MAP_CLAIMS, factors=SCAN_FACTORS, product_factor=1.0, steps=
     -------
     FineScan
     """
-    names = tuple(names)
-    bad = [n for n in names if n not in MAP_CLAIMS]
-    if bad or not names:
-        raise ValueError(f"names must be a non-empty sequence of {MAP_CLAIMS}, got {names!r}")
-    factors = tuple(as_real(f, "factors entry") for f in factors)
-    if not factors or any(b <= a for a, b in zip(factors, factors[1:])):
-        raise ValueError(f"factors must be a non-empty increasing sequence, got {factors}")
+    names, factors = _scan_grid(names, factors)
     if product_factor is not None:
         product_factor = as_real(product_factor, "product_factor")
     check_engine(n_jobs, client)
     settle = as_int(settle, "settle", minimum=0)
     tol_ = None if tol is None else as_real(tol, "tol", positive=True)
     f0, idx = _lattice(factors, tol_) if tol_ is not None else (factors[0], None)
-    at = (lambda i: round(f0 + i * tol_, 10)) if tol_ is not None else None
     cases = sorted({CLAIM_CASE[n] for n in names})
     nominal = nominal_input_metrics(steps, start) if "input" in cases else None
     pairs, runs = {}, int(nominal is not None)
@@ -441,22 +497,12 @@ def fine_scan(names=MAP_CLAIMS, factors=SCAN_FACTORS, product_factor=1.0, steps=
         return claim_holds(claims, name)
 
     evaluate([(c, s) for c in cases for s in factors])
-    todo = []
     while tol_ is not None:
         todo = []
         for c in cases:
             mine = [n for n in names if CLAIM_CASE[n] == c]
-            done = sorted(s for cc, s in pairs if cc == c)
-            for a, b in zip(done, done[1:]):
-                ia, ib = round((a - f0) / tol_), round((b - f0) / tol_)
-                if not any(verdict(n, a)[0] != verdict(n, b)[0] for n in mine):
-                    continue
-                if ib - ia > 1:
-                    todo.append((c, at((ia + ib) // 2)))
-                else:   # located: flank it, within the grid
-                    flank = [at(i) for i in range(ia - settle, ib + settle + 1) if 0 <= i <= idx[-1]]
-                    todo += [(c, f) for f in flank if (c, f) not in pairs]
-        todo = list(dict.fromkeys(todo))
+            seen = {s: tuple(verdict(n, s)[0] for n in mine) for cc, s in pairs if cc == c}
+            todo += [(c, f) for f in next_factors(seen, f0, tol_, idx[-1], settle)]
         if not todo:
             break
         evaluate(todo)
