@@ -23,8 +23,9 @@ with :mod:`nmpc_teach`; the others (CasADi, python-control, do-mpc) on first use
 
 import importlib
 
-from .base import (Controller, CorrectionParameters, RecedingHorizonController, Solution,
-                   StepResult, check_controller)
+# CorrectionParameters and check_controller are read from here too (nmpc_teach, simulation)
+from .base import (Controller, CorrectionParameters, RecedingHorizonController,  # noqa: F401
+                   Solution, StepResult, check_controller)
 from .nmpc import NMPC
 
 _LAZY = {"FullNMPC": "full_nmpc", "LinearMPC": "linear_mpc", "DoMPC": "do_mpc",

@@ -8,7 +8,7 @@ plant's closed loop is chaotic while ``x1`` bursts (two runs 1e-13 apart per ste
 order-one differences, :func:`~nmpc_teach.studies.example2.sensitivity`), a tiny per-step
 perturbation of the plant with its own seed (``perturbation=``; :func:`perturbed_members`
 keeps the paper's window and varies only that). A verdict is then a share:
-:func:`ensemble_verdict` says "holds" only where at least 90 % of the members hold it, "does
+:func:`~nmpc_teach.studies.shares.ensemble_verdict` says "holds" only where at least 90 % of the members hold it, "does
 not hold" where at most 10 % do, and "depends on the run" in between (with fewer than ten
 members, what they measured: "in all 4 runs").
 
@@ -38,8 +38,7 @@ from .engine import check_engine, run_tasks
 from .example2 import claims_table, paper_claims, run_metrics
 from .full_comparison import FULL, PAPER
 from .sensitivity import PERTURBATION
-from .shares import (DEPENDS, FAILS_UP_TO, HOLDS_FROM, MIN_MEMBERS, Share, ensemble_verdict,
-                     wilson_interval)
+from .shares import Share
 
 __all__ = ["Member", "ensemble_members", "perturbed_members", "member_run", "member_case",
            "claims_member", "claims_ensemble", "perturbed_ensemble", "controllers_member",
@@ -387,7 +386,7 @@ class Ensemble:
 
     def table(self):
         """Per controller and claim: the runs in which it holds, their share with its 95 % Wilson
-        interval, the verdict (:func:`ensemble_verdict`), and the median and range of the values
+        interval, the verdict (:func:`~nmpc_teach.studies.shares.ensemble_verdict`), and the median and range of the values
         without and with.
 
         Returns
@@ -563,7 +562,7 @@ def claims_share_table(claims, ens, controller=PAPER):
     pandas.DataFrame
         The columns of ``claims_table`` (``verdict`` renamed ``this run``), then ``holds in
         [runs]``, ``95 % interval`` (of the share, in per cent) and ``over the ensemble``
-        (:func:`ensemble_verdict`).
+        (:func:`~nmpc_teach.studies.shares.ensemble_verdict`).
     """
     df = claims_table(claims).rename(columns={"verdict": "this run"})
     shares = [ens.count(claim_name(c), controller) for c in claims]
