@@ -100,7 +100,9 @@ EXERCISES = [
     import numpy as np
     from nmpc_teach.check import as_array
     from nmpc_teach.examples import systems
-    lin = systems.double_integrator(ts=0.5)          # the notebook's system (cell bd0e2dd2)
+    from nmpc_teach.variants import drawn
+    p = {"ts": 0.5, **drawn("01-predictor", "exercise_1", VARIANT_SEED)}
+    lin = systems.double_integrator(ts=p["ts"])      # the notebook's system (cell bd0e2dd2)
     A, B = lin.A, lin.B
     want = np.vstack([B, A @ B + B])
     assert np.allclose(as_array(my_Omega, want.shape), want, rtol=1e-9, atol=1e-12), "not column 0 of Omega"''',
@@ -769,8 +771,10 @@ EXERCISES = [
              '''def test_exercise_2(my_zero):
     from nmpc_teach.check import as_number
     from nmpc_teach.examples import quadruple_tank as qt
+    from nmpc_teach.variants import drawn
+    v = {"v1": 3.15, "v2": 3.15, **drawn("09-several-inputs-and-outputs", "exercise_2", VARIANT_SEED)}
     p = qt.tank_parameters("P+")
-    h = qt.steady_state([3.15, 3.15], p)
+    h = qt.steady_state([v["v1"], v["v2"]], p)
     want = float(qt.transmission_zeros(*qt.linearization(h, p)).real.max())
     assert abs(as_number(my_zero) - want) <= 1e-4, "not the positive zero to 1e-4"''',
              "1e-4 1/s on a zero of 0.0128: three significant digits pass; Johansson's printed 0.013 (from time "
@@ -787,8 +791,11 @@ EXERCISES = [
     import numpy as np
     from nmpc_teach.check import as_array
     from nmpc_teach.examples import quadruple_tank as qt
+    from nmpc_teach.variants import drawn
+    t = {"h1": 14.0, "h2": 14.0, **drawn("09-several-inputs-and-outputs", "exercise_3", VARIANT_SEED)}
     h = qt.steady_state(as_array(my_v, (2,)), qt.tank_parameters("P-"))
-    assert np.all(np.abs(h[:2] - 14.0) < 1e-3), "the steady state of these voltages is not 14 cm in both tanks"''',
+    assert np.all(np.abs(h[:2] - [t["h1"], t["h2"]]) < 1e-3), \
+        f"the steady state of these voltages is not h1 = {t['h1']:g}, h2 = {t['h2']:g} cm"''',
              "1e-3 cm on the steady levels: five significant digits of the voltages pass, three (3.28, 3.07) "
              "miss by 0.018 cm"),
     # 09 ex. 4: the one-step weight (a number, a per-channel vector or a channels x channels matrix) on
@@ -855,12 +862,14 @@ EXERCISES = [
     from nmpc_teach.disturbance import filtered_error_ratio
     from nmpc_teach.examples.ge_li_lee import ge_li_lee_plant
     from nmpc_teach.studies import offset_free as of
+    from nmpc_teach.variants import drawn
+    a = {"alpha": 0.5, **drawn("10-textbook-alternatives", "exercise_1", VARIANT_SEED)}["alpha"]
     steps, start = (160, 80) if nt.fast_mode() else (240, 120)     # the notebook's STEPS_2, START_2
     w = as_number(my_omega_star)
-    rho = lambda v: filtered_error_ratio(v, 0.5)
-    assert 1e-3 < w <= np.pi - 1e-3 and rho(w - 1e-3) < 1 < rho(w + 1e-3), "rho_0.5 does not pass 1 within 1e-3"
+    rho = lambda v: filtered_error_ratio(v, a)
+    assert 1e-3 < w <= np.pi - 1e-3 and rho(w - 1e-3) < 1 < rho(w + 1e-3), f"rho_{a:g} does not pass 1 within 1e-3"
     ratio = lambda d: of.prediction_error_ratio(of.correction_run(
-        "offset-free, gain 0.5", ge_li_lee_plant(blend=0.0, frequency=w + d), "unconstrained", steps, start))
+        f"offset-free, gain {a:g}", ge_li_lee_plant(blend=0.0, frequency=w + d), "unconstrained", steps, start))
     assert ratio(-0.2) < 1 < ratio(0.2), "the measured ratios at w -/+ 0.2 do not bracket 1"''',
              "the exercise's 1e-3 rad/step: rho_0.5 (the theory function, not helping_band) must pass 1 within "
              "1e-3 of the answer (three decimals of arccos(0.75) are enough; pi/3, the alpha = 1 edge, is 0.32 "
@@ -879,7 +888,9 @@ EXERCISES = [
              '''def test_exercise_2(my_alpha):
     from nmpc_teach.check import as_number
     from nmpc_teach.disturbance import steady_state_gain
-    L = float(steady_state_gain(1.0, 0.001 ** 2, 0.01 ** 2)[0, 0])
+    from nmpc_teach.variants import drawn
+    n = {"sigma_eta": 0.001, "sigma_e": 0.01, **drawn("10-textbook-alternatives", "exercise_2", VARIANT_SEED)}
+    L = float(steady_state_gain(1.0, n["sigma_eta"] ** 2, n["sigma_e"] ** 2)[0, 0])
     assert abs(as_number(my_alpha) - L) < 1e-3, "not the steady-state Kalman gain to within 1e-3"''',
              "the exercise's 1e-3 against the Riccati equation's gain (0.0951): three decimals of the closed form "
              "pass; p itself (0.105, 0.010 away) and the gain of the standard deviations' ratio (0.270) do not"),
@@ -960,6 +971,19 @@ _VARIANTS = {
                                            "verdict is True up to 0.8, False from 1.2",
     ("06-example2-model-correction.ipynb", "exercise_1"): "the past horizon Hh (1, 2 or 3): the crossing moves "
                                                           "from about 0.97 to 0.66 and 0.52 rad/step",
+    ("01-predictor.ipynb", "exercise_1"): "the double integrator's sampling period ts (0.1 to 2 s): "
+                                          "Omega's column [B; AB + B] changes with it",
+    ("09-several-inputs-and-outputs.ipynb", "exercise_2"): "the steady state's pump voltages (six pairs from "
+                                                           "2.6 to 3.6 V): the zero moves from 0.0115 to 0.0155 "
+                                                           "1/s, every two more than 2e-4 apart (the check: 1e-4)",
+    ("09-several-inputs-and-outputs.ipynb", "exercise_3"): "the two target levels (12 to 16 cm each): the "
+                                                           "voltages move by about 0.25 V a centimetre",
+    ("10-textbook-alternatives.ipynb", "exercise_1"): "the filter constant alpha (0.2 to 1.5): the band edge "
+                                                      "moves from 0.45 to 1.32 rad/step; the measured ratios "
+                                                      "at w* -/+ 0.2 bracket 1 at each (0.82-0.87, 1.05-1.22)",
+    ("10-textbook-alternatives.ipynb", "exercise_2"): "the two standard deviations (six pairs): the gain moves "
+                                                      "from 0.039 to 0.39, every two at least 0.009 apart (the "
+                                                      "check: 1e-3)",
 }
 _FUNCTION = ("a function: its hidden test calls it on systems, states and settings drawn from a seed that "
              "the notebook never shows, so a classmate's numbers are worth nothing")
@@ -971,7 +995,6 @@ _SAME_FOR_ALL = {
     ("05-example1-flexible-joint-robot.ipynb", "exercise_4"): _FUNCTION,
     ("09-several-inputs-and-outputs.ipynb", "exercise_4"): _FUNCTION,
     ("10-textbook-alternatives.ipynb", "exercise_4"): _FUNCTION,
-    ("01-predictor.ipynb", "exercise_1"): "could vary: the double integrator's ts (Omega's column changes)",
     ("01-predictor.ipynb", "exercise_2"): "a concept (the model's structure); could vary which state is "
                                           "nonlinear (form2_example(nonlinear_in=...))",
     ("01-predictor.ipynb", "exercise_3"): "a concept: the two error orders (ratios 4 and 2)",
@@ -993,10 +1016,6 @@ _SAME_FOR_ALL = {
     ("08-full-nmpc-comparison.ipynb", "exercise_1"): "could vary the state x_k and the reference r_k",
     ("08-full-nmpc-comparison.ipynb", "exercise_2"): "a yes/no concept",
     ("09-several-inputs-and-outputs.ipynb", "exercise_1"): "a concept: python-control's horizon",
-    ("09-several-inputs-and-outputs.ipynb", "exercise_2"): "could vary the steady state's voltages",
-    ("09-several-inputs-and-outputs.ipynb", "exercise_3"): "could vary the target levels (14 cm)",
-    ("10-textbook-alternatives.ipynb", "exercise_1"): "could vary the filter gain alpha (0.5)",
-    ("10-textbook-alternatives.ipynb", "exercise_2"): "could vary the two noise variances",
     ("10-textbook-alternatives.ipynb", "exercise_3"): "a label (the EKF wins at every noise level tried)",
 }
 

@@ -46,9 +46,50 @@ def _mismatch_frequency(rng):
     return {"frequency": float(rng.choice([0.05, 0.2, 0.4, 1.5, 2.0, 2.5]))}
 
 
+def _sampling_period(rng):
+    # 01 exercise 1: the double integrator's sampling period sets A and B, so Omega's column
+    return {"ts": float(rng.choice([0.1, 0.2, 0.25, 0.5, 1.0, 2.0]))}
+
+
+def _tank_voltages(rng):
+    # 09 exercise 2: the steady state's pump voltages at P+ move the positive zero (measured:
+    # 0.0128 1/s at (3.15, 3.15) V; every pair of these zeros more than 1e-4 apart, the tolerance)
+    v = [(3.15, 3.15), (3.0, 3.0), (3.5, 3.5), (2.6, 2.6), (3.6, 3.2), (2.8, 2.8)]
+    v1, v2 = v[int(rng.integers(len(v)))]
+    return {"v1": v1, "v2": v2}
+
+
+def _tank_levels(rng):
+    # 09 exercise 3: the levels to hold at P- (the printed 14 cm in both): the voltages that hold
+    # them differ by far more than the 1e-3 cm the check allows on the levels
+    return {"h1": float(rng.choice([12.0, 13.0, 14.0, 15.0, 16.0])),
+            "h2": float(rng.choice([12.0, 13.0, 14.0, 15.0, 16.0]))}
+
+
+def _filter_constant(rng):
+    # 10 exercise 1: the filter constant sets the band edge arccos(1 - alpha/2); at each of these
+    # the measured one-step ratios 0.2 below and above it bracket 1 (0.82-0.87 and 1.05-1.22)
+    return {"alpha": float(rng.choice([0.2, 0.3, 0.5, 0.7, 1.0, 1.2, 1.5]))}
+
+
+def _noise_levels(rng):
+    # 10 exercise 2: the random walk's and the residual noise's standard deviations set the
+    # Kalman gain through their ratio (0.095 at 0.001 and 0.01; each pair's gain at least 0.009
+    # from every other's, the check allows 1e-3)
+    pairs = [(0.001, 0.01), (0.002, 0.01), (0.001, 0.02), (0.005, 0.01), (0.003, 0.01),
+             (0.002, 0.05)]
+    sigma_eta, sigma_e = pairs[int(rng.integers(len(pairs)))]
+    return {"sigma_eta": sigma_eta, "sigma_e": sigma_e}
+
+
 RULES = {
     ("00-start-here", "exercise_1"): _mismatch_frequency,
+    ("01-predictor", "exercise_1"): _sampling_period,
     ("06-example2-model-correction", "exercise_1"): _past_horizon,
+    ("09-several-inputs-and-outputs", "exercise_2"): _tank_voltages,
+    ("09-several-inputs-and-outputs", "exercise_3"): _tank_levels,
+    ("10-textbook-alternatives", "exercise_1"): _filter_constant,
+    ("10-textbook-alternatives", "exercise_2"): _noise_levels,
 }
 """``(assignment, exercise name) -> rule``: a rule draws the exercise's varying parameters
 (a dict) from a :class:`numpy.random.Generator`."""

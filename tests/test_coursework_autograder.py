@@ -221,3 +221,57 @@ def test_otter_run_in_a_fresh_venv_made_from_the_zip_gives_the_scores_of_grade(m
                         for t in json.loads((results / "results.json").read_text())["tests"] if "score" in t}
         ours = {e["name"]: e["score"] for e in grading.grade(notebook, key).exercises}
         assert otter_scores == ours, (version, otter_scores, ours)
+
+
+def _answer_literal(value):
+    import numpy as np
+    value = np.asarray(value, dtype=float)
+    return repr(float(value)) if value.ndim == 0 else repr([float(v) for v in value.ravel()])
+
+
+@pytest.mark.parametrize("notebook, own, classmates", [
+    ("01-predictor", {"exercise_1": "my_Omega"}, {}),
+    ("09-several-inputs-and-outputs", {"exercise_2": "my_zero"}, {"exercise_3": "my_v"}),
+    ("10-textbook-alternatives", {"exercise_2": "my_alpha"}, {"exercise_1": "my_omega_star"}),
+])
+def test_a_number_variant_notebook_runs_and_grades_its_students_own_numbers(tmp_path, notebook, own,
+                                                                            classmates):
+    """01's Ω (the sampling period), 09's zero and pump voltages, 10's band edge and Kalman gain vary per student: the student's notebook
+    (written with --roster) runs whole under its variant, its own numbers score and a classmate's
+    (drawn with other parameters) score zero. The answers are computed in tests/test_variants.py
+    another way than the hidden tests compute them."""
+    from nmpc_teach import variants
+    from test_variants import NUMBER_VARIANTS
+    folder = tmp_path / "notebooks"
+    folder.mkdir()
+    shutil.copy(NB_DIR / f"{notebook}.ipynb", folder)
+    students = [f"s{i:03d}" for i in range(30)]
+    (tmp_path / "roster.csv").write_text("id,name\n" + "".join(f"{s},N{s}\n" for s in students))
+    proc = _cli("assignments", "--key", KEY_PATH, "--notebooks", folder, "--out", tmp_path / "dist",
+                "--roster", tmp_path / "roster.csv")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+
+    def params(student, name):
+        _, defaults = NUMBER_VARIANTS[notebook, name]
+        return {**defaults, **variants.drawn(notebook, name, variants.seed_for(student, notebook))}
+
+    me = students[0]
+    other = {name: next(s for s in students if params(s, name) != params(me, name)) for name in classmates}
+    path = tmp_path / "dist" / me / notebook / "student" / f"{notebook}.ipynb"
+    nb = nbformat.read(path, as_version=4)
+    by_name = {e.name: e for e in key.for_notebook(f"{notebook}.ipynb")}
+    for name, var in {**own, **classmates}.items():
+        whose = other.get(name, me)
+        (value,) = NUMBER_VARIANTS[notebook, name][0](params(whose, name)).values()
+        (cell,) = [c for c in nb.cells if c.get("id") == by_name[name].cell_id]
+        cell.source, n = re.subn(rf"^{var} = None", f"{var} = {_answer_literal(value)}", cell.source,
+                                 flags=re.MULTILINE)
+        assert n == 1, cell.source
+    nbformat.write(nb, tmp_path / "answered.ipynb")
+    report = grading.grade(tmp_path / "answered.ipynb", key)
+    assert report.student == me and not report.errors, report.errors
+    scores = {e["name"]: e["score"] for e in report.exercises}
+    for name in own:
+        assert scores[name] == by_name[name].points, (name, report.exercises)
+    for name in classmates:
+        assert scores[name] == 0, (name, report.exercises)

@@ -69,3 +69,108 @@ def test_parameters_follow_the_sessions_notebook(tmp_path, monkeypatch):
     assert variants.current() == nb.metadata["nmpc_teach"]["variant"]
     assert variants.parameters("exercise_1", frequency=0.05)["frequency"] == \
         variants.drawn("00-start-here", "exercise_1", seed)["frequency"]
+
+
+# -- the exercises whose answer is a number computed from the drawn parameters: each student's own
+# answer (computed here another way than the hidden test computes it) scores, a classmate's does not
+
+def _tank_zero(p):
+    """Johansson's closed form (the hidden test takes the linearisation's transmission zeros)."""
+    from nmpc_teach.examples import quadruple_tank as qt
+    tank = qt.tank_parameters("P+")
+    return {"my_zero": float(qt.zero_closed_form(qt.steady_state([p["v1"], p["v2"]], tank), tank).real.max())}
+
+
+def _tank_voltages(p):
+    """The two lower-tank balances, linear in v (the hidden test integrates nothing: it takes the
+    steady state of the voltages)."""
+    import numpy as np
+    from nmpc_teach.examples import quadruple_tank as qt
+    tank = qt.tank_parameters("P-")
+    (g1, g2), (k1, k2), (a1, a2) = tank.gamma, tank.k, tank.a[:2]
+    out = [a * (2 * tank.g * h) ** 0.5 for a, h in ((a1, p["h1"]), (a2, p["h2"]))]
+    return {"my_v": np.linalg.solve([[g1 * k1, (1 - g2) * k2], [(1 - g1) * k1, g2 * k2]], out)}
+
+
+def _kalman_gain(p):
+    """The scalar Riccati equation's closed form (the hidden test calls steady_state_gain)."""
+    q = (p["sigma_eta"] / p["sigma_e"]) ** 2
+    pp = (q + (q * q + 4 * q) ** 0.5) / 2
+    return {"my_alpha": pp / (pp + 1)}
+
+
+def _omega_column(p):
+    """Ω's one column for Hp = 2, Hu = 1, [B; AB + B], with the double integrator written out
+    (the hidden test takes systems.double_integrator)."""
+    import numpy as np
+    ts = p["ts"]
+    A, B = np.array([[1.0, ts], [0.0, 1.0]]), np.array([ts * ts / 2, ts])
+    return {"my_Omega": np.r_[B, A @ B + B].reshape(4, 1)}
+
+
+def _band_edge(p):
+    """ρ_α(ω) = 1 solved by hand: cos ω* = 1 − α/2 (the hidden test reads filtered_error_ratio and
+    the closed loop)."""
+    import math
+    return {"my_omega_star": math.acos(1 - p["alpha"] / 2)}
+
+
+NUMBER_VARIANTS = {
+    ("01-predictor", "exercise_1"): (_omega_column, {"ts": 0.5}),
+    ("09-several-inputs-and-outputs", "exercise_2"): (_tank_zero, {"v1": 3.15, "v2": 3.15}),
+    ("09-several-inputs-and-outputs", "exercise_3"): (_tank_voltages, {"h1": 14.0, "h2": 14.0}),
+    ("10-textbook-alternatives", "exercise_1"): (_band_edge, {"alpha": 0.5}),
+    ("10-textbook-alternatives", "exercise_2"): (_kalman_gain, {"sigma_eta": 0.001, "sigma_e": 0.01}),
+}
+
+
+def _hidden(ex, seed):
+    namespace = {}
+    exec(ex.hidden_test(seed), namespace)
+    return namespace[f"test_{ex.name}"]
+
+
+def _scores(ex, seed, answer):
+    try:
+        _hidden(ex, seed)(**answer)
+    except AssertionError:
+        return 0
+    return 1
+
+
+@pytest.mark.parametrize("where", list(NUMBER_VARIANTS), ids=lambda w: f"{w[0][:2]}-{w[1]}")
+def test_a_number_variant_scores_its_own_answer_and_not_a_classmates(where):
+    assignment, name = where
+    answer, defaults = NUMBER_VARIANTS[where]
+    (ex,) = [e for e in KEY.exercises if e.notebook == f"{assignment}.ipynb" and e.name == name]
+    assert where in variants.RULES and ex.variant and not ex.same_for_all
+    assert _scores(ex, None, answer(defaults)) == 1, "the printed question's answer (no variant)"
+    seeds = {s: variants.seed_for(s, assignment) for s in (f"s{i:03d}" for i in range(12))}
+    drawn = {s: {**defaults, **variants.drawn(assignment, name, seed)} for s, seed in seeds.items()}
+    assert len({json.dumps(d, sort_keys=True) for d in drawn.values()}) >= 3
+    pairs = 0
+    for s, seed in seeds.items():
+        assert _scores(ex, seed, answer(drawn[s])) == 1, f"{s}'s own answer for {drawn[s]}"
+        for t in seeds:
+            if drawn[t] != drawn[s]:
+                assert _scores(ex, seed, answer(drawn[t])) == 0, f"{s} ({drawn[s]}) with {t}'s answer"
+                pairs += 1
+    assert pairs > 0
+
+
+@pytest.mark.parametrize("where", list(NUMBER_VARIANTS), ids=lambda w: f"{w[0][:2]}-{w[1]}")
+def test_every_two_values_a_rule_can_draw_are_told_apart(where):
+    """Not only the twelve students above: any two different draws give answers the hidden test
+    tells apart (so no two students can share an answer by luck)."""
+    assignment, name = where
+    answer, defaults = NUMBER_VARIANTS[where]
+    (ex,) = [e for e in KEY.exercises if e.notebook == f"{assignment}.ipynb" and e.name == name]
+    options = {}
+    for seed in range(300):
+        d = {**defaults, **variants.drawn(assignment, name, seed)}
+        options.setdefault(json.dumps(d, sort_keys=True), seed)
+    assert len(options) >= 5
+    for key_a, seed_a in options.items():
+        for key_b, seed_b in options.items():
+            want = int(key_a == key_b)
+            assert _scores(ex, seed_a, answer(json.loads(key_b))) == want, (key_a, key_b)
