@@ -1,9 +1,10 @@
-"""The exercise check helper: one line per verdict, a message for what is off, never a raise."""
+"""The exercise check helper (nmpc_teach.exercises, once nmpc_teach.check: the old name still
+works): one line per verdict, a message for what is off, never a raise."""
 
 import numpy as np
 import pytest
 
-from nmpc_teach import check as c
+from nmpc_teach import exercises as c
 
 
 def _said(capsys):
@@ -124,3 +125,11 @@ def test_check_function_is_quiet_on_a_stub_and_a_check_once_written(capsys):
     out = capsys.readouterr().out
     assert check_function.last is False
     assert FAILED in out and "TypeError" in out
+
+
+def test_the_old_name_is_the_same_helper():
+    """Notebooks handed out before the rename import nmpc_teach.check: the same objects."""
+    import nmpc_teach.check as old
+    assert old.__all__ == c.__all__
+    for name in [*c.__all__, "PASSED", "FAILED", "WIDTH"]:
+        assert getattr(old, name) is getattr(c, name), name

@@ -18,7 +18,7 @@ PKG = Path(nmpc_teach.__file__).resolve().parent
 LAYERS = {"blocks": 0, "examples": 1, "studies": 2, "dashboards": 3, "coursework": 4, "cli": 5}
 BLOCKS = {"models", "predictor", "settings", "qp", "controllers", "observer", "correction", "simulation",
           "simulation_result",
-          "analysis", "_checks", "_optional", "check", "disturbance", "enumeration", "estimators",
+          "analysis", "_checks", "_optional", "check", "exercises", "disturbance", "enumeration", "estimators",
           "corrected_model", "variants"}
 
 
@@ -259,12 +259,12 @@ def test_the_check_helper_loads_no_heavy_layer():
     """The notebooks' check helper imports numpy only, no study, dashboard or solver."""
     import subprocess
     import sys
-    code = ("import sys; import nmpc_teach.check, nmpc_teach.variants; "
+    code = ("import sys; import nmpc_teach.exercises, nmpc_teach.check, nmpc_teach.variants; "
             "print(sorted(m for m in sys.modules if m.startswith(('nmpc_teach.studies', "
             "'nmpc_teach.dashboards', 'nmpc_teach.examples', 'nmpc_teach.coursework', 'otter'))))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]", out
-    tree = ast.parse((PKG / "check.py").read_text())
+    tree = ast.parse((PKG / "exercises.py").read_text())
     imported = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
     imported |= {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
     assert imported <= {"__future__", "numbers", "textwrap", "numpy"}, imported

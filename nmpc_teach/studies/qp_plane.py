@@ -22,7 +22,7 @@ import pandas as pd
 
 from ..controllers import NMPC, StepResult
 from ..controllers.nmpc import BACKENDS
-from ..check import as_labels
+from ..exercises import as_labels
 from ..controllers.fastqp import solve_daqp
 from ..predictor import Prediction
 from ..enumeration import solve_qp_enumeration
@@ -307,7 +307,7 @@ def check_active_rows(model, settings: MPCSettings, x, u_prev, reference, answer
     reference : float or array_like (Hp,)
         ``r(k+1) ... r(k+Hp)``.
     answer : list of str or str
-        The labels, as :func:`nmpc_teach.check.as_labels` reads them (``<=`` for ``≤``,
+        The labels, as :func:`nmpc_teach.exercises.as_labels` reads them (``<=`` for ``≤``,
         ``du`` for ``Δu``, spaces ignored).
 
     Returns
@@ -319,7 +319,7 @@ def check_active_rows(model, settings: MPCSettings, x, u_prev, reference, answer
 
     Raises
     ------
-    nmpc_teach.check.Off
+    nmpc_teach.exercises.Off
         When ``answer`` is not a list of strings (or one comma-separated string).
     """
     mine = as_labels(answer, "my_active")
