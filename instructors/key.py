@@ -7,7 +7,7 @@ students can read (docs/instructors.md: a private copy of the repository).
 (:func:`nmpc_teach.coursework.keyfile.load`).
 
 The notebooks' exercise cells (the student's view) leave each answer variable at ``None``
-(or a function stub) and end with a visible check (:func:`nmpc_teach.check.check`). For every
+(or a function stub) and end with a visible check (:func:`nmpc_teach.exercises.check`). For every
 exercise cell the key holds a right answer, equivalent right answers written another way,
 wrong answers with the words the visible check must print for them, and the hidden test the
 autograder runs (an otter-grader test function, written here as source).
@@ -81,7 +81,7 @@ EXERCISES = [
              ({"my_answer": "np.True_"},), (({"my_answer": "False"}, "says otherwise"),
                                             ({"my_answer": "'True'"}, "must be True or False")),
              '''def test_exercise_1(my_answer):
-    from nmpc_teach.check import as_bool
+    from nmpc_teach.exercises import as_bool
     from nmpc_teach.examples import ge_li_lee_plant
     from nmpc_teach.studies import example2
     from nmpc_teach.variants import drawn
@@ -98,7 +98,7 @@ EXERCISES = [
               ({"my_Omega": "np.ones(3)"}, "must have 4 entries")),
              '''def test_exercise_1(my_Omega):
     import numpy as np
-    from nmpc_teach.check import as_array
+    from nmpc_teach.exercises import as_array
     from nmpc_teach.examples import systems
     from nmpc_teach.variants import drawn
     p = {"ts": 0.5, **drawn("01-predictor", "exercise_1", VARIANT_SEED)}
@@ -112,7 +112,7 @@ EXERCISES = [
              (({"my_answer": "3"}, "too long"), ({"my_answer": "1"}, "too short"),
               ({"my_answer": "'two'"}, "must be an integer")),
              '''def test_exercise_2(my_answer):
-    from nmpc_teach.check import as_integer
+    from nmpc_teach.exercises import as_integer
     assert as_integer(my_answer) == 2, "x(k+j) is affine in the inputs up to j = 2 for this model"''',
              "an integer: exactly the horizon measured by nonaffinity"),
     # 01 ex. 3: the two ratios, computed as the exercise says (measured: 4.03 and 2.00).
@@ -125,7 +125,7 @@ EXERCISES = [
              (({"ratio_linearized": "2.0", "ratio_paper": "4.0"}, "expected about 4"),
               ({"ratio_paper": "None"}, "ratio_paper must be a finite number")),
              '''def test_exercise_3(ratio_linearized, ratio_paper):
-    from nmpc_teach.check import as_number
+    from nmpc_teach.exercises import as_number
     assert 3.5 < as_number(ratio_linearized) < 4.5, "the linearized error is O(scale^2): ratio about 4"
     assert 1.7 < as_number(ratio_paper) < 2.3, "the paper predictor's error is O(scale): ratio about 2"''',
              "'about 4' and 'about 2': the ratio of an O(s^2) and an O(s) error up to the next order's "
@@ -199,7 +199,7 @@ EXERCISES = [
               ({"my_active": "42"}, "must be a list of strings")),
              '''def test_exercise_1(my_active):
     import numpy as np
-    from nmpc_teach.check import as_labels
+    from nmpc_teach.exercises import as_labels
     from nmpc_teach.examples import systems
     from nmpc_teach.studies.qp_plane import default_plane_settings, plane_solution
     model = systems.double_integrator(ts=0.5)        # the notebook's system and state (cell 53f6a752)
@@ -214,7 +214,7 @@ EXERCISES = [
              '''def test_exercise_2(my_x0):
     import numpy as np
     import nmpc_teach as nt
-    from nmpc_teach.check import as_array
+    from nmpc_teach.exercises import as_array
     from nmpc_teach.examples import systems
     from nmpc_teach.studies.qp_plane import default_plane_settings
     model, s = systems.double_integrator(ts=0.5), default_plane_settings()
@@ -228,7 +228,7 @@ EXERCISES = [
              '''def test_exercise_3(my_penalty):
     import numpy as np
     import nmpc_teach as nt
-    from nmpc_teach.check import as_number
+    from nmpc_teach.exercises import as_number
     from nmpc_teach.examples import systems
     from nmpc_teach.studies.qp_plane import default_plane_settings
     model, s = systems.double_integrator(ts=0.5), default_plane_settings(Hp=5)   # cells 53f6a752, 71139ba3
@@ -309,7 +309,7 @@ EXERCISES = [
              (({"my_iterations": "5"}, "still above 1e-7"), ({"my_iterations": "7"}, "fewer iterations are enough"),
               ({"my_iterations": "'6'"}, "must be an integer")),
              '''def test_exercise_1(my_iterations):
-    from nmpc_teach.check import as_integer
+    from nmpc_teach.exercises import as_integer
     assert as_integer(my_iterations) == 6, "not the smallest number of iterations below 1e-7"''',
              "an integer: exactly the smallest count the observer study measures (5: 2e-6, 6: 4e-12)"),
     # 03 ex. 3: x4 error 29 rad/s at noise 1e-4 (33 at 600 steps), linear: 1 rad/s near 3.4e-6.
@@ -318,7 +318,7 @@ EXERCISES = [
              (({"my_noise": "1e-6"}, "stays below 1 rad/s"), ({"my_noise": "2e-5"}, "already at half")),
              '''def test_exercise_3(my_noise):
     import nmpc_teach as nt
-    from nmpc_teach.check import as_number
+    from nmpc_teach.exercises import as_number
     from nmpc_teach.studies.observer import observer_study
     steps = 150 if nt.fast_mode() else 600           # the notebook's STEPS
     n = as_number(my_noise)
@@ -396,7 +396,7 @@ EXERCISES = [
              (({"my_answer": "False"}, "say otherwise"), ({"my_reference": "'flat'"}, "must be a finite number")),
              '''def test_exercise_1(my_reference, my_answer):
     import nmpc_teach as nt
-    from nmpc_teach.check import as_bool, as_number
+    from nmpc_teach.exercises import as_bool, as_number
     from nmpc_teach.studies.correction import known_mismatch_run
     steps = 80 if nt.fast_mode() else 200            # the notebook's STEPS
     r = as_number(my_reference)
@@ -410,7 +410,7 @@ EXERCISES = [
              (({"my_Hh": "1"}, "still off by"), ({"my_Hh": "3"}, "a smaller Hh is enough"),
               ({"my_Hh": "2.5"}, "must be an integer")),
              '''def test_exercise_2(my_Hh):
-    from nmpc_teach.check import as_integer
+    from nmpc_teach.exercises import as_integer
     assert as_integer(my_Hh) == 2, "two transitions with different inputs determine constant df, dg"''',
              "an integer: exactly the smallest Hh whose estimate is at round-off (Hh = 1 is off by 0.3)"),
     # 04 ex. 3: plant gain 0.05 is below the guard's floor 0.1 (guard fired 60 of 60 steps in fast mode);
@@ -421,7 +421,7 @@ EXERCISES = [
               ({"my_dg2": "'-0.95'"}, "must be a finite number")),
              '''def test_exercise_3(my_dg2):
     import nmpc_teach as nt
-    from nmpc_teach.check import as_number
+    from nmpc_teach.exercises import as_number
     from nmpc_teach.studies.correction import known_mismatch_run
     steps = 80 if nt.fast_mode() else 200            # the notebook's STEPS
     dg2 = as_number(my_dg2)
@@ -507,7 +507,7 @@ EXERCISES = [
              ({"my_answer": "np.True_"},),
              (({"my_answer": "False"}, "says otherwise"), ({"my_answer": "1"}, "must be True or False")),
              '''def test_exercise_1(my_answer):
-    from nmpc_teach.check import as_bool
+    from nmpc_teach.exercises import as_bool
     assert as_bool(my_answer) is True, "Hp = 16 tracks the continuous plant (RMS error below 0.01)"''', _BOOL),
     # 05 ex. 2: the worst spectral radius over the angles 0 and 1.25 rad is smallest near R = 0.5 (0.9939 on
     # the grid); R = 1 gives 0.9969 (more than 1e-3 above), R = 0.1 is unstable (> 1).
@@ -517,7 +517,7 @@ EXERCISES = [
               ({"my_R": "[0.5]"}, "must be a finite number")),
              '''def test_exercise_2(my_R):
     import numpy as np
-    from nmpc_teach.check import as_number
+    from nmpc_teach.exercises import as_number
     from nmpc_teach.studies.example1 import closed_loop_spectral_radius
     rho = lambda R: max(closed_loop_spectral_radius(3, 2, 1000.0, R, a) for a in (0.0, 1.25))
     best = min(rho(r) for r in np.logspace(-3, 3, 121))
@@ -643,7 +643,7 @@ EXERCISES = [
               ({"my_frequency": "'one'"}, "must be a finite number")),
              '''def test_exercise_1(my_frequency):
     import nmpc_teach as nt
-    from nmpc_teach.check import as_number
+    from nmpc_teach.exercises import as_number
     from nmpc_teach.examples import ge_li_lee_plant
     from nmpc_teach.studies import example2 as study
     from nmpc_teach.variants import drawn
@@ -678,7 +678,7 @@ EXERCISES = [
               ({"my_ftol": "'1e-8'"}, "must be a finite number")),
              '''def test_exercise_1(my_ftol):
     import nmpc_teach as nt
-    from nmpc_teach.check import as_number
+    from nmpc_teach.exercises import as_number
     from nmpc_teach.studies import linear_comparison as lc
     plant = nt.LinearModel([[1.0, 0.1], [0.0, 1.0]], [0.005, 0.1], [1.0, 0.0], name="double integrator")
     free = nt.MPCSettings(Hp=10, Hu=3, Q=1.0, R=0.01)                 # the notebook's (cell 2db663e6)
@@ -711,7 +711,7 @@ EXERCISES = [
              (({"my_y_op": "0.0"}, "not smaller than at the origin"), ({"my_y_op": "'half'"}, "must be a finite number")),
              '''def test_exercise_3(my_y_op):
     import nmpc_teach as nt
-    from nmpc_teach.check import as_number
+    from nmpc_teach.exercises import as_number
     from nmpc_teach.studies import linear_comparison as lc
     mine = lc.example2_comparison(60 if nt.fast_mode() else 100, case="output", y_op=as_number(my_y_op))
     assert mine.row("linear @ op. point").rms_error < mine.row("linear @ origin").rms_error, \
@@ -724,7 +724,7 @@ EXERCISES = [
               ({"my_n": "'six'"}, "must be an integer")),
              '''def test_exercise_1(my_n):
     import numpy as np
-    from nmpc_teach.check import as_integer
+    from nmpc_teach.exercises import as_integer
     from nmpc_teach.examples import ge_li_lee_model, ge_li_lee_settings
     from nmpc_teach.studies import full_comparison as fc
     iters = fc.iteration_study(ge_li_lee_model(), ge_li_lee_settings("input"), np.array([0.8, -0.5]), 0.2,
@@ -738,7 +738,7 @@ EXERCISES = [
              ({"my_answer": "np.True_"},),
              (({"my_answer": "False"}, "says otherwise"), ({"my_answer": "'yes'"}, "must be True or False")),
              '''def test_exercise_2(my_answer):
-    from nmpc_teach.check import as_bool
+    from nmpc_teach.exercises import as_bool
     assert as_bool(my_answer) is True, "do-mpc gives the exact NMPC's first move when Hu = Hp"''', _BOOL),
     # 09 ex. 1: python-control's six time points charge x_0 ... x_4 and u_0 ... u_4, so Hp = Hu = 4:
     # first move (-1.657584, 6) equal to the stage-cost QP's to 1e-9; Hp = 3 gives u1 = -1.909, Hp = 5 -0.024.
@@ -750,7 +750,7 @@ EXERCISES = [
              '''def test_exercise_1(my_Hp):
     import numpy as np
     import nmpc_teach as nt
-    from nmpc_teach.check import as_integer
+    from nmpc_teach.exercises import as_integer
     from nmpc_teach.examples import aircraft as ac
     from nmpc_teach.studies import aircraft
     H = as_integer(my_Hp)
@@ -769,7 +769,7 @@ EXERCISES = [
              (({"my_zero": "-0.0562"}, "it is positive"), ({"my_zero": "0.013"}, "too high"),
               ({"my_zero": "0.0125"}, "too low"), ({"my_zero": "'0.0128'"}, "must be a finite number")),
              '''def test_exercise_2(my_zero):
-    from nmpc_teach.check import as_number
+    from nmpc_teach.exercises import as_number
     from nmpc_teach.examples import quadruple_tank as qt
     from nmpc_teach.variants import drawn
     v = {"v1": 3.15, "v2": 3.15, **drawn("09-several-inputs-and-outputs", "exercise_2", VARIANT_SEED)}
@@ -789,7 +789,7 @@ EXERCISES = [
               ({"my_v": "[3.28]"}, "must have 2 entries")),
              '''def test_exercise_3(my_v):
     import numpy as np
-    from nmpc_teach.check import as_array
+    from nmpc_teach.exercises import as_array
     from nmpc_teach.examples import quadruple_tank as qt
     from nmpc_teach.variants import drawn
     t = {"h1": 14.0, "h2": 14.0, **drawn("09-several-inputs-and-outputs", "exercise_3", VARIANT_SEED)}
@@ -858,7 +858,7 @@ EXERCISES = [
              '''def test_exercise_1(my_omega_star):
     import numpy as np
     import nmpc_teach as nt
-    from nmpc_teach.check import as_number
+    from nmpc_teach.exercises import as_number
     from nmpc_teach.disturbance import filtered_error_ratio
     from nmpc_teach.examples.ge_li_lee import ge_li_lee_plant
     from nmpc_teach.studies import offset_free as of
@@ -886,7 +886,7 @@ EXERCISES = [
               ({"my_alpha": "0.27"}, "square the standard deviations"), ({"my_alpha": "0.5"}, "above the Kalman gain"),
               ({"my_alpha": "'0.095'"}, "must be a finite number")),
              '''def test_exercise_2(my_alpha):
-    from nmpc_teach.check import as_number
+    from nmpc_teach.exercises import as_number
     from nmpc_teach.disturbance import steady_state_gain
     from nmpc_teach.variants import drawn
     n = {"sigma_eta": 0.001, "sigma_e": 0.01, **drawn("10-textbook-alternatives", "exercise_2", VARIANT_SEED)}

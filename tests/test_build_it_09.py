@@ -134,7 +134,7 @@ def test_a_function_returning_the_notebooks_own_matrices_scores_zero():
         return copied.get((channels, H), np.eye(channels * H))
 
     # it passes the notebook's visible check...
-    from nmpc_teach.check import matches
+    from nmpc_teach.exercises import matches
     assert matches(cheat([1.0, 2.0], 2, 3), small.Qm) and matches(cheat(0.5, 2, 4), 0.5 * np.eye(8))
     # ...and fails the hidden systems
     with pytest.raises(AssertionError):

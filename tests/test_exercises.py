@@ -30,7 +30,7 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from nmpc_teach.check import FAILED, PASSED
+from nmpc_teach.exercises import FAILED, PASSED
 from nmpc_teach.coursework import autograder
 from nmpc_teach.coursework.keyfile import Exercise
 
@@ -329,7 +329,7 @@ def test_no_later_cell_rebinds_what_an_exercise_reads(ex):
 
 def test_the_rebinding_check_sees_a_rebound_name():
     ex = Exercise("x", "i", "exercise_1", {"a": "1"}, (), (), "def test_exercise_1(a, model):\n    pass\n", "")
-    source = "from nmpc_teach.check import check\na = None\nif a is not None:\n    check('Exercise 1', lambda: a == x0)"
+    source = "from nmpc_teach.exercises import check\na = None\nif a is not None:\n    check('Exercise 1', lambda: a == x0)"
     assert reads(ex, source) == {"a", "model", "x0"}
     assert _bound(_tree("x0 = 2\ndef model(): pass\nimport numpy.linalg as la")) >= {"x0", "model", "la"}
 
