@@ -202,8 +202,10 @@ EXERCISES = [
     from nmpc_teach.exercises import as_labels
     from nmpc_teach.examples import systems
     from nmpc_teach.studies.qp_plane import default_plane_settings, plane_solution
+    from nmpc_teach.variants import drawn
+    du = {"du_bound": 2.0, **drawn("02-constrained-qp", "exercise_1", VARIANT_SEED)}["du_bound"]
     model = systems.double_integrator(ts=0.5)        # the notebook's system and state (cell 53f6a752)
-    got = plane_solution(model, default_plane_settings(du_min=-2.0, du_max=2.0), np.zeros(2), 0.0, 1.0).active
+    got = plane_solution(model, default_plane_settings(du_min=-du, du_max=du), np.zeros(2), 0.0, 1.0).active
     assert as_labels(my_active) == as_labels(got), "not the active rows of (11) at the optimum"''',
              "a set of rows: exactly the active set, compared as plain text (<= for ≤, spaces ignored)"),
     # 02 ex. 2: y(k+1) = x1 + 0.5 x2 + 0.125 u >= 1.375 > 1.2 for |u| <= 1.
@@ -973,6 +975,8 @@ _VARIANTS = {
                                                           "from about 0.97 to 0.66 and 0.52 rad/step",
     ("01-predictor.ipynb", "exercise_1"): "the double integrator's sampling period ts (0.1 to 2 s): "
                                           "Omega's column [B; AB + B] changes with it",
+    ("02-constrained-qp.ipynb", "exercise_1"): "the rate bound |du| <= b (b = 0.3, 0.5, 0.8, 1 or 2): five "
+                                               "different active sets (the bound b is in the labels)",
     ("09-several-inputs-and-outputs.ipynb", "exercise_2"): "the steady state's pump voltages (six pairs from "
                                                            "2.6 to 3.6 V): the zero moves from 0.0115 to 0.0155 "
                                                            "1/s, every two more than 2e-4 apart (the check: 1e-4)",
@@ -998,7 +1002,6 @@ _SAME_FOR_ALL = {
     ("01-predictor.ipynb", "exercise_2"): "a concept (the model's structure); could vary which state is "
                                           "nonlinear (form2_example(nonlinear_in=...))",
     ("01-predictor.ipynb", "exercise_3"): "a concept: the two error orders (ratios 4 and 2)",
-    ("02-constrained-qp.ipynb", "exercise_1"): "a label set; could vary the reference or the rate bound",
     ("02-constrained-qp.ipynb", "exercise_2"): "the student's choice of a state; could vary the output bound",
     ("02-constrained-qp.ipynb", "exercise_3"): "could vary the output bound (the exact-penalty threshold moves)",
     ("03-newton-observer.ipynb", "exercise_1"): "could vary the observer's system or starting error",

@@ -51,6 +51,12 @@ def _sampling_period(rng):
     return {"ts": float(rng.choice([0.1, 0.2, 0.25, 0.5, 1.0, 2.0]))}
 
 
+def _rate_bound(rng):
+    # 02 exercise 1: the rate bound |du| <= b decides the active rows of (11) at the optimum
+    # (measured: b = 0.3, 0.5, 0.8 keep it and y(k+5) active, b = 1 adds u(k) <= 1, b = 2 drops it)
+    return {"du_bound": float(rng.choice([0.3, 0.5, 0.8, 1.0, 2.0]))}
+
+
 def _tank_voltages(rng):
     # 09 exercise 2: the steady state's pump voltages at P+ move the positive zero (measured:
     # 0.0128 1/s at (3.15, 3.15) V; every pair of these zeros more than 1e-4 apart, the tolerance)
@@ -85,6 +91,7 @@ def _noise_levels(rng):
 RULES = {
     ("00-start-here", "exercise_1"): _mismatch_frequency,
     ("01-predictor", "exercise_1"): _sampling_period,
+    ("02-constrained-qp", "exercise_1"): _rate_bound,
     ("06-example2-model-correction", "exercise_1"): _past_horizon,
     ("09-several-inputs-and-outputs", "exercise_2"): _tank_voltages,
     ("09-several-inputs-and-outputs", "exercise_3"): _tank_levels,

@@ -225,18 +225,21 @@ def test_otter_run_in_a_fresh_venv_made_from_the_zip_gives_the_scores_of_grade(m
 
 def _answer_literal(value):
     import numpy as np
+    if isinstance(value, list) and all(isinstance(v, str) for v in value):
+        return repr(value)
     value = np.asarray(value, dtype=float)
     return repr(float(value)) if value.ndim == 0 else repr([float(v) for v in value.ravel()])
 
 
 @pytest.mark.parametrize("notebook, own, classmates", [
     ("01-predictor", {"exercise_1": "my_Omega"}, {}),
+    ("02-constrained-qp", {}, {"exercise_1": "my_active"}),
     ("09-several-inputs-and-outputs", {"exercise_2": "my_zero"}, {"exercise_3": "my_v"}),
     ("10-textbook-alternatives", {"exercise_2": "my_alpha"}, {"exercise_1": "my_omega_star"}),
 ])
 def test_a_number_variant_notebook_runs_and_grades_its_students_own_numbers(tmp_path, notebook, own,
                                                                             classmates):
-    """01's Ω (the sampling period), 09's zero and pump voltages, 10's band edge and Kalman gain vary per student: the student's notebook
+    """01's Ω (the sampling period), 02's active rows (the rate bound), 09's zero and pump voltages, 10's band edge and Kalman gain vary per student: the student's notebook
     (written with --roster) runs whole under its variant, its own numbers score and a classmate's
     (drawn with other parameters) score zero. The answers are computed in tests/test_variants.py
     another way than the hidden tests compute them."""

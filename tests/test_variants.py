@@ -71,8 +71,9 @@ def test_parameters_follow_the_sessions_notebook(tmp_path, monkeypatch):
         variants.drawn("00-start-here", "exercise_1", seed)["frequency"]
 
 
-# -- the exercises whose answer is a number computed from the drawn parameters: each student's own
-# answer (computed here another way than the hidden test computes it) scores, a classmate's does not
+# -- the exercises whose answer is computed from the drawn parameters (a number, a matrix, a set of
+# rows): each student's own answer (computed here another way than the hidden test computes it, or
+# for 02's rows as measured) scores, a classmate's does not
 
 def _tank_zero(p):
     """Johansson's closed form (the hidden test takes the linearisation's transmission zeros)."""
@@ -115,7 +116,19 @@ def _band_edge(p):
     return {"my_omega_star": math.acos(1 - p["alpha"] / 2)}
 
 
+#: 02 ex. 1's active rows at the optimum per rate bound, as measured with
+#: plane_solution at x = 0, u(k-1) = 0, r = 1 (the hidden test recomputes them)
+ACTIVE_ROWS = {0.3: ["y(k+5) ≤ 1.2", "Δu(k) ≤ 0.3"], 0.5: ["y(k+5) ≤ 1.2", "Δu(k) ≤ 0.5"],
+               0.8: ["y(k+5) ≤ 1.2", "Δu(k) ≤ 0.8"], 1.0: ["u(k) ≤ 1", "y(k+5) ≤ 1.2", "Δu(k) ≤ 1"],
+               2.0: ["u(k) ≤ 1", "y(k+5) ≤ 1.2"]}
+
+
+def _active_rows(p):
+    return {"my_active": ACTIVE_ROWS[p["du_bound"]]}
+
+
 NUMBER_VARIANTS = {
+    ("02-constrained-qp", "exercise_1"): (_active_rows, {"du_bound": 2.0}),
     ("01-predictor", "exercise_1"): (_omega_column, {"ts": 0.5}),
     ("09-several-inputs-and-outputs", "exercise_2"): (_tank_zero, {"v1": 3.15, "v2": 3.15}),
     ("09-several-inputs-and-outputs", "exercise_3"): (_tank_voltages, {"h1": 14.0, "h2": 14.0}),
