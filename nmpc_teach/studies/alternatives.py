@@ -484,14 +484,16 @@ def verdicts(table, sweep, estimators, offsets=None):
     Parameters
     ----------
     table : pandas.DataFrame
-        :func:`~nmpc_teach.studies.offset_free.correction_table` over the three cases (it needs the rows "none",
-        "Sec. IV, bias only, Hh=1", "offset-free, gain 1" and "offset-free, gain 0.3").
+        :func:`~nmpc_teach.studies.offset_free.correction_table` over the three cases (it needs
+        the rows "none", "Sec. IV, bias only, Hh=1", "offset-free, gain 1" and "offset-free,
+        gain 0.3").
     sweep : pandas.DataFrame
         :func:`~nmpc_teach.studies.offset_free.frequency_sweep`'s table.
     estimators : pandas.DataFrame
         :func:`estimator_table` of Example 1 runs at one noise level.
     offsets : pandas.DataFrame, optional
-        :func:`~nmpc_teach.studies.offset_free.offset_study`'s table (two verdicts on the state and output disturbance).
+        :func:`~nmpc_teach.studies.offset_free.offset_study`'s table (two verdicts on the state
+        and output disturbance).
 
     Returns
     -------
@@ -525,8 +527,8 @@ def what_you_should_see(estimators, points, table, sweep):
     points : pandas.DataFrame
         :func:`breaking_points`' table.
     table : pandas.DataFrame
-        :func:`~nmpc_teach.studies.offset_free.correction_table` (with the ``unconstrained`` case's rows "none",
-        "Sec. IV, bias only, Hh=1", "offset-free, gain 1").
+        :func:`~nmpc_teach.studies.offset_free.correction_table` (with the ``unconstrained``
+        case's rows "none", "Sec. IV, bias only, Hh=1", "offset-free, gain 1").
     sweep : pandas.DataFrame
         :func:`~nmpc_teach.studies.offset_free.frequency_sweep`'s table.
 

@@ -31,8 +31,7 @@ from .example2 import (CLAIM_CASES, SIGNIFICANT_RATIO, nominal_input_metrics, pa
 
 __all__ = ["MAP_CLAIMS", "OURS_CLAIM", "CLAIM_NAMES", "CLAIM_CASE", "claim_name", "claims_plant",
            "case_metrics", "claim_holds", "ClaimScan", "FineScan", "next_factors", "fine_scan",
-           "SCAN_FACTORS",
-           "flicker_regions", "FLICKER_WIDTH"]
+           "SCAN_FACTORS", "flicker_regions", "FLICKER_WIDTH"]
 
 #: A verdict that changes more than twice within this width of the factor flickers
 #: (:func:`flicker_regions`): a scan reports the region, not every change.

@@ -8,9 +8,9 @@ plant's closed loop is chaotic while ``x1`` bursts (two runs 1e-13 apart per ste
 order-one differences, :func:`~nmpc_teach.studies.example2.sensitivity`), a tiny per-step
 perturbation of the plant with its own seed (``perturbation=``; :func:`perturbed_members`
 keeps the paper's window and varies only that). A verdict is then a share:
-:func:`~nmpc_teach.studies.shares.ensemble_verdict` says "holds" only where at least 90 % of the members hold it, "does
-not hold" where at most 10 % do, and "depends on the run" in between (with fewer than ten
-members, what they measured: "in all 4 runs").
+:func:`~nmpc_teach.studies.shares.ensemble_verdict` says "holds" only where at least 90 % of
+the members hold it, "does not hold" where at most 10 % do, and "depends on the run" in between
+(with fewer than ten members, what they measured: "in all 4 runs").
 
 :func:`ensemble_members` draws the members from a seed; :func:`claims_ensemble` (notebook 06)
 checks the paper's claims on each, :func:`controllers_ensemble` (notebook 08) compares the
@@ -386,8 +386,8 @@ class Ensemble:
 
     def table(self):
         """Per controller and claim: the runs in which it holds, their share with its 95 % Wilson
-        interval, the verdict (:func:`~nmpc_teach.studies.shares.ensemble_verdict`), and the median and range of the values
-        without and with.
+        interval, the verdict (:func:`~nmpc_teach.studies.shares.ensemble_verdict`), and the
+        median and range of the values without and with.
 
         Returns
         -------
