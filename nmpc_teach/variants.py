@@ -208,8 +208,10 @@ def parameters(exercise, **defaults):
     values = drawn(variant["assignment"], exercise, variant["seed"])
     unknown = set(values) - set(defaults)
     if unknown:
-        raise ValueError(f"{exercise}: the variant draws {sorted(unknown)}, which the cell does not name")
+        raise ValueError(f"{exercise}: the variant draws {sorted(unknown)}, which the cell does "
+                         "not name")
     if values:
-        shown = ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}" for k, v in values.items())
+        shown = ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}"
+                          for k, v in values.items())
         print(f"your variant of {exercise.replace('_', ' ')}: {shown}")
     return {**defaults, **values}
