@@ -24,7 +24,8 @@ __all__ = ["SIGNALS", "weight_channels", "channel_count", "bound_count", "model_
 
 SIGNALS = {"nu": ("input", ("u_min", "u_max", "du_min", "du_max"), "R", "Hu"),
             "ny": ("output", ("y_min", "y_max"), "Q", "Hp")}
-"""Per count: the signal's word, its bounds (8)-(10), its weight of eq. (7) and the weight's horizon."""
+"""Per count: the signal's word, its bounds (8)-(10), its weight of eq. (7) and the weight's
+horizon."""
 
 
 def entries(k):
@@ -145,8 +146,8 @@ def weight_forms(name, k, H):
     """
     if k == 1:
         return f"a number, {H} entries (the diagonal over {H} steps) or a ({H}, {H}) matrix"
-    return (f"a number, {k} entries (one per channel), a ({k}, {k}) matrix, {k * H} stacked entries "
-            f"or a ({k * H}, {k * H}) matrix")
+    return (f"a number, {k} entries (one per channel), a ({k}, {k}) matrix, "
+            f"{k * H} stacked entries or a ({k * H}, {k * H}) matrix")
 
 
 def weight_reading(name, W, H, what):
@@ -229,22 +230,25 @@ def channel_count(s, key):
         for k, src in sources[:-1]:
             if k != n:
                 b = src.split()[0]
-                raise ValueError(f"{src} ({plural(k, what)}), but {key}={n}: give {b} {entries(n)} (one per "
-                                 f"{what}) or one number for every {what}, or leave {key} out")
+                raise ValueError(f"{src} ({plural(k, what)}), but {key}={n}: give {b} "
+                                 f"{entries(n)} (one per {what}) or one number for every "
+                                 f"{what}, or leave {key} out")
     for k, src in sources[1:]:
         if k != sources[0][0]:
             n0, src0 = sources[0]
-            raise ValueError(f"{src} ({plural(k, what)}), but {src0} ({plural(n0, what)}): give every "
-                             f"{what} bound {entries(n0)} (one per {what}), or one number for all of them")
+            raise ValueError(f"{src} ({plural(k, what)}), but {src0} ({plural(n0, what)}): "
+                             f"give every {what} bound {entries(n0)} (one per {what}), "
+                             "or one number for all of them")
     cands = weight_channels(W, H)
     if cands is not None and not cands:
-        raise ValueError(f"{wname} must be a number, a vector or a square matrix, got shape {np.shape(W)}: "
-                         f"{shown(W)}")
+        raise ValueError(f"{wname} must be a number, a vector or a square matrix, "
+                         f"got shape {np.shape(W)}: {shown(W)}")
     if sources:
         n, src = sources[0]
         if cands is not None and n not in cands:
-            raise ValueError(f"{weight_reading(wname, W, H, what)}, but {src} ({plural(n, what)}): for "
-                             f"{plural(n, what)} give {wname} as {weight_forms(wname, n, H)}")
+            raise ValueError(f"{weight_reading(wname, W, H, what)}, but {src} "
+                             f"({plural(n, what)}): for {plural(n, what)} give {wname} as "
+                             f"{weight_forms(wname, n, H)}")
         return n, src, False
     if cands is None or 1 in cands:
         return 1, None, cands
