@@ -264,8 +264,7 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
         disagree on ``m``. During the run (the step named): a plant state of the wrong
         shape, an output or a callable reference's ``r(k)`` that is not ``ny`` finite numbers.
     SimulationStopped
-        When the plant state becomes non-finite (the step is named; ``.result`` holds the
-        run up to it, see Notes).
+        When the plant state becomes non-finite (the step named; ``.result``: see Notes).
 
     Examples
     --------
@@ -284,45 +283,61 @@ def simulate(plant, controller, reference, steps, x0, u0=0.0, observer=None, cor
     rec = _Record(steps, m, nu, ny)
     rec.x[0] = x
     it = progress_bar(range(steps), desc="simulate", leave=False) if progress else range(steps)
-    stage = "the output map"
-    k = 0
+    where = {"k": 0, "stage": "the output map"}
     try:
-        for k in it:
-            stage = "the output map"
-            y = _measure(output, x, ny, k)                                   # measure
-            if noise_std > 0:
-                y = y + rng.normal(0.0, noise_std, size=None if ny == 1 else ny)
-            stage = "the reference"
-            rec.y[k], rec.r[k] = y, now(k)
-            stage = "the observer"
-            xh = observer.update(y, u_prev) if observer is not None else x   # observe (Sec. III)
-            if xh is None:                   # the observer is starting up: hold the input
-                u, du, st, good, sl = u_prev, _zero(nu), "observer-startup", False, 0.0
-            else:
-                rec.x_hat[k] = xh
-                stage = "the correction"
-                mdl = correction.update(xh, u_prev, k) if correction is not None else None   # Sec. IV
-                rec.models[k] = mdl
-                stage = "the controller"
-                res = controller.step(xh, u_prev, window(k), **({} if mdl is None else {"model": mdl}))
-                u, du = _per_channel(res.u, nu), _per_channel(res.du, nu)
-                st, good, sl = str(res.status), bool(res.ok), float(getattr(res, "slack", 0.0))
-            rec.u[k], rec.du[k], rec.slack[k] = u, du, sl
-            rec.status[k], rec.ok[k] = st, good
-            stage = "the plant"
-            x = _plant_step(plant, x, u, k, m)                               # the actual plant
-            rec.x[k + 1] = x
-            u_prev = u
-    except SimulationStopped as exc:
+        _loop(it, plant, controller, observer, correction, output, x, u_prev, window, now, rng,
+              noise_std, rec, (m, nu, ny), where)
+    except Exception as exc:
+        _record_stop(exc, rec, ts, where)
+        raise
+    return rec.result(ts)
+
+
+def _record_stop(exc, rec, ts, where):
+    """Attach the run up to the step that stopped it to ``exc`` (see :func:`simulate`'s Notes)."""
+    k = where["k"]
+    if isinstance(exc, SimulationStopped):
         rec.x[k + 1] = exc.state
         exc.result = rec.stopped(ts, k, f"stopped: {exc.reason}")
         exc.step = k
-        raise
-    except Exception as exc:
-        _keep_run(exc, rec.stopped(ts, k, f"stopped: {stage} raised {type(exc).__name__}: "
-                                          f"{_first_line(exc)}"), k, stage)
-        raise
-    return rec.result(ts)
+        return
+    stage = where["stage"]
+    _keep_run(exc, rec.stopped(ts, k, f"stopped: {stage} raised {type(exc).__name__}: "
+                                      f"{_first_line(exc)}"), k, stage)
+
+
+def _loop(it, plant, controller, observer, correction, output, x, u_prev, window, now, rng,
+          noise_std, rec, sizes, where):
+    """The closed loop of :func:`simulate`, step by step into ``rec``; ``where`` holds the
+    step and the block running (what a stopped run reports)."""
+    m, nu, ny = sizes
+    for k in it:
+        where["k"] = k
+        where["stage"] = "the output map"
+        y = _measure(output, x, ny, k)                                   # measure
+        if noise_std > 0:
+            y = y + rng.normal(0.0, noise_std, size=None if ny == 1 else ny)
+        where["stage"] = "the reference"
+        rec.y[k], rec.r[k] = y, now(k)
+        where["stage"] = "the observer"
+        xh = observer.update(y, u_prev) if observer is not None else x   # observe (Sec. III)
+        if xh is None:                   # the observer is starting up: hold the input
+            u, du, st, good, sl = u_prev, _zero(nu), "observer-startup", False, 0.0
+        else:
+            rec.x_hat[k] = xh
+            where["stage"] = "the correction"
+            mdl = correction.update(xh, u_prev, k) if correction is not None else None   # Sec. IV
+            rec.models[k] = mdl
+            where["stage"] = "the controller"
+            res = controller.step(xh, u_prev, window(k), **({} if mdl is None else {"model": mdl}))
+            u, du = _per_channel(res.u, nu), _per_channel(res.du, nu)
+            st, good, sl = str(res.status), bool(res.ok), float(getattr(res, "slack", 0.0))
+        rec.u[k], rec.du[k], rec.slack[k] = u, du, sl
+        rec.status[k], rec.ok[k] = st, good
+        where["stage"] = "the plant"
+        x = _plant_step(plant, x, u, k, m)                               # the actual plant
+        rec.x[k + 1] = x
+        u_prev = u
 
 
 class SimulationStopped(FloatingPointError):
