@@ -24,9 +24,13 @@ from __future__ import annotations
 
 import base64
 import html
+import io
 import math
 import numbers
 import re
+from collections import OrderedDict
+
+from PIL import Image
 
 import ipywidgets as widgets
 import numpy as np
@@ -38,6 +42,7 @@ __all__ = ["Dashboard", "control_extremes", "check_control_value", "slider", "in
 
 _TRACK_PX = 190     # a slider's track and readout, in pixels, besides its label
 _CHAR_PX = 7.5      # the width of one character of a label, in pixels (13 px sans-serif)
+_PNG_LEVEL = 3      # zlib level of the rendered PNG (6, Pillow's default, costs more, saves ~5 %)
 
 
 def _width_for(description):
@@ -178,6 +183,61 @@ class Dashboard:
         self.summary = ""
         self.progress = False
         self._box = None
+        self._cache = OrderedDict()
+
+    #: How many results :meth:`cached` keeps (the least recently used goes first).
+    cache_size = 64
+
+    def cached(self, func, *args, **kwargs):
+        """``func(*args, **kwargs)``, computed once per argument set (and per ``steps``).
+
+        A slider moved back to a setting already drawn does not run its study again, and a
+        control that changes only some of a redraw's runs recomputes only those. The key
+        is the function, its arguments (numbers, strings, bools: hashable) and the
+        dashboard's ``steps`` and ``start`` attributes (a full-length run is its own entry).
+
+        Parameters
+        ----------
+        func : callable
+            A deterministic study function (its result is not changed by the caller).
+        *args, **kwargs
+            Its arguments; they must be hashable.
+
+        Returns
+        -------
+        object
+            What ``func`` returned for these arguments.
+        """
+        window = tuple(getattr(self, name, None) for name in ("steps", "start"))
+        key = (func, args, tuple(sorted(kwargs.items())), window)
+        if key in self._cache:
+            self._cache.move_to_end(key)
+            return self._cache[key]
+        out = func(*args, **kwargs)
+        self._cache[key] = out
+        while len(self._cache) > self.cache_size:
+            self._cache.popitem(last=False)
+        return out
+
+    def render(self):
+        """The figure as PNG bytes: one draw of the canvas, then the pixels encoded.
+
+        The same pixels as :func:`nmpc_teach.studies.plots.png` (``savefig``), which draws
+        the figure twice when it has a layout engine (once for the layout, once to render)
+        and is the larger part of a redraw's time.
+
+        Returns
+        -------
+        bytes
+        """
+        if self.fig.get_dpi() != self.dpi:
+            self.fig.set_dpi(self.dpi)
+        with plots.style():
+            self.fig.canvas.draw()
+            rgba = np.asarray(self.fig.canvas.buffer_rgba())
+        buf = io.BytesIO()
+        Image.fromarray(rgba).save(buf, format="png", compress_level=_PNG_LEVEL)
+        return buf.getvalue()
 
     # -- to be written by subclasses ---------------------------------------------------
     def draw(self, **values):  # pragma: no cover - abstract
@@ -241,7 +301,7 @@ class Dashboard:
                 ax.clear()
                 plots.plain_axes(ax)
             self.summary = self.draw(**vals) or ""
-            self.image.value = plots.png(self.fig, self.dpi)
+            self.image.value = self.render()
         self.text.value = self.summary
         return plain_text(self.summary)
 

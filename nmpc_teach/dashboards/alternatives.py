@@ -42,7 +42,7 @@ class EstimatorDashboard(Dashboard):
     def draw(self, log_noise, ts, payload):
         noise, ts = 10.0 ** log_noise, float(ts)
         n = max(20, int(round(self.steps * 0.01 / ts)))
-        runs = [estimator_run(name, n, ts, noise, payload=payload) for name in ESTIMATORS[:3]]
+        runs = [self.cached(estimator_run, name, n, ts, noise, payload=payload) for name in ESTIMATORS[:3]]
         draw_estimators(self.axes, runs)
         self.axes[0].set_title(f"Example 1, payload {payload:g} kg (model 1 kg), output noise σ = {noise:.1e}, "
                                f"ts = {ts:g} s")
@@ -54,6 +54,12 @@ class EstimatorDashboard(Dashboard):
                          + ", ".join(f"{met[f'RMS error x{i}']:.2e}" for i in range(1, 5))
                          + f"; {status}; {1e3 * run.time_per_step:.3f} ms per update")
         return "<br>".join(lines)
+
+
+def _correction_run(label, omega, case, steps, start):
+    """One run of :func:`~nmpc_teach.studies.offset_free.correction_run` on the additive-mismatch
+    plant at frequency ``omega`` (its arguments hashable, for :meth:`Dashboard.cached`)."""
+    return correction_run(label, ge_li_lee_plant(blend=0.0, frequency=omega), case, steps, start)
 
 
 class DisturbanceDashboard(Dashboard):
@@ -81,9 +87,9 @@ class DisturbanceDashboard(Dashboard):
         super().__init__(controls, nrows=2, ncols=1, figsize=(plots.WIDTH, 5.5), sharex=True)
 
     def draw(self, omega, gain, Hh, case):
-        plant = ge_li_lee_plant(blend=0.0, frequency=omega)
         labels = ("none", f"Sec. IV, Hh={Hh}", f"offset-free, gain {gain:g}")
-        runs = [correction_run(label, plant, case, self.steps, self.start) for label in labels]
+        # one run per correction, each cached: the gain or Hh slider reruns one of the three
+        runs = [self.cached(_correction_run, label, omega, case, self.steps, self.start) for label in labels]
         draw_corrections(self.axes, runs)
         self.axes[0].set_title(f"Example 2, additive mismatch ∓0.1 cos(ω k) cos x₁, ω = {omega:g}, case {case}")
         m = [correction_metrics(r) for r in runs]

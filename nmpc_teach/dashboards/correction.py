@@ -45,9 +45,11 @@ class CorrectionDashboard(Dashboard):
         super().__init__(controls, nrows=3, ncols=1, figsize=(plots.WIDTH, 6.5), sharex=True)
 
     def draw(self, df2, dg2, Hh, start, bias_only):
-        run = known_mismatch_run(df2, dg2, Hh, start, bias_only, self.steps, True)
+        run = self.cached(known_mismatch_run, df2, dg2, Hh, start, bias_only, self.steps, True)
         res, corr = run.result, run.correction
-        base = known_mismatch_run(df2, dg2, Hh, start, bias_only, self.steps, False).result
+        # the uncorrected loop uses the nominal model throughout: it does not depend on Hh,
+        # the switch-on step or bias-only (tested), so one run per (Δf₂, Δg₂) serves them all
+        base = self.cached(known_mismatch_run, df2, dg2, 1, 0, False, self.steps, False).result
         k = corr.steps
         a_f, a_g, a_e = self.axes
         # the estimates equal the truth to round-off: their errors, on log axes, not the

@@ -54,8 +54,8 @@ class Example2Dashboard(Dashboard):
         plant = ge_li_lee_plant(sin_factor, product_factor, amplitude, frequency, blend)
         base = uncorrected_run(plant, case, self.steps, self.start, progress=self.progress,
                                cache=self.baselines)
-        run = (run_example2(plant, case, True, self.steps, self.start, Hh, bias_only,
-                            progress=self.progress) if correct else base)
+        run = (self.cached(run_example2, plant, case, True, self.steps, self.start, Hh, bias_only,
+                           progress=self.progress) if correct else base)
         mwo, mwi = base.metrics, run.metrics
         plot_case(self.axes, {"without": base.result, "with": run.result}, case, self.start)
         self.axes[0].set_title(f"{case}: plant blend={blend:g}, sin factor={sin_factor:g}, "

@@ -53,7 +53,7 @@ class FullNMPCDashboard(Dashboard):
         super().__init__(controls, nrows=2, ncols=1, figsize=(plots.WIDTH, 5), sharex=True)
 
     def draw(self, Hp, amplitude, iterations, case, correct):
-        cmp = window_comparison(self.steps, Hp, amplitude, iterations, case, correct, self.start)
+        cmp = self.cached(window_comparison, self.steps, Hp, amplitude, iterations, case, correct, self.start)
         top, bottom = self.axes
         first = next(iter(cmp.runs.values()))
         top.plot(first.r, label="reference r", **plots.REFERENCE)

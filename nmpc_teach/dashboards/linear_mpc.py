@@ -46,7 +46,7 @@ class LinearMPCDashboard(Dashboard):
 
     def draw(self, y_op, amplitude, k0, Hp, Hu, bounds):
         t0 = time.perf_counter()
-        run = run_window(y_op, amplitude, k0, Hp, Hu, bounds, steps=self.steps)
+        run = self.cached(run_window, y_op, amplitude, k0, Hp, Hu, bounds, steps=self.steps)
         s, k = run.settings, run.k
         a, b = run.nmpc, run.linear
         ax_y, ax_u = self.axes

@@ -19,6 +19,13 @@ STEPS = {"h1 +2 cm": (2.0, 0.0), "h2 +2 cm": (0.0, 2.0), "both +2 cm": (2.0, 2.0
 """The reference steps the dropdown offers (cm on ``h1, h2``)."""
 
 
+def _split_run(total, step, steps):
+    """The valve split at ``γ1 + γ2 = total`` (:func:`~nmpc_teach.studies.mimo.valve_split`)
+    and the paper's QP on the level step ``step``: ``(γ, zero, λ, run)``."""
+    g, _, zero, lam = valve_split(total, "P-")
+    return g, zero, lam, tank_run(PAPER, "P-", steps, STEPS[step], gamma=g)
+
+
 class ValveSplitDashboard(Dashboard):
     """Slider: ``γ1 + γ2`` from 0.5 to 1.5; dropdown: which level steps.
 
@@ -37,15 +44,17 @@ class ValveSplitDashboard(Dashboard):
         super().__init__(controls, nrows=2, ncols=1, figsize=(plots.WIDTH, 5), sharex=True)
 
     def draw(self, total, step):
-        g, _, zero, lam = valve_split(total, "P-")
-        run = tank_run(PAPER, "P-", self.steps, STEPS[step], gamma=g)
+        g, zero, lam, run = self.cached(_split_run, total, step, self.steps)
         m = tank_metrics(run)
         top, bottom = self.axes
+        # the levels in the first two colours, the pumps in the next two: no two legend
+        # entries share a swatch (h1 and v1 are not the same line)
         for j, ls in ((0, "-"), (1, "--")):
             top.plot(run.t, run.y[:, j], ls, color=plots.COLORS[j], label=f"h{j + 1}")
             top.plot(run.t[1:], run.reference[:, j], **plots.REFERENCE,
                      label="reference" if j == 0 else None)
-            bottom.step(run.t[:-1], run.u[:, j], ls, where="post", color=plots.COLORS[j], label=f"v{j + 1}")
+            bottom.step(run.t[:-1], run.u[:, j], ls, where="post", color=plots.COLORS[j + 2],
+                        label=f"v{j + 1}")
         for j, b in enumerate((0.0, qt.V_MAX)):
             bottom.axhline(b, label="pump bounds" if j == 0 else None, **plots.BOUND)
         phase = "non-minimum phase" if zero > 0 else "minimum phase"
@@ -53,11 +62,8 @@ class ValveSplitDashboard(Dashboard):
         top.set_ylabel("level (cm)")
         bottom.set_ylabel("pump voltage (V)")
         bottom.set_xlabel("time t (s)")
-        for old in list(self.fig.legends):
-            old.remove()
-        handles = top.get_legend_handles_labels()
-        hb = bottom.get_legend_handles_labels()
-        self.fig.legend(handles[0] + hb[0], handles[1] + hb[1], loc="outside right upper")
+        plots.legend_outside(top)           # each panel's lines named beside that panel
+        plots.legend_outside(bottom)
         return "<br>".join([
             f"zero of the linearisation: {zero:+.4f} 1/s ({phase}); relative gain λ = {lam:.2f}",
             f"IAE h1 {m['IAE h1 (cm·s)']:.1f} cm·s, h2 {m['IAE h2 (cm·s)']:.1f} cm·s; "

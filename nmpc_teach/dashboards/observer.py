@@ -42,8 +42,8 @@ class ObserverDashboard(Dashboard):
     def draw(self, system, iterations, extra_N, log_noise, initial_guess, warm_start):
         noise = 0.0 if log_noise <= -12 else 10.0 ** log_noise
         m = 3 if system == "small" else 4
-        out = observer_study(system, int(iterations), m + int(extra_N), noise, initial_guess,
-                             bool(warm_start), self.steps)
+        out = self.cached(observer_study, system, int(iterations), m + int(extra_N), noise, initial_guess,
+                          bool(warm_start), self.steps)
         ax, ax2 = self.axes
         err = np.abs(out.error)
         floor = 1e-17

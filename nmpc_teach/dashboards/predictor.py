@@ -14,6 +14,19 @@ from . import Dashboard, dropdown, fixed_layout, int_slider, slider
 
 __all__ = ["PredictorDashboard"]
 
+def _trace(system, x1, x2, u_prev, Hp, Hu, scale, method):
+    """:func:`~nmpc_teach.studies.predictor.prediction_trace` by the system's name (hashable
+    arguments, for :meth:`Dashboard.cached`)."""
+    model = teaching_system(system)
+    return prediction_trace(model, state_for(model, x1, x2), u_prev, Hp, Hu, scale, method)
+
+
+def _accuracy(system, x1, x2, u_prev, Hp, Hu, scale, samples):
+    """:func:`~nmpc_teach.studies.predictor.measure_accuracy` by the system's name."""
+    model = teaching_system(system)
+    return measure_accuracy(model, state_for(model, x1, x2), u_prev, Hp, Hu, scale, samples)
+
+
 class PredictorDashboard(Dashboard):
     """Prediction ``Y = CΨ + CΩ ΔU`` (6) against simulation, and its error per step.
 
@@ -55,11 +68,11 @@ class PredictorDashboard(Dashboard):
         model = teaching_system(system)
         Hp = int(Hp)
         Hu_used = min(int(Hu), Hp)
-        x = state_for(model, x1, x2)
         ax, ax2 = self.axes
-        plot_prediction(ax, prediction_trace(model, x, u_prev, Hp, Hu_used, scale, method))
+        plot_prediction(ax, self.cached(_trace, system, x1, x2, u_prev, Hp, Hu_used, scale, method))
         _below(ax)
-        acc = measure_accuracy(model, x, u_prev, Hp, Hu_used, scale, self.samples)
+        # the accuracy per step does not depend on the method menu: one measurement serves both
+        acc = self.cached(_accuracy, system, x1, x2, u_prev, Hp, Hu_used, scale, self.samples)
         plot_accuracy(ax2, acc, method)
         _below(ax2)
         note = "" if Hu_used == int(Hu) else f" (Hu={int(Hu)} clipped to Hp={Hp})"

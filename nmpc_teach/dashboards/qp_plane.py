@@ -95,8 +95,7 @@ class QPPlaneDashboard(Dashboard):
             self._labels(ax, ax2)
             self.last = None
             return f"<b>no QP</b>: y_min={y_min:g} > y_max={y_max:g} is rejected by MPCSettings."
-        s = self.settings_for(u_max, du_max, y_min, y_max, Q, R, Hp, soft)
-        sol = plane_solution(self.model, s, self.x, self.u_prev, self.reference)
+        sol = self.cached(self._solution, u_max, du_max, y_min, y_max, Q, R, Hp, soft)
         self.last = sol
         self._draw_plane(ax, sol)
         self._draw_outputs(ax2, sol)
@@ -113,6 +112,10 @@ class QPPlaneDashboard(Dashboard):
                 f"{st.slack:.3g}.<br>Independent check ({sol.check_name}):<br>ΔU = {chk}{agree}."
                 f"<br>Hard QP feasible: {sol.hard_feasible}. Active: {', '.join(sol.active) or 'none'}."
                 f"{other}")
+
+    def _solution(self, u_max, du_max, y_min, y_max, Q, R, Hp, soft):
+        s = self.settings_for(u_max, du_max, y_min, y_max, Q, R, Hp, soft)
+        return plane_solution(self.model, s, self.x, self.u_prev, self.reference)
 
     def _view(self, sol):
         pts = [sol.dU_unconstrained, sol.step.dU]

@@ -15,6 +15,13 @@ from . import Dashboard, checkbox, int_slider, slider
 __all__ = ["RobotDashboard"]
 
 
+def _run(steps, Hp, Hu, Q, R, observer, progress):
+    """:func:`~nmpc_teach.studies.example1.run_example1` with hashable arguments (for
+    :meth:`Dashboard.cached`)."""
+    return run_example1(steps, settings=robot_settings(Hp=Hp, Hu=Hu, Q=Q, R=R), observer=observer,
+                        progress=progress)
+
+
 class RobotDashboard(Dashboard):
     """Sliders: ``Hp``, ``Hu``, ``log10 Q``, ``log10 R``, observer on/off.
 
@@ -41,10 +48,9 @@ class RobotDashboard(Dashboard):
     def draw(self, Hp, Hu, log_Q, log_R, observer):
         Hp, Hu = int(Hp), min(int(Hu), int(Hp))
         Q, R = 10.0 ** log_Q, 10.0 ** log_R
-        run = run_example1(self.steps, settings=robot_settings(Hp=Hp, Hu=Hu, Q=Q, R=R),
-                           observer=bool(observer), progress=self.progress)
+        run = self.cached(_run, self.steps, Hp, Hu, Q, R, bool(observer), self.progress)
         m = example1_metrics(run)
-        rho = worst_spectral_radius(Hp, Hu, Q, R)
+        rho = self.cached(worst_spectral_radius, Hp, Hu, Q, R)     # the same with or without observer
         res = run.result
         a, b = self.axes
         a.plot(res.t, res.r, **plots.REFERENCE, label="reference $r$")
