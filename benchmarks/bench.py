@@ -55,8 +55,9 @@ It prints, measured in this run on this machine:
 
 9. Every slider once (``--only sliders``): each control of each dashboard moved one step from
    its default (a slider by its step, a dropdown to its next option, a checkbox toggled), the
-   time from the change to the new image, per dashboard the median and the worst, against the
-   target of 0.5 s scaled by the machine gauge.
+   time from the change to the new image, per dashboard the median and the worst beside the
+   gauges taken before and after that dashboard, the worst as read at the normal gauge, against
+   the target of 0.5 s scaled by the gauge.
 10. Each notebook's Run All at full length (``--only notebooks``): every notebook executed top to
    bottom in a fresh kernel (nbclient, ``NMPC_TEACH_FAST=0``), its total and its slowest cells,
    against the target of 20 s scaled by the gauge.
@@ -73,7 +74,8 @@ its normal reading (:data:`NORMAL_GAUGE_MS`).
    ``n_jobs=-1`` (joblib), its wall times, the speed-up and whether the numbers agree.
 
 Timings are medians of repeated runs; other processes on the machine move them, the
-ratios much less.
+ratios much less. The report ends with one table: every section run, its target (or none),
+what this run measured, whether it meets the target, and the gauges around the section.
 """
 
 from __future__ import annotations
@@ -101,6 +103,10 @@ TARGETS = {
 NORMAL_GAUGE_MS = 26.0
 SLIDER_TARGET_S = 0.5          # change -> new image, every control of every dashboard
 NOTEBOOK_TARGET_S = 20.0       # a notebook's Run All at full length
+
+
+#: The gauges (ms) before and after each section, as reported (filled by :func:`gauged`).
+GAUGES = {}
 
 
 # -- helpers ----------------------------------------------------------------------------
@@ -132,6 +138,7 @@ def gauged(name, section, args):
         if moved <= 0.3:
             break
     moved, before, after, out = min(runs, key=lambda r: r[0])
+    GAUGES[name] = (before, after)
     if isinstance(out, dict):
         out = {**out, "gauge_ms": (before, after)}
     return out
@@ -504,13 +511,15 @@ def bench_dashboards(args):
         dash.update()                       # the first draw, outside the timing
         times = []
         for _ in range(repeats):
+            dash._cache.clear()             # the study runs again: a redraw at a new setting
             t0 = time.perf_counter()
             dash.update()
             times.append(time.perf_counter() - t0)
         rows.append((stem, float(np.median(times))))
-    target = scaled(SLIDER_TARGET_S, gauge())
-    print(f"\n== Slider callbacks at their defaults (median redraw; target {SLIDER_TARGET_S} s at the "
-          f"normal gauge, {target:.2f} s now) ==")
+    g = gauge()
+    target = scaled(SLIDER_TARGET_S, g)
+    print(f"\n== Slider callbacks at their defaults (median redraw, its runs not cached; target "
+          f"{SLIDER_TARGET_S} s at the normal gauge, {target:.2f} s at {g:.1f} ms) ==")
     for name, t in rows:
         print(f"  {name:<52} {fmt_t(t)}  {verdict(t <= target)}")
     return dict(rows)
@@ -725,32 +734,48 @@ def _moved(widget):
     return up if up <= widget.max else widget.value - step
 
 
+def at_normal(seconds, gauge_ms):
+    """A time measured at ``gauge_ms``, read at the normal gauge (never made slower)."""
+    return seconds * min(1.0, NORMAL_GAUGE_MS / gauge_ms)
+
+
 def bench_sliders(args):
-    """Every control of every dashboard moved once: change -> new image, median and worst."""
+    """Every control of every dashboard moved once: change -> new image, median and worst.
+
+    Each dashboard is timed between two gauges; its worst move is judged against the target
+    scaled by their mean, and also printed as read at the normal gauge."""
     from nmpc_teach.__main__ import DASHBOARDS, _load
 
-    g = gauge()
-    target = scaled(SLIDER_TARGET_S, g)
     rows = {}
     print(f"\n== Every slider once: change to new image (target {SLIDER_TARGET_S} s at the normal "
-          f"gauge, {target:.2f} s at {g:.1f} ms) ==")
+          f"gauge of {NORMAL_GAUGE_MS:.0f} ms, scaled by the gauge around each dashboard) ==")
+    print(f"  {'dashboard':<18} {'median':>9} {'worst':>9} {'worst control':<16} {'gauge':>13} "
+          f"{'worst at normal':>15} {'target':>8}  verdict")
     for stem, dotted in DASHBOARDS:
         dash = _load(dotted)()
         dash.update()                       # the first draw, outside the timing
         defaults = dash.values()
         times = {}
+        before = gauge()
         for name, widget in dash.controls.items():
             values = {**defaults, name: _moved(widget)}
             t0 = time.perf_counter()
             dash.update(**values)
             times[name] = time.perf_counter() - t0
             dash.update(**defaults)         # back, outside the timing
+        after = gauge()
+        g = 0.5 * (before + after)
+        target = scaled(SLIDER_TARGET_S, g)
         worst = max(times, key=times.get)
         med = float(np.median(list(times.values())))
-        rows[stem] = {"median": med, "worst": times[worst], "worst_control": worst,
-                      "meets": times[worst] <= target}
-        print(f"  {stem:<20} median {fmt_t(med)}  worst {fmt_t(times[worst])} ({worst})  "
-              f"{verdict(times[worst] <= target)}")
+        ok = times[worst] <= target
+        rows[stem] = {"median": med, "worst": times[worst], "worst_control": worst, "gauge_ms": (before, after),
+                      "worst_at_normal": at_normal(times[worst], g), "target": target, "meets": ok}
+        print(f"  {stem:<18} {fmt_t(med):>9} {fmt_t(times[worst]):>9} {worst:<16} "
+              f"{before:5.1f}/{after:5.1f} ms {fmt_t(at_normal(times[worst], g)):>15} {target:7.2f} s  "
+              f"{verdict(ok)}")
+    met = sum(r["meets"] for r in rows.values())
+    print(f"  {met} of {len(rows)} dashboards answer every control within the target")
     return rows
 
 
@@ -805,7 +830,7 @@ def main(argv=None):
     p.add_argument("--no-python-control", action="store_true", help="skip python-control's MPC")
     p.add_argument("--only", choices=("qp", "examples", "blocks", "dashboards", "nmpc", "estimators", "mimo",
                                         "scan", "sliders", "notebooks"),
-                   help="run one part only (sliders and notebooks run only when asked)")
+                   help="run one part only (notebooks run only when asked)")
     args = p.parse_args(argv)
     import cvxpy
     import daqp  # noqa: F401
@@ -840,11 +865,81 @@ def main(argv=None):
         summary["mimo"] = gauged("mimo", bench_mimo, args)
     if args.only in (None, "scan"):
         summary["scan"] = gauged("scan", bench_scan, args)
-    if args.only == "sliders":
+    if args.only in (None, "sliders"):
         summary["sliders"] = gauged("sliders", bench_sliders, args)
     if args.only == "notebooks":
         summary["notebooks"] = gauged("notebooks", bench_notebooks, args)
+    print_verdicts(summary_rows(summary, args.quick))
     return summary
+
+
+def summary_rows(summary, quick=False):
+    """One row per section run: ``(section, target, measured, verdict, gauges)``.
+
+    A target in seconds is scaled by the section's mean gauge (:func:`scaled`); a section
+    without a target says so; quick mode's shortened runs get no verdict on a full-run target."""
+    rows = []
+
+    def add(section, target, measured, ok, key):
+        g = GAUGES.get(key)
+        gauges = f"{g[0]:.1f} / {g[1]:.1f} ms" if g else "—"
+        rows.append((section, target, measured, "no target" if ok is None else verdict(ok), gauges))
+
+    def mean_gauge(key):
+        g = GAUGES.get(key, (NORMAL_GAUGE_MS, NORMAL_GAUGE_MS))
+        return 0.5 * (g[0] + g[1])
+
+    if "qp" in summary:
+        small = summary["qp"][0]
+        add("QP step: fast vs cvxpy", f"≥ {TARGETS['step_vs_cvxpy']:.0f}x", f"{small['ratio_cvxpy']:.1f}x",
+            small["ratio_cvxpy"] >= TARGETS["step_vs_cvxpy"], "qp")
+        if "ratio_pc" in small:
+            add("QP step: fast vs python-control", f"≥ {TARGETS['step_vs_python_control']:.0f}x",
+                f"{small['ratio_pc']:.1f}x", small["ratio_pc"] >= TARGETS["step_vs_python_control"], "qp")
+    for name, key in (("example1", "example1_s"), ("example2", "example2_s")):
+        if name in summary:
+            t, target = summary[name]["fast_s"], scaled(TARGETS[key], mean_gauge("examples"))
+            add(f"{name.replace('example', 'Example ')}: whole run", f"≤ {target:.2f} s",
+                f"{t:.3f} s", None if quick else t <= target, "examples")
+    if "blocks" in summary:
+        add("per-step blocks", "—", f"{len(summary['blocks']) - 1} blocks", None, "blocks")
+    if "dashboards" in summary:
+        target = scaled(SLIDER_TARGET_S, mean_gauge("dashboards"))
+        times = {k: v for k, v in summary["dashboards"].items() if k != "gauge_ms"}
+        met = sum(t <= target for t in times.values())
+        add("redraw at the defaults", f"≤ {target:.2f} s each", f"{met} of {len(times)} within",
+            met == len(times), "dashboards")
+    if "nmpc" in summary:
+        r = summary["nmpc"]["ratio_full"]
+        add("paper's QP vs exact NMPC", f"≥ {TARGETS['qp_vs_full_nmpc']:.0f}x", f"{r:.1f}x",
+            r >= TARGETS["qp_vs_full_nmpc"], "nmpc")
+    for key, section in (("estimators", "estimators and corrections (nb10)"), ("mimo", "tank and aircraft (nb09)"),
+                         ("scan", "claims scan, one core vs all")):
+        if key in summary:
+            add(section, "—", "ratios above", None, key)
+    if "sliders" in summary:
+        dashes = {k: v for k, v in summary["sliders"].items() if k != "gauge_ms"}
+        met = sum(r["meets"] for r in dashes.values())
+        worst = max(dashes.values(), key=lambda r: r["worst_at_normal"])
+        add("every slider once", f"≤ {SLIDER_TARGET_S} s at normal", f"{met} of {len(dashes)} within, "
+            f"worst {worst['worst_at_normal']:.2f} s at normal", met == len(dashes), "sliders")
+    if "notebooks" in summary:
+        nbs = {k: v for k, v in summary["notebooks"].items() if k != "gauge_ms"}
+        met = sum(r["meets"] for r in nbs.values())
+        add("Run All at full length", f"≤ {NOTEBOOK_TARGET_S:.0f} s at normal", f"{met} of {len(nbs)} within",
+            met == len(nbs), "notebooks")
+    return rows
+
+
+def print_verdicts(rows):
+    """The closing table: every section's target, measured value, verdict and gauges."""
+    if not rows:
+        return
+    print(f"\n== Every section against its target (gauge before / after the section; normal "
+          f"{NORMAL_GAUGE_MS:.0f} ms) ==")
+    w = max(len(r[0]) for r in rows)
+    for section, target, measured, result, gauges in rows:
+        print(f"  {section:<{w}}  {target:<20} {measured:<36} {result:<14} {gauges}")
 
 
 if __name__ == "__main__":

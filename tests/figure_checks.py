@@ -48,7 +48,7 @@ def _covers(line, box):
     return any(MplPath(run).intersects_bbox(box, filled=False) for run in _runs(pts) if len(run) > 1)
 
 
-def figure_problems(fig):
+def figure_problems(fig, drawn=False):
     """What a journal referee would flag that can be checked mechanically.
 
     The figure is drawn (in :func:`style`) and each visible axes is checked for: an x and a
@@ -64,6 +64,9 @@ def figure_problems(fig):
     ----------
     fig : matplotlib.figure.Figure
         The figure, drawn as it will be shown.
+    drawn : bool
+        The figure was just drawn on its canvas in :func:`style` and not changed since (a
+        dashboard's redraw): check that drawing instead of drawing it again.
 
     Returns
     -------
@@ -73,7 +76,8 @@ def figure_problems(fig):
     if not hasattr(fig.canvas, "get_renderer"):
         FigureCanvasAgg(fig)
     with style():
-        fig.canvas.draw()
+        if not drawn or fig.stale:
+            fig.canvas.draw()
         renderer = fig.canvas.get_renderer()
         found = []
         axes = [ax for ax in fig.axes if ax.get_visible() and ax.axison]

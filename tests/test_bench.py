@@ -44,3 +44,25 @@ def test_gauged_reruns_a_section_once_when_the_gauge_moves(bench, monkeypatch, c
 ])
 def test_a_control_moves_one_step_within_its_range(bench, widget, moved):
     assert bench._moved(widget) == moved
+
+
+def test_the_closing_table_gives_every_section_a_verdict_and_its_gauges(bench, monkeypatch, capsys):
+    monkeypatch.setattr(bench, "GAUGES", {"sliders": (52.0, 52.0), "nmpc": (26.0, 30.0), "blocks": (27.0, 28.0)})
+    slider = {"worst": 0.8, "worst_at_normal": 0.4, "meets": True}
+    summary = {"sliders": {"nb01": slider, "nb10": {**slider, "worst_at_normal": 0.9, "meets": False},
+                           "gauge_ms": (52.0, 52.0)},
+               "nmpc": {"ratio_full": 25.0, "gauge_ms": (26.0, 30.0)},
+               "blocks": {"a": 1e-5, "b": 2e-5, "gauge_ms": (27.0, 28.0)}}
+    rows = {r[0]: r for r in bench.summary_rows(summary)}
+    assert rows["every slider once"][2].startswith("1 of 2 within, worst 0.90 s")
+    assert rows["every slider once"][3] == "MISSES target" and rows["every slider once"][4] == "52.0 / 52.0 ms"
+    assert rows["paper's QP vs exact NMPC"][3] == "meets target"
+    assert rows["per-step blocks"][3] == "no target"
+    bench.print_verdicts(list(rows.values()))
+    printed = capsys.readouterr().out
+    assert "Every section against its target" in printed and "26.0 / 30.0 ms" in printed
+
+
+def test_a_time_is_read_at_the_normal_gauge_only_downwards(bench):
+    assert bench.at_normal(1.0, 2 * bench.NORMAL_GAUGE_MS) == pytest.approx(0.5)
+    assert bench.at_normal(1.0, bench.NORMAL_GAUGE_MS / 2) == 1.0

@@ -105,3 +105,65 @@ def test_a_page_without_a_kernel_shows_the_figure_its_numbers_and_the_slider_val
     dash.controls["Hp"].value = 4          # the observer redraws, the caption follows
     assert "Hp = 4" in dash.caption() and "Hp = 4" in dash._repr_mimebundle_()["text/html"]
     assert "application/vnd.jupyter.widget-view+json" in bundle and "image/png" in bundle
+
+
+def test_the_rendered_png_has_the_pixels_of_savefig():
+    """One canvas draw per move (render) gives the same picture as matplotlib's savefig (which
+    draws twice with a layout engine): decoded, every pixel equal, for a figure with a
+    constrained layout and one with a fixed layout."""
+    import io
+
+    import numpy as np
+    from PIL import Image
+
+    from nmpc_teach.dashboards.mimo import ValveSplitDashboard
+    from nmpc_teach.studies import plots
+
+    def pixels(data):
+        return np.asarray(Image.open(io.BytesIO(data)).convert("RGBA"))
+
+    for dash in (ValveSplitDashboard(steps=6), PredictorDashboard()):
+        dash.update()
+        ours = pixels(dash.image.value)
+        assert ours.shape[1] == plots.pixel_width(dash.fig, dash.dpi)
+        assert np.array_equal(ours, pixels(plots.png(dash.fig, dash.dpi)))
+
+
+def test_cached_computes_once_per_setting_and_window():
+    calls = []
+
+    def study(a, b=0):
+        calls.append((a, b))
+        return [a, b]
+
+    dash = PredictorDashboard()
+    dash.steps = 10
+    first = dash.cached(study, 1, b=2)
+    assert dash.cached(study, 1, b=2) is first and calls == [(1, 2)]       # the same setting: no rerun
+    dash.cached(study, 1, b=3)
+    dash.steps = 20                                                        # another window: its own entry
+    dash.cached(study, 1, b=2)
+    assert calls == [(1, 2), (1, 3), (1, 2)]
+    dash.cache_size = 2                                                    # the least recently used goes
+    dash.cached(study, 5)
+    assert len(dash._cache) == 2
+    dash.steps = 10
+    dash.cached(study, 1, b=2)
+    assert calls[-1] == (1, 2)
+
+
+def test_moving_back_redraws_the_same_picture_from_the_cache():
+    dash = Example2Dashboard(steps=60, start=30)
+    first_text, first_png = dash.update(), dash.image.value
+    moved = dash.update(Hh=4)
+    assert moved != first_text
+    assert dash.update(Hh=1) == first_text and dash.image.value == first_png
+
+
+def test_control_extremes_yield_each_setting_once():
+    from nmpc_teach.dashboards import control_extremes
+    from nmpc_teach.dashboards.observer import ObserverDashboard
+    dash = ObserverDashboard(steps=20)                 # its noise slider starts at its minimum
+    settings = list(control_extremes(dash))
+    assert all(a != b for i, a in enumerate(settings) for b in settings[:i])
+    assert {**dash.values(), "log_noise": -2.0} in settings and dash.values() in settings

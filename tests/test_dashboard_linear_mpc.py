@@ -21,7 +21,7 @@ def test_every_callback_at_the_ends_of_its_range(dash):
         # the window is short: both runs have WINDOW samples, whatever the sliders
         assert dash.axes[0].lines[1].get_xdata().size == WINDOW
         # labelled axes, no offset, integer counting axes, legends naming every line off the data
-        assert figure_problems(dash.fig) == [], vals
+        assert figure_problems(dash.fig, drawn=True) == [], vals
 
 
 def test_the_callback_redraws(dash):

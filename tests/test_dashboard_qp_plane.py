@@ -20,7 +20,7 @@ def test_plane_dashboard_every_control_extreme(plane_dash):
         if sol.step.ok and sol.dU_check is not None:
             assert sol.agreement < 1e-6
         # labelled axes, no offset, integer counting axes, legends naming every line off the data
-        assert figure_problems(plane_dash.fig) == [], vals
+        assert figure_problems(plane_dash.fig, drawn=True) == [], vals
 
 
 def test_plane_dashboard_infeasible_and_soft(plane_dash):

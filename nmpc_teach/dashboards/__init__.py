@@ -184,6 +184,7 @@ class Dashboard:
         self.progress = False
         self._box = None
         self._cache = OrderedDict()
+        self._rendered = False
 
     #: How many results :meth:`cached` keeps (the least recently used goes first).
     cache_size = 64
@@ -224,12 +225,16 @@ class Dashboard:
 
         The same pixels as :func:`nmpc_teach.studies.plots.png` (``savefig``), which draws
         the figure twice when it has a layout engine (once for the layout, once to render)
-        and is the larger part of a redraw's time.
+        and is the larger part of a redraw's time; the first image of a dashboard is
+        ``savefig``'s (a fresh figure's layout settles in its first pass).
 
         Returns
         -------
         bytes
         """
+        if not self._rendered:     # the first image (outside any callback): savefig's two passes
+            self._rendered = True   # settle a fresh figure's layout; later draws start from it
+            return plots.png(self.fig, self.dpi)
         if self.fig.get_dpi() != self.dpi:
             self.fig.set_dpi(self.dpi)
         with plots.style():
@@ -514,7 +519,8 @@ def _ends(w):
 
 def control_extremes(dashboard):
     """Yield control-value dicts: each control at each end of its range, the others at
-    their defaults, and all controls at their low ends and at their high ends together.
+    their defaults, and all controls at their low ends and at their high ends together;
+    each distinct setting once (a control whose default is an end gives no repeat).
 
     Used by the tests to call every slider callback at the ends of its range.
 
@@ -531,8 +537,11 @@ def control_extremes(dashboard):
     """
     defaults = dashboard.values()
     ends = {name: _ends(w) for name, w in dashboard.controls.items()}
-    for name, vals in ends.items():
-        for v in vals:
-            yield {**defaults, name: v}
-    yield {name: vals[0] for name, vals in ends.items()}
-    yield {name: vals[-1] for name, vals in ends.items()}
+    settings = [{**defaults, name: v} for name, vals in ends.items() for v in vals]
+    settings += [{name: vals[0] for name, vals in ends.items()},
+                 {name: vals[-1] for name, vals in ends.items()}]
+    seen = []
+    for values in settings:
+        if values not in seen:
+            seen.append(values)
+            yield values
