@@ -9,9 +9,11 @@ control's range (:func:`control_extremes`) — an exception inside a widget call
 would not fail a notebook run.
 
 The figure is created by :func:`nmpc_teach.studies.plots.new_figure` and rendered by
-:func:`nmpc_teach.studies.plots.png` into an ``ipywidgets.Image``, so the plot that
+:meth:`Dashboard.render` (one canvas draw, the pixels of
+:func:`nmpc_teach.studies.plots.png`) into an ``ipywidgets.Image``, so the plot that
 changes is an ordinary widget value (a browser test can watch it) and no matplotlib
-backend is needed. The axes are cleared and redrawn inside the collection's one figure
+backend is needed. The studies a redraw runs go through :meth:`Dashboard.cached`: a
+setting already drawn, and the runs a control does not change, are not computed again. The axes are cleared and redrawn inside the collection's one figure
 style (:func:`nmpc_teach.studies.plots.style`), and the image is shown at the PNG's own
 pixel width (``figsize[0] · dpi``, 900 px by default), so the browser does not rescale it.
 

@@ -14,6 +14,7 @@ from . import Dashboard, dropdown, fixed_layout, int_slider, slider
 
 __all__ = ["PredictorDashboard"]
 
+
 def _trace(system, x1, x2, u_prev, Hp, Hu, scale, method):
     """:func:`~nmpc_teach.studies.predictor.prediction_trace` by the system's name (hashable
     arguments, for :meth:`Dashboard.cached`)."""
