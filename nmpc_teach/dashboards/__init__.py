@@ -9,9 +9,11 @@ control's range (:func:`control_extremes`) — an exception inside a widget call
 would not fail a notebook run.
 
 The figure is created by :func:`nmpc_teach.studies.plots.new_figure` and rendered by
-:func:`nmpc_teach.studies.plots.png` into an ``ipywidgets.Image``, so the plot that
+:meth:`Dashboard.render` (one canvas draw, the pixels of
+:func:`nmpc_teach.studies.plots.png`) into an ``ipywidgets.Image``, so the plot that
 changes is an ordinary widget value (a browser test can watch it) and no matplotlib
-backend is needed. The axes are cleared and redrawn inside the collection's one figure
+backend is needed. The studies a redraw runs go through :meth:`Dashboard.cached`: a
+setting already drawn, and the runs a control does not change, are not computed again. The axes are cleared and redrawn inside the collection's one figure
 style (:func:`nmpc_teach.studies.plots.style`), and the image is shown at the PNG's own
 pixel width (``figsize[0] · dpi``, 900 px by default), so the browser does not rescale it.
 
@@ -24,9 +26,13 @@ from __future__ import annotations
 
 import base64
 import html
+import io
 import math
 import numbers
 import re
+from collections import OrderedDict
+
+from PIL import Image
 
 import ipywidgets as widgets
 import numpy as np
@@ -38,6 +44,7 @@ __all__ = ["Dashboard", "control_extremes", "check_control_value", "slider", "in
 
 _TRACK_PX = 190     # a slider's track and readout, in pixels, besides its label
 _CHAR_PX = 7.5      # the width of one character of a label, in pixels (13 px sans-serif)
+_PNG_LEVEL = 3      # zlib level of the rendered PNG (6, Pillow's default, costs more, saves ~5 %)
 
 
 def _width_for(description):
@@ -178,6 +185,66 @@ class Dashboard:
         self.summary = ""
         self.progress = False
         self._box = None
+        self._cache = OrderedDict()
+        self._rendered = False
+
+    #: How many results :meth:`cached` keeps (the least recently used goes first).
+    cache_size = 64
+
+    def cached(self, func, *args, **kwargs):
+        """``func(*args, **kwargs)``, computed once per argument set (and per ``steps``).
+
+        A slider moved back to a setting already drawn does not run its study again, and a
+        control that changes only some of a redraw's runs recomputes only those. The key
+        is the function, its arguments (numbers, strings, bools: hashable) and the
+        dashboard's ``steps`` and ``start`` attributes (a full-length run is its own entry).
+
+        Parameters
+        ----------
+        func : callable
+            A deterministic study function (its result is not changed by the caller).
+        *args, **kwargs
+            Its arguments; they must be hashable.
+
+        Returns
+        -------
+        object
+            What ``func`` returned for these arguments.
+        """
+        window = tuple(getattr(self, name, None) for name in ("steps", "start"))
+        key = (func, args, tuple(sorted(kwargs.items())), window)
+        if key in self._cache:
+            self._cache.move_to_end(key)
+            return self._cache[key]
+        out = func(*args, **kwargs)
+        self._cache[key] = out
+        while len(self._cache) > self.cache_size:
+            self._cache.popitem(last=False)
+        return out
+
+    def render(self):
+        """The figure as PNG bytes: one draw of the canvas, then the pixels encoded.
+
+        The same pixels as :func:`nmpc_teach.studies.plots.png` (``savefig``), which draws
+        the figure twice when it has a layout engine (once for the layout, once to render)
+        and is the larger part of a redraw's time; the first image of a dashboard is
+        ``savefig``'s (a fresh figure's layout settles in its first pass).
+
+        Returns
+        -------
+        bytes
+        """
+        if not self._rendered:     # the first image (outside any callback): savefig's two passes
+            self._rendered = True   # settle a fresh figure's layout; later draws start from it
+            return plots.png(self.fig, self.dpi)
+        if self.fig.get_dpi() != self.dpi:
+            self.fig.set_dpi(self.dpi)
+        with plots.style():
+            self.fig.canvas.draw()
+            rgba = np.asarray(self.fig.canvas.buffer_rgba())
+        buf = io.BytesIO()
+        Image.fromarray(rgba).save(buf, format="png", compress_level=_PNG_LEVEL)
+        return buf.getvalue()
 
     # -- to be written by subclasses ---------------------------------------------------
     def draw(self, **values):  # pragma: no cover - abstract
@@ -241,7 +308,7 @@ class Dashboard:
                 ax.clear()
                 plots.plain_axes(ax)
             self.summary = self.draw(**vals) or ""
-            self.image.value = plots.png(self.fig, self.dpi)
+            self.image.value = self.render()
         self.text.value = self.summary
         return plain_text(self.summary)
 
@@ -454,7 +521,8 @@ def _ends(w):
 
 def control_extremes(dashboard):
     """Yield control-value dicts: each control at each end of its range, the others at
-    their defaults, and all controls at their low ends and at their high ends together.
+    their defaults, and all controls at their low ends and at their high ends together;
+    each distinct setting once (a control whose default is an end gives no repeat).
 
     Used by the tests to call every slider callback at the ends of its range.
 
@@ -471,8 +539,11 @@ def control_extremes(dashboard):
     """
     defaults = dashboard.values()
     ends = {name: _ends(w) for name, w in dashboard.controls.items()}
-    for name, vals in ends.items():
-        for v in vals:
-            yield {**defaults, name: v}
-    yield {name: vals[0] for name, vals in ends.items()}
-    yield {name: vals[-1] for name, vals in ends.items()}
+    settings = [{**defaults, name: v} for name, vals in ends.items() for v in vals]
+    settings += [{name: vals[0] for name, vals in ends.items()},
+                 {name: vals[-1] for name, vals in ends.items()}]
+    seen = []
+    for values in settings:
+        if values not in seen:
+            seen.append(values)
+            yield values
