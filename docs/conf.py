@@ -26,6 +26,10 @@ import apipages  # noqa: E402  (docs/_ext)
 # The executed notebooks keep no progress bar: a bar frozen in a static page is residue
 # (``nmpc_teach.simulation.progress_bar`` reads this; the kernels inherit the environment).
 os.environ["NMPC_TEACH_PROGRESS"] = "0"
+# The site runs what a notebook's Run All leaves for when asked: 06's sweeps (claims map,
+# thresholds, fold, H_h and plant studies), 08's and 10's full-size ensembles
+# (``nmpc_teach.site_build`` reads this; fast mode keeps its short runs either way).
+os.environ["NMPC_TEACH_SITE"] = "1"
 
 project = "nmpc-teach"
 author = "the nmpc-teach authors"
@@ -44,6 +48,9 @@ extensions = [
     "paperlinks",
     "apilinks",                 # names in the notebooks' text link to the API
     "findings",                 # numbers of the findings pages, computed at build time
+    "gallery",                  # the landing page's cards, each with its notebook's figure
+    "downloads",                # each notebook page's .ipynb: the executed notebook, saved as a file
+    "kernels",                  # the notebooks' kernels over IPC: no TCP warning in the log
 ]
 
 # -- sources: the notebooks are copied in, the API pages generated --------------------
@@ -112,9 +119,16 @@ html_theme_options = {
     "use_download_button": True,      # each notebook's page offers its .ipynb
     "repository_url": repository_url,
     "use_repository_button": bool(repository_url),
+    # the colour mode the theme's first script sets (without it the theme logs "Got
+    # invalid theme mode" on every page); the header's button still switches it
+    "default_mode": "light",
 }
+# the left sidebar: the site's name and the contents; search is the header's button (the
+# theme's default also puts a search field here: two search boxes on every page)
+html_sidebars = {"**": ["navbar-logo.html", "icon-links.html", "sbt-sidebar-nav.html"]}
 myst_substitutions = {"repository_url": repository_url or "(not published: ask whoever gave you this site)"}
 html_last_updated_fmt = None
-# the sources are copied as they are: a notebook's download is the stored .ipynb
+# the sources are copied; a notebook's copy is then replaced by the executed notebook
+# (docs/_ext/downloads.py): its download holds the outputs the page shows
 html_copy_source = True
 html_sourcelink_suffix = ""

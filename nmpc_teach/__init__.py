@@ -29,7 +29,8 @@ The layers above them (imported on first use)
 ---------------------------------------------
 ``nmpc_teach.analysis`` (linear analysis of any model), ``nmpc_teach.examples`` (what the
 paper prints), ``nmpc_teach.studies`` (the experiments; ``fast_mode()``, the switch for CI's
-short runs, is ``nmpc_teach.studies.fast_mode``, also reachable as ``nmpc_teach.fast_mode``),
+short runs, is ``nmpc_teach.studies.fast_mode``, also reachable as ``nmpc_teach.fast_mode``;
+``site_build()``, the site's build that runs the long sweeps too, likewise),
 ``nmpc_teach.dashboards`` (the notebooks' sliders). Imports point one way:
 blocks ← examples ← studies ← dashboards ← notebooks and the command line.
 """
@@ -56,7 +57,7 @@ __all__ = [
     "Model", "LinearModel", "StrictFeedbackModel",
     "Prediction", "predict", "input_map", "prediction_error", "nonaffinity",
     "MPCSettings", "NMPC", *_LAZY_CONTROLLERS, "Solution", "StepResult", "RecedingHorizonController",
-    "Controller", "simulate", "SimulationResult", "fast_mode",
+    "Controller", "simulate", "SimulationResult", "fast_mode", "site_build",
     "NewtonObserver", "PastInformationCorrection",
     "DisturbanceEstimator", "ExtendedKalmanFilter", "DoMPCEKF", "DoMPCMHE",
     "qp", "controllers", *_SUBPACKAGES,
@@ -68,8 +69,8 @@ def __getattr__(name):
     ``import nmpc_teach`` loads the blocks only."""
     if name in _SUBPACKAGES:
         return importlib.import_module(f".{name}", __name__)
-    if name == "fast_mode":             # the studies' switch, for the notebooks' first cell
-        return importlib.import_module(".studies", __name__).fast_mode
+    if name in ("fast_mode", "site_build"):     # the studies' switches, for the notebooks' cells
+        return getattr(importlib.import_module(".studies", __name__), name)
     if name in _LAZY_CONTROLLERS:       # CasADi, python-control, do-mpc: loaded when asked for
         return getattr(controllers, name)
     raise AttributeError(f"module 'nmpc_teach' has no attribute {name!r}")

@@ -44,8 +44,8 @@ from .studies.sensitivity import PERTURBATION
 #: Members of the perturbed ensemble of the claims: at the paper's length, and with --fast.
 ENSEMBLE_MEMBERS = {False: 20, True: 10}
 
-# (name, dotted path of a function taking out_dir=, fast=, and returning
-#  {"metrics": {...}, "paths": [...]})
+# (name, dotted path of a function taking out_dir=, fast=, verbose=, and returning
+#  {"metrics": {...}, "paths": [...]}; the command prints the metrics itself, once)
 REPRODUCTIONS = [
     ("example1_fig2_fig3", "nmpc_teach.studies.example1:reproduce_fig2_fig3"),
     ("example2_fig4_fig5", "nmpc_teach.studies.example2:reproduce_fig4_fig5"),
@@ -102,7 +102,7 @@ def figures(out, fast=False):
     out.mkdir(parents=True, exist_ok=True)
     metrics, paths = {}, []
     for name, dotted in REPRODUCTIONS:
-        result = _quiet(_load(dotted), out_dir=out, fast=fast)
+        result = _quiet(_load(dotted), out_dir=out, fast=fast, verbose=False)
         metrics[name] = _flatten(result["metrics"])
         paths += [str(p) for p in result["paths"]]
     for stem, dotted in DASHBOARDS:

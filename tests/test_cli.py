@@ -54,6 +54,15 @@ def test_metrics_are_the_ones_the_notebooks_report(run):
     assert all(isinstance(v, float) for v in ex1.values())
 
 
+def test_the_metrics_are_printed_once_and_stderr_holds_no_table(run):
+    """The command prints its metrics on stdout only: its stderr (kept beside the JSON by
+    docs/_ext/findings.py) has no line of Example 1's or Example 2's metrics."""
+    err = (findings.OUT / "figures.json.stderr").read_text(encoding="utf-8")
+    import re
+    assert not re.search(r"^\s*(rms_error|found_Hp|steps|reference_abs_max)\s*=", err, re.M), err[:2000]
+    assert "input.with.rms_after" not in err and "rms_after" not in err, err[:2000]
+
+
 def test_table_output_and_bad_arguments(tmp_path):
     from nmpc_teach.__main__ import _table, main
     text = _table({"group": {"a": 1.5, "b": float("nan")}})

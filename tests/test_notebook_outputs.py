@@ -49,8 +49,9 @@ def _kernel_env():
 
 
 def _site_env():
-    """The kernel's environment of the site's build (``docs/conf.py``): no progress bar."""
-    return {**_kernel_env(), "NMPC_TEACH_PROGRESS": "0"}
+    """The kernel's environment of the site's build (``docs/conf.py``): no progress bar, and
+    the site's switch (``nmpc_teach.site_build``; fast mode keeps its short runs with it)."""
+    return {**_kernel_env(), "NMPC_TEACH_PROGRESS": "0", "NMPC_TEACH_SITE": "1"}
 
 
 @contextlib.contextmanager

@@ -115,6 +115,16 @@ def test_fast_mode_reads_the_environment(monkeypatch):
     assert nt.fast_mode()
 
 
+def test_site_build_reads_the_environment(monkeypatch):
+    monkeypatch.delenv("NMPC_TEACH_SITE", raising=False)
+    assert not nt.site_build()
+    for off in ("0", "no", "False", ""):
+        monkeypatch.setenv("NMPC_TEACH_SITE", off)
+        assert not nt.site_build(), off
+    monkeypatch.setenv("NMPC_TEACH_SITE", "1")
+    assert nt.site_build() and nt.studies.site_build()
+
+
 # -- DivergenceGuard: a plant wrapper that holds the state once it crosses a limit ------------
 def test_divergence_guard_passes_steps_through_below_the_limit():
     model = model15()

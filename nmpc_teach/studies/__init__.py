@@ -24,7 +24,7 @@ import os
 _STUDIES = ("predictor", "qp_plane", "observer", "correction", "example1", "example2",
             "linear_comparison", "full_comparison", "mimo", "alternatives", "offset_free")
 
-__all__ = ["fast_mode", *_STUDIES]
+__all__ = ["fast_mode", "site_build", *_STUDIES]
 
 
 def fast_mode():
@@ -33,7 +33,23 @@ def fast_mode():
     The test suite sets it (see the root ``conftest.py``); set ``NMPC_TEACH_FAST=0`` for
     the full-length runs.
     """
-    return os.environ.get("NMPC_TEACH_FAST", "0").strip().lower() not in ("", "0", "false", "no")
+    return _true("NMPC_TEACH_FAST")
+
+
+def site_build():
+    """True when ``NMPC_TEACH_SITE`` is set to a true value: the documentation site's build.
+
+    ``docs/conf.py`` sets it for the notebooks it executes, which then also run the sweeps
+    and the full-size ensembles that a notebook's Run All leaves for when asked (notebook
+    06's ``SWEEPS``, 08's and 10's ``ENSEMBLE_N``); the build is where the long computations
+    belong. Set it yourself to run a notebook as the site does. Fast mode
+    (:func:`fast_mode`) keeps its short runs either way.
+    """
+    return _true("NMPC_TEACH_SITE")
+
+
+def _true(name):
+    return os.environ.get(name, "0").strip().lower() not in ("", "0", "false", "no")
 
 
 def __getattr__(name):
@@ -44,5 +60,5 @@ def __getattr__(name):
 
 
 def __dir__():
-    """``fast_mode`` and the studies (each imported on first use), not the module's imports."""
+    """``fast_mode``, ``site_build`` and the studies (each imported on first use), not the module's imports."""
     return sorted(__all__)
