@@ -340,3 +340,45 @@ def test_every_built_page_renders_its_maths_and_fits_its_column(browser, tmp_pat
             problems.append(f"{name} at {width} px: {problem}")
         page.close()
     assert not problems, "\n".join(problems)
+
+
+@SITE
+def test_site_pages_log_no_console_error_show_one_search_field_and_download_the_notebook(browser, tmp_path):
+    """At 1280 px: no page logs a console error (the theme's "Got invalid theme mode" among
+    them), each shows one search field (the header's), and a notebook page's download link
+    saves the executed notebook as a file instead of opening its JSON."""
+    from test_docs import built_site
+    site = built_site()[0]
+    problems = []
+    for name in ("index.html", "findings.html", "notebooks/06-example2-model-correction.html"):
+        page = browser.new_page(viewport={"width": 1280, "height": 900}, accept_downloads=True)
+        errors = []
+        page.on("console", lambda m, errors=errors: errors.append(m.text) if m.type == "error" else None)
+        page.goto((site / name).as_uri())
+        page.wait_for_load_state("load")
+        page.wait_for_timeout(500)
+        searches = page.evaluate("""() => [...document.querySelectorAll(
+            '.search-button-field, .search-button, input[type=search]')]
+            .filter(e => { const r = e.getBoundingClientRect(); return r.width > 0 && r.height > 0; })
+            .filter(e => !e.closest('.bd-search, .search-button__wrapper, dialog')).length""")
+        if errors:
+            problems.append(f"{name}: console errors {errors[:3]}")
+        if searches != 1:
+            problems.append(f"{name}: {searches} search fields shown")
+        page.screenshot(path=str(tmp_path / (name.replace("/", "_") + ".png")), full_page=False)
+        if name.startswith("notebooks/"):
+            stem = name.split("/")[1][:-5]
+            link = page.locator("p.nb-download a[download]").first
+            with page.expect_download(timeout=30_000) as info:
+                link.click()
+            download = info.value
+            saved = tmp_path / download.suggested_filename
+            download.save_as(saved)
+            import json
+            nb = json.loads(saved.read_text(encoding="utf-8"))
+            if download.suggested_filename != f"{stem}.ipynb":
+                problems.append(f"{name}: the download is named {download.suggested_filename}")
+            if not any(c.get("outputs") for c in nb["cells"] if c["cell_type"] == "code"):
+                problems.append(f"{name}: the downloaded notebook has no outputs")
+        page.close()
+    assert not problems, "\n".join(problems)

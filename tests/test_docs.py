@@ -77,6 +77,7 @@ def _build():
          "docs", str(out / "html")],
         cwd=ROOT, env=env, capture_output=True, text=True)
     text = warnings.read_text() if warnings.exists() else ""
+    (out / "build.log").write_text(proc.stdout + proc.stderr)
     failure = None if proc.returncode == 0 else \
         f"the site did not build (exit {proc.returncode}):\n{text}\n{proc.stderr[-4000:]}"
     return out / "html", text, out, failure
@@ -298,16 +299,33 @@ def test_the_maths_is_served_from_the_site(site):
 
 
 @pytest.mark.parametrize("nb", NOTEBOOKS, ids=lambda p: p.stem)
-def test_every_notebook_page_offers_its_ipynb(site, nb):
+def test_every_notebook_page_offers_its_executed_ipynb_as_a_file_download(site, nb):
+    """A visible link under the title saves (``download``) the notebook the page shows: the
+    stored cells with the outputs of the site's run (the theme's menu links the same file)."""
+    import re
     html = site / "notebooks" / f"{nb.stem}.html"
     downloads = [h for h in _parse(html).links if h.endswith(f"{nb.stem}.ipynb")]
     assert downloads, f"{nb.stem}: no link to the .ipynb"
-    for href in downloads:
+    text = html.read_text(encoding="utf-8")
+    visible = re.findall(rf'<a [^>]*href="([^"]*{nb.stem}\.ipynb)"[^>]*download="{nb.stem}\.ipynb"', text)
+    assert visible, f"{nb.stem}: no link with the download attribute"
+    stored = nbformat_read(nb)
+    shown = _executed(nb)
+    for href in set(downloads):
         target = (html.parent / unquote(href)).resolve()
         assert target.exists(), href
-        stored = json.loads(target.read_text(encoding="utf-8"))
-        assert stored["cells"] and all(not c.get("outputs") for c in stored["cells"]
-                                       if c["cell_type"] == "code")
+        got = json.loads(target.read_text(encoding="utf-8"))
+        assert ["".join(c["source"]) for c in got["cells"]] == [c.source for c in stored.cells]
+        outputs = [c.get("outputs", []) for c in got["cells"] if c["cell_type"] == "code"]
+        want = [c.outputs for c in shown.cells if c.cell_type == "code"]
+        assert any(outputs) and len(outputs) == len(want), f"{href}: no outputs"
+        printed = lambda outs: [o.get("text", "") for o in outs if o.get("output_type") == "stream"]  # noqa: E731
+        assert [printed(o) for o in outputs] == [printed(o) for o in want], f"{href}: other outputs than the page's"
+
+
+def nbformat_read(path):
+    import nbformat
+    return nbformat.read(path, as_version=4)
 
 
 PROGRESS_BAR = __import__("re").compile(r"\d+%\|[^|\n]*\|\s*\d+/\d+|\d+/\d+ \[\d+:\d+<")
@@ -358,6 +376,60 @@ def test_the_gallery_has_a_card_with_a_figure_per_notebook(site):
     assert len(cards) == len(NOTEBOOKS), cards
     for src in cards:
         assert (site / unquote(src)).stat().st_size > 5000, src
+
+
+def test_the_findings_page_lists_every_reading_s_threshold():
+    """Every claim reading of the figures command's thresholds (Fig. 5b's "input
+    unaffected" among them) has its row on the findings page, with its numbers."""
+    site, _, _ = built_site()
+    import findings
+    data = json.loads((ROOT / "docs" / "_generated" / "figures.json").read_text())
+    rows = findings.threshold_rows(data)
+    names = [r[0] for r in rows]
+    assert "Fig. 5b, input unaffected" in names and "Fig. 5a" in names and len(rows) >= 5, names
+    html = (site / "findings.html").read_text(encoding="utf-8")
+    import re
+    table = re.search(r'<table[^>]*claim-thresholds.*?</table>', html, re.S)
+    assert table, "no thresholds table on the findings page"
+    cells = [re.sub(r"<[^>]+>", "", c).strip() for c in re.findall(r"<td[^>]*>(.*?)</td>", table.group(0), re.S)]
+    import html as html_lib
+    cells = [html_lib.unescape(c) for c in cells]
+    for row in rows:
+        at = cells.index(row[0])
+        assert cells[at:at + 4] == list(row[:4]), (row, cells[at:at + 4])
+
+
+def test_the_build_log_has_no_kernel_transport_or_nbformat_warning():
+    """The build's log (stdout and stderr): no ipykernel "running over TCP" line (the build's
+    kernels use IPC: docs/_ext/kernels.py; tests/test_site_switch.py starts one) and no
+    nbformat warning (a cell without an id, an invalid notebook)."""
+    _, _, out = built_site()
+    log = (out / "build.log").read_text()
+    assert "running over TCP" not in log, log[-2000:]
+    import re
+    nbformat_warning = re.search(r"nbformat\S*\s.*Warning|\w+Warning: .*(cell|notebook)|Notebook JSON is invalid",
+                                 log, re.I)
+    assert not nbformat_warning, nbformat_warning.group(0)
+
+
+def test_the_gallery_shows_each_notebook_s_own_figure_with_a_specific_alt_text(site):
+    """One card per notebook; every card's image is another picture, and its alt text says
+    what the figure shows (the notebook's metadata), not a generic "the figure of ..."."""
+    import hashlib
+    import re
+    html = (site / "index.html").read_text(encoding="utf-8")
+    imgs = [dict(re.findall(r'(\w+)="([^"]*)"', tag)) for tag in re.findall(r"<img [^>]*>", html)
+            if "sd-card-img-top" in tag]
+    assert len(imgs) == len(NOTEBOOKS), imgs
+    digests = [hashlib.sha256((site / unquote(i["src"])).read_bytes()).hexdigest() for i in imgs]
+    assert len(set(digests)) == len(digests), "two cards show the same image"
+    alts = [i.get("alt", "") for i in imgs]
+    assert len(set(alts)) == len(alts), alts
+    for alt in alts:
+        assert len(alt.split()) >= 10 and "first figure" not in alt and "main figure" not in alt, alt
+    for nb in NOTEBOOKS:
+        card = json.loads(nb.read_text(encoding="utf-8"))["metadata"]["nmpc_teach"]["card"]
+        assert " ".join(card["alt"].split()) in [__import__("html").unescape(a) for a in alts], nb.stem
 
 
 def test_the_findings_numbers_come_from_the_build():
