@@ -23,6 +23,7 @@ from pathlib import Path
 
 from docutils import nodes
 from docutils.parsers.rst import Directive
+from docutils.statemachine import StringList
 
 DOCS = Path(__file__).resolve().parents[1]
 GALLERY = DOCS / "_generated" / "gallery"
@@ -119,8 +120,7 @@ class NotebookGallery(Directive):
             lines += ["", card.get("summary", ""), ":::", ""]
         lines.append("::::")
         container = nodes.container(classes=["notebook-gallery"])
-        self.state.nested_parse(self.state_machine.input_lines.__class__(lines, source="gallery"),
-                                self.content_offset, container)
+        self.state.nested_parse(StringList(lines, source="gallery"), self.content_offset, container)
         return [container]
 
 

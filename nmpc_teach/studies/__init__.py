@@ -49,6 +49,7 @@ def site_build():
 
 
 def _true(name):
+    """True when the environment variable ``name`` is set to anything but 0, false, no."""
     return os.environ.get(name, "0").strip().lower() not in ("", "0", "false", "no")
 
 
@@ -60,5 +61,5 @@ def __getattr__(name):
 
 
 def __dir__():
-    """``fast_mode``, ``site_build`` and the studies (each imported on first use), not the module's imports."""
+    """The switches and the studies (each imported on first use), not the module's imports."""
     return sorted(__all__)
