@@ -57,7 +57,9 @@ def test_the_site_build_sets_the_switch_for_its_kernels():
 def test_kernels_of_the_site_build_use_ipc_and_log_no_tcp_warning(tmp_path):
     """A kernel started as myst-nb starts it (jupyter-cache's executor, nbclient's default
     kernel manager) with the build's setting (docs/_ext/kernels.py) uses IPC: ipykernel 7
-    logs no "running over TCP" line; the same kernel without it does (the check can fail)."""
+    logs no "running over TCP" line; the same kernel without it does (the check can fail).
+    The kernel runs in another folder than the build (as in the notebook's) and leaves no
+    socket file in it."""
     import subprocess
     import sys
     code = """
@@ -69,15 +71,18 @@ if sys.argv[1] == "site":
 from jupyter_cache.executors.utils import single_nb_execution
 nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("print(6 * 7)")])
 nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
-result = single_nb_execution(nb, cwd=None, timeout=120, allow_errors=False)
+result = single_nb_execution(nb, cwd=sys.argv[3], timeout=120, allow_errors=False)
 assert result.err is None, result.exc_string
 print(nb.cells[0].outputs[0]["text"].strip())
 """
     runs = {}
     for mode in ("site", "plain"):
-        proc = subprocess.run([sys.executable, "-c", code, mode, str(ROOT / "docs" / "_ext")],
+        folder = tmp_path / mode                 # the kernel's folder (the notebook's), not ours
+        folder.mkdir()
+        proc = subprocess.run([sys.executable, "-c", code, mode, str(ROOT / "docs" / "_ext"), str(folder)],
                               capture_output=True, text=True, timeout=300, cwd=tmp_path)
         assert proc.returncode == 0 and proc.stdout.strip().endswith("42"), proc.stderr[-2000:]
         runs[mode] = proc.stderr
     assert "running over TCP" not in runs["site"], runs["site"][-1000:]
+    assert not list((tmp_path / "site").iterdir()), list((tmp_path / "site").iterdir())
     assert "running over TCP" in runs["plain"], "ipykernel no longer warns over TCP: is the setting still needed?"
