@@ -119,10 +119,10 @@ html_theme_options = {
     "use_download_button": True,      # each notebook's page offers its .ipynb
     "repository_url": repository_url,
     "use_repository_button": bool(repository_url),
-    # the colour mode the theme's first script sets (without it the theme logs "Got
-    # invalid theme mode" on every page); the header's button still switches it
-    "default_mode": "light",
 }
+# the colour mode the theme's first script sets (without it the theme logs "Got invalid
+# theme mode" on every page); the header's button still switches it
+html_context = {"default_mode": "light"}
 # the left sidebar: the site's name and the contents; search is the header's button (the
 # theme's default also puts a search field here: two search boxes on every page)
 html_sidebars = {"**": ["navbar-logo.html", "icon-links.html", "sbt-sidebar-nav.html"]}

@@ -319,7 +319,8 @@ def test_every_notebook_page_offers_its_executed_ipynb_as_a_file_download(site, 
         outputs = [c.get("outputs", []) for c in got["cells"] if c["cell_type"] == "code"]
         want = [c.outputs for c in shown.cells if c.cell_type == "code"]
         assert any(outputs) and len(outputs) == len(want), f"{href}: no outputs"
-        printed = lambda outs: [o.get("text", "") for o in outs if o.get("output_type") == "stream"]  # noqa: E731
+        def printed(outs):                    # stored JSON keeps a text as a list of lines
+            return ["".join(o.get("text", "")) for o in outs if o.get("output_type") == "stream"]
         assert [printed(o) for o in outputs] == [printed(o) for o in want], f"{href}: other outputs than the page's"
 
 
