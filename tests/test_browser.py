@@ -342,6 +342,18 @@ def test_every_built_page_renders_its_maths_and_fits_its_column(browser, tmp_pat
     assert not problems, "\n".join(problems)
 
 
+def _serve(folder):
+    """Serve ``folder`` over HTTP on 127.0.0.1 (a daemon thread); returns its address."""
+    import functools
+    import http.server
+    import threading
+    handler = functools.partial(http.server.SimpleHTTPRequestHandler, directory=str(folder))
+    handler.log_message = lambda *a, **k: None
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    return f"http://127.0.0.1:{server.server_address[1]}"
+
+
 @SITE
 def test_site_pages_log_no_console_error_show_one_search_field_and_download_the_notebook(browser, tmp_path):
     """At 1280 px: no page logs a console error (the theme's "Got invalid theme mode" among
@@ -368,6 +380,12 @@ def test_site_pages_log_no_console_error_show_one_search_field_and_download_the_
         page.screenshot(path=str(tmp_path / (name.replace("/", "_") + ".png")), full_page=False)
         if name.startswith("notebooks/"):
             stem = name.split("/")[1][:-5]
+            page.close()
+            # a browser honours "download" on a served site (same origin; a file:// page is
+            # its own opaque origin): served here from 127.0.0.1, as a web server serves it
+            page = browser.new_page(viewport={"width": 1280, "height": 900}, accept_downloads=True)
+            page.goto(f"{_serve(site)}/{name}")
+            page.wait_for_load_state("load")
             link = page.locator("p.nb-download a[download]").first
             with page.expect_download(timeout=30_000) as info:
                 link.click()
