@@ -307,7 +307,8 @@ def test_every_notebook_page_offers_its_executed_ipynb_as_a_file_download(site, 
     downloads = [h for h in _parse(html).links if h.endswith(f"{nb.stem}.ipynb")]
     assert downloads, f"{nb.stem}: no link to the .ipynb"
     text = html.read_text(encoding="utf-8")
-    visible = re.findall(rf'<a [^>]*href="([^"]*{nb.stem}\.ipynb)"[^>]*download="{nb.stem}\.ipynb"', text)
+    visible = [tag for tag in re.findall(r"<a [^>]*>", text)
+               if f'download="{nb.stem}.ipynb"' in tag and re.search(rf'href="[^"]*{nb.stem}\.ipynb"', tag)]
     assert visible, f"{nb.stem}: no link with the download attribute"
     stored = nbformat_read(nb)
     shown = _executed(nb)
