@@ -168,9 +168,8 @@ def threshold_rows(data):
     for name, t in data["thresholds"].items():
         if name in THRESHOLD_EXTRAS:
             continue
-        held = "none (fails at the scan's smallest factor)" if t["threshold"] is None \
-            else format(t["threshold"], ".3g")
-        fails = "— (no failure found)" if t["fails_from"] is None else format(t["fails_from"], ".3g")
+        held = "none" if t["threshold"] is None else format(t["threshold"], ".3g")
+        fails = "none found" if t["fails_from"] is None else format(t["fails_from"], ".3g")
         rows.append((name, held, fails, str(t["changes"]), t["note"]))
     return rows
 
@@ -180,14 +179,14 @@ class ClaimThresholds(Directive):
 
     has_content = False
     HEADERS = ("claim (reading)", "holds up to (factor of sin x1)", "fails at",
-               "verdict changes found", "what the scan found")
+               "changes found", "what the scan found")
 
     def run(self):
         rows = threshold_rows(findings_of(self.state.document.settings.env.app))
         table = nodes.table(classes=["claim-thresholds"])
         group = nodes.tgroup(cols=len(self.HEADERS))
         table += group
-        for width in (14, 10, 8, 8, 40):
+        for width in (16, 12, 9, 9, 44):
             group += nodes.colspec(colwidth=width)
 
         def row(cells):
