@@ -21,10 +21,10 @@ from ..correction import PastInformationCorrection
 from ..examples.ge_li_lee import (CASES, GE_LI_LEE_X0, ge_li_lee_model, ge_li_lee_plant,
                                   ge_li_lee_reference, ge_li_lee_settings)
 from ..simulation import progress_bar as tqdm  # tqdm.auto's bar; none under the docs build
-from ..simulation import simulate
 from . import plots, tables
 from .input_signal import input_roughness, input_sign_flips
 from .correction import CorrectedRun
+from .shared_start import runs_by_correction
 
 __all__ = ["Example2Run", "Comparison", "innovation_ratio", "run_example2", "uncorrected_run",
            "input_roughness", "input_sign_flips", "run_metrics", "compare_correction",
@@ -160,8 +160,18 @@ def run_example2(plant=None, case="unconstrained", correct=True, steps=1500, sta
     Example2Run
         The run, its correction object and ``start`` (its :attr:`~Example2Run.metrics`).
     """
+    return _example2_runs(plant, case, [(correct, Hh, bias_only)], steps, start, soft_output, x0,
+                          progress, du_bound, correction_kw)[0]
+
+
+def _example2_runs(plant, case, variants, steps, start, soft_output, x0, progress, du_bound,
+                   correction_kw):
+    """:func:`run_example2` for each ``(correct, Hh, bias_only)`` of ``variants``: runs that differ
+    only in their correction, which share their steps before ``start``
+    (:func:`~nmpc_teach.studies.shared_start.runs_by_correction`).
+    """
     steps = as_int(steps, "steps", minimum=1)
-    if correct and not 0 <= as_int(start, "start") < steps:
+    if any(v[0] for v in variants) and not 0 <= as_int(start, "start") < steps:
         raise ValueError(f"start must satisfy 0 ≤ start < steps={steps} (else the correction "
                          f"never acts), got start={start!r}")
     model = ge_li_lee_model()
@@ -170,10 +180,17 @@ def run_example2(plant=None, case="unconstrained", correct=True, steps=1500, sta
         raise ValueError(f"plant must be a callable plant(x, u, k), got {plant!r}")
     rate = {} if du_bound is None else {"du_min": -float(du_bound), "du_max": float(du_bound)}
     mpc = NMPC(model, ge_li_lee_settings(case, soft_output=soft_output, **rate))
-    corr = PastInformationCorrection(model, Hh=Hh, start=start if correct else steps + 1,
-                                     bias_only=bias_only, **correction_kw)
-    res = simulate(plant, mpc, ge_li_lee_reference, steps, x0, correction=corr, progress=progress)
-    return Example2Run(res, corr, int(start))
+
+    def correction(correct, Hh, bias_only):
+        return PastInformationCorrection(model, Hh=Hh, start=start if correct else steps + 1,
+                                         bias_only=bias_only, **correction_kw)
+
+    # the reference as the array of the values r(0) … r(steps + Hp) the run reads: the same
+    # numbers as the callable's, evaluated in one call instead of Hp + 1 calls per step
+    reference = ge_li_lee_reference(np.arange(steps + mpc.Hp + 1))
+    return [Example2Run(res, corr, int(start)) for res, corr in
+            runs_by_correction(plant, mpc, reference, steps, int(start), x0,
+                                [correction(*v) for v in variants], progress)]
 
 
 def uncorrected_run(plant, case, steps, start, progress=False, cache=None):
@@ -286,8 +303,9 @@ def compare_correction(plant=None, case="unconstrained", steps=1500, start=500, 
     Comparison
         Both runs (each with its :func:`run_metrics`).
     """
-    without, with_ = (run_example2(plant, case, correct, steps, start, Hh, bias_only, soft_output,
-                                   **correction_kw) for correct in (False, True))
+    without, with_ = _example2_runs(plant, case, [(False, Hh, bias_only), (True, Hh, bias_only)],
+                                    steps, start, soft_output, GE_LI_LEE_X0, False, None,
+                                    correction_kw)
     return Comparison(case, without, with_)
 
 
