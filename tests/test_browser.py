@@ -340,3 +340,63 @@ def test_every_built_page_renders_its_maths_and_fits_its_column(browser, tmp_pat
             problems.append(f"{name} at {width} px: {problem}")
         page.close()
     assert not problems, "\n".join(problems)
+
+
+def _serve(folder):
+    """Serve ``folder`` over HTTP on 127.0.0.1 (a daemon thread); returns its address."""
+    import functools
+    import http.server
+    import threading
+    handler = functools.partial(http.server.SimpleHTTPRequestHandler, directory=str(folder))
+    handler.log_message = lambda *a, **k: None
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    return f"http://127.0.0.1:{server.server_address[1]}"
+
+
+@SITE
+def test_site_pages_log_no_console_error_show_one_search_field_and_download_the_notebook(browser, tmp_path):
+    """At 1280 px: no page logs a console error (the theme's "Got invalid theme mode" among
+    them), each shows one search field (the header's), and a notebook page's download link
+    saves the executed notebook as a file instead of opening its JSON."""
+    from test_docs import built_site
+    site = built_site()[0]
+    problems = []
+    for name in ("index.html", "findings.html", "notebooks/06-example2-model-correction.html"):
+        page = browser.new_page(viewport={"width": 1280, "height": 900}, accept_downloads=True)
+        errors = []
+        page.on("console", lambda m, errors=errors: errors.append(m.text) if m.type == "error" else None)
+        page.goto((site / name).as_uri())
+        page.wait_for_load_state("load")
+        page.wait_for_timeout(500)
+        searches = page.evaluate("""() => [...document.querySelectorAll(
+            '.search-button-field, .search-button, input[type=search]')]
+            .filter(e => { const r = e.getBoundingClientRect(); return r.width > 0 && r.height > 0; })
+            .filter(e => !e.closest('.bd-search, .search-button__wrapper, dialog')).length""")
+        if errors:
+            problems.append(f"{name}: console errors {errors[:3]}")
+        if searches != 1:
+            problems.append(f"{name}: {searches} search fields shown")
+        page.screenshot(path=str(tmp_path / (name.replace("/", "_") + ".png")), full_page=False)
+        if name.startswith("notebooks/"):
+            stem = name.split("/")[1][:-5]
+            page.close()
+            # a browser honours "download" on a served site (same origin; a file:// page is
+            # its own opaque origin): served here from 127.0.0.1, as a web server serves it
+            page = browser.new_page(viewport={"width": 1280, "height": 900}, accept_downloads=True)
+            page.goto(f"{_serve(site)}/{name}")
+            page.wait_for_load_state("load")
+            link = page.locator("p.nb-download a[download]").first
+            with page.expect_download(timeout=30_000) as info:
+                link.click()
+            download = info.value
+            saved = tmp_path / download.suggested_filename
+            download.save_as(saved)
+            import json
+            nb = json.loads(saved.read_text(encoding="utf-8"))
+            if download.suggested_filename != f"{stem}.ipynb":
+                problems.append(f"{name}: the download is named {download.suggested_filename}")
+            if not any(c.get("outputs") for c in nb["cells"] if c["cell_type"] == "code"):
+                problems.append(f"{name}: the downloaded notebook has no outputs")
+        page.close()
+    assert not problems, "\n".join(problems)
