@@ -87,7 +87,7 @@ def test_claims_are_printed_with_verdicts_that_follow_the_metrics(run):
 
 def test_every_claim_carries_its_share_over_the_perturbed_ensemble(run):
     from nmpc_teach.__main__ import ENSEMBLE_MEMBERS
-    from nmpc_teach.studies.ensemble import ensemble_verdict, wilson_interval
+    from nmpc_teach.studies.shares import ensemble_verdict, wilson_interval
     _, data = run
     for c in data["claims"]:
         e = c["ensemble"]
