@@ -949,6 +949,114 @@ EXERCISES = [
              "sums and products of the residual: equal to round-off (relative 1e-9), on four models (2-4 states, "
              "linear and strict-feedback), directions (all rows, one row, random m x 2 and m x 1), gains and "
              "random states drawn from seed 2026; the notebook uses model (15) with E = I and E = e2, gain 0.3"),
+    # 11 ex. 1: the tangent split of the Euler step x + ts a(x): G(x) = I + ts da/dx, f(x) = x + ts a(x) - G(x) x.
+    # The wrongs: G without the identity (the step is still right, G is not) and f without x - G(x) x.
+    Exercise("11-model-your-own-system.ipynb", "a11e0001", "exercise_1",
+             {"my_tangent_split": """def my_tangent_split(drift, jacobian, ts):
+    def G(x):
+        return np.eye(len(x)) + ts * np.asarray(jacobian(x), dtype=float)
+
+    def f(x):
+        return np.asarray(x, dtype=float) + ts * np.asarray(drift(x), dtype=float) - G(x) @ x
+
+    return f, G
+"""},
+             ({"my_tangent_split": """def my_tangent_split(drift, jacobian, ts):
+    G = lambda x: np.identity(np.size(x)) + ts * np.asarray(jacobian(x))
+    f = lambda x: np.asarray(x) + ts * np.asarray(drift(x)) - G(x).dot(x)
+    return f, G
+"""},),
+             (({"my_tangent_split": """def my_tangent_split(drift, jacobian, ts):
+    G = lambda x: ts * np.asarray(jacobian(x))
+    f = lambda x: np.asarray(x) + ts * np.asarray(drift(x)) - G(x) @ x
+    return f, G
+"""}, "G(x)["),
+              ({"my_tangent_split": """def my_tangent_split(drift, jacobian, ts):
+    G = lambda x: np.eye(len(x)) + ts * np.asarray(jacobian(x))
+    f = lambda x: ts * np.asarray(drift(x))
+    return f, G
+"""}, "the step[")),
+             '''def test_exercise_1(my_tangent_split):
+    import numpy as np
+    systems = [
+        (lambda x: np.array([x[1], -np.sin(x[0]) - 0.2 * x[1]]),
+         lambda x: np.array([[0.0, 1.0], [-np.cos(x[0]), -0.2]]), 2),
+        (lambda x: np.array([x[0] * (1 - x[1]), x[1] * (x[0] - 1)]),
+         lambda x: np.array([[1 - x[1], -x[0]], [x[1], x[0] - 1]]), 2),
+        (lambda x: np.array([-x[0] + x[1] * x[2], -x[1] + x[0] ** 2, np.sin(x[2]) * x[0]]),
+         lambda x: np.array([[-1.0, x[2], x[1]], [2 * x[0], -1.0, 0.0],
+                             [np.sin(x[2]), 0.0, np.cos(x[2]) * x[0]]]), 3),
+    ]
+    rng = np.random.default_rng(2026)
+    for drift, jacobian, m in systems:
+        ts = float(rng.uniform(0.01, 0.3))
+        try:
+            f, G = my_tangent_split(drift, jacobian, ts)
+        except NotImplementedError:
+            raise AssertionError("my_tangent_split raises NotImplementedError: write it first") from None
+        for _ in range(4):
+            x = rng.normal(size=m)
+            Gx = np.asarray(G(x), dtype=float)
+            assert Gx.shape == (m, m), f"G(x) has shape {Gx.shape}, not ({m}, {m})"
+            assert np.allclose(Gx, np.eye(m) + ts * jacobian(x), rtol=1e-10, atol=1e-12), "G(x) is not I + ts da/dx"
+            step = np.asarray(f(x), dtype=float) + Gx @ x
+            assert np.allclose(step, x + ts * drift(x), rtol=1e-10, atol=1e-12), "f(x) + G(x) x is not the Euler step"''',
+             "sums and products of the drift and its Jacobian: equal to round-off (relative 1e-10), on three ODEs "
+             "(a damped pendulum, Lotka-Volterra, a 3-state polynomial-trigonometric system), sampling periods and "
+             "states drawn from seed 2026; the notebook checks it on the CSTR"),
+    # 11 ex. 2: the CSTR's linearisation at the middle steady state (q = 100, Tc = 300) has the eigenvalues
+    # -0.4542 and 2.8344 1/min: a deviation grows e-fold in 1/2.8344 = 0.3528 min; 1/0.4542 = 2.20 min is the
+    # stable mode's time constant.
+    Exercise("11-model-your-own-system.ipynb", "a11e0002", "exercise_2",
+             {"my_minutes": "1 / np.linalg.eigvals(A_c).real.max()"},
+             ({"my_minutes": "0.3528"}, {"my_minutes": "np.float64(0.353)"}),
+             (({"my_minutes": "2.2017"}, "stable mode"), ({"my_minutes": "-0.3528"}, "a time is positive"),
+              ({"my_minutes": "0.5"}, "not within 1 %"), ({"my_minutes": "'0.35'"}, "must be a finite number")),
+             '''def test_exercise_2(my_minutes):
+    import numpy as np
+    from scipy.optimize import fsolve
+    from nmpc_teach.check import as_number
+    V, rho, Cp, dH, E_R, k0, UA, Tf, CAf = 100.0, 1000.0, 0.239, 5e4, 8750.0, 7.2e10, 5e4, 350.0, 1.0
+    beta, gamma, q, Tc = dH / (rho * Cp), UA / (V * rho * Cp), 100.0, 300.0
+    k = lambda T: k0 * np.exp(-E_R / T)
+    rhs = lambda x: [q / V * (CAf - x[0]) - k(x[1]) * x[0],
+                     q / V * (Tf - x[1]) + beta * k(x[1]) * x[0] + gamma * (Tc - x[1])]
+    CA, T = fsolve(rhs, [0.5, 350.0], xtol=1e-13)
+    dk = k(T) * E_R / T ** 2
+    A = np.array([[-q / V - k(T), -dk * CA], [beta * k(T), -q / V + beta * dk * CA - gamma]])
+    rate = np.linalg.eigvals(A).real.max()
+    assert abs(as_number(my_minutes) * rate - 1) < 0.01, "not within 1 % of 1/lambda of the unstable mode"''',
+             "the exercise's 1 %: four significant digits (0.3528) and three (0.353) pass; the stable mode's "
+             "2.20 min and 0.5 min do not"),
+    # 11 ex. 3: with everything in f the paper's hard QP at x = (0.45, 354), u(k-1) = (100, 300), T <= 359 K is
+    # infeasible; iterations=10 starts only from a solved QP (still infeasible), soft_output and FullNMPC solve.
+    Exercise("11-model-your-own-system.ipynb", "a11e0003", "exercise_3", {"my_remedy": '"iterations"'},
+             ({"my_remedy": '"Iterations"'}, {"my_remedy": '" iterations= "'}),
+             (({"my_remedy": '"soft_output"'}, "soft_output does solve the first step"),
+              ({"my_remedy": '"FullNMPC"'}, "FullNMPC does solve the first step"),
+              ({"my_remedy": '"newton"'}, "must be one of"), ({"my_remedy": "3"}, "must be one of")),
+             '''def test_exercise_3(my_remedy):
+    import numpy as np
+    import nmpc_teach as nt
+    plain = lambda name: str(name).strip().lower().rstrip("=").strip()
+    assert isinstance(my_remedy, str) and plain(my_remedy) in ("iterations", "soft_output", "fullnmpc"), \
+        "not one of the three remedies"
+    V, beta, gamma, k0, E_R, Tf, CAf, ts = 100.0, 5e4 / 239.0, 5e4 / 23900.0, 7.2e10, 8750.0, 350.0, 1.0, 0.05
+    k = lambda T: k0 * np.exp(-E_R / T)
+    f = lambda x: x + ts * np.array([-k(x[1]) * x[0], beta * k(x[1]) * x[0] - gamma * x[1]])
+    b = lambda x: ts * np.array([[(CAf - x[0]) / V, 0 * x[0]], [(Tf - x[1]) / V, gamma + 0 * x[1]]])
+    model = nt.Model(f, np.zeros((2, 2)), b, np.eye(2), x_check=np.array([0.5, 350.0]))
+    s = nt.MPCSettings.for_model(model, Hp=10, Hu=3, Q=[400.0, 0.25], R=[1 / 400, 0.25], u_min=[60.0, 285.0],
+                                 u_max=[140.0, 315.0], du_min=[-10.0, -5.0], du_max=[10.0, 5.0],
+                                 y_max=[np.inf, 359.0])
+    options = {"iterations": nt.NMPC(model, s, iterations=10),
+               "soft_output": nt.NMPC(model, s.replace(soft_output=True)), "fullnmpc": nt.FullNMPC(model, s)}
+    x, u, r = np.array([0.45, 354.0]), np.array([100.0, 300.0]), np.tile([0.4999, 350.0], 10)
+    solved = {name: c.step(x, u, r).status == "optimal" for name, c in options.items()}
+    assert not solved[plain(my_remedy)], f"{my_remedy} does solve the first step"
+    assert sum(solved.values()) == 2, "the re-measured statuses are not the notebook's"''',
+             "a name: exactly the one remedy whose first step is not solved, re-measured on the notebook's "
+             "all-in-f CSTR, state and settings (case, spaces and a trailing '=' ignored)"),
 ]
 
 
@@ -970,6 +1078,7 @@ _SAME_FOR_ALL = {
     ("05-example1-flexible-joint-robot.ipynb", "exercise_4"): _FUNCTION,
     ("09-several-inputs-and-outputs.ipynb", "exercise_4"): _FUNCTION,
     ("10-textbook-alternatives.ipynb", "exercise_4"): _FUNCTION,
+    ("11-model-your-own-system.ipynb", "exercise_1"): _FUNCTION,
     ("01-predictor.ipynb", "exercise_1"): "could vary: the double integrator's ts (Omega's column changes)",
     ("01-predictor.ipynb", "exercise_2"): "a concept (the model's structure); could vary which state is "
                                           "nonlinear (form2_example(nonlinear_in=...))",
@@ -997,6 +1106,8 @@ _SAME_FOR_ALL = {
     ("10-textbook-alternatives.ipynb", "exercise_1"): "could vary the filter gain alpha (0.5)",
     ("10-textbook-alternatives.ipynb", "exercise_2"): "could vary the two noise variances",
     ("10-textbook-alternatives.ipynb", "exercise_3"): "a label (the EKF wins at every noise level tried)",
+    ("11-model-your-own-system.ipynb", "exercise_2"): "could vary the operating point (q, Tc) or E/R",
+    ("11-model-your-own-system.ipynb", "exercise_3"): "a concept: the iterated QP starts from a solved QP",
 }
 
 
