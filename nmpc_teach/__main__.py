@@ -64,6 +64,7 @@ DASHBOARDS = [
     ("nb09_valve_split", "nmpc_teach.dashboards.mimo:ValveSplitDashboard"),
     ("nb10_estimators", "nmpc_teach.dashboards.alternatives:EstimatorDashboard"),
     ("nb10_disturbance", "nmpc_teach.dashboards.alternatives:DisturbanceDashboard"),
+    ("nb11_first_step", "nmpc_teach.dashboards.own_system:FirstStepDashboard"),
 ]
 
 

@@ -40,7 +40,7 @@ def test_writes_every_paper_figure_and_the_notebook_figures(run):
         assert fig in names
     from nmpc_teach.__main__ import DASHBOARDS
     assert {f"{stem}.png" for stem, _ in DASHBOARDS} <= names      # every notebook's dashboard
-    assert {n[2:4] for n in names if n.startswith("nb")} == {f"{i:02d}" for i in range(1, 11)}
+    assert {n[2:4] for n in names if n.startswith("nb")} == {f"{i:02d}" for i in range(1, 12)}
     for p in data["paths"]:
         with open(p, "rb") as fh:
             assert fh.read(8) == b"\x89PNG\r\n\x1a\n"

@@ -8,6 +8,8 @@
 * Several inputs and outputs (notebook 09): Johansson's quadruple tank,
   :mod:`nmpc_teach.examples.quadruple_tank`, and python-control's aircraft example,
   :mod:`nmpc_teach.examples.aircraft`.
+* A model of one's own (notebook 11): an exothermic CSTR at an open-loop unstable operating
+  point, :mod:`nmpc_teach.examples.cstr`.
 
 The names of the two examples are also available here (``nmpc_teach.examples.ge_li_lee_model``).
 Examples import blocks only.
@@ -15,4 +17,4 @@ Examples import blocks only.
 
 from .robot import *  # noqa: F401,F403
 from .ge_li_lee import *  # noqa: F401,F403
-from . import robot, ge_li_lee, systems, quadruple_tank, aircraft  # noqa: F401
+from . import robot, ge_li_lee, systems, quadruple_tank, aircraft, cstr  # noqa: F401
