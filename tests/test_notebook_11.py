@@ -27,7 +27,10 @@ def nb():
     import pandas as pd
     from scipy.optimize import fsolve
 
-    namespace = {"np": np, "nt": nt, "pd": pd, "fsolve": fsolve, "print": lambda *a, **k: None}
+    from nmpc_teach.examples import cstr as package_cstr
+
+    namespace = {"np": np, "nt": nt, "pd": pd, "fsolve": fsolve, "package_cstr": package_cstr,
+                 "print": lambda *a, **k: None}
     for cell in MODEL_CELLS:
         exec(compile(checks.cell_source(NOTEBOOK, cell), f"{NOTEBOOK.name}:{cell}", "exec"), namespace)
     namespace["settings"] = _cstr_settings(namespace["cstr"]["plain"])
@@ -40,6 +43,13 @@ def _cstr_settings(model):
     return nt.MPCSettings.for_model(model, Hp=10, Hu=3, Q=[1 / 0.05**2, 1 / 2.0**2], R=[1 / 20.0**2, 1 / 2.0**2],
                                     u_min=[60.0, 285.0], u_max=[140.0, 315.0], du_min=[-10.0, -5.0],
                                     du_max=[10.0, 5.0], y_max=[np.inf, 359.0])
+
+
+def test_the_package_copy_has_the_notebooks_settings(nb):
+    from nmpc_teach.examples import cstr as package_cstr
+
+    ours, theirs = package_cstr.cstr_settings(nb["cstr"]["plain"]), nb["settings"]
+    assert ours == theirs
 
 
 def test_the_settings_written_here_are_the_notebooks():
