@@ -1029,17 +1029,19 @@ EXERCISES = [
              "the exercise's 1 %: four significant digits (0.3528) and three (0.353) pass; the stable mode's "
              "2.20 min and 0.5 min do not"),
     # 11 ex. 3: with everything in f the paper's hard QP at x = (0.45, 354), u(k-1) = (100, 300), T <= 359 K is
-    # infeasible; iterations=10 starts only from a solved QP (still infeasible), soft_output and FullNMPC solve.
-    Exercise("11-model-your-own-system.ipynb", "a11e0003", "exercise_3", {"my_remedy": '"iterations"'},
-             ({"my_remedy": '"Iterations"'}, {"my_remedy": '" iterations= "'}),
-             (({"my_remedy": '"soft_output"'}, "soft_output does solve the first step"),
-              ({"my_remedy": '"FullNMPC"'}, "FullNMPC does solve the first step"),
+    # infeasible; soft_output=True solves it with a slack of 5.28 K on its (wrong) prediction, FullNMPC solves
+    # the exact problem without one; iterations=10 on the hard bound gives no plan today (it starts from a
+    # solved QP) or, where the iteration starts from the soft plan, the exact plan (no slack either way).
+    Exercise("11-model-your-own-system.ipynb", "a11e0003", "exercise_3", {"my_remedy": '"soft_output"'},
+             ({"my_remedy": '"Soft_Output"'}, {"my_remedy": '" soft_output= "'}),
+             (({"my_remedy": '"iterations"'}, "iterations gives no solved plan with a slack"),
+              ({"my_remedy": '"FullNMPC"'}, "FullNMPC gives no solved plan with a slack"),
               ({"my_remedy": '"newton"'}, "must be one of"), ({"my_remedy": "3"}, "must be one of")),
              '''def test_exercise_3(my_remedy):
     import numpy as np
     import nmpc_teach as nt
     plain = lambda name: str(name).strip().lower().rstrip("=").strip()
-    assert isinstance(my_remedy, str) and plain(my_remedy) in ("iterations", "soft_output", "fullnmpc"), \
+    assert isinstance(my_remedy, str) and plain(my_remedy) in ("iterations", "soft_output", "fullnmpc"), \\
         "not one of the three remedies"
     V, beta, gamma, k0, E_R, Tf, CAf, ts = 100.0, 5e4 / 239.0, 5e4 / 23900.0, 7.2e10, 8750.0, 350.0, 1.0, 0.05
     k = lambda T: k0 * np.exp(-E_R / T)
@@ -1052,10 +1054,11 @@ EXERCISES = [
     options = {"iterations": nt.NMPC(model, s, iterations=10),
                "soft_output": nt.NMPC(model, s.replace(soft_output=True)), "fullnmpc": nt.FullNMPC(model, s)}
     x, u, r = np.array([0.45, 354.0]), np.array([100.0, 300.0]), np.tile([0.4999, 350.0], 10)
-    solved = {name: c.step(x, u, r).status == "optimal" for name, c in options.items()}
-    assert not solved[plain(my_remedy)], f"{my_remedy} does solve the first step"
-    assert sum(solved.values()) == 2, "the re-measured statuses are not the notebook's"''',
-             "a name: exactly the one remedy whose first step is not solved, re-measured on the notebook's "
+    steps = {name: c.step(x, u, r) for name, c in options.items()}
+    slacked = {name for name, res in steps.items() if res.ok and res.slack > 1e-6}
+    assert slacked == {"soft_output"}, "the re-measured slacks are not the notebook's"
+    assert plain(my_remedy) in slacked, f"{my_remedy} gives no solved plan with a slack"''',
+             "a name: exactly the one remedy whose solved first step has a slack, re-measured on the notebook's "
              "all-in-f CSTR, state and settings (case, spaces and a trailing '=' ignored)"),
 ]
 
@@ -1107,7 +1110,7 @@ _SAME_FOR_ALL = {
     ("10-textbook-alternatives.ipynb", "exercise_2"): "could vary the two noise variances",
     ("10-textbook-alternatives.ipynb", "exercise_3"): "a label (the EKF wins at every noise level tried)",
     ("11-model-your-own-system.ipynb", "exercise_2"): "could vary the operating point (q, Tc) or E/R",
-    ("11-model-your-own-system.ipynb", "exercise_3"): "a concept: the iterated QP starts from a solved QP",
+    ("11-model-your-own-system.ipynb", "exercise_3"): "a concept: a soft bound on a wrong prediction",
 }
 
 

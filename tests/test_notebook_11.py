@@ -115,7 +115,11 @@ def test_the_first_step_statuses_are_what_the_notebook_says(nb):
     cstr, s, x, u, r = nb["cstr"], nb["settings"], nb["x_hot"], nb["u_op"], nb["reference"]
     hard = nt.NMPC(cstr["all in f"], s).step(x, u, r)
     assert not hard.ok and "infeasible" in hard.status
-    assert nt.NMPC(cstr["all in f"], s, iterations=10).step(x, u, r).status == hard.status
+    iterated_hard = nt.NMPC(cstr["all in f"], s, iterations=10).step(x, u, r)
+    full_all_in_f = nt.FullNMPC(cstr["all in f"], s).step(x, u, r)
+    # no plan (the iteration starts from a solved QP), or one started from the soft plan: the exact one
+    assert not iterated_hard.ok or np.abs(iterated_hard.dU - full_all_in_f.dU).max() < 1e-5
+    assert not (iterated_hard.ok and iterated_hard.slack > 1e-6)
     soft = nt.NMPC(cstr["all in f"], s.replace(soft_output=True)).step(x, u, r)
     assert soft.ok and soft.slack > 1.0                           # a plan, with a slack
     exact = {}
