@@ -28,7 +28,7 @@ class FirstStepDashboard(Dashboard):
     def __init__(self):
         controls = {
             "split": dropdown(SPLITS, "all in f", "split"),
-            "T_max": slider(359.0, 355.0, 366.0, 0.5, "T_max (K)"),
+            "T_max": slider(359.0, 355.0, 366.0, 0.5, "T_max (K)", readout_format=".1f"),
         }
         super().__init__(controls, figsize=(plots.WIDTH, 3.6))
         self.x = np.array(HOT_STATE)
@@ -48,8 +48,12 @@ class FirstStepDashboard(Dashboard):
             ax.plot(j, X[:, 1], color=colour, marker=".", label=f"{name} ({res.status}): on the model")
             if name == "paper's QP" and res.ok:
                 ax.plot(j, res.y_pred[1::2], color=colour, ls="--", label=f"{name}: its own prediction")
-            cost = objective(s, (X @ model.C.T).reshape(-1), ref, res.dU) if res.ok else float("nan")
-            words.append(f"{name}: {res.status}, V on the model {cost:.2f}")
+            if res.ok:
+                cost = objective(s, (X @ model.C.T).reshape(-1), ref, res.dU)
+                words.append(f"{name}: {res.status}, V on the model {cost:.2f}, "
+                             f"largest T on the model {X[:, 1].max():.2f} K")
+            else:
+                words.append(f"{name}: {res.status}, no plan (the input is held)")
         ax.axhline(T_max, label="bound T_max", **plots.BOUND)
         ax.set_xlabel("steps ahead $j$")
         ax.set_ylabel("$T(k+j)$ (K)")
@@ -58,4 +62,4 @@ class FirstStepDashboard(Dashboard):
             old.remove()
         self.fig.legend(*ax.get_legend_handles_labels(), loc="outside right upper")
         ax.set_title(f"CSTR, {split} split: the first step from T = {self.x[1]:g} K")
-        return "<br>".join(words)
+        return "<br>".join([f"the bound T ≤ {T_max:.1f} K", *words])
