@@ -8,7 +8,16 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
-from ._checks import ArgumentTypeError, as_bool, as_int, as_real
+from ._checks import ArgumentTypeError, as_bool, as_real
+from .channels import SIGNALS as _SIGNALS
+from .channels import channel_count as _channel_count
+from .channels import model_fix as _model_fix
+from .channels import model_side as _model_side
+from .channels import plural as _plural
+from .channels import settings_fix as _settings_fix
+from .channels import shown as _shown
+from .channels import weight_forms as _weight_forms
+from .channels import weight_reading as _weight_reading
 from .predictor import METHODS, check_horizons
 
 __all__ = ["MPCSettings", "weight_matrix", "stacked_weight", "psd_factor"]
@@ -18,7 +27,7 @@ SOLVERS = ("CLARABEL", "OSQP", "DAQP", "SCS", "HIGHS", "PIQP", "PROXQP", "ECOS")
 ON_INFEASIBLE = ("hold", "raise")
 
 
-def weight_matrix(W, n, name):
+def weight_matrix(W, n, name, given=None):
     """Return a weight as a symmetric positive semi-definite ``n x n`` matrix.
 
     Parameters
@@ -29,6 +38,9 @@ def weight_matrix(W, n, name):
         The size (``Hp`` for Q, ``Hu`` for R).
     name : str
         Used in error messages.
+    given : object, optional
+        What the user wrote, shown in the messages instead of ``W`` (when ``W`` was
+        expanded from it, by :func:`stacked_weight`).
 
     Returns
     -------
@@ -54,14 +66,15 @@ def weight_matrix(W, n, name):
     elif arr.shape != (n, n):
         raise ValueError(f"{name} must be a scalar, a length-{n} diagonal or a {n}x{n} matrix, "
                          f"got shape {arr.shape}")
+    shown = _shown(W if given is None else given)
     if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite, got {W!r}")
+        raise ValueError(f"{name} must be finite, got {shown}")
     if not np.allclose(arr, arr.T, rtol=0, atol=1e-12 * max(1.0, np.abs(arr).max())):
-        raise ValueError(f"{name} must be symmetric, got {W!r}")
+        raise ValueError(f"{name} must be symmetric, got {shown}")
     lam = np.linalg.eigvalsh(arr).min()
     if lam < -1e-12 * max(1.0, np.abs(arr).max()):
         raise ValueError(f"{name} must be positive semi-definite; its smallest eigenvalue is {lam:g} "
-                         f"(weights {W!r})")
+                         f"({name}={shown})")
     return arr
 
 
@@ -111,13 +124,15 @@ def stacked_weight(W, channels, H, name):
         raise ValueError(f"{name} must be a scalar, a per-channel vector ({c},), a per-step matrix ({c}, {c}), "
                          f"the stacked diagonal ({n},) or the stacked matrix ({n}, {n}) ({c} channels over "
                          f"{H} steps), got shape {arr.shape}")
-    return weight_matrix(arr, n, name)
+    return weight_matrix(arr, n, name, given=W)
 
 
 def _bounds(value, name, lower, n, what):
     """A bound of ``n`` channels: a float or None (:func:`_bound`), or, given as an array of
     ``n`` entries, a tuple of ``n`` floats with the free sides as the infinity of that side
     (None when every channel is free). With ``n = 1`` it is :func:`_bound` (a number or None)."""
+    if n == 1 and np.ndim(value) == 1 and len(value) == 1 and not isinstance(value, (str, bytes)):
+        value = value[0]              # one channel given as an array of one
     if n == 1:
         return _bound(value, name, lower)
     if value is None or isinstance(value, numbers.Real) or (isinstance(value, np.ndarray) and value.ndim == 0):
@@ -182,12 +197,16 @@ class MPCSettings:
     larger ``Q`` tracks harder, a larger ``R`` moves the input more gently; only the ratio
     of the two matters (with hard bounds).
 
-    With ``nu`` inputs and ``ny`` outputs (the fields ``nu``, ``ny``, default 1: give them
-    for a model with several; the controllers refuse settings whose ``nu``, ``ny`` differ
-    from their model's), every signal above is a vector per step and the sums run over
-    channels too: ``ΔU = [Δu(k); …; Δu(k+Hu−1)]`` (length ``nu·Hu``) and the outputs stack
-    the same way (``ny·Hp``); ``Q`` and ``R`` act on those stacked vectors (see
-    :func:`stacked_weight`), each bound holds per channel. ``nu = ny = 1`` is the problem
+    With ``nu`` inputs and ``ny`` outputs every signal above is a vector per step and the
+    sums run over channels too. The counts need no bookkeeping: a per-channel bound
+    (``u_min=[60, 285]``: two inputs) or a weight of another length than its horizon
+    (``Q=[1, 2]`` with ``Hp=10``: two outputs) fixes them, and where nothing does (scalar
+    weights and bounds) a controller takes its model's (:meth:`resolve`); ``nu=``, ``ny=``
+    may still be given. A mismatch names both sides and the fix (``"u_min has 2 entries
+    (2 inputs), but the model's b(x) returns shape (3,): one input; for 2 inputs b(x) must
+    return shape (3, 2) ..."``). Stacked per channel: ``ΔU = [Δu(k); …; Δu(k+Hu−1)]``
+    (length ``nu·Hu``) and the outputs the same way (``ny·Hp``); ``Q`` and ``R`` act on
+    those stacked vectors (see :func:`stacked_weight`), each bound holds per channel. ``nu = ny = 1`` is the problem
     above, unchanged.
 
     Parameters
@@ -234,10 +253,11 @@ class MPCSettings:
         What the controller does when the QP has no (converged) solution: ``"hold"``
         applies ``Δu = 0`` (``u(k) = u(k-1)``) and records the status; ``"raise"``
         raises ``RuntimeError``. An unconverged or garbage ΔU is never applied.
-    nu, ny : int
-        The numbers of inputs and outputs (default 1, SISO). Explicit, so that a weight or
-        bound can be checked when the settings are made; the soft outputs then have one
-        slack per output and step (``ny·Hp``).
+    nu, ny : int, optional
+        The numbers of inputs and outputs. Omitted, they come from the per-channel bounds
+        and weights, else they read 1 (SISO) until a controller takes its model's
+        (:meth:`channels_from` says which); given, every bound and weight is checked
+        against them. The soft outputs have one slack per output and step (``ny·Hp``).
 
     Examples
     --------
@@ -268,14 +288,17 @@ class MPCSettings:
     method: str = "paper"
     solver: str = "CLARABEL"
     on_infeasible: str = "hold"
-    nu: int = 1
-    ny: int = 1
+    nu: int | None = None
+    ny: int | None = None
 
     def __post_init__(self):
         Hp, Hu = check_horizons(self.Hp, self.Hu)
         object.__setattr__(self, "Hp", Hp)
         object.__setattr__(self, "Hu", Hu)
-        nu, ny = as_int(self.nu, "nu", minimum=1), as_int(self.ny, "ny", minimum=1)
+        counts = {key: _channel_count(self, key) for key in ("nu", "ny")}
+        object.__setattr__(self, "_counts", counts)     # (count, where it came from, open)
+        object.__setattr__(self, "_given", {key: getattr(self, key) is not None for key in counts})
+        nu, ny = counts["nu"][0], counts["ny"][0]
         object.__setattr__(self, "nu", nu)
         object.__setattr__(self, "ny", ny)
         stacked_weight(self.Q, ny, Hp, "Q")
@@ -324,6 +347,11 @@ class MPCSettings:
     def for_model(cls, model, **fields):
         """Settings whose ``nu``, ``ny`` are the model's.
 
+        The same as ``MPCSettings(**fields)`` handed to a controller of ``model``, which
+        takes ``nu`` and ``ny`` from its model (:meth:`resolve`); useful to check the
+        settings against the model before building one, or for a weight whose shape alone
+        does not say how many channels it has (the stacked forms).
+
         Parameters
         ----------
         model : Model
@@ -334,8 +362,114 @@ class MPCSettings:
         Returns
         -------
         MPCSettings
+
+        Raises
+        ------
+        ValueError
+            When a per-channel bound or weight does not fit the model (see :meth:`resolve`).
         """
-        return cls(nu=getattr(model, "nu", 1), ny=getattr(model, "ny", 1), **fields)
+        fields = dict(fields)
+        for key in ("nu", "ny"):
+            if fields.get(key) is None:
+                fields[key] = None
+        try:
+            settings = cls(**fields)
+        except ValueError as exc:       # a stacked weight needs the model's count: give it
+            if fields["nu"] is not None and fields["ny"] is not None:
+                raise
+            try:
+                settings = cls(**{**fields, "nu": fields["nu"] or getattr(model, "nu", 1),
+                                  "ny": fields["ny"] or getattr(model, "ny", 1)})
+            except ValueError:
+                raise exc from None
+        return settings.resolve(model, "MPCSettings.for_model")
+
+    def channels_from(self, key):
+        """Where ``nu`` or ``ny`` came from.
+
+        Parameters
+        ----------
+        key : {"nu", "ny"}
+            The count.
+
+        Returns
+        -------
+        str or None
+            ``"nu=2"`` (given), ``"u_min has 2 entries"`` (a per-channel bound),
+            ``"Q has 2 entries (...)"`` (a per-channel weight), or None when nothing fixed
+            it: then it reads 1 and a controller takes its model's (:meth:`resolve`).
+        """
+        if key not in _SIGNALS:
+            raise ValueError(f"key must be 'nu' or 'ny', got {key!r}")
+        return self._counts[key][1]
+
+    def resolve(self, model, who="controller"):
+        """These settings for ``model``: ``nu``, ``ny`` taken from it where nothing fixed
+        them, and refused where a per-channel bound, a weight or an explicit count disagrees.
+
+        Every controller calls this when it is built, so that ``MPCSettings(Hp=10, Hu=3,
+        u_min=[60, 285])`` needs no ``nu=``: its bounds fix ``nu = 2``, a scalar or a
+        horizon-long weight fits any count, and the model says the rest.
+
+        Parameters
+        ----------
+        model : Model or Prediction
+            Supplies ``nu`` and ``ny`` (a :class:`~nmpc_teach.Model` also says where they
+            came from, for the message).
+        who : str
+            The caller, named in the message.
+
+        Returns
+        -------
+        MPCSettings
+            ``self`` when the counts agree, else a copy with the model's.
+
+        Raises
+        ------
+        ValueError
+            Naming both sides (the setting and the model's ``b`` or ``C``) and the fix, e.g.
+            ``"u_min has 2 entries (2 inputs), but the model's b(x) returns shape (3,): one
+            input; for 2 inputs b(x) must return shape (3, 2)"``.
+        """
+        want = {"nu": int(getattr(model, "nu", 1)), "ny": int(getattr(model, "ny", 1))}
+        changes = {}
+        for key, (what, _, wname, hname) in _SIGNALS.items():
+            n, src, open_ = self._counts[key]
+            k = want[key]
+            if k == n:
+                continue
+            model_side = _model_side(model, key, k)
+            if src is None and (open_ is None or k in open_):
+                changes[key] = k
+                continue
+            if src is None:             # an open weight that fits neither one channel nor k
+                W, H = getattr(self, wname), getattr(self, hname)
+                raise ValueError(f"{who}: {_weight_reading(wname, W, H, what)}, but {model_side}; for "
+                                 f"{_plural(k, what)} give {wname} as {_weight_forms(wname, k, H)}")
+            fix = _model_fix(model, key, n)
+            mine = _settings_fix(self, key, k)
+            mine_count = "" if src.startswith(wname) else f" ({_plural(n, what)})"
+            raise ValueError(f"{who}: {src}{mine_count}, but {model_side}; {fix}, or {mine}")
+        if not changes:
+            return self
+        return self.replace(**changes)
+
+    def check_model(self, model, who="controller"):
+        """Refuse a model whose numbers of inputs or outputs the settings cannot take.
+
+        Parameters
+        ----------
+        model : Model
+            The model a controller is built on.
+        who : str
+            The controller, named in the message.
+
+        Raises
+        ------
+        ValueError
+            As :meth:`resolve`, which this calls (and whose result it drops).
+        """
+        self.resolve(model, who)
 
     @functools.cached_property
     def Qm(self):
@@ -374,26 +508,6 @@ class MPCSettings:
             return np.full(n, -np.inf if name.endswith("min") else np.inf)
         return np.array(v, dtype=float) if isinstance(v, tuple) else np.full(n, float(v))
 
-    def check_model(self, model, who="controller"):
-        """Refuse a model with other numbers of inputs or outputs than the settings'.
-
-        Parameters
-        ----------
-        model : Model
-            The model a controller is built on.
-        who : str
-            The controller, named in the message.
-
-        Raises
-        ------
-        ValueError
-            Naming both counts and the fix (``MPCSettings(..., nu=, ny=)``).
-        """
-        nu, ny = getattr(model, "nu", 1), getattr(model, "ny", 1)
-        if (nu, ny) != (self.nu, self.ny):
-            raise ValueError(f"{who}: the settings have nu={self.nu}, ny={self.ny} but {model!r} has "
-                             f"nu={nu} inputs and ny={ny} outputs; pass MPCSettings(..., nu={nu}, ny={ny})")
-
     @property
     def has_output_bounds(self):
         """Whether any output bound of (9) is set (``y_min`` or ``y_max`` not None)."""
@@ -401,6 +515,8 @@ class MPCSettings:
 
     def replace(self, **changes):
         """A copy with some fields changed (validated again).
+
+        A count (``nu``, ``ny``) that nothing fixed stays open in the copy.
 
         Parameters
         ----------
@@ -411,6 +527,9 @@ class MPCSettings:
         -------
         MPCSettings
         """
+        for key in ("nu", "ny"):
+            if key not in changes and self._counts[key][1] is None:
+                changes[key] = None
         return replace(self, **changes)
 
     def as_dict(self):
