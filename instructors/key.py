@@ -7,7 +7,7 @@ students can read (docs/instructors.md: a private copy of the repository).
 (:func:`nmpc_teach.coursework.keyfile.load`).
 
 The notebooks' exercise cells (the student's view) leave each answer variable at ``None``
-(or a function stub) and end with a visible check (:func:`nmpc_teach.check.check`). For every
+(or a function stub) and end with a visible check (:func:`nmpc_teach.exercises.check`). For every
 exercise cell the key holds a right answer, equivalent right answers written another way,
 wrong answers with the words the visible check must print for them, and the hidden test the
 autograder runs (an otter-grader test function, written here as source).
@@ -81,7 +81,7 @@ EXERCISES = [
              ({"my_answer": "np.True_"},), (({"my_answer": "False"}, "says otherwise"),
                                             ({"my_answer": "'True'"}, "must be True or False")),
              '''def test_exercise_1(my_answer):
-    from nmpc_teach.check import as_bool
+    from nmpc_teach.exercises import as_bool
     from nmpc_teach.examples import ge_li_lee_plant
     from nmpc_teach.studies import example2
     from nmpc_teach.variants import drawn
@@ -98,9 +98,11 @@ EXERCISES = [
               ({"my_Omega": "np.ones(3)"}, "must have 4 entries")),
              '''def test_exercise_1(my_Omega):
     import numpy as np
-    from nmpc_teach.check import as_array
+    from nmpc_teach.exercises import as_array
     from nmpc_teach.examples import systems
-    lin = systems.double_integrator(ts=0.5)          # the notebook's system (cell bd0e2dd2)
+    from nmpc_teach.variants import drawn
+    p = {"ts": 0.5, **drawn("01-predictor", "exercise_1", VARIANT_SEED)}
+    lin = systems.double_integrator(ts=p["ts"])      # the notebook's system (cell bd0e2dd2)
     A, B = lin.A, lin.B
     want = np.vstack([B, A @ B + B])
     assert np.allclose(as_array(my_Omega, want.shape), want, rtol=1e-9, atol=1e-12), "not column 0 of Omega"''',
@@ -110,7 +112,7 @@ EXERCISES = [
              (({"my_answer": "3"}, "too long"), ({"my_answer": "1"}, "too short"),
               ({"my_answer": "'two'"}, "must be an integer")),
              '''def test_exercise_2(my_answer):
-    from nmpc_teach.check import as_integer
+    from nmpc_teach.exercises import as_integer
     assert as_integer(my_answer) == 2, "x(k+j) is affine in the inputs up to j = 2 for this model"''',
              "an integer: exactly the horizon measured by nonaffinity"),
     # 01 ex. 3: the two ratios, computed as the exercise says (measured: 4.03 and 2.00).
@@ -123,7 +125,7 @@ EXERCISES = [
              (({"ratio_linearized": "2.0", "ratio_paper": "4.0"}, "expected about 4"),
               ({"ratio_paper": "None"}, "ratio_paper must be a finite number")),
              '''def test_exercise_3(ratio_linearized, ratio_paper):
-    from nmpc_teach.check import as_number
+    from nmpc_teach.exercises import as_number
     assert 3.5 < as_number(ratio_linearized) < 4.5, "the linearized error is O(scale^2): ratio about 4"
     assert 1.7 < as_number(ratio_paper) < 2.3, "the paper predictor's error is O(scale): ratio about 2"''',
              "'about 4' and 'about 2': the ratio of an O(s^2) and an O(s) error up to the next order's "
@@ -197,11 +199,13 @@ EXERCISES = [
               ({"my_active": "42"}, "must be a list of strings")),
              '''def test_exercise_1(my_active):
     import numpy as np
-    from nmpc_teach.check import as_labels
+    from nmpc_teach.exercises import as_labels
     from nmpc_teach.examples import systems
     from nmpc_teach.studies.qp_plane import default_plane_settings, plane_solution
+    from nmpc_teach.variants import drawn
+    du = {"du_bound": 2.0, **drawn("02-constrained-qp", "exercise_1", VARIANT_SEED)}["du_bound"]
     model = systems.double_integrator(ts=0.5)        # the notebook's system and state (cell 53f6a752)
-    got = plane_solution(model, default_plane_settings(du_min=-2.0, du_max=2.0), np.zeros(2), 0.0, 1.0).active
+    got = plane_solution(model, default_plane_settings(du_min=-du, du_max=du), np.zeros(2), 0.0, 1.0).active
     assert as_labels(my_active) == as_labels(got), "not the active rows of (11) at the optimum"''',
              "a set of rows: exactly the active set, compared as plain text (<= for ≤, spaces ignored)"),
     # 02 ex. 2: y(k+1) = x1 + 0.5 x2 + 0.125 u >= 1.375 > 1.2 for |u| <= 1.
@@ -212,7 +216,7 @@ EXERCISES = [
              '''def test_exercise_2(my_x0):
     import numpy as np
     import nmpc_teach as nt
-    from nmpc_teach.check import as_array
+    from nmpc_teach.exercises import as_array
     from nmpc_teach.examples import systems
     from nmpc_teach.studies.qp_plane import default_plane_settings
     model, s = systems.double_integrator(ts=0.5), default_plane_settings()
@@ -226,7 +230,7 @@ EXERCISES = [
              '''def test_exercise_3(my_penalty):
     import numpy as np
     import nmpc_teach as nt
-    from nmpc_teach.check import as_number
+    from nmpc_teach.exercises import as_number
     from nmpc_teach.examples import systems
     from nmpc_teach.studies.qp_plane import default_plane_settings
     model, s = systems.double_integrator(ts=0.5), default_plane_settings(Hp=5)   # cells 53f6a752, 71139ba3
@@ -307,7 +311,7 @@ EXERCISES = [
              (({"my_iterations": "5"}, "still above 1e-7"), ({"my_iterations": "7"}, "fewer iterations are enough"),
               ({"my_iterations": "'6'"}, "must be an integer")),
              '''def test_exercise_1(my_iterations):
-    from nmpc_teach.check import as_integer
+    from nmpc_teach.exercises import as_integer
     assert as_integer(my_iterations) == 6, "not the smallest number of iterations below 1e-7"''',
              "an integer: exactly the smallest count the observer study measures (5: 2e-6, 6: 4e-12)"),
     # 03 ex. 3: x4 error 29 rad/s at noise 1e-4 (33 at 600 steps), linear: 1 rad/s near 3.4e-6.
@@ -316,7 +320,7 @@ EXERCISES = [
              (({"my_noise": "1e-6"}, "stays below 1 rad/s"), ({"my_noise": "2e-5"}, "already at half")),
              '''def test_exercise_3(my_noise):
     import nmpc_teach as nt
-    from nmpc_teach.check import as_number
+    from nmpc_teach.exercises import as_number
     from nmpc_teach.studies.observer import observer_study
     steps = 150 if nt.fast_mode() else 600           # the notebook's STEPS
     n = as_number(my_noise)
@@ -394,7 +398,7 @@ EXERCISES = [
              (({"my_answer": "False"}, "say otherwise"), ({"my_reference": "'flat'"}, "must be a finite number")),
              '''def test_exercise_1(my_reference, my_answer):
     import nmpc_teach as nt
-    from nmpc_teach.check import as_bool, as_number
+    from nmpc_teach.exercises import as_bool, as_number
     from nmpc_teach.studies.correction import known_mismatch_run
     steps = 80 if nt.fast_mode() else 200            # the notebook's STEPS
     r = as_number(my_reference)
@@ -408,7 +412,7 @@ EXERCISES = [
              (({"my_Hh": "1"}, "still off by"), ({"my_Hh": "3"}, "a smaller Hh is enough"),
               ({"my_Hh": "2.5"}, "must be an integer")),
              '''def test_exercise_2(my_Hh):
-    from nmpc_teach.check import as_integer
+    from nmpc_teach.exercises import as_integer
     assert as_integer(my_Hh) == 2, "two transitions with different inputs determine constant df, dg"''',
              "an integer: exactly the smallest Hh whose estimate is at round-off (Hh = 1 is off by 0.3)"),
     # 04 ex. 3: plant gain 0.05 is below the guard's floor 0.1 (guard fired 60 of 60 steps in fast mode);
@@ -419,7 +423,7 @@ EXERCISES = [
               ({"my_dg2": "'-0.95'"}, "must be a finite number")),
              '''def test_exercise_3(my_dg2):
     import nmpc_teach as nt
-    from nmpc_teach.check import as_number
+    from nmpc_teach.exercises import as_number
     from nmpc_teach.studies.correction import known_mismatch_run
     steps = 80 if nt.fast_mode() else 200            # the notebook's STEPS
     dg2 = as_number(my_dg2)
@@ -505,7 +509,7 @@ EXERCISES = [
              ({"my_answer": "np.True_"},),
              (({"my_answer": "False"}, "says otherwise"), ({"my_answer": "1"}, "must be True or False")),
              '''def test_exercise_1(my_answer):
-    from nmpc_teach.check import as_bool
+    from nmpc_teach.exercises import as_bool
     assert as_bool(my_answer) is True, "Hp = 16 tracks the continuous plant (RMS error below 0.01)"''', _BOOL),
     # 05 ex. 2: the worst spectral radius over the angles 0 and 1.25 rad is smallest near R = 0.5 (0.9939 on
     # the grid); R = 1 gives 0.9969 (more than 1e-3 above), R = 0.1 is unstable (> 1).
@@ -515,7 +519,7 @@ EXERCISES = [
               ({"my_R": "[0.5]"}, "must be a finite number")),
              '''def test_exercise_2(my_R):
     import numpy as np
-    from nmpc_teach.check import as_number
+    from nmpc_teach.exercises import as_number
     from nmpc_teach.studies.example1 import closed_loop_spectral_radius
     rho = lambda R: max(closed_loop_spectral_radius(3, 2, 1000.0, R, a) for a in (0.0, 1.25))
     best = min(rho(r) for r in np.logspace(-3, 3, 121))
@@ -641,7 +645,7 @@ EXERCISES = [
               ({"my_frequency": "'one'"}, "must be a finite number")),
              '''def test_exercise_1(my_frequency):
     import nmpc_teach as nt
-    from nmpc_teach.check import as_number
+    from nmpc_teach.exercises import as_number
     from nmpc_teach.examples import ge_li_lee_plant
     from nmpc_teach.studies import example2 as study
     from nmpc_teach.variants import drawn
@@ -676,7 +680,7 @@ EXERCISES = [
               ({"my_ftol": "'1e-8'"}, "must be a finite number")),
              '''def test_exercise_1(my_ftol):
     import nmpc_teach as nt
-    from nmpc_teach.check import as_number
+    from nmpc_teach.exercises import as_number
     from nmpc_teach.studies import linear_comparison as lc
     plant = nt.LinearModel([[1.0, 0.1], [0.0, 1.0]], [0.005, 0.1], [1.0, 0.0], name="double integrator")
     free = nt.MPCSettings(Hp=10, Hu=3, Q=1.0, R=0.01)                 # the notebook's (cell 2db663e6)
@@ -709,7 +713,7 @@ EXERCISES = [
              (({"my_y_op": "0.0"}, "not smaller than at the origin"), ({"my_y_op": "'half'"}, "must be a finite number")),
              '''def test_exercise_3(my_y_op):
     import nmpc_teach as nt
-    from nmpc_teach.check import as_number
+    from nmpc_teach.exercises import as_number
     from nmpc_teach.studies import linear_comparison as lc
     mine = lc.example2_comparison(60 if nt.fast_mode() else 100, case="output", y_op=as_number(my_y_op))
     assert mine.row("linear @ op. point").rms_error < mine.row("linear @ origin").rms_error, \
@@ -722,7 +726,7 @@ EXERCISES = [
               ({"my_n": "'six'"}, "must be an integer")),
              '''def test_exercise_1(my_n):
     import numpy as np
-    from nmpc_teach.check import as_integer
+    from nmpc_teach.exercises import as_integer
     from nmpc_teach.examples import ge_li_lee_model, ge_li_lee_settings
     from nmpc_teach.studies import full_comparison as fc
     iters = fc.iteration_study(ge_li_lee_model(), ge_li_lee_settings("input"), np.array([0.8, -0.5]), 0.2,
@@ -736,7 +740,7 @@ EXERCISES = [
              ({"my_answer": "np.True_"},),
              (({"my_answer": "False"}, "says otherwise"), ({"my_answer": "'yes'"}, "must be True or False")),
              '''def test_exercise_2(my_answer):
-    from nmpc_teach.check import as_bool
+    from nmpc_teach.exercises import as_bool
     assert as_bool(my_answer) is True, "do-mpc gives the exact NMPC's first move when Hu = Hp"''', _BOOL),
     # 09 ex. 1: python-control's six time points charge x_0 ... x_4 and u_0 ... u_4, so Hp = Hu = 4:
     # first move (-1.657584, 6) equal to the stage-cost QP's to 1e-9; Hp = 3 gives u1 = -1.909, Hp = 5 -0.024.
@@ -748,12 +752,13 @@ EXERCISES = [
              '''def test_exercise_1(my_Hp):
     import numpy as np
     import nmpc_teach as nt
-    from nmpc_teach.check import as_integer
+    from nmpc_teach.exercises import as_integer
     from nmpc_teach.examples import aircraft as ac
-    from nmpc_teach.studies import mimo
+    from nmpc_teach.studies import aircraft
     H = as_integer(my_Hp)
-    s = mimo.regulation_controller().settings.replace(Hp=H, Hu=H)
-    res = nt.NMPC(mimo.regulation_model(), s).step(np.zeros(7), np.zeros(2), mimo.regulation_reference())
+    s = aircraft.regulation_controller().settings.replace(Hp=H, Hu=H)
+    ref = aircraft.regulation_reference()
+    res = nt.NMPC(aircraft.regulation_model(), s).step(np.zeros(7), np.zeros(2), ref)
     exact = ac.stage_cost_problem().solve(np.zeros(5))[:2]
     assert np.max(np.abs(np.asarray(res.u) - exact)) < 1e-6, "not python-control's first move"''',
              "the first move of the paper's QP against the exact solution of python-control's problem to 1e-6 "
@@ -766,10 +771,12 @@ EXERCISES = [
              (({"my_zero": "-0.0562"}, "it is positive"), ({"my_zero": "0.013"}, "too high"),
               ({"my_zero": "0.0125"}, "too low"), ({"my_zero": "'0.0128'"}, "must be a finite number")),
              '''def test_exercise_2(my_zero):
-    from nmpc_teach.check import as_number
+    from nmpc_teach.exercises import as_number
     from nmpc_teach.examples import quadruple_tank as qt
+    from nmpc_teach.variants import drawn
+    v = {"v1": 3.15, "v2": 3.15, **drawn("09-several-inputs-and-outputs", "exercise_2", VARIANT_SEED)}
     p = qt.tank_parameters("P+")
-    h = qt.steady_state([3.15, 3.15], p)
+    h = qt.steady_state([v["v1"], v["v2"]], p)
     want = float(qt.transmission_zeros(*qt.linearization(h, p)).real.max())
     assert abs(as_number(my_zero) - want) <= 1e-4, "not the positive zero to 1e-4"''',
              "1e-4 1/s on a zero of 0.0128: three significant digits pass; Johansson's printed 0.013 (from time "
@@ -784,10 +791,13 @@ EXERCISES = [
               ({"my_v": "[3.28]"}, "must have 2 entries")),
              '''def test_exercise_3(my_v):
     import numpy as np
-    from nmpc_teach.check import as_array
+    from nmpc_teach.exercises import as_array
     from nmpc_teach.examples import quadruple_tank as qt
+    from nmpc_teach.variants import drawn
+    t = {"h1": 14.0, "h2": 14.0, **drawn("09-several-inputs-and-outputs", "exercise_3", VARIANT_SEED)}
     h = qt.steady_state(as_array(my_v, (2,)), qt.tank_parameters("P-"))
-    assert np.all(np.abs(h[:2] - 14.0) < 1e-3), "the steady state of these voltages is not 14 cm in both tanks"''',
+    assert np.all(np.abs(h[:2] - [t["h1"], t["h2"]]) < 1e-3), \
+        f"the steady state of these voltages is not h1 = {t['h1']:g}, h2 = {t['h2']:g} cm"''',
              "1e-3 cm on the steady levels: five significant digits of the voltages pass, three (3.28, 3.07) "
              "miss by 0.018 cm"),
     # 09 ex. 4: the one-step weight (a number, a per-channel vector or a channels x channels matrix) on
@@ -850,16 +860,18 @@ EXERCISES = [
              '''def test_exercise_1(my_omega_star):
     import numpy as np
     import nmpc_teach as nt
-    from nmpc_teach.check import as_number
+    from nmpc_teach.exercises import as_number
     from nmpc_teach.disturbance import filtered_error_ratio
     from nmpc_teach.examples.ge_li_lee import ge_li_lee_plant
-    from nmpc_teach.studies import alternatives as alt
+    from nmpc_teach.studies import offset_free as of
+    from nmpc_teach.variants import drawn
+    a = {"alpha": 0.5, **drawn("10-textbook-alternatives", "exercise_1", VARIANT_SEED)}["alpha"]
     steps, start = (160, 80) if nt.fast_mode() else (240, 120)     # the notebook's STEPS_2, START_2
     w = as_number(my_omega_star)
-    rho = lambda v: filtered_error_ratio(v, 0.5)
-    assert 1e-3 < w <= np.pi - 1e-3 and rho(w - 1e-3) < 1 < rho(w + 1e-3), "rho_0.5 does not pass 1 within 1e-3"
-    ratio = lambda d: alt.prediction_error_ratio(alt.correction_run(
-        "offset-free, gain 0.5", ge_li_lee_plant(blend=0.0, frequency=w + d), "unconstrained", steps, start))
+    rho = lambda v: filtered_error_ratio(v, a)
+    assert 1e-3 < w <= np.pi - 1e-3 and rho(w - 1e-3) < 1 < rho(w + 1e-3), f"rho_{a:g} does not pass 1 within 1e-3"
+    ratio = lambda d: of.prediction_error_ratio(of.correction_run(
+        f"offset-free, gain {a:g}", ge_li_lee_plant(blend=0.0, frequency=w + d), "unconstrained", steps, start))
     assert ratio(-0.2) < 1 < ratio(0.2), "the measured ratios at w -/+ 0.2 do not bracket 1"''',
              "the exercise's 1e-3 rad/step: rho_0.5 (the theory function, not helping_band) must pass 1 within "
              "1e-3 of the answer (three decimals of arccos(0.75) are enough; pi/3, the alpha = 1 edge, is 0.32 "
@@ -876,9 +888,11 @@ EXERCISES = [
               ({"my_alpha": "0.27"}, "square the standard deviations"), ({"my_alpha": "0.5"}, "above the Kalman gain"),
               ({"my_alpha": "'0.095'"}, "must be a finite number")),
              '''def test_exercise_2(my_alpha):
-    from nmpc_teach.check import as_number
+    from nmpc_teach.exercises import as_number
     from nmpc_teach.disturbance import steady_state_gain
-    L = float(steady_state_gain(1.0, 0.001 ** 2, 0.01 ** 2)[0, 0])
+    from nmpc_teach.variants import drawn
+    n = {"sigma_eta": 0.001, "sigma_e": 0.01, **drawn("10-textbook-alternatives", "exercise_2", VARIANT_SEED)}
+    L = float(steady_state_gain(1.0, n["sigma_eta"] ** 2, n["sigma_e"] ** 2)[0, 0])
     assert abs(as_number(my_alpha) - L) < 1e-3, "not the steady-state Kalman gain to within 1e-3"''',
              "the exercise's 1e-3 against the Riccati equation's gain (0.0951): three decimals of the closed form "
              "pass; p itself (0.105, 0.010 away) and the gain of the standard deviations' ratio (0.270) do not"),
@@ -1070,6 +1084,21 @@ _VARIANTS = {
                                            "verdict is True up to 0.8, False from 1.2",
     ("06-example2-model-correction.ipynb", "exercise_1"): "the past horizon Hh (1, 2 or 3): the crossing moves "
                                                           "from about 0.97 to 0.66 and 0.52 rad/step",
+    ("01-predictor.ipynb", "exercise_1"): "the double integrator's sampling period ts (0.1 to 2 s): "
+                                          "Omega's column [B; AB + B] changes with it",
+    ("02-constrained-qp.ipynb", "exercise_1"): "the rate bound |du| <= b (b = 0.3, 0.5, 0.8, 1 or 2): five "
+                                               "different active sets (the bound b is in the labels)",
+    ("09-several-inputs-and-outputs.ipynb", "exercise_2"): "the steady state's pump voltages (six pairs from "
+                                                           "2.6 to 3.6 V): the zero moves from 0.0115 to 0.0155 "
+                                                           "1/s, every two more than 2e-4 apart (the check: 1e-4)",
+    ("09-several-inputs-and-outputs.ipynb", "exercise_3"): "the two target levels (12 to 16 cm each): the "
+                                                           "voltages move by about 0.25 V a centimetre",
+    ("10-textbook-alternatives.ipynb", "exercise_1"): "the filter constant alpha (0.2 to 1.5): the band edge "
+                                                      "moves from 0.45 to 1.32 rad/step; the measured ratios "
+                                                      "at w* -/+ 0.2 bracket 1 at each (0.82-0.87, 1.05-1.22)",
+    ("10-textbook-alternatives.ipynb", "exercise_2"): "the two standard deviations (six pairs): the gain moves "
+                                                      "from 0.039 to 0.39, every two at least 0.009 apart (the "
+                                                      "check: 1e-3)",
 }
 _FUNCTION = ("a function: its hidden test calls it on systems, states and settings drawn from a seed that "
              "the notebook never shows, so a classmate's numbers are worth nothing")
@@ -1082,11 +1111,9 @@ _SAME_FOR_ALL = {
     ("09-several-inputs-and-outputs.ipynb", "exercise_4"): _FUNCTION,
     ("10-textbook-alternatives.ipynb", "exercise_4"): _FUNCTION,
     ("11-model-your-own-system.ipynb", "exercise_1"): _FUNCTION,
-    ("01-predictor.ipynb", "exercise_1"): "could vary: the double integrator's ts (Omega's column changes)",
     ("01-predictor.ipynb", "exercise_2"): "a concept (the model's structure); could vary which state is "
                                           "nonlinear (form2_example(nonlinear_in=...))",
     ("01-predictor.ipynb", "exercise_3"): "a concept: the two error orders (ratios 4 and 2)",
-    ("02-constrained-qp.ipynb", "exercise_1"): "a label set; could vary the reference or the rate bound",
     ("02-constrained-qp.ipynb", "exercise_2"): "the student's choice of a state; could vary the output bound",
     ("02-constrained-qp.ipynb", "exercise_3"): "could vary the output bound (the exact-penalty threshold moves)",
     ("03-newton-observer.ipynb", "exercise_1"): "could vary the observer's system or starting error",
@@ -1104,10 +1131,6 @@ _SAME_FOR_ALL = {
     ("08-full-nmpc-comparison.ipynb", "exercise_1"): "could vary the state x_k and the reference r_k",
     ("08-full-nmpc-comparison.ipynb", "exercise_2"): "a yes/no concept",
     ("09-several-inputs-and-outputs.ipynb", "exercise_1"): "a concept: python-control's horizon",
-    ("09-several-inputs-and-outputs.ipynb", "exercise_2"): "could vary the steady state's voltages",
-    ("09-several-inputs-and-outputs.ipynb", "exercise_3"): "could vary the target levels (14 cm)",
-    ("10-textbook-alternatives.ipynb", "exercise_1"): "could vary the filter gain alpha (0.5)",
-    ("10-textbook-alternatives.ipynb", "exercise_2"): "could vary the two noise variances",
     ("10-textbook-alternatives.ipynb", "exercise_3"): "a label (the EKF wins at every noise level tried)",
     ("11-model-your-own-system.ipynb", "exercise_2"): "could vary the operating point (q, Tc) or E/R",
     ("11-model-your-own-system.ipynb", "exercise_3"): "a concept: a soft bound on a wrong prediction",

@@ -6,6 +6,8 @@ Read from the source (``ast``), so a forbidden import fails here even if nothing
 """
 
 import ast
+import json
+import re
 from pathlib import Path
 
 import pytest
@@ -16,7 +18,7 @@ PKG = Path(nmpc_teach.__file__).resolve().parent
 LAYERS = {"blocks": 0, "examples": 1, "studies": 2, "dashboards": 3, "coursework": 4, "cli": 5}
 BLOCKS = {"models", "predictor", "settings", "qp", "controllers", "observer", "correction", "simulation",
           "simulation_result",
-          "analysis", "_checks", "_optional", "check", "disturbance", "enumeration", "estimators",
+          "analysis", "_checks", "_optional", "check", "exercises", "disturbance", "enumeration", "estimators",
           "corrected_model", "variants", "channels"}
 
 
@@ -112,6 +114,110 @@ def test_modules_stay_small(module, path):
     assert n <= MAX_LINES, f"{module} has {n} lines (limit {MAX_LINES}): split it by subject"
 
 
+STUDIES = [(m, p) for m, p in MODULES if m.startswith("nmpc_teach.studies.")]
+
+
+def _defined(tree):
+    """The names a module's own top-level statements bind (def, class, assignment)."""
+    names = set()
+    for node in tree.body:
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            names.add(node.name)
+        elif isinstance(node, (ast.Assign, ast.AnnAssign)):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            for t in targets:
+                names |= {n.id for n in ast.walk(t) if isinstance(n, ast.Name)}
+    return names
+
+
+def _all(tree):
+    for node in tree.body:
+        if isinstance(node, ast.Assign) and any(getattr(t, "id", None) == "__all__"
+                                                for t in node.targets):
+            return ast.literal_eval(node.value)
+    return []
+
+
+@pytest.mark.parametrize("module, path", STUDIES, ids=[m for m, _ in STUDIES])
+def test_no_study_re_exports_another(module, path):
+    """A study's ``__all__`` names only what it defines: each name is read from one module."""
+    tree = ast.parse(path.read_text())
+    stars = [n.module for n in tree.body if isinstance(n, ast.ImportFrom)
+             and any(a.name == "*" for a in n.names)]
+    assert not stars, f"{module} imports * from {stars}"
+    foreign = sorted(set(_all(tree)) - _defined(tree))
+    assert not foreign, f"{module} exports {foreign}, defined elsewhere: import them from there"
+
+
+def _from_other_studies(tree):
+    """The names a study imports from another study module (``from .x import name``)."""
+    return {a.asname or a.name for n in tree.body if isinstance(n, ast.ImportFrom)
+            and n.level == 1 and n.module for a in n.names}
+
+
+def _trees(path):
+    """The syntax trees of a file: a notebook's code cells, a script and its string constants
+    that are code (the key's hidden tests)."""
+    text = path.read_text(encoding="utf-8")
+    sources = ([c["source"] if isinstance(c["source"], str) else "".join(c["source"])
+                for c in json.loads(text)["cells"] if c["cell_type"] == "code"]
+               if path.suffix == ".ipynb" else [text])
+    trees = []
+    for source in sources:
+        try:
+            tree = ast.parse(source)
+        except SyntaxError:
+            continue
+        trees.append(tree)
+        trees += [ast.parse(c.value) for c in ast.walk(tree) if isinstance(c, ast.Constant)
+                  and isinstance(c.value, str) and "from nmpc_teach.studies import" in c.value
+                  and _parses(c.value)]
+    return trees
+
+
+def _parses(source):
+    try:
+        ast.parse(source)
+    except SyntaxError:
+        return False
+    return True
+
+
+_USERS = [*sorted((PKG.parent / "notebooks").glob("*.ipynb")),
+          *sorted((PKG.parent / "tests").glob("*.py")), PKG.parent / "instructors" / "key.py",
+          *sorted((PKG.parent / "benchmarks").glob("*.py"))]
+
+
+@pytest.mark.parametrize("path", _USERS, ids=lambda p: p.name)
+def test_a_study_name_is_read_from_the_study_that_defines_it(path):
+    """``alias.name`` where ``alias`` is a study (``from nmpc_teach.studies import x as
+    alias``) names what ``x`` defines: never what it imports from another study, never a name
+    it does not have."""
+    if not path.exists():
+        pytest.skip(f"{path.name} is not in this checkout")
+    wrong, trees, aliases = set(), _trees(path), {}
+    for tree in trees:                  # a notebook imports in one cell, uses in others
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and node.module == "nmpc_teach.studies":
+                for a in node.names:
+                    source = PKG / "studies" / f"{a.name}.py"
+                    if source.exists():
+                        study = ast.parse(source.read_text())
+                        bound = _defined(study) | {x.asname or x.name.partition(".")[0]
+                                                   for n in study.body
+                                                   if isinstance(n, (ast.Import, ast.ImportFrom))
+                                                   for x in n.names}
+                        aliases[a.asname or a.name] = (_from_other_studies(study), bound)
+    for tree in trees:
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) \
+                    and node.value.id in aliases and not node.attr.startswith("__"):
+                imported, bound = aliases[node.value.id]
+                if node.attr in imported or node.attr not in bound:
+                    wrong.add(f"{node.value.id}.{node.attr}")
+    assert not wrong, f"{path.name} reads {sorted(wrong)} through a study that does not define them"
+
+
 def test_controllers_share_the_receding_horizon_base():
     from nmpc_teach.controllers import DoMPC, FullNMPC, LinearMPC, NMPC, RecedingHorizonController
     for cls in (NMPC, LinearMPC, FullNMPC, DoMPC):
@@ -153,12 +259,12 @@ def test_the_check_helper_loads_no_heavy_layer():
     """The notebooks' check helper imports numpy only, no study, dashboard or solver."""
     import subprocess
     import sys
-    code = ("import sys; import nmpc_teach.check, nmpc_teach.variants; "
+    code = ("import sys; import nmpc_teach.exercises, nmpc_teach.check, nmpc_teach.variants; "
             "print(sorted(m for m in sys.modules if m.startswith(('nmpc_teach.studies', "
             "'nmpc_teach.dashboards', 'nmpc_teach.examples', 'nmpc_teach.coursework', 'otter'))))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]", out
-    tree = ast.parse((PKG / "check.py").read_text())
+    tree = ast.parse((PKG / "exercises.py").read_text())
     imported = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
     imported |= {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
     assert imported <= {"__future__", "numbers", "textwrap", "numpy"}, imported
@@ -214,3 +320,17 @@ def test_the_examples_load_neither_casadi_nor_scipy_integrate_until_used():
             "if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]", out.stdout
+
+
+MAX_FUNCTION_LINES = 90
+
+
+@pytest.mark.parametrize("module, path", MODULES, ids=[m for m, _ in MODULES])
+def test_functions_stay_short(module, path):
+    """No function or method of the package over 90 lines (its docstring included): a reader
+    holds one on a screen; a longer one holds two steps to split."""
+    tree = ast.parse(path.read_text())
+    long = [(n.name, n.lineno, n.end_lineno - n.lineno + 1) for n in ast.walk(tree)
+            if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))
+            and n.end_lineno - n.lineno + 1 > MAX_FUNCTION_LINES]
+    assert not long, f"{module}: (name, line, length) over {MAX_FUNCTION_LINES} lines: {long}"

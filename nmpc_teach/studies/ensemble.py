@@ -8,9 +8,9 @@ plant's closed loop is chaotic while ``x1`` bursts (two runs 1e-13 apart per ste
 order-one differences, :func:`~nmpc_teach.studies.example2.sensitivity`), a tiny per-step
 perturbation of the plant with its own seed (``perturbation=``; :func:`perturbed_members`
 keeps the paper's window and varies only that). A verdict is then a share:
-:func:`ensemble_verdict` says "holds" only where at least 90 % of the members hold it, "does
-not hold" where at most 10 % do, and "depends on the run" in between (with fewer than ten
-members, what they measured: "in all 4 runs").
+:func:`~nmpc_teach.studies.shares.ensemble_verdict` says "holds" only where at least 90 % of
+the members hold it, "does not hold" where at most 10 % do, and "depends on the run" in between
+(with fewer than ten members, what they measured: "in all 4 runs").
 
 :func:`ensemble_members` draws the members from a seed; :func:`claims_ensemble` (notebook 06)
 checks the paper's claims on each, :func:`controllers_ensemble` (notebook 08) compares the
@@ -38,14 +38,13 @@ from .engine import check_engine, run_tasks
 from .example2 import claims_table, paper_claims, run_metrics
 from .full_comparison import FULL, PAPER
 from .sensitivity import PERTURBATION
-from .shares import (DEPENDS, FAILS_UP_TO, HOLDS_FROM, MIN_MEMBERS, Share, ensemble_verdict,
-                     wilson_interval)
+from .shared_start import runs_by_correction
+from .shares import Share
 
-__all__ = ["Member", "ensemble_members", "perturbed_members", "wilson_interval", "member_run",
-           "member_case", "claims_member", "claims_ensemble", "perturbed_ensemble", "controllers_member",
-           "controllers_ensemble", "Ensemble", "Share", "ensemble_verdict", "claims_share_table",
-           "MAGNITUDES", "HOLDS_FROM", "FAILS_UP_TO", "DEPENDS", "MIN_MEMBERS", "CONTROLLER_CLAIMS",
-           "REFERENCE_PERIOD", "PERTURBATION"]
+__all__ = ["Member", "ensemble_members", "perturbed_members", "member_run", "member_case",
+           "claims_member", "claims_ensemble", "perturbed_ensemble", "controllers_member",
+           "controllers_ensemble", "Ensemble", "claims_share_table", "MAGNITUDES",
+           "CONTROLLER_CLAIMS", "REFERENCE_PERIOD"]
 
 
 #: One period of the reference ``0.5 sin(k/120) + 0.5 sin(k/60)``: ``2π · 120`` steps.
@@ -232,9 +231,16 @@ def member_case(member, case, plant_kw=None, keep=False):
     if case not in CASES:
         raise ValueError(f"case must be one of {tuple(CASES)}, got {case!r}")
     model, plant = ge_li_lee_model(), member.plant(plant_kw)
+
+    def correction(correct):
+        return PastInformationCorrection(model, Hh=1, start=member.start if correct else member.steps + 1)
+
+    # the two runs share their first `start` steps: simulated once (the same numbers as two runs)
+    pair = runs_by_correction(plant, NMPC(model, ge_li_lee_settings(case)), _reference(member),
+                              member.steps, member.start, member.x0,
+                              [correction(False), correction(True)])
     metrics, runs = {}, {}
-    for label, correct in (("without", False), ("with", True)):
-        res, corr = _member_result(member, NMPC(model, ge_li_lee_settings(case)), plant, correct)
+    for label, (res, corr) in zip(("without", "with"), pair):
         metrics[label], runs[label] = run_metrics(res, corr, member.start), res
     return metrics, (runs if keep else None)
 
@@ -388,8 +394,8 @@ class Ensemble:
 
     def table(self):
         """Per controller and claim: the runs in which it holds, their share with its 95 % Wilson
-        interval, the verdict (:func:`ensemble_verdict`), and the median and range of the values
-        without and with.
+        interval, the verdict (:func:`~nmpc_teach.studies.shares.ensemble_verdict`), and the
+        median and range of the values without and with.
 
         Returns
         -------
@@ -564,7 +570,7 @@ def claims_share_table(claims, ens, controller=PAPER):
     pandas.DataFrame
         The columns of ``claims_table`` (``verdict`` renamed ``this run``), then ``holds in
         [runs]``, ``95 % interval`` (of the share, in per cent) and ``over the ensemble``
-        (:func:`ensemble_verdict`).
+        (:func:`~nmpc_teach.studies.shares.ensemble_verdict`).
     """
     df = claims_table(claims).rename(columns={"verdict": "this run"})
     shares = [ens.count(claim_name(c), controller) for c in claims]
