@@ -42,12 +42,15 @@ class FirstStepDashboard(Dashboard):
         (ax,) = self.axes
         j = np.arange(1, s.Hp + 1)
         words = []
-        for name, ctrl, colour in (("paper's QP", NMPC(model, s), "C0"), ("FullNMPC", FullNMPC(model, s), "C1")):
+        controllers = (("paper's QP", NMPC(model, s), "C0"), ("FullNMPC", FullNMPC(model, s), "C1"))
+        for name, ctrl, colour in controllers:
             res = ctrl.step(self.x, self.u_prev, ref)
             X = simulate_inputs(model, self.x, self.u_prev, res.dU, s.Hp)
-            ax.plot(j, X[:, 1], color=colour, marker=".", label=f"{name} ({res.status}): on the model")
+            ax.plot(j, X[:, 1], color=colour, marker=".",
+                    label=f"{name} ({res.status}): on the model")
             if name == "paper's QP" and res.ok:
-                ax.plot(j, res.y_pred[1::2], color=colour, ls="--", label=f"{name}: its own prediction")
+                ax.plot(j, res.y_pred[1::2], color=colour, ls="--",
+                        label=f"{name}: its own prediction")
             if res.ok:
                 cost = objective(s, (X @ model.C.T).reshape(-1), ref, res.dU)
                 words.append(f"{name}: {res.status}, V on the model {cost:.2f}, "

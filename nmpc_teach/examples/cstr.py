@@ -195,8 +195,8 @@ def operating_point(u=U_OP, p=CSTRParameters(), guess=(0.5, 350.0)):
     from scipy.optimize import fsolve
 
     u = np.asarray(u, dtype=float)
-    x, _, found, msg = fsolve(lambda x: cstr_rhs(x, u, p), np.asarray(guess, dtype=float), xtol=1e-13,
-                              full_output=True)
+    x, _, found, msg = fsolve(lambda x: cstr_rhs(x, u, p), np.asarray(guess, dtype=float),
+                              xtol=1e-13, full_output=True)
     if found != 1 or np.abs(cstr_rhs(x, u, p)).max() > 1e-9:
         raise ValueError(f"no steady state found from guess={tuple(guess)} for u={tuple(u)}: {msg}")
     return x
@@ -237,19 +237,24 @@ def cstr_model(split="tangent", ts=TS, p=CSTRParameters()):
         raise ValueError(f"split must be one of {SPLITS}, got {split!r}")
     if not (isinstance(ts, (int, float)) and ts > 0):
         raise ValueError(f"ts must be a positive number, got {ts!r}")
-    b = lambda x: ts * cstr_input_matrix(x, p)
+    def b(x):
+        return ts * cstr_input_matrix(x, p)
 
     def jacobian(x, u):
         return np.eye(2) + ts * (cstr_drift_jacobian(x, p) - u[0] / p.V * np.eye(2)), b(x)
 
-    if split == "all in f":
-        f, G = (lambda x: x + ts * cstr_drift(x, p)), np.zeros((2, 2))
-    elif split == "plain":
-        G = np.array([[1.0, 0.0], [0.0, 1.0 - ts * p.gamma]])
-        f = lambda x: ts * np.array([-p.rate(x[1]) * x[0], p.beta * p.rate(x[1]) * x[0]])
-    else:
-        G = lambda x: np.eye(2) + ts * cstr_drift_jacobian(x, p)
-        f = lambda x: x + ts * cstr_drift(x, p) - G(x) @ x
+    def tangent_G(x):
+        return np.eye(2) + ts * cstr_drift_jacobian(x, p)
+
+    def f(x):
+        if split == "all in f":
+            return x + ts * cstr_drift(x, p)
+        if split == "plain":
+            return ts * np.array([-p.rate(x[1]) * x[0], p.beta * p.rate(x[1]) * x[0]])
+        return x + ts * cstr_drift(x, p) - tangent_G(x) @ x
+
+    G = {"all in f": np.zeros((2, 2)), "plain": np.array([[1.0, 0.0], [0.0, 1.0 - ts * p.gamma]]),
+         "tangent": tangent_G}[split]
     return Model(f, G, b, np.eye(2), jacobian=jacobian, x_check=np.array([0.5, 350.0]),
                  name=f"CSTR, {split}")
 
@@ -272,6 +277,7 @@ def cstr_settings(model, T_max=359.0):
     -------
     MPCSettings
     """
-    return MPCSettings.for_model(model, Hp=10, Hu=3, Q=[1 / 0.05**2, 1 / 2.0**2], R=[1 / 20.0**2, 1 / 2.0**2],
-                                 u_min=[60.0, 285.0], u_max=[140.0, 315.0], du_min=[-10.0, -5.0],
-                                 du_max=[10.0, 5.0], y_max=[np.inf, float(T_max)])
+    return MPCSettings.for_model(
+        model, Hp=10, Hu=3, Q=[1 / 0.05**2, 1 / 2.0**2], R=[1 / 20.0**2, 1 / 2.0**2],
+        u_min=[60.0, 285.0], u_max=[140.0, 315.0], du_min=[-10.0, -5.0], du_max=[10.0, 5.0],
+        y_max=[np.inf, float(T_max)])
