@@ -105,3 +105,72 @@ def test_a_page_without_a_kernel_shows_the_figure_its_numbers_and_the_slider_val
     dash.controls["Hp"].value = 4          # the observer redraws, the caption follows
     assert "Hp = 4" in dash.caption() and "Hp = 4" in dash._repr_mimebundle_()["text/html"]
     assert "application/vnd.jupyter.widget-view+json" in bundle and "image/png" in bundle
+
+
+def test_the_rendered_png_has_the_pixels_of_savefig():
+    """One canvas draw per move (render) gives the pictures that savefig gave (it draws twice
+    with a layout engine): a twin dashboard rendered by savefig, moved the same way, shows
+    the same pixels at every move, for a figure with a constrained layout and one with a
+    fixed layout."""
+    import io
+
+    import numpy as np
+    from PIL import Image
+
+    from nmpc_teach.dashboards.mimo import ValveSplitDashboard
+    from nmpc_teach.studies import plots
+
+    def pixels(data):
+        return np.asarray(Image.open(io.BytesIO(data)).convert("RGBA"))
+
+    for make, moves in ((lambda: ValveSplitDashboard(steps=6), ({}, {"total": 0.8}, {"step": "both +2 cm"}, {})),
+                        (PredictorDashboard, ({}, {"Hp": 9}, {"method": "linearized"}, {}))):
+        ours, theirs = make(), make()
+        theirs.render = lambda d=theirs: plots.png(d.fig, d.dpi)
+        for move in moves:
+            ours.update(**move)
+            theirs.update(**move)
+            a, b = pixels(ours.image.value), pixels(theirs.image.value)
+            assert a.shape[1] == plots.pixel_width(ours.fig, ours.dpi)
+            assert np.array_equal(a, b), move
+
+
+def test_cached_computes_once_per_setting_and_window():
+    calls = []
+
+    def study(a, b=0):
+        calls.append((a, b))
+        return [a, b]
+
+    dash = PredictorDashboard()
+    dash.steps = 10
+    first = dash.cached(study, 1, b=2)
+    assert dash.cached(study, 1, b=2) is first and calls == [(1, 2)]       # the same setting: no rerun
+    dash.cached(study, 1, b=3)
+    dash.steps = 20                                                        # another window: its own entry
+    dash.cached(study, 1, b=2)
+    assert calls == [(1, 2), (1, 3), (1, 2)]
+    dash.cache_size = 2                                                    # the least recently used goes
+    dash.cached(study, 5)
+    assert len(dash._cache) == 2
+    dash.steps = 10
+    dash.cached(study, 1, b=2)
+    assert calls[-1] == (1, 2)
+
+
+def test_moving_back_redraws_from_the_cache():
+    dash = Example2Dashboard(steps=60, start=30)
+    first_text = dash.update()
+    entries = len(dash._cache)
+    moved = dash.update(Hh=4)
+    assert moved != first_text and len(dash._cache) == entries + 1      # one new run: the corrected
+    assert dash.update(Hh=1) == first_text and len(dash._cache) == entries + 1
+
+
+def test_control_extremes_yield_each_setting_once():
+    from nmpc_teach.dashboards import control_extremes
+    from nmpc_teach.dashboards.observer import ObserverDashboard
+    dash = ObserverDashboard(steps=20)                 # its noise slider starts at its minimum
+    settings = list(control_extremes(dash))
+    assert all(a != b for i, a in enumerate(settings) for b in settings[:i])
+    assert {**dash.values(), "log_noise": -2.0} in settings and dash.values() in settings
