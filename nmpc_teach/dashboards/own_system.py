@@ -28,7 +28,7 @@ class FirstStepDashboard(Dashboard):
     def __init__(self):
         controls = {
             "split": dropdown(SPLITS, "all in f", "split"),
-            "T_max": slider(359.0, 355.0, 366.0, 0.5, "T_max (K)", readout_format=".1f"),
+            "T_max": slider(359.0, 355.0, 366.0, 0.5, "largest T (K)", readout_format=".1f"),
         }
         super().__init__(controls, figsize=(plots.WIDTH, 3.6))
         self.x = np.array(HOT_STATE)
