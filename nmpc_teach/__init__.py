@@ -9,7 +9,8 @@ The closed loop, as data flows through it (see ``simulate``)::
 The blocks (exported here)
 --------------------------
 Models: ``Model``, ``LinearModel``, ``StrictFeedbackModel``.
-Predictor: ``predict``, ``Prediction``, ``input_map`` (eq. 3-4), ``prediction_error``, ``nonaffinity``.
+Predictor: ``predict``, ``Prediction``, ``input_map`` (eq. 3-4), ``prediction_error``,
+``nonaffinity``.
 The QP: ``MPCSettings`` (horizons, weights, bounds) and ``nmpc_teach.qp``, the one formulation
 of cost (7) and constraints (8)-(11) that every solver path takes its data from.
 Controllers: ``NMPC``, ``FullNMPC``, ``LinearMPC``, ``DoMPC`` (the last three imported on
@@ -58,7 +59,8 @@ _LAZY_CONTROLLERS = ("FullNMPC", "LinearMPC", "DoMPC")
 __all__ = [
     "Model", "LinearModel", "StrictFeedbackModel",
     "Prediction", "predict", "input_map", "prediction_error", "nonaffinity",
-    "MPCSettings", "NMPC", *_LAZY_CONTROLLERS, "Solution", "StepResult", "RecedingHorizonController",
+    "MPCSettings", "NMPC", *_LAZY_CONTROLLERS, "Solution", "StepResult",
+    "RecedingHorizonController",
     "Controller", "simulate", "SimulationResult", "SimulationStopped", "DivergenceGuard",
     "fast_mode", "site_build",
     "NewtonObserver", "PastInformationCorrection",

@@ -24,8 +24,9 @@ def solve_qp_enumeration(P, q, A, b, tol=1e-9, max_active=None):
 
     For each set W of at most ``max_active`` rows (default: the number of unknowns) with
     linearly independent rows it solves the KKT system with the rows of W as equalities
-    and keeps the candidate that is primal feasible with non-negative multipliers. The cost grows combinatorially:
-    use it only on small problems (Hu ≤ 3 or so). P must be positive definite.
+    and keeps the candidate that is primal feasible with non-negative multipliers. The cost
+    grows combinatorially: use it only on small problems (Hu ≤ 3 or so). P must be positive
+    definite.
 
     Parameters
     ----------
@@ -75,7 +76,8 @@ def solve_qp_enumeration(P, q, A, b, tol=1e-9, max_active=None):
             except np.linalg.LinAlgError:
                 continue
             z, lam = sol[:n], sol[n:]
-            if np.all(A @ z <= b + tol * scale) and np.all(lam >= -tol * (1 + np.abs(lam).max(initial=0))):
+            if (np.all(A @ z <= b + tol * scale)
+                    and np.all(lam >= -tol * (1 + np.abs(lam).max(initial=0)))):
                 return z, tuple(W)
     return None, ()
 

@@ -100,7 +100,8 @@ def as_array(answer, shape, name="your answer"):
     try:
         arr = np.asarray(answer, dtype=float)
     except (TypeError, ValueError):
-        raise Off(f"{name} must be numbers (a {' × '.join(map(str, shape))} array), got {answer!r}") from None
+        raise Off(f"{name} must be numbers (a {' × '.join(map(str, shape))} array), "
+                  f"got {answer!r}") from None
     size = int(np.prod(shape))
     if arr.size != size:
         raise Off(f"{name} must have {size} entries (a {' × '.join(map(str, shape))} matrix), "
@@ -115,7 +116,7 @@ def _plain(label):
 
 
 def as_labels(answer, name="your labels"):
-    """``answer`` (a list or tuple of labels, or one comma-separated string) as a sorted plain-text list.
+    """``answer`` (a list or tuple of labels, or one comma-separated string), sorted, as text.
 
     Parameters
     ----------

@@ -161,7 +161,8 @@ def _verified(z, flag, A, upper, lower, z_lower, z_upper, tol):
         return None, status
     viol = constraint_violation(z, A, upper, lower, z_lower, z_upper)
     if not viol <= tol:
-        return None, f"solver_error: DAQP reported optimal but the point violates a constraint by {viol:.3g}"
+        return None, ("solver_error: DAQP reported optimal but the point violates a constraint "
+                      f"by {viol:.3g}")
     return z, status
 
 
@@ -249,7 +250,8 @@ class FastQP:
         -------
         FastQPSolution
         """
-        d = self.qp.data(prediction, u_prev, reference)   # u_prev: a float, (nu,) with several inputs
+        # u_prev: a float, (nu,) with several inputs
+        d = self.qp.data(prediction, u_prev, reference)
         z, _, flag, _ = daqp.solve(d.P, d.f, d.A, d.bupper, d.blower, primal_tol=self.primal_tol)
         status = daqp_status(flag)
         if status != "optimal":

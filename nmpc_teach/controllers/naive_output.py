@@ -27,7 +27,8 @@ iterations; an infeasible one would otherwise run to scipy's 100 (seconds of fin
 differences) before it reports the failure."""
 
 
-def naive_output_constraint_solve(model: Model, settings: MPCSettings, x, u_prev=0.0, reference=0.0):
+def naive_output_constraint_solve(model: Model, settings: MPCSettings, x, u_prev=0.0,
+                                  reference=0.0):
     """The rough edge, shown: an output constraint on ``y = C x`` with python-control.
 
     Builds the velocity form *without* our next-output trick (state ``[x; u(k−1)]``,
@@ -70,7 +71,8 @@ def naive_output_constraint_solve(model: Model, settings: MPCSettings, x, u_prev
     try:
         ref = float(np.mean(np.asarray(reference, dtype=float)))
     except (TypeError, ValueError):
-        raise ValueError(f"reference must be a number or an array of numbers, got {reference!r}") from None
+        raise ValueError("reference must be a number or an array of numbers, "
+                         f"got {reference!r}") from None
     if not np.isfinite(ref):
         raise ValueError(f"reference must be finite, got {reference!r}")
     A, B, C, c, m = lin.A, lin.B, lin.C, lin.c, lin.m

@@ -191,11 +191,13 @@ def load(path=None, notebooks=None):
     try:
         spec.loader.exec_module(module)
     except Exception as err:
-        raise KeyProblem(f"the answer key {str(path)!r} does not load: {type(err).__name__}: {err}") from err
+        raise KeyProblem(f"the answer key {str(path)!r} does not load: "
+                         f"{type(err).__name__}: {err}") from err
     finally:
         sys.modules.pop(name, None)
     exercises = getattr(module, "EXERCISES", None)
-    if not isinstance(exercises, (list, tuple)) or not all(isinstance(e, Exercise) for e in exercises):
+    if (not isinstance(exercises, (list, tuple))
+            or not all(isinstance(e, Exercise) for e in exercises)):
         raise KeyProblem(f"the answer key {str(path)!r} defines no list EXERCISES of Exercise")
     folder = notebooks or getattr(module, "NOTEBOOKS", None) or path.parent.parent / "notebooks"
     return Key(path, tuple(exercises), Path(folder).resolve())

@@ -40,7 +40,8 @@ class ValveSplitDashboard(Dashboard):
         self.steps = int(steps)
         if self.steps < 2:
             raise ValueError(f"steps must be at least 2, got {steps!r}")
-        controls = {"total": slider(1.3, 0.5, 1.5, 0.05, "valve split γ1 + γ2", readout_format=".2f"),
+        controls = {"total": slider(1.3, 0.5, 1.5, 0.05, "valve split γ1 + γ2",
+                                    readout_format=".2f"),
                     "step": dropdown(list(STEPS), "h1 +2 cm", "reference step")}
         super().__init__(controls, nrows=2, ncols=1, figsize=(plots.WIDTH, 5), sharex=True)
 
@@ -68,6 +69,7 @@ class ValveSplitDashboard(Dashboard):
         return "<br>".join([
             f"zero of the linearisation: {zero:+.4f} 1/s ({phase}); relative gain λ = {lam:.2f}",
             f"IAE h1 {m['IAE h1 (cm·s)']:.1f} cm·s, h2 {m['IAE h2 (cm·s)']:.1f} cm·s; "
-            f"wrong-way h1, h2: {m['wrong-way h1, h2 (cm)']} cm; final error {m['final |e| (cm)']:.3f} cm",
+            f"wrong-way h1, h2: {m['wrong-way h1, h2 (cm)']} cm; "
+            f"final error {m['final |e| (cm)']:.3f} cm",
             f"steps with a pump at a bound: {m['pump at bound (steps)']} of {self.steps}; "
             f"{m['ms per step']:.1f} ms per step"])

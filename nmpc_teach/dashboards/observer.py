@@ -42,8 +42,8 @@ class ObserverDashboard(Dashboard):
     def draw(self, system, iterations, extra_N, log_noise, initial_guess, warm_start):
         noise = 0.0 if log_noise <= -12 else 10.0 ** log_noise
         m = 3 if system == "small" else 4
-        out = self.cached(observer_study, system, int(iterations), m + int(extra_N), noise, initial_guess,
-                          bool(warm_start), self.steps)
+        out = self.cached(observer_study, system, int(iterations), m + int(extra_N), noise,
+                          initial_guess, bool(warm_start), self.steps)
         ax, ax2 = self.axes
         err = np.abs(out.error)
         floor = 1e-17
@@ -54,7 +54,8 @@ class ObserverDashboard(Dashboard):
         ax.set_ylabel("estimation error")
         ax.set_title(f"estimation error, system {system!r} (zeros drawn at {floor:.0e})")
         plots.integer_ticks(ax, "x")
-        ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.10), ncol=err.shape[1], borderaxespad=0.0)
+        ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.10), ncol=err.shape[1],
+                  borderaxespad=0.0)
         res = np.maximum(out.residuals, floor)
         ax2.semilogy(np.arange(res.size), res, "o-", color="C0")
         ax2.set_xlabel("Newton iteration")

@@ -9,7 +9,8 @@ from __future__ import annotations
 from ..examples.systems import TEACHING_SYSTEMS, teaching_system
 from ..predictor import METHODS
 from ..studies import plots
-from ..studies.predictor import measure_accuracy, plot_accuracy, plot_prediction, prediction_trace, state_for
+from ..studies.predictor import (measure_accuracy, plot_accuracy, plot_prediction, prediction_trace,
+                                 state_for)
 from . import Dashboard, dropdown, fixed_layout, int_slider, slider
 
 __all__ = ["PredictorDashboard"]
@@ -63,7 +64,8 @@ class PredictorDashboard(Dashboard):
         super().__init__(controls, nrows=1, ncols=2, figsize=(plots.WIDTH, 5))
         # legends under the axes; a fixed layout: the constrained-layout pass would double the
         # drawing time
-        fixed_layout(self.fig, self.axes, left=0.075, right=0.985, bottom=0.34, top=0.93, wspace=0.26)
+        fixed_layout(self.fig, self.axes, left=0.075, right=0.985, bottom=0.34, top=0.93,
+                     wspace=0.26)
 
     def draw(self, system, Hp, Hu, scale, x1, x2, u_prev, method):
         model = teaching_system(system)

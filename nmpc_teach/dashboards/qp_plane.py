@@ -58,7 +58,8 @@ class QPPlaneDashboard(Dashboard):
         super().__init__(controls, nrows=1, ncols=2, figsize=(plots.WIDTH, 5.2),
                          gridspec_kw={"width_ratios": [1.15, 1]})
         # legends under the axes; a fixed layout: constrained layout would double the drawing time
-        fixed_layout(self.fig, self.axes, left=0.08, right=0.985, bottom=0.30, top=0.94, wspace=0.28)
+        fixed_layout(self.fig, self.axes, left=0.08, right=0.985, bottom=0.30, top=0.94,
+                     wspace=0.28)
         self.last = None
 
     def settings_for(self, u_max, du_max, y_min, y_max, Q, R, Hp, soft):
@@ -110,7 +111,8 @@ class QPPlaneDashboard(Dashboard):
                         f"{sol.backend_difference(n):.1e}" for n, r in sol.others.items())
         return (f"cvxpy status <b>{st.status}</b>: {got}; u(k) = {st.u:.4f}; largest slack "
                 f"{st.slack:.3g}.<br>Independent check ({sol.check_name}):<br>ΔU = {chk}{agree}."
-                f"<br>Hard QP feasible: {sol.hard_feasible}. Active: {', '.join(sol.active) or 'none'}."
+                f"<br>Hard QP feasible: {sol.hard_feasible}. "
+                f"Active: {', '.join(sol.active) or 'none'}."
                 f"{other}")
 
     def _solution(self, u_max, du_max, y_min, y_max, Q, R, Hp, soft):

@@ -50,7 +50,8 @@ class RobotDashboard(Dashboard):
         Q, R = 10.0 ** log_Q, 10.0 ** log_R
         run = self.cached(_run, self.steps, Hp, Hu, Q, R, bool(observer), self.progress)
         m = example1_metrics(run)
-        rho = self.cached(worst_spectral_radius, Hp, Hu, Q, R)     # the same with or without observer
+        # the same with or without observer
+        rho = self.cached(worst_spectral_radius, Hp, Hu, Q, R)
         res = run.result
         a, b = self.axes
         a.plot(res.t, res.r, **plots.REFERENCE, label="reference $r$")
@@ -64,5 +65,6 @@ class RobotDashboard(Dashboard):
         b.set_xlabel("time $t$ [s]")
         div = "" if run.diverged_at is None else f" DIVERGED at step {run.diverged_at};"
         return (f"{div} RMS error {m['rms_error']:.3g} rad, max error {m['max_error']:.3g} rad, "
-                f"u in [{m['u_min']:.3g}, {m['u_max']:.3g}] N m, max |Δu| {m['du_max_abs']:.3g} N m; "
+                f"u in [{m['u_min']:.3g}, {m['u_max']:.3g}] N m, "
+                f"max |Δu| {m['du_max_abs']:.3g} N m; "
                 f"linearised loop's spectral radius {rho:.5f}")

@@ -89,7 +89,8 @@ class RobotParameters:
             if getattr(self, name) <= 0:
                 raise ValueError(f"{name} must be positive, got {getattr(self, name)!r}")
         if self.link_inertia <= 0:
-            raise ValueError(f"the link's total inertia must be positive, got {self.link_inertia!r}")
+            raise ValueError("the link's total inertia must be positive, "
+                             f"got {self.link_inertia!r}")
 
     @property
     def link_inertia(self):
@@ -241,7 +242,8 @@ def robot_continuous_rhs(params: RobotParameters = ROBOT_TABLE_I):
     def rhs(t, x, u):
         return np.array([
             x[1],
-            c["c1"] * x[0] + c["c2"] * np.sin(x[0]) + c["c3"] * x[1] + c["c4"] * x[2] + c["c5"] * x[3],
+            c["c1"] * x[0] + c["c2"] * np.sin(x[0]) + c["c3"] * x[1] + c["c4"] * x[2]
+            + c["c5"] * x[3],
             x[3],
             c["c6"] * x[0] + c["c7"] * x[1] + c["c8"] * x[2] + c["c9"] * x[3] + c["c10"] * u,
         ])

@@ -12,8 +12,10 @@ import blocks and examples, never dashboards.
 * :mod:`.example1`: notebook 05, Example 1 (Fig. 2-3), why the printed settings do not track;
 * :mod:`.example2`: notebook 06, Example 2 (Fig. 4-5), the paper's claims checked;
 * :mod:`.linear_comparison`: notebook 07, python-control's linear MPC against the NMPC;
-* :mod:`.full_comparison`: notebook 08, the exact NMPC, the iterated QP and do-mpc against the one QP;
-* :mod:`.mimo`: notebook 09, several inputs and outputs (python-control's aircraft, the quadruple tank);
+* :mod:`.full_comparison`: notebook 08, the exact NMPC, the iterated QP and do-mpc against the
+  one QP;
+* :mod:`.mimo`: notebook 09, several inputs and outputs (python-control's aircraft, the
+  quadruple tank);
 * :mod:`.alternatives`: notebook 10, Section III against EKF and MHE, and the notebook's verdicts;
 * :mod:`.offset_free`: notebook 10, Section IV against the offset-free disturbance model.
 """

@@ -43,7 +43,8 @@ def check_engine(n_jobs=-1, client=None):
         ``n_jobs``.
     """
     if isinstance(n_jobs, bool):
-        raise ValueError(f"n_jobs must be a non-zero integer (1: serial, -1: all cores), got {n_jobs!r}")
+        raise ValueError("n_jobs must be a non-zero integer (1: serial, -1: all cores), "
+                         f"got {n_jobs!r}")
     n_jobs = as_int(n_jobs, "n_jobs")
     if n_jobs == 0:
         raise ValueError("n_jobs must be a non-zero integer (1: serial, -1: all cores), got 0")

@@ -35,8 +35,9 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator, ScalarFormatter
 
-__all__ = ["DPI", "WIDTH", "COLORS", "STYLE", "REFERENCE", "BOUND", "SWITCH", "style", "styled", "new_figure",
-           "png", "show", "save", "integer_ticks", "legend_outside", "pixel_width", "plain_axes",
+__all__ = ["DPI", "WIDTH", "COLORS", "STYLE", "REFERENCE", "BOUND", "SWITCH", "style", "styled",
+           "new_figure", "png", "show", "save", "integer_ticks", "legend_outside", "pixel_width",
+           "plain_axes",
            "NoOffsetFormatter", "IntegerLocator"]
 
 DPI = 100

@@ -77,7 +77,8 @@ def ensemble_verdict(k, n):
             return DEPENDS
         return (f"in all {n} runs" if n > 1 else "in the one run") if k == n else \
             (f"in none of the {n} runs" if n > 1 else "not in the one run")
-    return tables.HOLDS if share >= HOLDS_FROM else tables.FAILS if share <= FAILS_UP_TO else DEPENDS
+    return (tables.HOLDS if share >= HOLDS_FROM
+            else tables.FAILS if share <= FAILS_UP_TO else DEPENDS)
 
 
 @dataclass(frozen=True)

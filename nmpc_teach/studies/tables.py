@@ -83,7 +83,8 @@ def styled(df, verdicts=(), digits=3, caption=None):
     """
     missing = [c for c in verdicts if c not in df.columns]
     if missing:
-        raise ValueError(f"verdict columns {missing} are not in the table's columns {list(df.columns)}")
+        raise ValueError(f"verdict columns {missing} are not in the table's columns "
+                         f"{list(df.columns)}")
     sty = df.style.format(lambda v: significant(v, digits)).format_index(
         lambda v: significant(v, digits), axis=0)
     if verdicts:
@@ -144,7 +145,8 @@ def _records(shown, width):
                 lines += textwrap.wrap(str(value), width, initial_indent=head.ljust(pad + 2),
                                        subsequent_indent=" " * (pad + 2)) or [head]
             else:
-                lines += textwrap.wrap(str(col) + ":", width, initial_indent="  ", subsequent_indent="  ")
+                lines += textwrap.wrap(str(col) + ":", width, initial_indent="  ",
+                                       subsequent_indent="  ")
                 lines += textwrap.wrap(str(value), width, initial_indent="    ",
                                        subsequent_indent="    ") or [""]
         blocks.append("\n".join(lines))
