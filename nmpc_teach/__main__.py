@@ -157,7 +157,8 @@ def claims(metrics, fast=False):
         See :func:`nmpc_teach.studies.example2.paper_claims`.
     """
     steps, start = (300, 100) if fast else (1500, 500)
-    return paper_claims(_unflatten(metrics["example2_fig4_fig5"]), nominal=nominal_input_metrics(steps, start))
+    return paper_claims(_unflatten(metrics["example2_fig4_fig5"]),
+                        nominal=nominal_input_metrics(steps, start))
 
 
 def thresholds(fast=False):
@@ -184,7 +185,8 @@ def thresholds(fast=False):
     out = {fig: {"threshold": t.threshold,
                  "fails_from": None if math.isnan(t.fails_from) else float(t.fails_from),
                  "changes": len(t.changes), "note": t.note,
-                 "flickers": [{"from": a, "to": b, "changes": k, "share_holding": x} for a, b, k, x in t.flickers]}
+                 "flickers": [{"from": a, "to": b, "changes": k, "share_holding": x}
+                              for a, b, k, x in t.flickers]}
            for fig, t in found.items()}
     out.update(fold=fold_threshold(), steps=steps, start=start)
     return out, found
@@ -208,7 +210,8 @@ def ensemble(fast=False, n_jobs=-1):
         :data:`~nmpc_teach.studies.example2.PERTURBATION`).
     """
     steps, start = (300, 100) if fast else (1500, 500)
-    return perturbed_ensemble(ENSEMBLE_MEMBERS[bool(fast)], 0, PERTURBATION, steps, start, n_jobs=n_jobs)
+    return perturbed_ensemble(ENSEMBLE_MEMBERS[bool(fast)], 0, PERTURBATION, steps, start,
+                              n_jobs=n_jobs)
 
 
 def ensemble_summary(claim, ens):
@@ -240,7 +243,8 @@ def ensemble_summary(claim, ens):
 
     m = ens.members[0]
     return {"name": name, "members": sh.n, "holding": sh.k, "share": sh.share,
-            "interval": list(sh.interval), "verdict": sh.verdict, "without": spread(1), "with": spread(2),
+            "interval": list(sh.interval), "verdict": sh.verdict, "without": spread(1),
+            "with": spread(2),
             "perturbation": m.perturbation, "seeds": [x.seed for x in ens.members],
             "steps": m.steps, "start": m.start}
 
@@ -266,7 +270,8 @@ def ensemble_json(ens):
         mags[row["quantity"]] = {k: None if math.isnan(row[k]) else float(row[k])
                                  for k in ("median", "lowest", "highest")}
     return {"members": len(ens.members), "perturbation": m.perturbation,
-            "seeds": [x.seed for x in ens.members], "steps": m.steps, "start": m.start, "magnitudes": mags}
+            "seeds": [x.seed for x in ens.members], "steps": m.steps, "start": m.start,
+            "magnitudes": mags}
 
 
 def _table(metrics):
@@ -297,26 +302,35 @@ def main(argv=None):
                                      description="Reproduce the paper's figures headless; "
                                                  "assign and grade the exercises.")
     sub = parser.add_subparsers(dest="command", required=True)
-    fig = sub.add_parser("figures", help="write Fig. 2-5 and the notebooks' figures as PNG, print metrics")
+    fig = sub.add_parser("figures",
+                         help="write Fig. 2-5 and the notebooks' figures as PNG, print metrics")
     fig.add_argument("--out", required=True, help="folder for the PNG files (created if missing)")
     fig.add_argument("--fast", action="store_true", help="short runs (the CI variant)")
     fig.add_argument("--json", action="store_true", help="print the metrics as JSON")
-    asg = sub.add_parser("assignments", help="write each notebook's student version and autograder (otter-grader)")
-    asg.add_argument("--key", help=f"the answer key (instructors/key.py; default: ${keyfile.KEY_ENV})")
-    asg.add_argument("--out", required=True, help="folder for the assignments (one subfolder per notebook)")
+    asg = sub.add_parser("assignments", help="write each notebook's student version and "
+                                             "autograder (otter-grader)")
+    asg.add_argument("--key", help=f"the answer key (instructors/key.py; "
+                                   f"default: ${keyfile.KEY_ENV})")
+    asg.add_argument("--out", required=True,
+                     help="folder for the assignments (one subfolder per notebook)")
     asg.add_argument("--roster", help="a CSV with the columns id,name: one variant per student")
-    asg.add_argument("--notebooks", help="the notebooks' folder (default: notebooks/ beside the key's folder)")
+    asg.add_argument("--notebooks",
+                     help="the notebooks' folder (default: notebooks/ beside the key's folder)")
     grd = sub.add_parser("grade", help="grade a completed notebook (or a folder of them) locally")
     grd.add_argument("notebook", help="the completed notebook (.ipynb), or a folder of them")
-    grd.add_argument("--key", help=f"the answer key (instructors/key.py; default: ${keyfile.KEY_ENV})")
-    grd.add_argument("--notebooks", help="the notebooks' folder (default: notebooks/ beside the key's folder)")
-    grd.add_argument("--assignment", help="refuse a notebook of another assignment (a notebook's name)")
+    grd.add_argument("--key", help=f"the answer key (instructors/key.py; "
+                                   f"default: ${keyfile.KEY_ENV})")
+    grd.add_argument("--notebooks",
+                     help="the notebooks' folder (default: notebooks/ beside the key's folder)")
+    grd.add_argument("--assignment",
+                     help="refuse a notebook of another assignment (a notebook's name)")
     form = grd.add_mutually_exclusive_group()
     form.add_argument("--json", action="store_true", help="print the grade as JSON")
     form.add_argument("--csv", action="store_true", help="print one CSV table (a row per exercise)")
     grd.add_argument("--timeout", type=float, default=grading.DEFAULT_TIMEOUT,
                      help=f"seconds a cell may run (default {grading.DEFAULT_TIMEOUT})")
-    grd.add_argument("--full", action="store_true", help="run the notebook at full length (default: fast mode)")
+    grd.add_argument("--full", action="store_true",
+                     help="run the notebook at full length (default: fast mode)")
     args = parser.parse_args(argv)
     if args.command in ("assignments", "grade"):
         try:
@@ -327,7 +341,8 @@ def main(argv=None):
         if args.command == "assignments":
             return _assignments(args.out, key, args.roster)
         if not args.timeout > 0:
-            print(f"grade: --timeout must be a positive number of seconds, got {args.timeout:g}", file=sys.stderr)
+            print(f"grade: --timeout must be a positive number of seconds, got {args.timeout:g}",
+                  file=sys.stderr)
             return 2
         form = "json" if args.json else "csv" if args.csv else "text"
         return _grade(args.notebook, key, form, fast=not args.full, timeout=args.timeout,
@@ -337,19 +352,22 @@ def main(argv=None):
     ens = _quiet(ensemble, fast=args.fast)
     limits, found = _quiet(thresholds, fast=args.fast)
     if args.json:
-        def strict(claim):                      # a measure not compared (NaN) is null in strict JSON
+        def strict(claim):              # a measure not compared (NaN) is null in strict JSON
             return {k: None if isinstance(v, float) and math.isnan(v) else v
-                    for k, v in {**dataclasses.asdict(claim), "ensemble": ensemble_summary(claim, ens)}.items()}
+                    for k, v in {**dataclasses.asdict(claim),
+                                 "ensemble": ensemble_summary(claim, ens)}.items()}
         print(json.dumps({"metrics": metrics, "claims": [strict(c) for c in checked],
-                          "ensemble": ensemble_json(ens), "paths": paths, "thresholds": limits}, indent=2))
+                          "ensemble": ensemble_json(ens), "paths": paths, "thresholds": limits},
+                         indent=2))
     else:
         print(_table(metrics))
         m = ens.members[0]
-        print(f"\nExample 2, the paper's claims: this run, and over {len(ens.members)} runs that differ "
-              f"by {m.perturbation:g} per step")
+        print(f"\nExample 2, the paper's claims: this run, and over {len(ens.members)} runs "
+              f"that differ by {m.perturbation:g} per step")
         print(tables.text(claims_share_table(checked, ens)))
         print(f"\nExample 2, where each claim holds: the largest factor of sin x1 (printed: 4) "
-              f"at which it still holds ({limits['steps']} steps, correction from k={limits['start']}):")
+              f"at which it still holds ({limits['steps']} steps, "
+              f"correction from k={limits['start']}):")
         print(tables.text(thresholds_table(found, limits["fold"])))
         print("\nwrote:")
         for p in paths:
@@ -368,12 +386,13 @@ def _assignments(out, key, roster=None):
     for student, notebooks in per_student.items():
         for name, paths in notebooks.items():
             who = f" (student {student})" if student else ""
-            print(f"{name}{who}\n  student:    {paths['student']}\n  autograder: {paths['autograder']}")
+            print(f"{name}{who}\n  student:    {paths['student']}\n"
+                  f"  autograder: {paths['autograder']}")
     return 0
 
 
 def _grade(target, key, form, **kwargs):
-    """Grade a notebook or a folder and print the report; status 1 for a refused file or nothing graded."""
+    """Grade a notebook or a folder, print the report; status 1: a refused file or none graded."""
     target = Path(target)
     if target.is_dir():
         graded = grading.grade_folder(target, key, **kwargs)

@@ -13,10 +13,10 @@ import numbers
 
 import numpy as np
 
-__all__ = ["ArgumentTypeError", "as_int", "as_real", "as_bool", "as_callable", "as_state", "as_scalar",
-           "all_finite", "format_vector", "shape_ok", "as_output_row", "as_output_matrix", "as_input",
-           "check_model_functions", "input_count", "input_shape", "input_matrix_problem",
-           "differences_jacobian"]
+__all__ = ["ArgumentTypeError", "as_int", "as_real", "as_bool", "as_callable", "as_state",
+           "as_scalar", "all_finite", "format_vector", "shape_ok", "as_output_row",
+           "as_output_matrix", "as_input", "check_model_functions", "input_count", "input_shape",
+           "input_matrix_problem", "differences_jacobian"]
 
 
 class ArgumentTypeError(TypeError, ValueError):
@@ -280,7 +280,8 @@ def format_vector(x):
     -------
     str
     """
-    return "[" + ", ".join(f"{v:.6g}" for v in np.asarray(x, dtype=float).reshape(-1).tolist()) + "]"
+    return ("[" + ", ".join(f"{v:.6g}" for v in np.asarray(x, dtype=float).reshape(-1).tolist())
+            + "]")
 
 
 def shape_ok(arr, m, kind):
@@ -332,7 +333,8 @@ def as_output_row(C, m=None):
     try:
         arr = np.asarray(C, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"C must be one row of m numbers (the output y = C x), got {C!r}") from None
+        raise ValueError(f"C must be one row of m numbers (the output y = C x), "
+                         f"got {C!r}") from None
     if arr.ndim > 2 or (arr.ndim == 2 and arr.shape[0] != 1):
         raise ValueError(f"C must be one row of m entries (a single output), got shape {arr.shape}")
     arr = arr.reshape(-1)
@@ -436,12 +438,14 @@ def check_model_functions(label, m, m_from, functions, jacobian, x_check, nu=1):
         if jacobian is not None:
             where += ", u=0"
             u0 = 0.0 if nu == 1 else np.zeros(nu)
-            out = _evaluated(ctx, "jacobian", "jacobian(x, u)", lambda: jacobian(x, u0), None, where)
+            out = _evaluated(ctx, "jacobian", "jacobian(x, u)", lambda: jacobian(x, u0), None,
+                             where)
             if not (isinstance(out, (tuple, list)) and len(out) == 2):
-                raise ValueError(f"{label}: jacobian(x, u) must return a pair (A, B), got {out!r} at {where}")
+                raise ValueError(f"{label}: jacobian(x, u) must return a pair (A, B), "
+                                 f"got {out!r} at {where}")
             for i, kind in enumerate(("matrix", "vector" if nu == 1 else (m, nu))):
-                _evaluated(ctx, "jacobian", f"jacobian(x, u)[{i}] ({'AB'[i]})", lambda: out[i], kind, where,
-                           "be")
+                _evaluated(ctx, "jacobian", f"jacobian(x, u)[{i}] ({'AB'[i]})", lambda: out[i],
+                           kind, where, "be")
     return x
 
 
@@ -452,21 +456,26 @@ def _evaluated(ctx, name, call, evaluate, kind, where, verb="return"):
     try:
         val = evaluate()
     except Exception as exc:
-        raise ValueError(f"{label}: {call} raised {type(exc).__name__}: {exc} at {where}{hint}") from exc
+        raise ValueError(f"{label}: {call} raised {type(exc).__name__}: {exc} "
+                         f"at {where}{hint}") from exc
     if kind is None:
         return val
     want = (m,) if kind == "vector" else (m, m) if kind == "matrix" else kind
     try:
         arr = np.asarray(val, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"{label}: {call} must {verb} an array of numbers of shape {want}, got {val!r} "
+        raise ValueError(f"{label}: {call} must {verb} an array of numbers of shape {want}, "
+                         f"got {val!r} "
                          f"at {where}") from None
     if not (arr.shape == want if isinstance(kind, tuple) else shape_ok(arr, m, kind)):
-        raise ValueError(f"{label}: {call} must {verb} an array of shape {want} ({m_from}: m={m} states), "
-                         f"got shape {arr.shape} at {where}; either {name} or C (one column per state) has "
+        raise ValueError(f"{label}: {call} must {verb} an array of shape {want} "
+                         f"({m_from}: m={m} states), "
+                         f"got shape {arr.shape} at {where}; "
+                         f"either {name} or C (one column per state) has "
                          f"the wrong size")
     if not all_finite(arr):
-        raise ValueError(f"{label}: {call} {'returned' if verb == 'return' else 'is'} a non-finite value at "
+        raise ValueError(f"{label}: {call} {'returned' if verb == 'return' else 'is'} "
+                         f"a non-finite value at "
                          f"{where}: {format_vector(arr)}{hint}")
     return val
 
@@ -502,7 +511,8 @@ def input_shape(b, m, x_check):
 def _columns(shape, m):
     """The number of inputs a ``b`` of this shape has: 1 for a vector (also one row or one
     column), else its number of columns."""
-    if len(shape) <= 1 or (len(shape) == 2 and (shape[1] == 1 or (shape[0] == 1 and shape[1] == m))):
+    if len(shape) <= 1 or (len(shape) == 2
+                           and (shape[1] == 1 or (shape[0] == 1 and shape[1] == m))):
         return 1
     return int(shape[1]) if len(shape) == 2 else 1
 
@@ -563,13 +573,18 @@ def input_matrix_problem(shape, m, m_from, nu, nu_from, call):
         return None
     rows = shape[0] if len(shape) >= 1 else 1
     cols = _columns(shape, m)
-    if len(shape) <= 2 and (rows == m or (len(shape) == 2 and shape[0] == 1 and shape[1] == m)) and cols != nu:
-        got = "one column, that is one input" if cols == 1 else f"{cols} columns, that is {cols} inputs"
+    if (len(shape) <= 2 and (rows == m or (len(shape) == 2 and shape[0] == 1 and shape[1] == m))
+            and cols != nu):
+        got = ("one column, that is one input" if cols == 1
+               else f"{cols} columns, that is {cols} inputs")
         hint = "; stack the columns, e.g. np.column_stack([b1, b2])" if cols == 1 else ""
-        return (f"{call} shape {want} (one row per state, one column per input: {nu_from}), got shape "
+        return (f"{call} shape {want} (one row per state, one column per input: {nu_from}), "
+                f"got shape "
                 f"{tuple(shape)}: {got}{hint}")
-    return (f"{call} shape {want} (one row per state: {m_from}: m={m} states; one column per input: "
-            f"{nu_from}), got shape {tuple(shape)}; either b or C (one column per state) has the wrong size")
+    return (f"{call} shape {want} (one row per state: {m_from}: m={m} states; "
+            f"one column per input: "
+            f"{nu_from}), got shape {tuple(shape)}; "
+            f"either b or C (one column per state) has the wrong size")
 
 
 def differences_jacobian(step, x, u):

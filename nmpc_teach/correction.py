@@ -137,7 +137,8 @@ def fit_row(a, c, bias_only=False, rcond=None):
     a = np.asarray(a, dtype=float).reshape(-1)
     c = np.asarray(c, dtype=float).reshape(-1)
     if a.size == 0 or a.shape != c.shape:
-        raise ValueError(f"a and c must be non-empty and of equal length, got {a.shape} and {c.shape}")
+        raise ValueError("a and c must be non-empty and of equal length, "
+                         f"got {a.shape} and {c.shape}")
     for name, v in (("a", a), ("c", c)):
         if not all_finite(v):
             raise ValueError(f"{name} must be finite, got {v!r}")
@@ -305,14 +306,15 @@ class PastInformationCorrection:
         if not isinstance(model, Model):
             raise ValueError(f"model must be an nmpc_teach.Model, got {type(model).__name__}")
         if model.nu > 1 or model.ny > 1:
-            raise ValueError(f"PastInformationCorrection: Section IV's least squares fits the paper's "
-                             f"single-input single-output chain (form (2)); {model!r} has nu={model.nu} "
-                             f"inputs and ny={model.ny} outputs")
+            raise ValueError(f"PastInformationCorrection: Section IV's least squares fits the "
+                             f"paper's single-input single-output chain (form (2)); {model!r} "
+                             f"has nu={model.nu} inputs and ny={model.ny} outputs")
         as_int(Hh, "Hh", minimum=1)
         as_int(start, "start", minimum=0)
         if gain_floor is not None and not (0.0 < as_real(gain_floor, "gain_floor") <= 1.0):
             raise ValueError(f"gain_floor must be in (0, 1] or None, got {gain_floor!r}")
-        if gain_ceiling is not None and not as_real(gain_ceiling, "gain_ceiling", allow_inf=True) >= 1.0:
+        if (gain_ceiling is not None
+                and not as_real(gain_ceiling, "gain_ceiling", allow_inf=True) >= 1.0):
             raise ValueError(f"gain_ceiling must be ≥ 1 or None, got {gain_ceiling!r}")
         if rcond is not None:
             as_real(rcond, "rcond", minimum=0.0)

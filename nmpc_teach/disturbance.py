@@ -87,13 +87,14 @@ def _matrix(value, shape, name, psd=False):
             raise ValueError(f"{name} must be symmetric, got {value!r}")
         lam = np.linalg.eigvalsh(sym).min()
         if lam <= 0:
-            raise ValueError(f"{name} must be positive definite; its smallest eigenvalue is {lam:g}")
+            raise ValueError(f"{name} must be positive definite; "
+                             f"its smallest eigenvalue is {lam:g}")
         arr = sym
     return arr
 
 
 def steady_state_gain(E, Qd, Re):
-    """The steady-state Kalman gain of the random-walk disturbance ``d``, measured as ``z = E d + e``.
+    """The steady-state Kalman gain of the random-walk disturbance ``d`` seen as ``z = E d + e``.
 
     The model is ``d(k) = d(k−1) + η(k)``, ``η ~ N(0, Q_d)``, ``z(k) = E d(k) + e(k)``,
     ``e ~ N(0, R_e)``. The a-priori covariance ``P`` solves the filter Riccati equation
@@ -255,7 +256,8 @@ def offset_free_rank(A, C, Bd, Cd):
     Bd = Bd.reshape(n, -1) if Bd.size else np.zeros((n, 0))
     Cd = Cd.reshape(C.shape[0], -1) if Cd.size else np.zeros((C.shape[0], 0))
     if A.shape != (n, n) or C.shape[1] != n or Bd.shape[1] != Cd.shape[1]:
-        raise ValueError(f"offset_free_rank: A {A.shape}, C {C.shape}, Bd {Bd.shape}, Cd {Cd.shape} "
+        raise ValueError(f"offset_free_rank: A {A.shape}, C {C.shape}, Bd {Bd.shape}, "
+                         f"Cd {Cd.shape} "
                          "do not fit (A n×n, C ny×n, Bd n×nd, Cd ny×nd)")
     M = np.block([[np.eye(n) - A, -Bd], [C, Cd]])
     return int(np.linalg.matrix_rank(M)), n + Bd.shape[1]
@@ -274,7 +276,8 @@ def _direction(model, kind, direction):
     m = model.m
     if kind == "output":
         if direction is not None:
-            raise ValueError(f"direction is for kind='state' only (kind='output' sits on y), got {direction!r}")
+            raise ValueError("direction is for kind='state' only (kind='output' sits on y), "
+                             f"got {direction!r}")
         return None, np.eye(1)
     if direction is None:
         return np.eye(m), np.eye(m)
@@ -286,12 +289,14 @@ def _direction(model, kind, direction):
     try:
         E = np.asarray(direction, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"direction must be None, a row index or an (m, nd) array, got {direction!r}") from None
+        raise ValueError("direction must be None, a row index or an (m, nd) array, "
+                         f"got {direction!r}") from None
     if E.ndim == 1:
         E = E.reshape(-1, 1)
     if E.ndim != 2 or E.shape[0] != m or E.shape[1] < 1 or not all_finite(E) \
             or np.linalg.matrix_rank(E) < E.shape[1]:
-        raise ValueError(f"direction must be a finite ({m}, nd) array of full column rank, got {direction!r}")
+        raise ValueError(f"direction must be a finite ({m}, nd) array of full column rank, "
+                         f"got {direction!r}")
     return E, np.eye(m)
 
 
@@ -395,14 +400,14 @@ class DisturbanceEstimator:
     True
     """
 
-    def __init__(self, model, kind="state", gain=None, direction=None, covariances=None, start=0, d0=0.0,
-                 x0=None):
+    def __init__(self, model, kind="state", gain=None, direction=None, covariances=None, start=0,
+                 d0=0.0, x0=None):
         if not isinstance(model, Model):
             raise ValueError(f"model must be an nmpc_teach.Model, got {type(model).__name__}")
         if model.nu > 1 or model.ny > 1:
-            raise ValueError(f"DisturbanceEstimator: the offset-free disturbance model here is written "
-                             f"for one input and one output; {model!r} has nu={model.nu} inputs and "
-                             f"ny={model.ny} outputs")
+            raise ValueError(f"DisturbanceEstimator: the offset-free disturbance model here is "
+                             f"written for one input and one output; {model!r} "
+                             f"has nu={model.nu} inputs and ny={model.ny} outputs")
         if kind not in KINDS:
             raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
         self.model, self.kind = model, kind
@@ -416,7 +421,8 @@ class DisturbanceEstimator:
             try:
                 Qd, Re = covariances
             except (TypeError, ValueError):
-                raise ValueError(f"covariances must be a pair (Qd, Re), got {covariances!r}") from None
+                raise ValueError(f"covariances must be a pair (Qd, Re), "
+                                 f"got {covariances!r}") from None
             self.L = steady_state_gain(self._ME, Qd, Re)
             self.alpha = None
         else:
@@ -433,7 +439,8 @@ class DisturbanceEstimator:
         # the error dynamics d̃ ← (I − L M E) d̃ must be stable
         rad = max(abs(np.linalg.eigvals(np.eye(nd) - self.L @ self._ME)))
         if not rad < 1.0:
-            raise ValueError(f"gain gives an unstable estimate: the spectral radius of I − L E is {rad:.3g} ≥ 1")
+            raise ValueError(f"gain gives an unstable estimate: the spectral radius of I − L E "
+                             f"is {rad:.3g} ≥ 1")
         self.start = as_int(start, "start", minimum=0)
         d0 = np.asarray(d0, dtype=float)
         self.d0 = as_state(np.full(nd, float(d0)) if d0.ndim == 0 else d0, nd, "d0")
@@ -506,9 +513,10 @@ class DisturbanceEstimator:
         m = self.model.m
         if self.kind == "output":
             if not self._observed:
-                raise ValueError("DisturbanceEstimator(kind='output') uses the output only and predicts "
-                                 "from the model's own state: pass observer=est.observer to simulate "
-                                 "together with correction=est (a measured state cannot see a "
+                raise ValueError("DisturbanceEstimator(kind='output') uses the output only and "
+                                 "predicts from the model's own state: pass observer=est.observer "
+                                 "to simulate together with correction=est (a measured state "
+                                 "cannot see a "
                                  "disturbance on the output)")
             self._observed = False
             row = np.array([self._innovation])
@@ -517,7 +525,8 @@ class DisturbanceEstimator:
                      "df": np.zeros(m) if active else np.full(m, np.nan),
                      "dy": self.d_hat.copy() if active else np.full(1, np.nan)}
             self.history.append(entry)
-            return CorrectedModel(self.model, np.zeros(m), np.zeros(m), self.d_hat.copy()) if active else None
+            return (CorrectedModel(self.model, np.zeros(m), np.zeros(m), self.d_hat.copy())
+                    if active else None)
         row = np.full(m, np.nan)
         if self._last is not None:
             row = x - self.model.step(self._last, u_prev)
@@ -571,5 +580,7 @@ class DisturbanceEstimator:
         return 0
 
     def __repr__(self):
-        g = f"gain={self.alpha:g}" if self.alpha is not None else "L=" + np.array2string(self.L, precision=3)
-        return f"DisturbanceEstimator(kind={self.kind!r}, nd={self.d0.size}, {g}, start={self.start})"
+        g = (f"gain={self.alpha:g}" if self.alpha is not None
+             else "L=" + np.array2string(self.L, precision=3))
+        return (f"DisturbanceEstimator(kind={self.kind!r}, nd={self.d0.size}, {g}, "
+                f"start={self.start})")

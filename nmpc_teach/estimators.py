@@ -55,12 +55,14 @@ def _covariance(value, n, name):
     elif arr.ndim == 1 and arr.size == n:
         arr = np.diag(arr)
     if arr.shape != (n, n) or not all_finite(arr):
-        raise ValueError(f"{name} must be a finite number, {n} numbers or an ({n}, {n}) matrix, got {value!r}")
+        raise ValueError(f"{name} must be a finite number, {n} numbers or an ({n}, {n}) matrix, "
+                         f"got {value!r}")
     if not np.allclose(arr, arr.T, atol=1e-12 * max(1.0, np.abs(arr).max())):
         raise ValueError(f"{name} must be symmetric, got {value!r}")
     lam = np.linalg.eigvalsh(arr).min()
     if lam < -1e-12 * max(1.0, np.abs(arr).max()):
-        raise ValueError(f"{name} must be positive semi-definite; its smallest eigenvalue is {lam:g}")
+        raise ValueError(f"{name} must be positive semi-definite; "
+                         f"its smallest eigenvalue is {lam:g}")
     return 0.5 * (arr + arr.T)
 
 
@@ -318,8 +320,9 @@ class DoMPCMHE(_DoMPCEstimator):
 
     Set up as do-mpc's MHE example: the model with process noise on every state and the
     input as a noise-free measurement (``[y(k), u(k−1)]`` is passed to ``make_step``),
-    ``n_horizon`` samples, the arrival cost and the default stage cost weighted by ``P_x`` (on the state at the start of the window, inverse of
-    the prior covariance), ``P_v`` (on the measurement residuals, inverse of ``R``) and
+    ``n_horizon`` samples, the arrival cost and the default stage cost weighted by ``P_x``
+    (on the state at the start of the window, inverse of the prior covariance), ``P_v`` (on
+    the measurement residuals, inverse of ``R``) and
     ``P_w`` (on the process noise, inverse of ``Q``) through ``set_default_objective``; IPOPT
     solves the window once per sample.
 

@@ -32,7 +32,7 @@ __all__ = ["Model", "LinearModel", "StrictFeedbackModel", "CorrectedModel"]
 
 
 class Model:
-    """A model ``x(k+1) = f(x) + G(x) x + b(x) u``, ``y = C x`` (SISO or several inputs and outputs).
+    """A model ``x(k+1) = f(x) + G(x) x + b(x) u``, ``y = C x`` (SISO or several inputs, outputs).
 
     Parameters
     ----------
@@ -75,9 +75,10 @@ class Model:
     Raises
     ------
     ValueError
-        When ``C`` is not one row (or an ``(ny, m)`` matrix) of finite numbers, or a function, evaluated at
-        ``x_check``, raises, returns the wrong shape (an ``f`` of 3 entries for a ``C``
-        of 2, say) or a non-finite value; the message names the function and the shapes.
+        When ``C`` is not one row (or an ``(ny, m)`` matrix) of finite numbers, or a
+        function, evaluated at ``x_check``, raises, returns the wrong shape (an ``f`` of 3
+        entries for a ``C`` of 2, say) or a non-finite value; the message names the function
+        and the shapes.
 
     Examples
     --------
@@ -109,7 +110,8 @@ class Model:
         self._G = G if callable(G) else _const(self._constant(G, "matrix", "G"))
         if b_shape is not None:           # b's width and rows, named with the shape it needs
             problem = input_matrix_problem(b_shape, self.m, self._m_from, self.nu,
-                                           nu_src if nu is not None else f"nu={self.nu}, its columns",
+                                           (nu_src if nu is not None
+                                            else f"nu={self.nu}, its columns"),
                                            "b(x) must return" if callable(b) else "b must have")
             if problem:
                 raise ValueError(f"{type(self).__name__}(name={name!r}, m={self.m}): {problem}")
@@ -137,7 +139,8 @@ class Model:
         try:
             arr = np.asarray(value, dtype=float)
         except (TypeError, ValueError):
-            raise ValueError(f"{name} must be a callable or an array of numbers, got {value!r}") from None
+            raise ValueError(f"{name} must be a callable or an array of numbers, "
+                             f"got {value!r}") from None
         shape = (self.m,) if kind == "vector" else (self.m, self.m) if kind == "matrix" else kind
         if not (arr.shape == kind if isinstance(kind, tuple) else shape_ok(arr, self.m, kind)):
             raise ValueError(f"{name} must have shape {shape} ({self._m_from}: m={self.m} "
@@ -254,7 +257,8 @@ class Model:
         m = self.m
         return (np.asarray(self._f(x), dtype=object).reshape(m),
                 np.asarray(self._G(x), dtype=object).reshape(m, m),
-                np.asarray(self._b(x), dtype=object).reshape((m,) if self.nu == 1 else (m, self.nu)))
+                np.asarray(self._b(x), dtype=object).reshape((m,) if self.nu == 1
+                                                             else (m, self.nu)))
 
     def step(self, x, u):
         """One step of the model: ``x(k+1) = f(x) + G(x) x + b(x) u``.
@@ -374,7 +378,8 @@ class Model:
     def _siso_only(self, what):       # Section IV's chain: one input, one output
         if self.nu > 1 or self.ny > 1:
             raise ValueError(f"{what} is defined for the paper's single-input single-output chain "
-                             f"(form (2)); {self!r} has nu={self.nu} inputs and ny={self.ny} outputs")
+                             f"(form (2)); {self!r} has nu={self.nu} inputs "
+                             f"and ny={self.ny} outputs")
 
     # -- Section IV ---------------------------------------------------------------------
     def channel(self, x, u):
@@ -426,12 +431,13 @@ class Model:
         """
         df = as_state(delta_f, self.m, "delta_f")
         dg = as_state(delta_g, self.m, "delta_g")
-        dy = np.asarray(delta_y, dtype=float) if np.ndim(delta_y) else np.full(self.ny, float(delta_y))
+        dy = (np.asarray(delta_y, dtype=float) if np.ndim(delta_y)
+              else np.full(self.ny, float(delta_y)))
         dy = as_state(dy, self.ny, "delta_y")
         if self.nu > 1 and np.any(dg != 0):
             raise ValueError(f"{self!r} has nu={self.nu} inputs: Section IV's channel correction "
-                             f"delta_g is defined for one input only; pass delta_g=0 (the bias form), "
-                             f"got {dg!r}")
+                             f"delta_g is defined for one input only; "
+                             f"pass delta_g=0 (the bias form), got {dg!r}")
         return CorrectedModel(self, df, dg, dy if np.any(dy != 0) else None)
 
     def __repr__(self):
@@ -493,12 +499,13 @@ class LinearModel(Model):
         elif B0.ndim == 2 and B0.shape[0] == m:
             B = B0
         else:
-            raise ValueError(f"LinearModel: B must have {m} rows, shape ({m},) or ({m}, nu) (A is {m}x{m}: one row "
-                             f"per state, one column per input), got shape {B0.shape}")
+            raise ValueError(f"LinearModel: B must have {m} rows, shape ({m},) or ({m}, nu) "
+                             f"(A is {m}x{m}: one row per state, one column per input), "
+                             f"got shape {B0.shape}")
         C = np.asarray(C, dtype=float)
         if C.ndim > 2 or C.shape[-1:] != (m,):
-            raise ValueError(f"LinearModel: C must have {m} columns, shape ({m},) or (ny, {m}) (A is {m}x{m}: one "
-                             f"column per state), got shape {C.shape}")
+            raise ValueError(f"LinearModel: C must have {m} columns, shape ({m},) or (ny, {m}) "
+                             f"(A is {m}x{m}: one column per state), got shape {C.shape}")
         for nm, v in (("A", A), ("B", B)):
             if not np.all(np.isfinite(v)):
                 raise ValueError(f"{nm} must be finite, got {v!r}")
@@ -506,7 +513,8 @@ class LinearModel(Model):
         zero = np.zeros(m)
         self._zero = zero
         super().__init__(_const(zero), _const(A), _const(B), C, m=m,
-                         jacobian=lambda x, u: (A, B), name=name, nu=1 if B.ndim == 1 else B.shape[1])
+                         jacobian=lambda x, u: (A, B), name=name,
+                         nu=1 if B.ndim == 1 else B.shape[1])
         self._channel_sources = {"nu": f"B has shape {B0.shape}", "ny": output_source(self.C)}
         self._b_word = "B"
 
@@ -576,8 +584,9 @@ class StrictFeedbackModel(Model):
 
     def __init__(self, f, g, C, linear=None, jacobian=None, name="strict-feedback", x_check=None):
         if np.ndim(C) == 2 and np.shape(C)[0] > 1:
-            raise ValueError(f"StrictFeedbackModel is single-input single-output (the paper's chain, form "
-                             f"(2)): C must be one row, got shape {np.shape(C)}; for several inputs or "
+            raise ValueError(f"StrictFeedbackModel is single-input single-output "
+                             f"(the paper's chain, form (2)): C must be one row, "
+                             f"got shape {np.shape(C)}; for several inputs or "
                              f"outputs write the model as Model(f, G, b, C)")
         C = as_output_row(C)
         m = C.size
@@ -586,8 +595,8 @@ class StrictFeedbackModel(Model):
                 raise ValueError(f"{nm} must be a callable {nm}(x) -> array ({m},), got {fn!r}")
         L = np.zeros((m, m)) if linear is None else np.array(linear, dtype=float)   # a copy
         if L.shape != (m, m):
-            raise ValueError(f"linear must have shape ({m}, {m}) (C has {m} entries: m={m} states), "
-                             f"got shape {L.shape}")
+            raise ValueError(f"linear must have shape ({m}, {m}) "
+                             f"(C has {m} entries: m={m} states), got shape {L.shape}")
         if not np.all(np.isfinite(L)):
             raise ValueError(f"linear must be finite, got {L!r}")
         L.flags.writeable = False          # G is cached on g(x) alone: L must not change

@@ -387,10 +387,13 @@ class NewtonObserver:
         try:
             arr = np.asarray(inputs, dtype=float).reshape(-1)
         except (TypeError, ValueError):
-            raise ValueError(f"inputs must be N-1={self.N - 1} finite numbers, got {inputs!r}") from None
+            raise ValueError(f"inputs must be N-1={self.N - 1} finite numbers, "
+                             f"got {inputs!r}") from None
         if arr.size != (self.N - 1) * self._nu or not all_finite(arr):
-            raise ValueError(f"inputs must be N-1={self.N - 1} finite numbers (u(k-N+1) ... u(k-1)), "
-                             f"got {arr.size}: {inputs!r}" + (f" ({self._nu} per input)" if self._nu > 1 else ""))
+            raise ValueError(f"inputs must be N-1={self.N - 1} finite numbers "
+                             f"(u(k-N+1) ... u(k-1)), "
+                             f"got {arr.size}: {inputs!r}"
+                             + (f" ({self._nu} per input)" if self._nu > 1 else ""))
         return x0, arr.tolist() if self._nu == 1 else list(arr.reshape(-1, self._nu))
 
     def H(self, x0, inputs):
@@ -445,7 +448,8 @@ class NewtonObserver:
 
     def _jacobian_fd(self, x0, inputs):
         """``∂H/∂x0`` by central differences of the whole ``H``, on checked arguments."""
-        return self._central_differences(lambda z: self._H(z, inputs), x0, (len(inputs) + 1) * self.p)
+        return self._central_differences(lambda z: self._H(z, inputs), x0,
+                                         (len(inputs) + 1) * self.p)
 
     # -- eq. (13) ---------------------------------------------------------------------------
     def _evaluate(self, x0, inputs, with_jacobian):
@@ -497,7 +501,8 @@ class NewtonObserver:
             inputs_ok = False
         n = (len(inputs) + 1) * self.p
         if Y.size != n or not all_finite(Y):
-            raise ValueError(f"Y must hold (len(inputs)+1)·p = {n} finite outputs, got {Y.size}: {Y!r}")
+            raise ValueError(f"Y must hold (len(inputs)+1)·p = {n} finite outputs, "
+                             f"got {Y.size}: {Y!r}")
         if not inputs_ok and not all(map(math.isfinite, inputs)):
             raise ValueError(f"inputs must be finite, got {inputs!r}")
         x, rec, xs = self._newton(Y, inputs, as_state(guess, self.model.m, "guess").copy())
@@ -563,7 +568,8 @@ class NewtonObserver:
             raise ValueError(f"y must be {self.p} finite number(s), got {y!r}") from None
         if yv.size != self.p or not all_finite(yv):
             raise ValueError(f"y must be {self.p} finite number(s), got {y!r}")
-        u_prev = as_scalar(u_prev, "u_prev") if self._nu == 1 else as_input(u_prev, self._nu, "u_prev")
+        u_prev = (as_scalar(u_prev, "u_prev") if self._nu == 1
+                  else as_input(u_prev, self._nu, "u_prev"))
         if self._ys and self.N > 1:
             self._us.append(u_prev)
         self._ys.append(yv)
@@ -582,8 +588,8 @@ class NewtonObserver:
         return states[-1].copy()
 
     def __repr__(self):
-        return (f"NewtonObserver(model={self.model.name!r}, N={self.N}, iterations={self.iterations}, "
-                f"warm_start={self.warm_start})")
+        return (f"NewtonObserver(model={self.model.name!r}, N={self.N}, "
+                f"iterations={self.iterations}, warm_start={self.warm_start})")
 
 
 def run_observer(observer, outputs, inputs):
@@ -606,7 +612,8 @@ def run_observer(observer, outputs, inputs):
     ys = np.asarray(outputs, dtype=float)
     us = np.asarray(inputs, dtype=float).reshape(-1)
     if len(ys) != len(us):
-        raise ValueError(f"outputs and inputs must have the same length, got {len(ys)} and {len(us)}")
+        raise ValueError("outputs and inputs must have the same length, "
+                         f"got {len(ys)} and {len(us)}")
     observer.reset()
     est = np.full((len(us), observer.model.m), np.nan)
     for k in range(len(us)):

@@ -32,8 +32,8 @@ import numpy as np
 from ._checks import all_finite, as_input, as_int, as_real, as_state
 from .models import LinearModel, Model
 
-__all__ = ["Prediction", "predict", "input_map", "stacked_input_map", "prediction_error", "nonaffinity",
-           "simulate_inputs", "stacked_reference"]
+__all__ = ["Prediction", "predict", "input_map", "stacked_input_map", "prediction_error",
+           "nonaffinity", "simulate_inputs", "stacked_reference"]
 
 METHODS = ("paper", "linearized")
 
@@ -285,7 +285,8 @@ def stacked_reference(reference, Hp, ny):
 
 def _check_model(model):
     if not isinstance(model, Model):
-        raise ValueError(f"model must be an nmpc_teach.Model, got {type(model).__name__}: {model!r}")
+        raise ValueError("model must be an nmpc_teach.Model, "
+                         f"got {type(model).__name__}: {model!r}")
 
 
 def _check_sampling(scale, samples):
@@ -359,8 +360,8 @@ def propagate(model: Model, xbar, u_prev, Hp, Hu, method="paper", nominal=None):
         xbar = xnext
     if nominal is not None:             # Ψ = X(ΔU⁰) − Ω ΔU⁰: the prediction is exact at ΔU⁰
         Psi -= Omega @ nominal
-    return _prediction(model, Psi, Omega.reshape(Hp * m, nu * Hu), _output_sensitivity(model, Omega),
-                       Hp, Hu, method)
+    return _prediction(model, Psi, Omega.reshape(Hp * m, nu * Hu),
+                       _output_sensitivity(model, Omega), Hp, Hu, method)
 
 
 def _horizon_inputs(u_prev, Hp, Hu, nu, nominal):

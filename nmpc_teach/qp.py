@@ -49,9 +49,10 @@ from .enumeration import solve_qp_enumeration  # noqa: F401  (kept here for note
 from .predictor import Prediction, stacked_reference
 from .settings import MPCSettings, psd_factor
 
-__all__ = ["objective", "RangeRows", "range_rows", "quadratic_terms", "hessian_gradient", "TwoSidedQP",
-           "DenseQP", "RangeMatrices", "range_matrices", "ConstraintRow", "constraint_rows",
-           "stacked_constraints", "qp_matrices", "QPData", "qp_cost", "psd_factor"]
+__all__ = ["objective", "RangeRows", "range_rows", "quadratic_terms", "hessian_gradient",
+           "TwoSidedQP", "DenseQP", "RangeMatrices", "range_matrices", "ConstraintRow",
+           "constraint_rows", "stacked_constraints", "qp_matrices", "QPData", "qp_cost",
+           "psd_factor"]
 
 
 def objective(settings: MPCSettings, y_pred, reference, dU, eps=None):
@@ -181,7 +182,8 @@ def range_rows(settings: MPCSettings):
         def tile(name):
             return np.tile(s.channel_bounds(name), s.Hp if name.startswith("y") else s.Hu)
         return RangeRows(L=np.kron(np.tril(np.ones((s.Hu, s.Hu))), np.eye(s.nu)),
-                         u_lo=tile("u_min"), u_hi=tile("u_max"), y_lo=tile("y_min"), y_hi=tile("y_max"),
+                         u_lo=tile("u_min"), u_hi=tile("u_max"),
+                         y_lo=tile("y_min"), y_hi=tile("y_max"),
                          du_lo=tile("du_min"), du_hi=tile("du_max"),
                          soft=bool(s.soft_output and s.has_output_bounds))
 
@@ -440,7 +442,8 @@ def _range_rows(lo, hi):
     """The paper's rows of ``lo ≤ v ≤ hi`` on ``[v; 1]``: ``[−e_i, lo_i]`` and ``[e_i, −hi_i]``
     in the order of :func:`_sides` (each element's lower row before its upper row)."""
     n = len(lo)
-    rows = [np.append(side * np.eye(n)[i], -side * (hi[i] if side > 0 else lo[i])) for i, side in _sides(lo, hi)]
+    rows = [np.append(side * np.eye(n)[i], -side * (hi[i] if side > 0 else lo[i]))
+            for i, side in _sides(lo, hi)]
     return np.array(rows) if rows else np.zeros((0, n + 1))
 
 
@@ -492,7 +495,8 @@ def _stacked(rows: RangeRows, prediction, u_prev):
     Hu = rows.L.shape[0]
     u_prev = _tiled(u_prev, Hu // np.size(u_prev), np.size(u_prev))
     Ai, bi, _ = _one_sided(rows.L, rows.u_lo - u_prev, rows.u_hi - u_prev)
-    Ao, bo, step = _one_sided(prediction.COmega, rows.y_lo - prediction.CPsi, rows.y_hi - prediction.CPsi)
+    Ao, bo, step = _one_sided(prediction.COmega, rows.y_lo - prediction.CPsi,
+                              rows.y_hi - prediction.CPsi)
     Ar, br, _ = _one_sided(np.eye(Hu), rows.du_lo, rows.du_hi)
     steps = np.concatenate([np.full(bi.size, -1), step, np.full(br.size, -1)]).astype(int)
     return np.vstack([Ai, Ao, Ar]), np.concatenate([bi, bo, br]), steps
@@ -540,10 +544,12 @@ def constraint_rows(settings: MPCSettings):
     """
     rr, s = range_rows(settings), settings
     out = []
-    for signal, lo, hi, n, first in (("u", rr.u_lo, rr.u_hi, s.nu, 0), ("y", rr.y_lo, rr.y_hi, s.ny, 1),
+    for signal, lo, hi, n, first in (("u", rr.u_lo, rr.u_hi, s.nu, 0),
+                                     ("y", rr.y_lo, rr.y_hi, s.ny, 1),
                                      ("du", rr.du_lo, rr.du_hi, s.nu, 0)):
         for i, side in _sides(lo, hi):
-            out.append(ConstraintRow(signal, first + i // n, i % n, "upper" if side > 0 else "lower",
+            out.append(ConstraintRow(signal, first + i // n, i % n,
+                                     "upper" if side > 0 else "lower",
                                      float(hi[i] if side > 0 else lo[i])))
     return out
 

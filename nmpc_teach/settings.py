@@ -56,7 +56,8 @@ def weight_matrix(W, n, name, given=None):
     try:
         arr = np.asarray(W, dtype=float)
     except (TypeError, ValueError):
-        raise ArgumentTypeError(f"{name} must be a number or an array of numbers, got {W!r}") from None
+        raise ArgumentTypeError(f"{name} must be a number or an array of numbers, "
+                                f"got {W!r}") from None
     if arr.ndim == 0:
         arr = float(arr) * np.eye(n)
     elif arr.ndim == 1:
@@ -73,7 +74,8 @@ def weight_matrix(W, n, name, given=None):
         raise ValueError(f"{name} must be symmetric, got {shown}")
     lam = np.linalg.eigvalsh(arr).min()
     if lam < -1e-12 * max(1.0, np.abs(arr).max()):
-        raise ValueError(f"{name} must be positive semi-definite; its smallest eigenvalue is {lam:g} "
+        raise ValueError(f"{name} must be positive semi-definite; "
+                         f"its smallest eigenvalue is {lam:g} "
                          f"({name}={shown})")
     return arr
 
@@ -115,14 +117,17 @@ def stacked_weight(W, channels, H, name):
     try:
         arr = np.asarray(W, dtype=float)
     except (TypeError, ValueError):
-        raise ArgumentTypeError(f"{name} must be a number or an array of numbers, got {W!r}") from None
+        raise ArgumentTypeError(f"{name} must be a number or an array of numbers, "
+                                f"got {W!r}") from None
     if arr.shape == (c,):
         arr = np.diag(np.tile(arr, H))
     elif arr.shape == (c, c):
         arr = np.kron(np.eye(H), arr)
     elif arr.ndim > 0 and arr.shape not in ((n,), (n, n)):
-        raise ValueError(f"{name} must be a scalar, a per-channel vector ({c},), a per-step matrix ({c}, {c}), "
-                         f"the stacked diagonal ({n},) or the stacked matrix ({n}, {n}) ({c} channels over "
+        raise ValueError(f"{name} must be a scalar, a per-channel vector ({c},), "
+                         f"a per-step matrix ({c}, {c}), "
+                         f"the stacked diagonal ({n},) or the stacked matrix ({n}, {n}) "
+                         f"({c} channels over "
                          f"{H} steps), got shape {arr.shape}")
     return weight_matrix(arr, n, name, given=W)
 
@@ -135,10 +140,12 @@ def _bounds(value, name, lower, n, what):
         value = value[0]              # one channel given as an array of one
     if n == 1:
         return _bound(value, name, lower)
-    if value is None or isinstance(value, numbers.Real) or (isinstance(value, np.ndarray) and value.ndim == 0):
+    if (value is None or isinstance(value, numbers.Real)
+            or (isinstance(value, np.ndarray) and value.ndim == 0)):
         return _bound(value if not isinstance(value, np.ndarray) else value.item(), name, lower)
     if isinstance(value, (str, bytes)):
-        raise ArgumentTypeError(f"{name} must be a number, None or {n} numbers (one per {what}), got {value!r}")
+        raise ArgumentTypeError(f"{name} must be a number, None or {n} numbers (one per {what}), "
+                                f"got {value!r}")
     try:
         items = list(np.asarray(value, dtype=object).reshape(-1)) if np.ndim(value) == 1 else None
     except (TypeError, ValueError):
@@ -167,8 +174,10 @@ def _bound(value, name, lower):
     if np.isinf(v):
         if (v > 0) == lower:
             side, free = ("a lower", "-inf") if lower else ("an upper", "inf")
-            raise ValueError(f"{name}={value!r} is {side} bound of {'+' if lower else '-'}inf, which no "
-                             f"value satisfies; for no {side.split()[1]} bound use None (or {free})")
+            raise ValueError(f"{name}={value!r} is {side} bound of {'+' if lower else '-'}inf, "
+                             f"which no "
+                             f"value satisfies; for no {side.split()[1]} bound use None "
+                             f"(or {free})")
         return None
     return v
 
@@ -206,8 +215,8 @@ class MPCSettings:
     (2 inputs), but the model's b(x) returns shape (3,): one input; for 2 inputs b(x) must
     return shape (3, 2) ..."``). Stacked per channel: ``ΔU = [Δu(k); …; Δu(k+Hu−1)]``
     (length ``nu·Hu``) and the outputs the same way (``ny·Hp``); ``Q`` and ``R`` act on
-    those stacked vectors (see :func:`stacked_weight`), each bound holds per channel. ``nu = ny = 1`` is the problem
-    above, unchanged.
+    those stacked vectors (see :func:`stacked_weight`), each bound holds per channel.
+    ``nu = ny = 1`` is the problem above, unchanged.
 
     Parameters
     ----------
@@ -305,7 +314,8 @@ class MPCSettings:
         stacked_weight(self.R, nu, Hu, "R")
         for lo, hi, n, what in (("u_min", "u_max", nu, "input"), ("du_min", "du_max", nu, "input"),
                                 ("y_min", "y_max", ny, "output")):
-            a, b = _bounds(getattr(self, lo), lo, True, n, what), _bounds(getattr(self, hi), hi, False, n, what)
+            a, b = (_bounds(getattr(self, lo), lo, True, n, what),
+                    _bounds(getattr(self, hi), hi, False, n, what))
             object.__setattr__(self, lo, a)
             object.__setattr__(self, hi, b)
             if n == 1:
@@ -315,12 +325,15 @@ class MPCSettings:
             bad = np.flatnonzero(self.channel_bounds(lo) > self.channel_bounds(hi))
             if bad.size:
                 i = int(bad[0])
-                raise ValueError(f"{lo}[{i}]={float(self.channel_bounds(lo)[i])!r} is above {hi}[{i}]="
-                                 f"{float(self.channel_bounds(hi)[i])!r}: no value satisfies both")
+                raise ValueError(f"{lo}[{i}]={float(self.channel_bounds(lo)[i])!r} "
+                                 f"is above {hi}[{i}]="
+                                 f"{float(self.channel_bounds(hi)[i])!r}: "
+                                 f"no value satisfies both")
         for name, sign in (("du_min", 1.0), ("du_max", -1.0)):
             v = self.channel_bounds(name)
             if np.any(sign * v > 0):
-                raise ValueError(f"{name}={getattr(self, name)!r} must be {'≤' if sign > 0 else '≥'} 0 "
+                raise ValueError(f"{name}={getattr(self, name)!r} "
+                                 f"must be {'≤' if sign > 0 else '≥'} 0 "
                                  f"(Δu = 0 must be allowed)")
         object.__setattr__(self, "soft_output", as_bool(self.soft_output, "soft_output"))
         as_real(self.soft_penalty, "soft_penalty")
@@ -330,10 +343,12 @@ class MPCSettings:
         if not self.soft_quadratic >= 0:
             raise ValueError(f"soft_quadratic must be ≥ 0, got {self.soft_quadratic!r}")
         if not isinstance(self.apply_moves, numbers.Real):
-            raise ArgumentTypeError(f"apply_moves must be an integer in 1..Hu={Hu}, got {self.apply_moves!r}")
+            raise ArgumentTypeError(f"apply_moves must be an integer in 1..Hu={Hu}, "
+                                    f"got {self.apply_moves!r}")
         if isinstance(self.apply_moves, bool) or int(self.apply_moves) != self.apply_moves \
                 or not 1 <= int(self.apply_moves) <= Hu:
-            raise ValueError(f"apply_moves must be an integer in 1..Hu={Hu}, got {self.apply_moves!r}")
+            raise ValueError(f"apply_moves must be an integer in 1..Hu={Hu}, "
+                             f"got {self.apply_moves!r}")
         object.__setattr__(self, "apply_moves", int(self.apply_moves))
         if self.method not in METHODS:
             raise ValueError(f"method must be one of {METHODS}, got {self.method!r}")
@@ -341,7 +356,8 @@ class MPCSettings:
             raise ValueError(f"solver must be one of {SOLVERS}, got {self.solver!r}")
         object.__setattr__(self, "solver", str(self.solver).upper())
         if self.on_infeasible not in ON_INFEASIBLE:
-            raise ValueError(f"on_infeasible must be one of {ON_INFEASIBLE}, got {self.on_infeasible!r}")
+            raise ValueError(f"on_infeasible must be one of {ON_INFEASIBLE}, "
+                             f"got {self.on_infeasible!r}")
 
     @classmethod
     def for_model(cls, model, **fields):
@@ -444,8 +460,10 @@ class MPCSettings:
                 continue
             if src is None:             # an open weight that fits neither one channel nor k
                 W, H = getattr(self, wname), getattr(self, hname)
-                raise ValueError(f"{who}: {_weight_reading(wname, W, H, what)}, but {model_side}; for "
-                                 f"{_plural(k, what)} give {wname} as {_weight_forms(wname, k, H)}")
+                raise ValueError(f"{who}: {_weight_reading(wname, W, H, what)}, "
+                                 f"but {model_side}; for "
+                                 f"{_plural(k, what)} give {wname} as "
+                                 f"{_weight_forms(wname, k, H)}")
             fix = _model_fix(model, key, n)
             mine = _settings_fix(self, key, k)
             mine_count = "" if src.startswith(wname) else f" ({_plural(n, what)})"

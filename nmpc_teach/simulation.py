@@ -117,7 +117,8 @@ def _reference_value(reference, k):
     one conversion and one finiteness test per value)."""
     v = reference(k)
     try:
-        val = float(v) if isinstance(v, numbers.Real) else float(np.asarray(v, dtype=float).reshape(()))
+        val = (float(v) if isinstance(v, numbers.Real)
+               else float(np.asarray(v, dtype=float).reshape(())))
     except (TypeError, ValueError):
         raise ValueError(f"reference(k) must return one number, got {v!r} at k={k}") from None
     if not math.isfinite(val):
@@ -160,7 +161,7 @@ def check_plant(plant, name="plant"):
         raise ValueError(f"{name} must be a Model or a callable plant(x, u, k), got {plant!r}")
     try:
         sig = inspect.signature(plant)
-    except (TypeError, ValueError):      # a builtin or extension callable: checked at its first call
+    except (TypeError, ValueError):      # a builtin or extension callable: checked when called
         return plant
     try:
         sig.bind(None, None, None)
@@ -184,8 +185,9 @@ def _callable_name(fn):
 def _plant_call_error(plant, exc, k):
     """The ValueError for a TypeError raised by the call ``plant(x, u, k)`` itself (the
     arguments did not bind), not from inside the plant."""
-    return ValueError(f"plant must be callable as plant(x, u, k) -> x(k+1) (state, input, step); calling "
-                      f"{_callable_name(plant)} that way at step {k} raised TypeError: {exc}")
+    return ValueError(f"plant must be callable as plant(x, u, k) -> x(k+1) (state, input, step); "
+                      f"calling {_callable_name(plant)} that way at step {k} "
+                      f"raised TypeError: {exc}")
 
 
 def _check_dimensions(m, cmodel, observer, correction):
@@ -403,8 +405,9 @@ def _keep_run(exc, result, k, stage):
     except (AttributeError, TypeError):   # pragma: no cover - a built-in without __dict__
         return
     if hasattr(exc, "add_note"):
-        exc.add_note(f"simulate: {stage} raised at step {k}; the run up to it is in this exception's "
-                     f".result (SimulationResult of {k + 1} steps, the last one's status says why)")
+        exc.add_note(f"simulate: {stage} raised at step {k}; the run up to it is in this "
+                     f"exception's .result (SimulationResult of {k + 1} steps, "
+                     f"the last one's status says why)")
 
 
 def _check_blocks(plant, controller, observer, correction, output, noise_std, ts):
@@ -519,8 +522,10 @@ def _plant_step(plant, x, u, k, m):
         raise ValueError(f"plant(x, u, k) must return a state of shape ({m},), got {xn!r} "
                          f"at step {k}") from None
     if not all_finite(x):
-        raise SimulationStopped(f"the plant state became non-finite at step {k}: x({k + 1})={format_vector(x)} "
-                                f"(u={format_vector(u)}); the run up to it is in this error's .result; to hold "
+        raise SimulationStopped(f"the plant state became non-finite at step {k}: "
+                                f"x({k + 1})={format_vector(x)} "
+                                f"(u={format_vector(u)}); the run up to it is in this error's "
+                                f".result; to hold "
                                 f"the state instead and run on, wrap the plant: "
                                 f"simulate(nmpc_teach.DivergenceGuard(plant, limit=...), ...)", x)
     return x
@@ -533,7 +538,8 @@ def _reference_functions(reference, steps, Hp, ny):
         r_of = _channel_reference(reference, ny)
         return (lambda k: np.array([r_of(k + j) for j in range(1, Hp + 1)])), r_of
     if callable(reference):
-        return (lambda k: _callable_window(reference, k, Hp)), (lambda k: _reference_value(reference, k))
+        return ((lambda k: _callable_window(reference, k, Hp)),
+                (lambda k: _reference_value(reference, k)))
     # the same values as reference_window, from one padded array
     r = _reference_array(reference)
     padded = r[np.minimum(np.arange(steps + Hp + 1), r.size - 1)]
@@ -548,19 +554,20 @@ def _channel_reference(reference, ny):
         def value(k):
             v = np.asarray(reference(k), dtype=float)
             if v.shape != (ny,) or not all_finite(v):
-                raise ValueError(f"reference(k) must return {ny} finite numbers (one per output), got "
-                                 f"{v!r} at k={k}")
+                raise ValueError(f"reference(k) must return {ny} finite numbers (one per output), "
+                                 f"got {v!r} at k={k}")
             return v
         return value
     try:
         r = np.asarray(reference, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"reference must be a callable r(k) or numbers, got {reference!r}") from None
+        raise ValueError(f"reference must be a callable r(k) or numbers, "
+                         f"got {reference!r}") from None
     if r.shape == (ny,):
         r = r[None, :]
     if r.ndim != 2 or r.shape[1] != ny or r.shape[0] == 0 or not np.all(np.isfinite(r)):
-        raise ValueError(f"reference must have shape (ny,)=({ny},) or (steps, ny)=(N, {ny}), finite, got "
-                         f"shape {r.shape}")
+        raise ValueError(f"reference must have shape (ny,)=({ny},) or (steps, ny)=(N, {ny}), "
+                         f"finite, got shape {r.shape}")
     last = r.shape[0] - 1
     return lambda k: r[min(k, last)]
 

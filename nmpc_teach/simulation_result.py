@@ -88,7 +88,8 @@ class SimulationResult:
         start = 0 if start is None else as_int(start, "start")
         stop = n if stop is None else as_int(stop, "stop")
         if not 0 <= start < stop <= n:
-            raise ValueError(f"window must satisfy 0 <= start < stop <= {n}, got start={start}, stop={stop}")
+            raise ValueError(f"window must satisfy 0 <= start < stop <= {n}, "
+                             f"got start={start}, stop={stop}")
         return slice(start, stop)
 
     def rms_error(self, start=None, stop=None):
@@ -167,7 +168,8 @@ class SimulationResult:
         if signal not in VIOLATION_SIGNALS:
             raise ValueError(f"signal must be one of {VIOLATION_SIGNALS}, got {signal!r}")
         if getattr(self, signal).ndim == 2:
-            return _channel_violation(getattr(self, signal)[self._window(start, stop)], lo, hi, signal)
+            return _channel_violation(getattr(self, signal)[self._window(start, stop)], lo, hi,
+                                      signal)
         if lo is not None:
             lo = as_real(lo, "lo", allow_inf=True)
         if hi is not None:
@@ -210,10 +212,12 @@ class SimulationResult:
         """
         w = self._window(start, stop)
         if self.u.ndim == 2 or self.y.ndim == 2:
-            return {"rms_error": self.rms_error(start, stop), "max_error": self.max_error(start, stop),
+            return {"rms_error": self.rms_error(start, stop),
+                    "max_error": self.max_error(start, stop),
                     "y_violation": self.violation(y_min, y_max, "y", start, stop),
                     "u_min": self.u[w].min(axis=0), "u_max": self.u[w].max(axis=0),
-                    "du_max_abs": np.abs(self.du[w]).max(axis=0), "steps_not_ok": int(np.sum(~self.ok[w]))}
+                    "du_max_abs": np.abs(self.du[w]).max(axis=0),
+                    "steps_not_ok": int(np.sum(~self.ok[w]))}
         return {
             "rms_error": self.rms_error(start, stop),
             "max_error": self.max_error(start, stop),
@@ -233,7 +237,8 @@ class SimulationResult:
         -------
         tuple of int
         """
-        return (1 if self.u.ndim == 1 else self.u.shape[1]), (1 if self.y.ndim == 1 else self.y.shape[1])
+        return ((1 if self.u.ndim == 1 else self.u.shape[1]),
+                (1 if self.y.ndim == 1 else self.y.shape[1]))
 
     def plot(self, settings=None, title="", **bounds):
         """Draw the run: every output with its reference and bounds (9), every input with
@@ -290,8 +295,10 @@ def _plot_bounds(settings, given, nu, ny):
     bad = sorted(set(given) - set(_BOUND_NAMES))
     if bad:
         raise ValueError(f"plot() takes the bounds {_BOUND_NAMES} as keywords, got {bad}")
-    if settings is not None and (getattr(settings, "nu", nu), getattr(settings, "ny", ny)) != (nu, ny):
-        raise ValueError(f"the settings have nu={settings.nu}, ny={settings.ny} but the run has {nu} "
+    if (settings is not None
+            and (getattr(settings, "nu", nu), getattr(settings, "ny", ny)) != (nu, ny)):
+        raise ValueError(f"the settings have nu={settings.nu}, ny={settings.ny} "
+                         f"but the run has {nu} "
                          f"input(s) and {ny} output(s); pass the settings the controller used "
                          f"(controller.settings)")
     out = {}
@@ -304,7 +311,8 @@ def _plot_bounds(settings, given, nu, ny):
             if arr.ndim == 0:
                 arr = np.full(n, float(arr))
             if arr.shape != (n,):
-                raise ValueError(f"{name} must be a number, None or {n} numbers (one per channel), got {v!r}")
+                raise ValueError(f"{name} must be a number, None or {n} numbers "
+                                 f"(one per channel), got {v!r}")
             out[name] = np.where(np.isnan(arr), free, arr)
         elif settings is not None:
             out[name] = np.asarray(settings.channel_bounds(name), dtype=float)
@@ -332,9 +340,11 @@ def _draw(res, lims, nu, ny, title):
         ax.step(k, v, where="post", color="#0072B2", lw=1.3, label=f"${sym}$")
         if sig == "y":
             r = res.r if res.r.ndim == 1 else res.r[:, i]
-            ax.step(k, r, where="post", color="black", ls=":", lw=1.5, zorder=2.5, label=f"reference $r{sym[1:]}$")
+            ax.step(k, r, where="post", color="black", ls=":", lw=1.5, zorder=2.5,
+                    label=f"reference $r{sym[1:]}$")
             if bad.any():
-                ax.plot(k[bad], v[bad], "x", color="#D55E00", ms=4.5, label="not solved (input held)")
+                ax.plot(k[bad], v[bad], "x", color="#D55E00", ms=4.5,
+                        label="not solved (input held)")
         lo, hi = lims[f"{sig}_min"][i], lims[f"{sig}_max"][i]
         label = _bound_label(sym, lo, hi)
         for b in (lo, hi):
@@ -352,7 +362,8 @@ def _draw(res, lims, nu, ny, title):
 
 
 def _bound_label(sym, lo, hi):
-    parts = ([f"{lo:g}"] if np.isfinite(lo) else []) + [sym] + ([f"{hi:g}"] if np.isfinite(hi) else [])
+    parts = (([f"{lo:g}"] if np.isfinite(lo) else []) + [sym]
+             + ([f"{hi:g}"] if np.isfinite(hi) else []))
     return ("bounds $" if len(parts) == 3 else "bound $") + r" \leq ".join(parts) + "$"
 
 
@@ -382,7 +393,7 @@ def _channel_violation(v, lo, hi, signal):
             continue
         arr = np.asarray(b, dtype=float)
         if arr.ndim and arr.shape != (n,) or np.isnan(arr).any():
-            raise ValueError(f"{'lo' if side > 0 else 'hi'} must be a number, None or {n} numbers (one per "
-                             f"channel of {signal}), got {b!r}")
+            raise ValueError(f"{'lo' if side > 0 else 'hi'} must be a number, None or {n} numbers "
+                             f"(one per channel of {signal}), got {b!r}")
         worst = np.maximum(worst, np.max(side * (arr - v), axis=0))
     return worst

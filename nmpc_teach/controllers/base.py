@@ -21,8 +21,9 @@ from ..predictor import Prediction, simulate_inputs, stacked_reference
 from ..qp import objective, range_rows
 from ..settings import MPCSettings
 
-__all__ = ["StepResult", "Controller", "check_controller", "Solution", "RecedingHorizonController",
-           "CorrectionParameters", "MODEL_ERROR", "model_error", "nominal_model_error", "cost_on_model"]
+__all__ = ["StepResult", "Controller", "check_controller", "Solution",
+           "RecedingHorizonController", "CorrectionParameters", "MODEL_ERROR", "model_error",
+           "nominal_model_error", "cost_on_model"]
 
 MODEL_ERROR = "model_error"
 """The prefix of the status of a step whose model returned a non-finite value (the input
@@ -55,7 +56,8 @@ def model_error(model, x, ahead=0, x_k=None, u_prev=None):
     status = f"{MODEL_ERROR}: {model.name} returned a non-finite value at x={format_vector(x)}"
     if ahead:
         held = f"{float(u_prev):.6g}" if np.size(u_prev) == 1 else format_vector(u_prev)
-        status += (f", {ahead} step(s) ahead of x(k)={format_vector(x_k)} on the nominal prediction "
+        status += (f", {ahead} step(s) ahead of x(k)={format_vector(x_k)} "
+                   f"on the nominal prediction "
                    f"(input held at u(k-1)={held})")
     return status
 
@@ -108,8 +110,9 @@ def cost_on_model(settings, model, x, u_prev, dU, reference):
 
     The controllers' :attr:`StepResult.cost` is ``V(k)`` on the prediction they optimised
     (for the paper's QP, the frozen-coefficient prediction (5)-(6)); this is the same cost
-    with the outputs of the plan simulated on ``model`` (:func:`~nmpc_teach.predictor.simulate_inputs`,
-    ``Hp`` model steps). With soft output bounds the slack term is charged on the smallest
+    with the outputs of the plan simulated on ``model``
+    (:func:`~nmpc_teach.predictor.simulate_inputs`, ``Hp`` model steps). With soft output
+    bounds the slack term is charged on the smallest
     ε that the simulated outputs need; hard bounds are not part of the cost (see the
     returned violation).
 
@@ -365,7 +368,8 @@ class Solution:
     def extras(self):
         """The fields a :class:`StepResult` takes from this solution beyond the first nine."""
         return dict(model_cost=self.model_cost, raw_status=self.raw_status, message=self.message,
-                    iterations=self.iterations, step_size=self.step_size, cost_change=self.cost_change)
+                    iterations=self.iterations, step_size=self.step_size,
+                    cost_change=self.cost_change)
 
 
 class RecedingHorizonController:
@@ -458,7 +462,8 @@ class RecedingHorizonController:
                              f"got {reference!r}") from None
         r = np.full(Hp, float(r)) if r.ndim == 0 else r.reshape(-1)
         if r.shape != (Hp,):
-            raise ValueError(f"reference must have Hp={Hp} entries r(k+1)...r(k+Hp), got shape {r.shape}")
+            raise ValueError(f"reference must have Hp={Hp} entries r(k+1)...r(k+Hp), "
+                             f"got shape {r.shape}")
         if not all_finite(r):
             raise ValueError(f"reference must be finite, got {r!r}")
         return r
@@ -537,7 +542,8 @@ class RecedingHorizonController:
             return None
         s = self.settings
         return (nominal_model_error(model, x, u_prev, s.Hp, s.method == "linearized")
-                or f"{MODEL_ERROR}: the prediction of {model.name} from x={format_vector(x)} is not finite")
+                or f"{MODEL_ERROR}: the prediction of {model.name} from x={format_vector(x)} "
+                   f"is not finite")
 
     def optimize(self, x, u_prev, reference, model):
         """Solve the problem of one step (written by each subclass).
@@ -594,8 +600,8 @@ class RecedingHorizonController:
         r = self.reference_vector(reference)
         if self._plan:
             du = self._plan.pop(0)
-            return StepResult(u_prev + du, du, np.array([du]).reshape(-1), np.full(s.ny * s.Hp, np.nan),
-                              "plan", True)
+            return StepResult(u_prev + du, du, np.array([du]).reshape(-1),
+                              np.full(s.ny * s.Hp, np.nan), "plan", True)
         error = None if self.evaluates_model_at_state else self.check_model(x, mdl)
         if error is not None:
             sol = Solution(None, error, np.full(s.ny * s.Hp, np.nan))
@@ -604,10 +610,10 @@ class RecedingHorizonController:
         if sol.dU is None:
             if s.on_infeasible == "raise":
                 why = f" ({sol.message})" if sol.message else ""
-                raise RuntimeError(f"{self.label} not solved: status {sol.status!r}{why} at x={x!r}, "
-                                   f"u_prev={u_prev!r}")
-            return StepResult(u_prev, 0.0 if s.nu == 1 else np.zeros(s.nu), np.zeros(s.nu * s.Hu), sol.y_pred,
-                              sol.status, False, 0.0, float("nan"), sol.prediction,
+                raise RuntimeError(f"{self.label} not solved: status {sol.status!r}{why} "
+                                   f"at x={x!r}, u_prev={u_prev!r}")
+            return StepResult(u_prev, 0.0 if s.nu == 1 else np.zeros(s.nu), np.zeros(s.nu * s.Hu),
+                              sol.y_pred, sol.status, False, 0.0, float("nan"), sol.prediction,
                               **{**sol.extras(), "model_cost": float("nan")})
         dU = sol.dU
         if s.nu > 1:                     # moves of nu inputs, time-major
@@ -648,8 +654,9 @@ class CorrectionParameters:
             return self.model
         if isinstance(model, CorrectedModel) and model.base is self.model:
             if model.delta_y is not None:
-                raise ValueError(f"{type(self).__name__} takes Section IV's state correction (Δf, Δg) "
-                                 f"only, not an output offset (delta_y={model.delta_y!r}): predict with "
+                raise ValueError(f"{type(self).__name__} takes Section IV's state correction "
+                                 f"(Δf, Δg) only, not an output offset "
+                                 f"(delta_y={model.delta_y!r}): predict with "
                                  f"the paper's NMPC for the output disturbance model")
             return model
         raise ValueError(f"{type(self).__name__} predicts with its own model or Section IV's "

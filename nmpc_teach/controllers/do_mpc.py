@@ -41,8 +41,10 @@ def _step_weight(W, n, H, name):
     ``lterm`` is one expression for every stage; ``c·I`` with one channel)."""
     W1 = W[:n, :n]
     if not np.allclose(W, np.kron(np.eye(H), W1)):
-        one = f"{name} = c·I" if n == 1 else f"{name} as one ({n}, {n}) weight on every stage (I ⊗ W)"
-        raise ValueError(f"do-mpc's objective here takes {one} (one weight on every stage), got {W!r}")
+        one = (f"{name} = c·I" if n == 1
+               else f"{name} as one ({n}, {n}) weight on every stage (I ⊗ W)")
+        raise ValueError(f"do-mpc's objective here takes {one} (one weight on every stage), "
+                         f"got {W!r}")
     return W1
 
 
@@ -100,11 +102,13 @@ class DoMPC(CorrectionParameters, RecedingHorizonController):
     def _build(self):
         """do-mpc's ``MPC`` as its documentation sets it up, for ``nu`` inputs and ``ny`` outputs:
         ``Q`` one ``(ny, ny)`` weight and ``R`` one diagonal on every stage."""
-        s, mdl, m, nu, ny = self.settings, self.model, self.model.m, self.settings.nu, self.settings.ny
+        s, mdl, m, nu, ny = (self.settings, self.model, self.model.m, self.settings.nu,
+                             self.settings.ny)
         Q = _step_weight(s.Qm, ny, s.Hp, "Q")
         R = _step_weight(s.Rm, nu, s.Hp, "R")
         if not np.allclose(R, np.diag(np.diag(R))):
-            raise ValueError(f"do-mpc's set_rterm takes one factor per input: R must be diagonal, got {R!r}")
+            raise ValueError("do-mpc's set_rterm takes one factor per input: R must be diagonal, "
+                             f"got {R!r}")
         do_mpc = import_do_mpc()            # imported when a controller is built (1–2 s)
         dm = do_mpc.model.Model("discrete", "SX")
         x = dm.set_variable("_x", "x", shape=(m, 1))
@@ -114,7 +118,8 @@ class DoMPC(CorrectionParameters, RecedingHorizonController):
         dg = dm.set_variable("_tvp", "dg", shape=(m, 1))
         dm.set_rhs("x", symbolic_step(mdl, x, u, df, dg))
         C = mdl.C.reshape(ny, m)
-        rows = [sum((float(C[r, i]) * x[i] for i in range(m) if C[r, i]), 0 * x[0]) for r in range(ny)]
+        rows = [sum((float(C[r, i]) * x[i] for i in range(m) if C[r, i]), 0 * x[0])
+                for r in range(ny)]
         dm.set_expression("y", ca_vertcat(*rows))
         dm.setup()
         mpc = do_mpc.controller.MPC(dm)
@@ -185,14 +190,18 @@ class DoMPC(CorrectionParameters, RecedingHorizonController):
         stats = mpc.solver_stats
         status = str(stats.get("return_status", "unknown"))
         self.statuses.append(status)
-        U = np.array([np.asarray(mpc.opt_x_num["_u", j, 0], dtype=float).reshape(-1) for j in range(s.Hp)])
+        U = np.array([np.asarray(mpc.opt_x_num["_u", j, 0], dtype=float).reshape(-1)
+                      for j in range(s.Hp)])
         dU = np.diff(np.vstack([up.T, U]), axis=0).reshape(-1)       # time-major
         if not stats.get("success", False) or not np.all(np.isfinite(dU)):
             mpc.x0, mpc.u0 = x, up
             mpc.set_initial_guess()                     # do not warm-start from a failed solve
-            y0 = (simulate_inputs(model, x, u_prev, np.zeros(nu * s.Hu), s.Hp) @ model.C.T).reshape(-1)
-            return Solution(None, failure_status(model, x, u_prev, s.Hp, status), y0, raw_status=status)
+            y0 = (simulate_inputs(model, x, u_prev, np.zeros(nu * s.Hu), s.Hp)
+                  @ model.C.T).reshape(-1)
+            return Solution(None, failure_status(model, x, u_prev, s.Hp, status), y0,
+                            raw_status=status)
         y_pred = np.concatenate([np.atleast_1d(model.C @ np.asarray(mpc.opt_x_num["_x", j, 0, -1],
                                                                     dtype=float).reshape(-1))
                                  for j in range(1, s.Hp + 1)])
-        return Solution(dU, "optimal", y_pred, objective(s, y_pred, reference, dU), raw_status=status)
+        return Solution(dU, "optimal", y_pred, objective(s, y_pred, reference, dU),
+                        raw_status=status)

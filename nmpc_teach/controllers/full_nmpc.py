@@ -32,7 +32,8 @@ from .._checks import all_finite, as_int, as_real, format_vector
 from ..models import Model
 from ..qp import objective, range_rows
 from ..settings import MPCSettings
-from .base import MODEL_ERROR, CorrectionParameters, RecedingHorizonController, Solution, nominal_model_error
+from .base import (MODEL_ERROR, CorrectionParameters, RecedingHorizonController, Solution,
+                   nominal_model_error)
 from .nmpc import NMPC
 
 __all__ = ["FullNMPC", "IPOPT_SUCCESS", "IPOPT_INVALID_NUMBER", "IPOPT_STATUS", "ipopt_status",
@@ -63,9 +64,9 @@ any other (``Invalid_Option``, ``Internal_Error``, ...) is ``"solver_error: <IPO
 and ``Invalid_Number_Detected`` a ``model_error`` (:func:`failure_status`)."""
 
 _IPOPT_MESSAGE = {
-    "locally_infeasible": ("IPOPT ({raw}) stopped at a point of locally least constraint violation: "
-                           "a local verdict, a feasible plan may exist elsewhere: try starts=k "
-                           "(more starts) or soft_output=True"),
+    "locally_infeasible": ("IPOPT ({raw}) stopped at a point of locally least constraint "
+                           "violation: a local verdict, a feasible plan may exist elsewhere: "
+                           "try starts=k (more starts) or soft_output=True"),
     "not_converged": "IPOPT stopped before converging ({raw}); its point is not applied",
     "unbounded": "IPOPT's iterates diverged ({raw})",
 }
@@ -183,8 +184,10 @@ def _check_symbolic_step(model, seed=0, samples=3):
     zero = np.zeros(m)
     step = ca.Function("step", [x, u], [symbolic_step(model, x, u, zero, zero)])
     rng = np.random.default_rng(seed)
-    points = [(np.asarray(getattr(model, "x_check", zero), dtype=float), 0.5 if nu == 1 else np.full(nu, 0.5))]
-    points += [(rng.uniform(-1.0, 1.0, m), float(rng.uniform(-1.0, 1.0)) if nu == 1 else rng.uniform(-1, 1, nu))
+    points = [(np.asarray(getattr(model, "x_check", zero), dtype=float),
+               0.5 if nu == 1 else np.full(nu, 0.5))]
+    points += [(rng.uniform(-1.0, 1.0, m),
+                float(rng.uniform(-1.0, 1.0)) if nu == 1 else rng.uniform(-1, 1, nu))
                for _ in range(samples)]
     compared = 0
     for xv, uv in points:
@@ -301,12 +304,13 @@ class FullNMPC(CorrectionParameters, RecedingHorizonController):
 
     label = "exact NMPC (IPOPT)"
 
-    def __init__(self, model: Model, settings: MPCSettings, tol=1e-10, max_iter=200, warm_start=True,
-                 ipopt_options=None, starts=1, seed=0):
+    def __init__(self, model: Model, settings: MPCSettings, tol=1e-10, max_iter=200,
+                 warm_start=True, ipopt_options=None, starts=1, seed=0):
         super().__init__(model, settings)
         _check_symbolic_step(model)
         self.tol = as_real(tol, "tol", positive=True)
-        if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
+        if (isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer))
+                or max_iter < 1):
             raise ValueError(f"max_iter must be an integer ≥ 1, got {max_iter!r}")
         if not isinstance(warm_start, bool):
             raise ValueError(f"warm_start must be True or False, got {warm_start!r}")
@@ -443,7 +447,8 @@ class FullNMPC(CorrectionParameters, RecedingHorizonController):
         best, failure = None, None
         for i in range(self.starts):
             guess = first if i == 0 else self._random_start(u_prev)
-            sol = self.solver(x0=guess, p=p, lbx=self._lbx, ubx=self._ubx, lbg=self._lbg, ubg=self._ubg)
+            sol = self.solver(x0=guess, p=p, lbx=self._lbx, ubx=self._ubx, lbg=self._lbg,
+                              ubg=self._ubg)
             stats = self.solver.stats()
             raw = str(stats.get("return_status", "unknown"))
             self.statuses.append(raw)

@@ -235,14 +235,16 @@ class LinearMPC(RecedingHorizonController):
     label = "python-control MPC"
 
     def __init__(self, model: Model, settings: MPCSettings, x_op=None, u_op=0.0, ftol=1e-10,
-                 maxiter=200, warm_start=True, constraint_tol=1e-6, scale_cost=False, initial_guess="previous"):
+                 maxiter=200, warm_start=True, constraint_tol=1e-6, scale_cost=False,
+                 initial_guess="previous"):
         super().__init__(model, settings)
         settings = self.settings                # nu, ny resolved against the model
         if settings.Hp < 2:
-            raise ValueError(f"LinearMPC needs Hp ≥ 2 (python-control's simulation over a single time "
-                             f"point fails with an IndexError), got Hp={settings.Hp}")
+            raise ValueError(f"LinearMPC needs Hp ≥ 2 (python-control's simulation over a single "
+                             f"time point fails with an IndexError), got Hp={settings.Hp}")
         if settings.soft_output:
-            raise ValueError("LinearMPC supports hard output constraints only (soft_output=True given)")
+            raise ValueError("LinearMPC supports hard output constraints only "
+                             "(soft_output=True given)")
         ftol = as_real(ftol, "ftol", positive=True)
         maxiter = as_int(maxiter, "maxiter", minimum=1)
         constraint_tol = as_real(constraint_tol, "constraint_tol", minimum=0.0)
@@ -250,7 +252,8 @@ class LinearMPC(RecedingHorizonController):
         self.ftol, self.maxiter = ftol, maxiter
         self.warm_start = as_bool(warm_start, "warm_start")
         if initial_guess not in INITIAL_GUESSES:
-            raise ValueError(f"initial_guess must be one of {INITIAL_GUESSES}, got {initial_guess!r}")
+            raise ValueError(f"initial_guess must be one of {INITIAL_GUESSES}, "
+                             f"got {initial_guess!r}")
         self.initial_guess = initial_guess
         self._qp = _guess_qp(self.lin, settings) if initial_guess == "qp" else None
         self.scale_cost = as_bool(scale_cost, "scale_cost")
@@ -290,12 +293,14 @@ class LinearMPC(RecedingHorizonController):
 
         cons = []
         rr = self.rows      # the output and input ranges of one time point: [y; u] = M [z; Δu] + o
-        lo, hi = np.concatenate([rr.y_lo[:ny], rr.u_lo[:nu]]), np.concatenate([rr.y_hi[:ny], rr.u_hi[:nu]])
+        lo, hi = (np.concatenate([rr.y_lo[:ny], rr.u_lo[:nu]]),
+                  np.concatenate([rr.y_hi[:ny], rr.u_hi[:nu]]))
         keep = np.isfinite(lo) | np.isfinite(hi)
         if keep.any():
             cons.append(LinearConstraint(M[keep], (lo - o)[keep], (hi - o)[keep]))
         if np.isfinite(rr.du_lo).any() or np.isfinite(rr.du_hi).any():              # (10)
-            cons.append(control.optimal.input_range_constraint(self.sys, rr.du_lo[:nu], rr.du_hi[:nu]))
+            cons.append(control.optimal.input_range_constraint(self.sys, rr.du_lo[:nu],
+                                                               rr.du_hi[:nu]))
         self.timepts = np.arange(s.Hp)
         self.ocp = control.optimal.OptimalControlProblem(
             self.sys, self.timepts, stage_cost, trajectory_constraints=cons,
@@ -341,7 +346,8 @@ class LinearMPC(RecedingHorizonController):
 
     def _predict_outputs(self, x, u_prev, dU):
         s, step = self.settings, self.lin.step
-        U = (np.tile(u_prev, self.Hp) + stacked_input_map(self.Hp, self.Hu, s.nu) @ dU).reshape(self.Hp, s.nu)
+        U = (np.tile(u_prev, self.Hp)
+             + stacked_input_map(self.Hp, self.Hu, s.nu) @ dU).reshape(self.Hp, s.nu)
         xs, ys = x, []
         for j in range(self.Hp):                        # eq. (3)-(4): held after Hu
             xs = step(xs, U[j] if s.nu > 1 else U[j, 0])
@@ -402,7 +408,8 @@ class LinearMPC(RecedingHorizonController):
         return self._cost(x, u_prev, self.reference_vector(reference), dU)
 
     def _cost(self, x, u_prev, reference, dU):
-        return objective(self.settings, self._predict_outputs(x, u_prev, dU), reference, dU)   # V(k)
+        # V(k)
+        return objective(self.settings, self._predict_outputs(x, u_prev, dU), reference, dU)
 
     # -- one solve -----------------------------------------------------------------------
     def solve(self, x, u_prev, reference):
@@ -433,14 +440,16 @@ class LinearMPC(RecedingHorizonController):
             ``Hp`` finite values (bad input is refused; only a failed solve is reported).
         """
         x = as_state(x, self.lin.m, "x")
-        return self._solve(x, as_input(u_prev, self.settings.nu, "u_prev"), self.reference_vector(reference))
+        return self._solve(x, as_input(u_prev, self.settings.nu, "u_prev"),
+                           self.reference_vector(reference))
 
     def _solve(self, x, u_prev, reference):
         """:meth:`solve` on checked arguments (ΔU time-major, ``nu`` per move)."""
         nu, Hu = self.settings.nu, self.Hu
         z0 = np.concatenate([x, np.reshape(u_prev, -1), [0.0]])
         self._ref = reference
-        self._scale = 1.0 + (self._cost(x, u_prev, reference, np.zeros(nu * Hu)) if self.scale_cost else 0.0)
+        self._scale = 1.0 + (self._cost(x, u_prev, reference, np.zeros(nu * Hu))
+                             if self.scale_cost else 0.0)
         guess = np.zeros((nu, self.Hp))
         start = self._guess if self.warm_start else np.zeros(nu * Hu)
         if self._qp is not None:          # the paper's QP on this linearisation: its optimum

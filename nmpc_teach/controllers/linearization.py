@@ -1,4 +1,6 @@
-"""The linearisation python-control's linear MPC predicts with (:mod:`nmpc_teach.controllers.linear_mpc`).
+"""The linearisation python-control's linear MPC predicts with.
+
+The linear MPC is :mod:`nmpc_teach.controllers.linear_mpc`.
 
 ``x(k+1) ≈ A x + B u + c``, ``y = C x`` at an operating point (:func:`linearize`, through
 python-control's ``control.linearize`` of the model as an I/O system, :func:`as_iosystem`),
@@ -210,10 +212,13 @@ def _finite(model, lin):
         with np.errstate(all="ignore"):
             nxt = format_vector(model.step(lin.x_op, lin.u_op))
         u = format_vector(np.atleast_1d(lin.u_op))
-        raise ValueError(f"{model!r} is not finite at the linearisation point x_op={format_vector(lin.x_op)}, "
-                         f"u_op={u}: {', '.join(bad)} {'has' if len(bad) == 1 else 'have'} non-finite entries "
+        raise ValueError(f"{model!r} is not finite at the linearisation point "
+                         f"x_op={format_vector(lin.x_op)}, "
+                         f"u_op={u}: {', '.join(bad)} {'has' if len(bad) == 1 else 'have'} "
+                         f"non-finite entries "
                          f"(step(x_op, u_op) = {nxt}); pass an "
-                         f"x_op, u_op where the model is defined (an operating point: operating_point)")
+                         f"x_op, u_op where the model is defined "
+                         f"(an operating point: operating_point)")
     return lin
 
 
@@ -250,7 +255,8 @@ def operating_point(model: Model, y_op, x_guess=None, u_guess=0.0):
         raise ValueError(f"model must be an nmpc_teach.Model, got {type(model).__name__}")
     if model.nu > 1 or model.ny > 1:
         raise ValueError(f"operating_point solves for one input and one output; {model!r} has "
-                         f"nu={model.nu} inputs and ny={model.ny} outputs (give linearize x_op, u_op)")
+                         f"nu={model.nu} inputs and ny={model.ny} outputs "
+                         f"(give linearize x_op, u_op)")
     y_op = as_scalar(y_op, "y_op")
     u_guess = as_scalar(u_guess, "u_guess")
     m = model.m
@@ -261,9 +267,11 @@ def operating_point(model: Model, y_op, x_guess=None, u_guess=0.0):
         x, u = v[:m], v[m]
         return np.append(model.step(x, u) - x, model.output(x) - y_op)
 
-    sol, info, ok, msg = fsolve(residual, np.append(x0, float(u_guess)), full_output=True, xtol=1e-12)
+    sol, info, ok, msg = fsolve(residual, np.append(x0, float(u_guess)), full_output=True,
+                                xtol=1e-12)
     if ok != 1 or np.max(np.abs(residual(sol))) > 1e-8:
-        raise ValueError(f"no equilibrium with output y_op={y_op!r} found from x_guess={x0!r}: {msg}")
+        raise ValueError(f"no equilibrium with output y_op={y_op!r} "
+                         f"found from x_guess={x0!r}: {msg}")
     return sol[:m], float(sol[m])
 
 

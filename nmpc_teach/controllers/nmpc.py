@@ -34,8 +34,8 @@ from ..settings import MPCSettings
 from .base import MODEL_ERROR, RecedingHorizonController, Solution, cost_on_model
 from .fastqp import FastQP
 
-__all__ = ["NMPC", "BACKENDS", "ITERATIONS", "OK_STATUSES", "ITERATED_STATUSES", "CYCLE_RATIO", "CYCLE_FLOOR",
-           "RUNAWAY", "infeasible_message", "runaway_error"]
+__all__ = ["NMPC", "BACKENDS", "ITERATIONS", "OK_STATUSES", "ITERATED_STATUSES", "CYCLE_RATIO",
+           "CYCLE_FLOOR", "RUNAWAY", "infeasible_message", "runaway_error"]
 
 OK_STATUSES = ("optimal",)
 """The cvxpy statuses whose ΔU a controller applies."""
@@ -281,11 +281,13 @@ class NMPC(RecedingHorizonController):
         self.dU = cp.Variable(nU, name="dU")
         CPsi = cp.Parameter(nY, name="CPsi")
         COmega = cp.Parameter((nY, nU), name="COmega")
-        u_prev = cp.Parameter(() if s.nu == 1 else s.nu, name="u_prev")     # a number with one input
+        # a number with one input
+        u_prev = cp.Parameter(() if s.nu == 1 else s.nu, name="u_prev")
         ref = cp.Parameter(nY, name="ref")
         self.params = {"CPsi": CPsi, "COmega": COmega, "u_prev": u_prev, "ref": ref}
         Y = CPsi + COmega @ self.dU                                                       # eq. (6)
-        cost = cp.sum_squares(psd_factor(s.Qm) @ (Y - ref)) + cp.sum_squares(psd_factor(s.Rm) @ self.dU)
+        cost = (cp.sum_squares(psd_factor(s.Qm) @ (Y - ref))
+                + cp.sum_squares(psd_factor(s.Rm) @ self.dU))
         held = u_prev if s.nu == 1 else np.kron(np.ones((s.Hu, 1)), np.eye(s.nu)) @ u_prev
         U = held + rr.L @ self.dU                                                         # eq. (3)
         cons = []
@@ -302,7 +304,8 @@ class NMPC(RecedingHorizonController):
         if s.has_output_bounds:                                                           # (9)
             if s.soft_output:
                 self.eps = cp.Variable(nY, name="eps", nonneg=True)
-                cost = cost + s.soft_penalty * cp.sum(self.eps) + s.soft_quadratic * cp.sum_squares(self.eps)
+                cost = (cost + s.soft_penalty * cp.sum(self.eps)
+                        + s.soft_quadratic * cp.sum_squares(self.eps))
             bound(Y, rr.y_lo, rr.y_hi, self.eps)
         self.problem = cp.Problem(cp.Minimize(cost), cons)
         if not self.problem.is_dpp():  # pragma: no cover - a guard against later edits
@@ -365,19 +368,22 @@ class NMPC(RecedingHorizonController):
     def _solve(self, prediction, u_prev, reference):
         """``(dU or None, eps, status)`` with the chosen backend; ``eps`` empty when hard."""
         if self.fast is not None:
-            sol = self.fast.solve(prediction, float(u_prev) if self.settings.nu == 1 else u_prev, reference)
+            sol = self.fast.solve(prediction, float(u_prev) if self.settings.nu == 1 else u_prev,
+                                  reference)
             return sol.dU, sol.eps, sol.status
         return self._solve_cvxpy(prediction, u_prev, reference)
 
     def _solve_cvxpy(self, prediction, u_prev, reference):
         import cvxpy as cp
 
-        if not (all_finite(prediction.CPsi) and all_finite(prediction.COmega)):   # cvxpy would raise
+        # cvxpy would raise
+        if not (all_finite(prediction.CPsi) and all_finite(prediction.COmega)):
             return None, None, "non-finite prediction"
         p = self.params
         p["CPsi"].value = prediction.CPsi
         p["COmega"].value = prediction.COmega
-        p["u_prev"].value = float(u_prev) if self.settings.nu == 1 else np.asarray(u_prev, dtype=float)
+        p["u_prev"].value = (float(u_prev) if self.settings.nu == 1
+                             else np.asarray(u_prev, dtype=float))
         p["ref"].value = reference
         try:
             self.problem.solve(solver=self.settings.solver, enforce_dpp=True, **self.solver_options)
@@ -420,7 +426,8 @@ class NMPC(RecedingHorizonController):
         if dU is not None:
             plans.append((dU, pred, eps, status))
             along = dU
-        elif self.iterations > 1 and status == "infeasible" and s.has_output_bounds and not s.soft_output:
+        elif (self.iterations > 1 and status == "infeasible" and s.has_output_bounds
+              and not s.soft_output):
             along = self._soft_plan(pred, u_prev, reference)     # a trajectory to linearise along
         failed, stop = None, None
         while along is not None and used < self.iterations:        # the iterated QP
@@ -437,21 +444,26 @@ class NMPC(RecedingHorizonController):
                 if change <= self.iteration_tol:
                     stop = "converged"
                     break
-                if len(plans) >= 3 and change > CYCLE_FLOOR * (1.0 + float(np.max(np.abs(dU_n)))) and \
-                        float(np.max(np.abs(plans[-1][0] - plans[-3][0]))) <= CYCLE_RATIO * change:
+                if (len(plans) >= 3
+                        and change > CYCLE_FLOOR * (1.0 + float(np.max(np.abs(dU_n))))
+                        and float(np.max(np.abs(plans[-1][0] - plans[-3][0])))
+                        <= CYCLE_RATIO * change):
                     stop = "cycling"
                     break
         self.iterations_used.append(used)
         if not plans:                      # not solved
             return self._not_solved(pred if failed is None else failed[0], x, u_prev, model,
-                                    status if failed is None else failed[1], used, along is not None)
+                                    status if failed is None else failed[1], used,
+                                    along is not None)
         step = change_cost = float("nan")
         pick = -1
-        costs = [functools.partial(_model_cost, s, model, np.array(x), np.copy(u_prev), plans[-1][0],
-                                   np.array(reference))]       # computed when first read
+        # computed when first read
+        costs = [functools.partial(_model_cost, s, model, np.array(x), np.copy(u_prev),
+                                   plans[-1][0], np.array(reference))]
         if len(plans) >= 2:
             step = float(np.max(np.abs(plans[-1][0] - plans[-2][0])))
-        if len(plans) >= 2 and stop != "converged":     # 2·Hp model steps, only when it did not converge
+        # 2·Hp model steps, only when it did not converge
+        if len(plans) >= 2 and stop != "converged":
             costs = [_model_cost(s, model, x, u_prev, p[0], reference) for p in plans[-2:]]
             change_cost = costs[-1] - costs[-2]
             if stop == "cycling" and costs[-2] < costs[-1]:     # alternating: the better of the two
@@ -461,7 +473,8 @@ class NMPC(RecedingHorizonController):
         y_pred = pred.CPsi + pred.COmega @ dU                      # eq. (6)
         cost = objective(s, y_pred, reference, dU, eps)
         if not math.isfinite(cost):        # a non-finite prediction reached V(k)
-            return Solution(None, self.prediction_error(pred, x, u_prev, model) or "solver_error: V(k) "
+            return Solution(None,
+                            self.prediction_error(pred, x, u_prev, model) or "solver_error: V(k) "
                             "is not finite", pred.outputs(np.zeros(s.nu * s.Hu)), prediction=pred,
                             raw_status=status, iterations=used)
         slack = max(float(eps.max()), 0.0) if eps.size else 0.0
@@ -476,7 +489,8 @@ class NMPC(RecedingHorizonController):
         the paper's prediction admits no plan, the iteration linearises along this one."""
         if self._soft is None:
             soft = self.settings.replace(soft_output=True)
-            self._soft = NMPC(self.model, soft, backend=self.backend, solver_options=self.solver_options or None)
+            self._soft = NMPC(self.model, soft, backend=self.backend,
+                              solver_options=self.solver_options or None)
         dU, _, _ = self._soft._solve(prediction, u_prev, reference)
         return dU
 
@@ -487,13 +501,14 @@ class NMPC(RecedingHorizonController):
         applied = "the last plan is applied" if pick == -1 else \
             "the plan before it is applied (lower cost on the model)"
         if stop == "cycling":
-            return "cycling", (f"the iterated QP alternates between two plans ({moved}); {applied}; "
-                               f"it is not the exact optimum (compare FullNMPC)")
+            return "cycling", (f"the iterated QP alternates between two plans ({moved}); "
+                               f"{applied}; it is not the exact optimum (compare FullNMPC)")
         if failed is not None:
             return "not_converged", (f"the QP along the last plan was {failed[1]} after {used - 1} "
                                      f"QP(s); the last solved plan is applied")
         if math.isnan(step):
-            return "not_converged", f"stopped after {used} QP(s) with one solved plan; raise iterations="
+            return "not_converged", (f"stopped after {used} QP(s) with one solved plan; "
+                                     f"raise iterations=")
         return "not_converged", (f"stopped at the cap of {used} QPs: {moved} "
                                  f"(iteration_tol={self.iteration_tol:.3g}); {applied}")
 

@@ -125,7 +125,8 @@ def function_block(source, name):
     """
     starts = [m.start() for m in re.finditer(rf"^def {re.escape(name)}\(", source, re.MULTILINE)]
     if len(starts) != 1:
-        raise ValueError(f"{len(starts)} top-level 'def {name}(' blocks in the cell (need exactly 1)")
+        raise ValueError(f"{len(starts)} top-level 'def {name}(' blocks in the cell "
+                         f"(need exactly 1)")
     lines = source[starts[0]:].split("\n")
     last = 0
     for i, line in enumerate(lines[1:], start=1):
@@ -212,7 +213,8 @@ def master_notebook(nb, name, key, seed=None, requirements_file=None, files=()):
     exercises = {e.cell_id: e for e in key.for_notebook(name)}
     cells = {c.get("id") for c in exercise_cells(nb)}
     if cells != set(exercises):
-        raise ValueError(f"{name}: exercise cells {sorted(cells)} but the key lists {sorted(exercises)}: "
+        raise ValueError(f"{name}: exercise cells {sorted(cells)} but the key lists "
+                         f"{sorted(exercises)}: "
                          f"every exercise cell needs its answers in the key ({key.path.name})")
     raw = nbformat.v4.new_raw_cell
     config = _CONFIG.format(name=Path(name).stem, requirements=requirements_file or "null",
@@ -250,11 +252,13 @@ def _wheel(root):
                     ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
     for name in ("pyproject.toml", "README.md"):
         shutil.copy(Path(root) / name, src / name)
-    proc = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(folder), str(src)],
+    proc = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w",
+                           str(folder), str(src)],
                           capture_output=True, text=True)
     wheels = sorted(folder.glob("nmpc_teach-*.whl"))
     if proc.returncode != 0 or len(wheels) != 1:
-        raise RuntimeError(f"could not build a wheel of nmpc_teach from {root}: {proc.stderr.strip()[-500:]}")
+        raise RuntimeError(f"could not build a wheel of nmpc_teach from {root}: "
+                           f"{proc.stderr.strip()[-500:]}")
     return wheels[0]
 
 
@@ -262,7 +266,8 @@ def _source_root(key):
     """The package's source tree: the key's repository, else the installed package's checkout."""
     for root in (key.path.parent.parent, Path(__file__).resolve().parents[2]):
         pyproject = root / "pyproject.toml"
-        if pyproject.is_file() and re.search(r'^name = "nmpc_teach"', pyproject.read_text(), re.MULTILINE):
+        if pyproject.is_file() and re.search(r'^name = "nmpc_teach"', pyproject.read_text(),
+                                             re.MULTILINE):
             return root
     return None
 
@@ -341,10 +346,12 @@ def assign(path, out, key, student=None, seed=None, reqs=None):
     student_path = out / "student" / path.name
     if seed is not None:
         nb = nbformat.read(student_path, as_version=4)
-        nb.metadata["nmpc_teach"] = {"variant": {"assignment": path.stem, "student": student, "seed": int(seed)}}
+        nb.metadata["nmpc_teach"] = {"variant": {"assignment": path.stem, "student": student,
+                                                 "seed": int(seed)}}
         nbformat.write(nb, student_path)
     (zip_path,) = sorted((out / "autograder").glob("*.zip"))
-    return {"student": student_path, "autograder": zip_path, "solutions": out / "autograder" / path.name}
+    return {"student": student_path, "autograder": zip_path,
+            "solutions": out / "autograder" / path.name}
 
 
 def read_roster(path):
@@ -370,12 +377,14 @@ def read_roster(path):
     with path.open(newline="", encoding="utf-8") as f:
         rows = list(csv.DictReader(f))
     if not rows or "id" not in rows[0]:
-        raise ValueError(f"the roster {str(path)!r} needs a header line with the columns id,name and a student")
+        raise ValueError(f"the roster {str(path)!r} needs a header line with the columns id,name "
+                         f"and a student")
     ids = [(r.get("id") or "").strip() for r in rows]
     if not all(ids) or len(set(ids)) != len(ids):
         raise ValueError(f"the roster {str(path)!r} has an empty or repeated id")
     if not all(re.fullmatch(r"[\w.@-]+", i) for i in ids):
-        raise ValueError(f"the roster {str(path)!r}: an id may hold letters, digits and . @ _ - only")
+        raise ValueError(f"the roster {str(path)!r}: an id may hold letters, digits "
+                         f"and . @ _ - only")
     return [{"id": i, "name": (r.get("name") or "").strip()} for i, r in zip(ids, rows)]
 
 
@@ -409,5 +418,6 @@ def assignments(out, key, roster=None):
     if roster is None:
         return {p.name: assign(p, out, key, reqs=reqs) for p in paths}
     students = read_roster(roster)
-    return {s["id"]: {p.name: assign(p, Path(out) / s["id"], key, student=s["id"], reqs=reqs) for p in paths}
+    return {s["id"]: {p.name: assign(p, Path(out) / s["id"], key, student=s["id"], reqs=reqs)
+                      for p in paths}
             for s in students}

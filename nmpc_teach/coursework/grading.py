@@ -32,8 +32,8 @@ import nbformat
 from .. import variants
 from . import autograder
 
-__all__ = ["DEFAULT_TIMEOUT", "Refused", "GradeReport", "identify", "grade", "grade_folder", "table_rows",
-           "TABLE_COLUMNS"]
+__all__ = ["DEFAULT_TIMEOUT", "Refused", "GradeReport", "identify", "grade", "grade_folder",
+           "table_rows", "TABLE_COLUMNS"]
 
 DEFAULT_TIMEOUT = 120
 """Seconds a cell may run while grading (the longest fast-mode cell runs a few seconds here)."""
@@ -78,11 +78,11 @@ class GradeReport:
 
     def as_dict(self):
         """The JSON form: ``{"notebook", "student", "score", "max", "exercises", "errors"}``."""
-        return {"notebook": self.notebook, "student": self.student, "score": self.score, "max": self.max,
-                "exercises": self.exercises, "errors": self.errors}
+        return {"notebook": self.notebook, "student": self.student, "score": self.score,
+                "max": self.max, "exercises": self.exercises, "errors": self.errors}
 
     def text(self):
-        """One line per exercise (with the message of a failed one), then the total and the errors."""
+        """One line per exercise (a failed one with its message), then the total and the errors."""
         who = f" (student {self.student})" if self.student else ""
         lines = [f"{self.notebook}{who}"]
         for e in self.exercises:
@@ -160,20 +160,25 @@ def identify(path, key, assignment=None):
     if stem:
         name = key.by_stem(str(stem))
         if name is None:
-            raise Refused(f"{path}: a notebook of the assignment {stem!r}, which the key does not have")
+            raise Refused(f"{path}: a notebook of the assignment {stem!r}, "
+                          f"which the key does not have")
     else:
         ids = {c.get("id") for c in nb.cells}
         found = [n for n in key.notebooks() if {e.cell_id for e in key.for_notebook(n)} <= ids]
         if len(found) != 1:
-            raise Refused(f"{path}: cannot tell which assignment this is (no assignment in its metadata "
+            raise Refused(f"{path}: cannot tell which assignment this is "
+                          "(no assignment in its metadata "
                           "and not the exercise cells of one notebook)")
         name = found[0]
     if assignment is not None and Path(str(assignment)).stem != Path(name).stem:
-        raise Refused(f"{path}: a notebook of {Path(name).stem}, not of {Path(str(assignment)).stem}")
+        raise Refused(f"{path}: a notebook of {Path(name).stem}, "
+                      f"not of {Path(str(assignment)).stem}")
     seed, student = meta.get("seed"), meta.get("student")
     if seed is not None:
-        if not isinstance(student, str) or not student or variants.seed_for(student, Path(name).stem) != seed:
-            raise Refused(f"{path}: its variant seed {seed!r} is not the one of student {student!r}")
+        if (not isinstance(student, str) or not student
+                or variants.seed_for(student, Path(name).stem) != seed):
+            raise Refused(f"{path}: its variant seed {seed!r} "
+                          f"is not the one of student {student!r}")
     return Submission(name, nb, seed, student)
 
 
@@ -196,7 +201,8 @@ def _dump_cell(path):
     return nbformat.v4.new_code_cell(
         "from otter.execute import Checker as _nmpc_checker\n"
         f"with open({str(path)!r}, 'w') as _nmpc_f:\n"
-        "    __import__('json').dump({t.name: [t.score, t.possible, [r.message for r in t.test_case_results "
+        "    __import__('json').dump({t.name: [t.score, t.possible, "
+        "[r.message for r in t.test_case_results "
         "if not r.passed]] for t in _nmpc_checker.get_results()}, _nmpc_f)")
 
 
@@ -269,18 +275,20 @@ def _run(nb, tests_dir, tests, timeout, cwd):
             if cell.cell_type == "code" and _CHECK.search(cell.source):
                 cells.append(_dump_cell(dump))
         nb.cells = cells
-        # at the timeout the kernel is interrupted: the cell ends in KeyboardInterrupt, the run goes on
+        # at the timeout the kernel is interrupted: the cell ends in KeyboardInterrupt, the run
+        # goes on
         # the grader's own cells (otter's set-up, the hidden tests) get at least ten minutes
         # the cell sent to the kernel last is the one running when the kernel dies (its execution
         # count may or may not have come back before it died, so that count cannot say which)
         sent = {}
         ep = ExecutePreprocessor(timeout=timeout, allow_errors=True, interrupt_on_timeout=True,
-                                 timeout_func=lambda cell: timeout if _cell_number(cell) else max(timeout, 600),
+                                 timeout_func=lambda cell: (timeout if _cell_number(cell)
+                                                            else max(timeout, 600)),
                                  kernel_manager_class=_quiet_kernel_manager(),
                                  on_cell_execute=lambda cell, cell_index: sent.update(cell=cell))
         try:
             ep.preprocess(nb, {"metadata": {"path": str(cwd)}})
-        except Exception as err:                  # the kernel died (os._exit, a crash, out of memory)
+        except Exception as err:          # the kernel died (os._exit, a crash, out of memory)
             running = sent.get("cell")
             running = running if running is not None and _cell_number(running) else None
             ended = (f"{type(err).__name__}: {str(err).strip() or 'the kernel died'}", running)
@@ -292,11 +300,13 @@ def _run(nb, tests_dir, tests, timeout, cwd):
     try:
         with open(results_file, "rb") as f:
             graded = pickle.load(f)
-        results = {n: (float(t.score), float(t.possible), [r.message for r in t.test_case_results if not r.passed])
+        results = {n: (float(t.score), float(t.possible),
+                       [r.message for r in t.test_case_results if not r.passed])
                    for n, t in graded.results.items()}
     except Exception:                             # the run did not reach otter's export cell
         if dump.exists():
-            results = {n: (float(a), float(b), m) for n, (a, b, m) in json.loads(dump.read_text()).items()}
+            results = {n: (float(a), float(b), m)
+                       for n, (a, b, m) in json.loads(dump.read_text()).items()}
     for p in (Path(results_file), dump):
         p.unlink(missing_ok=True)
     return results, nb.cells, ended
@@ -352,19 +362,21 @@ def grade(path, key, fast=True, timeout=DEFAULT_TIMEOUT, assignment=None):
     sub = identify(path, key, assignment)
     exercises = key.for_notebook(sub.name)
     present = {c.get("id") for c in sub.nb.cells if c.cell_type == "code"}
-    variant = None if sub.seed is None else json.dumps({"assignment": Path(sub.name).stem, "seed": sub.seed})
+    variant = (None if sub.seed is None
+               else json.dumps({"assignment": Path(sub.name).stem, "seed": sub.seed}))
     with tempfile.TemporaryDirectory() as tmp, \
             _environment(NMPC_TEACH_FAST="1" if fast else "0", **{variants.VARIANT_ENV: variant}):
         tmp = Path(tmp)
         with autograder._quiet():
-            made = autograder.assign(key.notebooks_folder / sub.name, tmp / "assignment", key, seed=sub.seed)
+            made = autograder.assign(key.notebooks_folder / sub.name, tmp / "assignment", key,
+                                     seed=sub.seed)
         with zipfile.ZipFile(made["autograder"]) as z:
             z.extractall(tmp / "autograder")
         nb = _prepared(sub, key)
         (tmp / "run").mkdir()
         with autograder._quiet():
-            results, cells, ended = _run(nb, tmp / "autograder" / "tests", [e.name for e in exercises],
-                                         timeout, tmp / "run")
+            results, cells, ended = _run(nb, tmp / "autograder" / "tests",
+                                         [e.name for e in exercises], timeout, tmp / "run")
     errors = []
     for cell in cells:
         for o in cell.get("outputs", []) or []:
@@ -390,8 +402,8 @@ def grade(path, key, fast=True, timeout=DEFAULT_TIMEOUT, assignment=None):
             score, possible, messages = got
             rows.append({"name": ex.name, "score": score, "max": possible,
                          "message": "" if score >= possible else _message(messages)})
-    return GradeReport(sub.name, sub.student, sum(e["score"] for e in rows), sum(e["max"] for e in rows),
-                       rows, errors, str(path))
+    return GradeReport(sub.name, sub.student, sum(e["score"] for e in rows),
+                       sum(e["max"] for e in rows), rows, errors, str(path))
 
 
 def grade_folder(folder, key, **kwargs):
@@ -440,11 +452,13 @@ def table_rows(graded):
     rows = []
     for g in graded:
         if isinstance(g, Refused):
-            rows.append({"file": getattr(g, "path", ""), "notebook": "", "student": "", "exercise": "",
-                         "score": "", "max": "", "message": f"refused: {g}"})
+            rows.append({"file": getattr(g, "path", ""), "notebook": "", "student": "",
+                         "exercise": "", "score": "", "max": "", "message": f"refused: {g}"})
             continue
         base = {"file": g.path, "notebook": g.notebook, "student": g.student or ""}
-        rows += [{**base, "exercise": e["name"], "score": e["score"], "max": e["max"], "message": e["message"]}
+        rows += [{**base, "exercise": e["name"], "score": e["score"], "max": e["max"],
+                  "message": e["message"]}
                  for e in g.exercises]
-        rows.append({**base, "exercise": "total", "score": g.score, "max": g.max, "message": "; ".join(g.errors)})
+        rows.append({**base, "exercise": "total", "score": g.score, "max": g.max,
+                     "message": "; ".join(g.errors)})
     return rows

@@ -13,8 +13,9 @@ The figure is created by :func:`nmpc_teach.studies.plots.new_figure` and rendere
 :func:`nmpc_teach.studies.plots.png`) into an ``ipywidgets.Image``, so the plot that
 changes is an ordinary widget value (a browser test can watch it) and no matplotlib
 backend is needed. The studies a redraw runs go through :meth:`Dashboard.cached`: a
-setting already drawn, and the runs a control does not change, are not computed again. The axes are cleared and redrawn inside the collection's one figure
-style (:func:`nmpc_teach.studies.plots.style`), and the image is shown at the PNG's own
+setting already drawn, and the runs a control does not change, are not computed again. The
+axes are cleared and redrawn inside the collection's one figure style
+(:func:`nmpc_teach.studies.plots.style`), and the image is shown at the PNG's own
 pixel width (``figsize[0] · dpi``, 900 px by default), so the browser does not rescale it.
 
 Controls are made by :func:`slider`, :func:`int_slider`, :func:`checkbox` and
@@ -39,8 +40,8 @@ import numpy as np
 
 from ..studies import plots
 
-__all__ = ["Dashboard", "control_extremes", "check_control_value", "slider", "int_slider", "checkbox",
-           "dropdown", "plain_text", "fixed_layout"]
+__all__ = ["Dashboard", "control_extremes", "check_control_value", "slider", "int_slider",
+           "checkbox", "dropdown", "plain_text", "fixed_layout"]
 
 _TRACK_PX = 190     # a slider's track and readout, in pixels, besides its label
 _CHAR_PX = 7.5      # the width of one character of a label, in pixels (13 px sans-serif)
@@ -142,7 +143,8 @@ def dropdown(options, value, description):
     longest = max(len(str(o)) for o in options)
     return widgets.Dropdown(options=options, value=value, description=description,
                             style={"description_width": "initial"},
-                            layout=widgets.Layout(width=f"{int(_CHAR_PX * (len(description) + longest) + 60)}px"))
+                            layout=widgets.Layout(
+                                width=f"{int(_CHAR_PX * (len(description) + longest) + 60)}px"))
 
 
 class Dashboard:
@@ -180,7 +182,8 @@ class Dashboard:
         self.fig, self.axes = plots.new_figure(figsize, nrows, ncols, **subplot_kw)
         self.dpi = dpi
         px = plots.pixel_width(self.fig, dpi)
-        self.image = widgets.Image(format="png", layout=widgets.Layout(width=f"{px}px", height="auto"))
+        self.image = widgets.Image(format="png",
+                                   layout=widgets.Layout(width=f"{px}px", height="auto"))
         self.text = widgets.HTML()
         self.summary = ""
         self.progress = False
@@ -299,7 +302,8 @@ class Dashboard:
         """
         unknown = set(values) - set(self.controls)
         if unknown:
-            raise ValueError(f"unknown control(s) {sorted(unknown)}; known: {sorted(self.controls)}")
+            raise ValueError(f"unknown control(s) {sorted(unknown)}; "
+                             f"known: {sorted(self.controls)}")
         for name, value in values.items():
             check_control_value(name, self.controls[name], value)
         vals = {**self.values(), **values}
@@ -374,7 +378,8 @@ class Dashboard:
             for w in self.controls.values():
                 w.observe(self._on_change, names="value")
             wrap = widgets.Layout(flex_flow="row wrap", align_items="center")
-            rows = [widgets.HBox(list(c), layout=wrap) for c in _chunks(list(self.controls.values()), 3)]
+            rows = [widgets.HBox(list(c), layout=wrap)
+                    for c in _chunks(list(self.controls.values()), 3)]
             if self.full_run:
                 rows += self._full_run_widgets()
             self._box = widgets.VBox(rows + [self.image, self.text])
@@ -497,7 +502,8 @@ def check_control_value(name, widget, value):
             raise ValueError(f"{name} must be a finite number in [{widget.min}, {widget.max}], "
                              f"got {value!r}")
         if isinstance(widget.value, int) and not float(value).is_integer():
-            raise ValueError(f"{name} must be an integer in [{widget.min}, {widget.max}], got {value!r}")
+            raise ValueError(f"{name} must be an integer in [{widget.min}, {widget.max}], "
+                             f"got {value!r}")
         tol = 1e-9 * max(1.0, abs(widget.max - widget.min))
         if not widget.min - tol <= value <= widget.max + tol:
             raise ValueError(f"{name}={value!r} is outside its slider's range "

@@ -14,7 +14,8 @@ from ..disturbance import filtered_error_ratio
 from ..examples.ge_li_lee import CASES, ge_li_lee_plant
 from ..studies import plots
 from ..studies.alternatives import ESTIMATORS, draw_estimators, estimator_metrics, estimator_run
-from ..studies.offset_free import correction_metrics, correction_run, draw_corrections, prediction_error_ratio
+from ..studies.offset_free import (correction_metrics, correction_run, draw_corrections,
+                                   prediction_error_ratio)
 from . import Dashboard, dropdown, int_slider, slider
 
 __all__ = ["EstimatorDashboard", "DisturbanceDashboard"]
@@ -42,14 +43,16 @@ class EstimatorDashboard(Dashboard):
     def draw(self, log_noise, ts, payload):
         noise, ts = 10.0 ** log_noise, float(ts)
         n = max(20, int(round(self.steps * 0.01 / ts)))
-        runs = [self.cached(estimator_run, name, n, ts, noise, payload=payload) for name in ESTIMATORS[:3]]
+        runs = [self.cached(estimator_run, name, n, ts, noise, payload=payload)
+                for name in ESTIMATORS[:3]]
         draw_estimators(self.axes, runs)
-        self.axes[0].set_title(f"Example 1, payload {payload:g} kg (model 1 kg), output noise σ = {noise:.1e}, "
-                               f"ts = {ts:g} s")
+        self.axes[0].set_title(f"Example 1, payload {payload:g} kg (model 1 kg), "
+                               f"output noise σ = {noise:.1e}, ts = {ts:g} s")
         lines = []
         for run in runs:
             met = estimator_metrics(run)
-            status = "diverged" if run.diverged_at is not None else f"RMS(y − r) = {met['RMS(y − r)']:.4f}"
+            status = ("diverged" if run.diverged_at is not None
+                      else f"RMS(y − r) = {met['RMS(y − r)']:.4f}")
             lines.append(f"{run.name}: RMS error x1…x4 = "
                          + ", ".join(f"{met[f'RMS error x{i}']:.2e}" for i in range(1, 5))
                          + f"; {status}; {1e3 * run.time_per_step:.3f} ms per update")
@@ -76,7 +79,8 @@ class DisturbanceDashboard(Dashboard):
 
     def __init__(self, steps=500, start=200):
         if not 0 < int(start) < int(steps) - 2:
-            raise ValueError(f"start must satisfy 0 < start < steps − 2, got start={start}, steps={steps}")
+            raise ValueError("start must satisfy 0 < start < steps − 2, "
+                             f"got start={start}, steps={steps}")
         self.steps, self.start = int(steps), int(start)
         controls = {
             "omega": slider(0.5, 0.0, 3.1416, 0.05, "mismatch frequency ω [rad/step]"),
@@ -89,13 +93,17 @@ class DisturbanceDashboard(Dashboard):
     def draw(self, omega, gain, Hh, case):
         labels = ("none", f"Sec. IV, Hh={Hh}", f"offset-free, gain {gain:g}")
         # one run per correction, each cached: the gain or Hh slider reruns one of the three
-        runs = [self.cached(_correction_run, label, omega, case, self.steps, self.start) for label in labels]
+        runs = [self.cached(_correction_run, label, omega, case, self.steps, self.start)
+                for label in labels]
         draw_corrections(self.axes, runs)
-        self.axes[0].set_title(f"Example 2, additive mismatch ∓0.1 cos(ω k) cos x₁, ω = {omega:g}, case {case}")
+        self.axes[0].set_title(f"Example 2, additive mismatch ∓0.1 cos(ω k) cos x₁, "
+                               f"ω = {omega:g}, case {case}")
         m = [correction_metrics(r) for r in runs]
         measured = prediction_error_ratio(runs[2])
-        lines = [f"{r.label}: RMS(y − r) = {mi['RMS(y − r)']:.4f}, largest y-violation {mi['largest y-violation']:.3f}, "
+        lines = [f"{r.label}: RMS(y − r) = {mi['RMS(y − r)']:.4f}, "
+                 f"largest y-violation {mi['largest y-violation']:.3f}, "
                  f"roughness {mi['roughness']:.4f}" for r, mi in zip(runs, m)]
-        lines.append(f"prediction error ratio of the offset-free estimate: measured {measured:.3f}, "
+        lines.append(f"prediction error ratio of the offset-free estimate: "
+                     f"measured {measured:.3f}, "
                      f"theory ρ_α(ω) = {filtered_error_ratio(omega, gain):.3f}")
         return "<br>".join(lines)

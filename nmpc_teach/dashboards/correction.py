@@ -56,11 +56,14 @@ class CorrectionDashboard(Dashboard):
         # estimates on a linear axis (where 1e-13 noise reads as a failure on an offset scale)
         ef_all = np.abs(corr.delta_f[:, 1] - df2)
         eg_all = np.abs(corr.delta_g[:, 1] - dg2)
-        a_f.semilogy(k, np.maximum(ef_all, FLOOR), color="C0", label=r"$|\hat{\Delta f}_2 - \Delta f_2|$")
-        a_g.semilogy(k, np.maximum(eg_all, FLOOR), color="C4", label=r"$|\hat{\Delta g}_2 - \Delta g_2|$")
+        a_f.semilogy(k, np.maximum(ef_all, FLOOR), color="C0",
+                     label=r"$|\hat{\Delta f}_2 - \Delta f_2|$")
+        a_g.semilogy(k, np.maximum(eg_all, FLOOR), color="C4",
+                     label=r"$|\hat{\Delta g}_2 - \Delta g_2|$")
         a_f.set_ylabel(r"error of $\Delta f_2$")
         a_g.set_ylabel(r"error of $\Delta g_2$")
-        a_f.set_title(rf"estimates of the true $\Delta f_2$ = {_num(df2)}, $\Delta g_2$ = {_num(dg2)}: "
+        a_f.set_title(rf"estimates of the true $\Delta f_2$ = {_num(df2)}, "
+                      rf"$\Delta g_2$ = {_num(dg2)}: "
                       f"their errors (exact zeros drawn at {FLOOR:.0e})")
         for ax in (a_f, a_g):
             ax.set_ylim(FLOOR / 3, 10.0)

@@ -33,9 +33,11 @@ class Example2Dashboard(Dashboard):
     def __init__(self, steps=400, start=200, full_steps=1500, full_start=500):
         self.full_run = {"steps": int(full_steps), "start": int(full_start)}
         if not 0 < int(start) < int(steps):
-            raise ValueError(f"start must satisfy 0 < start < steps, got start={start}, steps={steps}")
+            raise ValueError("start must satisfy 0 < start < steps, "
+                             f"got start={start}, steps={steps}")
         self.steps, self.start = int(steps), int(start)
-        self.baselines = {}     # the uncorrected runs drawn so far, by plant and case (clear to recompute)
+        # the uncorrected runs drawn so far, by plant and case (clear to recompute)
+        self.baselines = {}
         controls = {
             "blend": slider(1.0, 0.0, 1.0, 0.05, "multiplicative blend"),
             "sin_factor": slider(4.0, 0.0, 5.0, 0.05, "factor of sin x₁"),
@@ -67,5 +69,6 @@ class Example2Dashboard(Dashboard):
                  f"with {mwi['y_violation_after']:.3f}",
                  f"ρ (one-step innovation ratio of the mismatch) = {mwo['rho']:.2f}; "
                  f"max |x₁|: without {mwo['x1_max_abs']:.2f}, with {mwi['x1_max_abs']:.2f}",
-                 f"guard fired {mwi['guarded']} times; QP not solved at {mwi['steps_not_ok']} steps"]
+                 f"guard fired {mwi['guarded']} times; "
+                 f"QP not solved at {mwi['steps_not_ok']} steps"]
         return "<br>".join(lines)

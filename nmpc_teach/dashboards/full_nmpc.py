@@ -41,7 +41,8 @@ class FullNMPCDashboard(Dashboard):
 
     def __init__(self, steps=150, start=50):
         if not 0 <= int(start) < int(steps):
-            raise ValueError(f"start must satisfy 0 ≤ start < steps, got start={start}, steps={steps}")
+            raise ValueError("start must satisfy 0 ≤ start < steps, "
+                             f"got start={start}, steps={steps}")
         self.steps, self.start = int(steps), int(start)
         controls = {
             "Hp": int_slider(3, 2, 8, "horizon Hp"),
@@ -53,7 +54,8 @@ class FullNMPCDashboard(Dashboard):
         super().__init__(controls, nrows=2, ncols=1, figsize=(plots.WIDTH, 5), sharex=True)
 
     def draw(self, Hp, amplitude, iterations, case, correct):
-        cmp = self.cached(window_comparison, self.steps, Hp, amplitude, iterations, case, correct, self.start)
+        cmp = self.cached(window_comparison, self.steps, Hp, amplitude, iterations, case, correct,
+                          self.start)
         top, bottom = self.axes
         first = next(iter(cmp.runs.values()))
         top.plot(first.r, label="reference r", **plots.REFERENCE)
@@ -64,7 +66,8 @@ class FullNMPCDashboard(Dashboard):
             bottom.axhline(b, label="input bound" if j == 0 else None, **plots.BOUND)
         if correct:
             for ax in self.axes:
-                ax.axvline(self.start, label=f"correction on (k = {self.start})" if ax is top else None,
+                ax.axvline(self.start,
+                           label=f"correction on (k = {self.start})" if ax is top else None,
                            **plots.SWITCH)
         for name, res in cmp.runs.items():
             colour, ls = line_style(name)       # as in the notebook's figures

@@ -60,7 +60,8 @@ class LinearMPCDashboard(Dashboard):
                 label = None
         bad = ~b.ok
         if bad.any():
-            ax_y.plot(k[bad], b.y[bad], "x", color="C3", label="python-control failed\n(input held)")
+            ax_y.plot(k[bad], b.y[bad], "x", color="C3",
+                      label="python-control failed\n(input held)")
         ax_y.set_ylabel("output $y$")
         ax_u.step(k, a.u, "C0-", where="post", label="NMPC (ours)")
         ax_u.step(k, b.u, "C1--", where="post", label="linear MPC")
@@ -74,7 +75,9 @@ class LinearMPCDashboard(Dashboard):
         for name, res, ms in (("NMPC (ours)", a, run.ms_nmpc), ("linear MPC", b, run.ms_linear)):
             v = res.violation(lo, hi, "y", start=1) if bounds else float("nan")
             rows.append(f"{name}: rms error {res.rms_error():.4f}, y violation "
-                        f"{'-' if not bounds else f'{v:.4f}'}, failed steps {int((~res.ok).sum())}, "
+                        f"{'-' if not bounds else f'{v:.4f}'}, "
+                        f"failed steps {int((~res.ok).sum())}, "
                         f"{ms:.2f} ms/step")
-        rows.append(f"(violations from k0+1 on: y(k0) is the initial state; Hu used: {s.Hu}; redraw took {time.perf_counter() - t0:.2f} s)")
+        rows.append(f"(violations from k0+1 on: y(k0) is the initial state; Hu used: {s.Hu}; "
+                    f"redraw took {time.perf_counter() - t0:.2f} s)")
         return "<br>".join(rows)

@@ -144,10 +144,11 @@ class StageCostProblem:
         M = np.zeros((n * N, n))
         Gam = np.zeros((n * N, nu * N))
         Ak = np.eye(n)
-        for i in range(N):                                          # x_i = A^i x_0 + Σ A^(i−1−j) B u_j
+        for i in range(N):                          # x_i = A^i x_0 + Σ A^(i−1−j) B u_j
             M[i * n:(i + 1) * n] = Ak
             for j in range(i):
-                Gam[i * n:(i + 1) * n, j * nu:(j + 1) * nu] = np.linalg.matrix_power(A, i - 1 - j) @ B
+                Gam[i * n:(i + 1) * n, j * nu:(j + 1) * nu] = (np.linalg.matrix_power(A, i - 1 - j)
+                                                               @ B)
             Ak = A @ Ak
         self.M, self.Gamma = M, Gam
         self._Qbar = np.kron(np.eye(N), Qx)
@@ -194,7 +195,7 @@ class StageCostProblem:
 
 
     def solve(self, x0):
-        """The exact minimiser ``[u_0; …; u_{N−2}]`` under the input range (cvxpy, Clarabel at 1e-12).
+        """The exact minimiser ``[u_0; …; u_{N−2}]`` in the input range (cvxpy, Clarabel, 1e-12).
 
         Parameters
         ----------
@@ -209,7 +210,8 @@ class StageCostProblem:
         N = self._n_stages
         U = cp.Variable(2 * N)
         H = 0.5 * (self.H + self.H.T)
-        prob = cp.Problem(cp.Minimize(0.5 * cp.quad_form(U, cp.psd_wrap(H)) + self.linear_term(x0) @ U),
+        prob = cp.Problem(cp.Minimize(0.5 * cp.quad_form(U, cp.psd_wrap(H))
+                                      + self.linear_term(x0) @ U),
                           [U >= np.tile(U_MIN, N), U <= np.tile(U_MAX, N)])
         prob.solve(solver="CLARABEL", tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12)
         if prob.status != "optimal":

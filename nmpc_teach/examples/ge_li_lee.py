@@ -118,7 +118,8 @@ class GeLiLeePlant:
     seed: int = 0
 
     def __post_init__(self):
-        for name in ("sin_factor", "amplitude", "frequency", "blend", "product_scale", "perturbation"):
+        for name in ("sin_factor", "amplitude", "frequency", "blend", "product_scale",
+                     "perturbation"):
             as_real(getattr(self, name), name)
         if not isinstance(self.product_factor, (bool, np.bool_)):
             raise ValueError(f"product_factor must be a bool, got {self.product_factor!r}")
@@ -142,7 +143,8 @@ class GeLiLeePlant:
         """
         if self.perturbation == 0:
             return np.zeros(2)
-        return self.perturbation * np.random.default_rng((int(self.seed), int(k))).standard_normal(2)
+        return self.perturbation * np.random.default_rng(
+            (int(self.seed), int(k))).standard_normal(2)
 
     def multipliers(self, x):
         """The multiplicative factors ``(M1, M2)`` at the state ``x``.
@@ -258,10 +260,10 @@ def ge_li_lee_plant(sin_factor=4.0, product_factor=True, amplitude=0.1, frequenc
     GeLiLeePlant
         Callable as ``plant(x, u, k) -> x(k+1)``.
     """
-    return GeLiLeePlant(as_real(sin_factor, "sin_factor"), product_factor, as_real(amplitude, "amplitude"),
-                        as_real(frequency, "frequency"), as_real(blend, "blend"),
-                        as_real(product_scale, "product_scale"), as_real(perturbation, "perturbation"),
-                        seed)
+    return GeLiLeePlant(as_real(sin_factor, "sin_factor"), product_factor,
+                        as_real(amplitude, "amplitude"), as_real(frequency, "frequency"),
+                        as_real(blend, "blend"), as_real(product_scale, "product_scale"),
+                        as_real(perturbation, "perturbation"), seed)
 
 
 def ge_li_lee_reference(k):

@@ -50,8 +50,9 @@ the effect of the input through every tank). That is the *secant* split; the mod
 *tangent* split writes the same step with the Jacobian's entries in ``G`` and the rest in
 ``f`` (:func:`quadruple_tank_model`), so that the paper's frozen coefficients propagate an
 input change as the linearisation does — with the secant split they move each outflow twice
-as fast as it really moves, and the prediction over 30 samples is several times worse. Why Euler: its fixed points are exactly the
-steady states of the continuous process (``x = x + T ẋ`` iff ``ẋ = 0``), so the operating
+as fast as it really moves, and the prediction over 30 samples is several times worse. Why
+Euler: its fixed points are exactly the steady states of the continuous process
+(``x = x + T ẋ`` iff ``ẋ = 0``), so the operating
 points above hold in the sampled model too, and its linearisation is ``I + T A_c``, whose
 zeros are ``1 + T s`` — the continuous zero in the right half plane maps outside the unit
 circle. The ``max(·, 0)`` says a tank cannot lose more in one sample than it holds; it only
@@ -152,8 +153,10 @@ class TankParameters:
 
 
 OPERATING_POINTS = {
-    "P-": {"h": (12.4, 12.7, 1.8, 1.4), "v": (3.00, 3.00), "k": (3.33, 3.35), "gamma": (0.70, 0.60)},
-    "P+": {"h": (12.6, 13.0, 4.8, 4.9), "v": (3.15, 3.15), "k": (3.14, 3.29), "gamma": (0.43, 0.34)},
+    "P-": {"h": (12.4, 12.7, 1.8, 1.4), "v": (3.00, 3.00), "k": (3.33, 3.35),
+           "gamma": (0.70, 0.60)},
+    "P+": {"h": (12.6, 13.0, 4.8, 4.9), "v": (3.15, 3.15), "k": (3.14, 3.29),
+           "gamma": (0.43, 0.34)},
 }
 """Johansson's two operating points (Table II): levels (cm), voltages (V), pump gains, valves."""
 SETTINGS = tuple(OPERATING_POINTS)
@@ -204,7 +207,8 @@ def gammas_for_sum(total, difference=0.1):
     total, difference = float(total), float(difference)
     g1, g2 = (total + difference) / 2, (total - difference) / 2
     if not (0 < g2 < 1 and 0 < g1 < 1):
-        raise ValueError(f"γ1 + γ2 = {total:g} with γ1 − γ2 = {difference:g} gives γ = ({g1:g}, {g2:g}),"
+        raise ValueError(f"γ1 + γ2 = {total:g} with γ1 − γ2 = {difference:g} "
+                         f"gives γ = ({g1:g}, {g2:g}),"
                          f" not both in (0, 1)")
     return g1, g2
 
@@ -505,8 +509,8 @@ def quadruple_tank_model(setting="P-", ts=TS, gamma=None, name=None, split="tang
     * ``"secant"``: ``f = 0`` and ``G(x)`` of the module docstring, each outflow
       ``c √h`` written as ``(c/√h) h``. The predictor then moves a level's outflow with the
       slope ``c/√h``, twice the true ``c/(2√h)``.
-    * ``"tangent"`` (default): ``G_ii = 1 − T c_i/(2√h_i)``, ``G_13 = T c_13/(2√h_3)`` (the Jacobian's
-      entries) and ``f(x) = (G_secant(x) − G_tangent(x)) x``, so the paper's frozen
+    * ``"tangent"`` (default): ``G_ii = 1 − T c_i/(2√h_i)``, ``G_13 = T c_13/(2√h_3)`` (the
+      Jacobian's entries) and ``f(x) = (G_secant(x) − G_tangent(x)) x``, so the paper's frozen
       coefficients propagate an input change as the linearisation does.
 
     Parameters

@@ -163,7 +163,8 @@ def regulation_controller(backend="daqp"):
     NMPC
     """
     H = ac.HORIZON - 2
-    s = MPCSettings(Hp=H, Hu=H, Q=np.r_[ac.Q_Y, ac.R_U], R=0.0, u_min=ac.U_MIN, u_max=ac.U_MAX, nu=2, ny=6)
+    s = MPCSettings(Hp=H, Hu=H, Q=np.r_[ac.Q_Y, ac.R_U], R=0.0, u_min=ac.U_MIN, u_max=ac.U_MAX,
+                    nu=2, ny=6)
     return NMPC(regulation_model(), s, backend=backend)
 
 
@@ -280,7 +281,8 @@ def agreement(states=None, minimize_options=None):
                      "python-control u(k)": _entries(pc_u[:2], 7),
                      "paper's QP u(k)": _entries(ours[:2], 7),
                      "max |Δ first move|": float(np.max(np.abs(pc_u[:2] - ours[:2]))),
-                     "python-control cost": pb.cost(x0, pc_u), "paper's QP cost": pb.cost(x0, ours)})
+                     "python-control cost": pb.cost(x0, pc_u),
+                     "paper's QP cost": pb.cost(x0, ours)})
     return pd.DataFrame(rows).set_index("x(k)")
 
 
@@ -303,7 +305,8 @@ def aircraft_table(runs):
                      "|y − yd| at the end": float(np.max(np.abs(r.y[-1] - y_d))),
                      "|x − xd| at the end": float(np.max(np.abs(r.x[-1] - x_d))),
                      "|u − ud| at the end": float(np.max(np.abs(r.u[-1] - u_d))),
-                     "max |u1|, |u2|": f"{np.abs(r.u[:, 0]).max():.2f}, {np.abs(r.u[:, 1]).max():.2f}",
+                     "max |u1|, |u2|": (f"{np.abs(r.u[:, 0]).max():.2f}, "
+                                        f"{np.abs(r.u[:, 1]).max():.2f}"),
                      "ms per step": 1e3 * r.seconds_per_step})
     return pd.DataFrame(rows).set_index("controller")
 

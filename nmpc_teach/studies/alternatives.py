@@ -78,7 +78,8 @@ def robot_mismatch_plant(ts=0.01, payload=PAYLOAD):
     Model
         :func:`~nmpc_teach.examples.robot.flexible_joint_robot` with ``m_p = payload``.
     """
-    return flexible_joint_robot(ts, dataclasses.replace(ROBOT_TABLE_I, m_p=as_real(payload, "payload")))
+    return flexible_joint_robot(ts, dataclasses.replace(ROBOT_TABLE_I,
+                                                        m_p=as_real(payload, "payload")))
 
 
 def make_estimator(name, model, noise_std=0.0, mhe_horizon=10):
@@ -235,11 +236,12 @@ def estimator_run(name, steps=600, ts=0.01, noise_std=1e-4, seed=0, payload=PAYL
     steps = as_int(steps, "steps", minimum=10)
     model = flexible_joint_robot(ts)
     guard = DivergenceGuard(robot_mismatch_plant(ts, payload), limit=divergence_limit)
-    obs = None if name == "full state" else TimedObserver(make_estimator(name, model, noise_std, mhe_horizon))
+    obs = (None if name == "full state"
+           else TimedObserver(make_estimator(name, model, noise_std, mhe_horizon)))
     settings = robot_settings(Hp=HP_EXAMPLE1)
     ref = robot_reference(steps, ts, extra=settings.Hp + 1)
-    res = simulate(guard, NMPC(model, settings), ref, steps, np.zeros(4), observer=obs, output=model.output,
-                   noise_std=noise_std, seed=seed, ts=ts)
+    res = simulate(guard, NMPC(model, settings), ref, steps, np.zeros(4), observer=obs,
+                   output=model.output, noise_std=noise_std, seed=seed, ts=ts)
     if guard.diverged_at is not None:
         k = guard.diverged_at
         for field in ("y", "u", "du", "x_hat"):
@@ -280,7 +282,8 @@ def ekf_agreement(run, noise_std=None):
     worst = 0.0
     for k in range(res.y.size):
         u_prev = res.u[k - 1] if k else 0.0
-        worst = max(worst, float(np.max(np.abs(ours.update(res.y[k], u_prev) - theirs.update(res.y[k], u_prev)))))
+        worst = max(worst, float(np.max(np.abs(ours.update(res.y[k], u_prev)
+                                               - theirs.update(res.y[k], u_prev)))))
     return worst
 
 
@@ -305,7 +308,8 @@ def estimator_metrics(run, skip=10):
     out = {"estimator": run.name, "noise σ": run.noise_std, "ts [s]": run.ts}
     for i in range(4):
         col = e[:, i]
-        out[f"RMS error x{i + 1}"] = float(np.sqrt(np.nanmean(col ** 2))) if np.isfinite(col).any() else np.nan
+        out[f"RMS error x{i + 1}"] = (float(np.sqrt(np.nanmean(col ** 2))) if np.isfinite(col).any()
+                                      else np.nan)
     res = run.result
     out["RMS(y − r)"] = res.rms_error()                              # NaN after a divergence
     out["diverged"] = run.diverged_at is not None
@@ -347,8 +351,8 @@ SETTLE = 20
 observer's start-up, during which the loop holds the input)."""
 
 
-def breaking_points(names=ESTIMATORS[:3], noise_levels=(1e-6, 1e-4, 1e-2), ts_values=(0.01, 0.02), steps=100,
-                    factor=2.0, seed=0):
+def breaking_points(names=ESTIMATORS[:3], noise_levels=(1e-6, 1e-4, 1e-2), ts_values=(0.01, 0.02),
+                    steps=100, factor=2.0, seed=0):
     """Where each estimator breaks: the smallest output noise at which the loop stops tracking.
 
     "Breaks" means: the run diverges, or its RMS tracking error over samples ``SETTLE …
@@ -392,7 +396,8 @@ def breaking_points(names=ESTIMATORS[:3], noise_levels=(1e-6, 1e-4, 1e-2), ts_va
             for noise in levels:
                 run = estimator_run(name, n, ts, noise, seed)
                 r = rms(run)
-                broken = bool(run.diverged_at is not None or not np.isfinite(r) or r > factor * base)
+                broken = bool(run.diverged_at is not None or not np.isfinite(r)
+                              or r > factor * base)
                 rows.append({"estimator": name, "ts [s]": ts, "noise σ": noise, "RMS(y − r)": r,
                              "full-state RMS": base, "ratio": r / base, "broken": broken})
     return pd.DataFrame(rows)
@@ -471,7 +476,8 @@ def draw_estimators(axes, runs):
         ax.set_ylim(bottom=ERROR_FLOOR / 2)
     ay.set_ylabel(r"tracking error $\theta_l - r$ [rad]")
     ay.set_xlabel("time [s]")
-    a2.set_title(f"Example 1, payload {PAYLOAD:g} kg (model 1 kg), output noise σ = {runs[0].noise_std:g}")
+    a2.set_title(f"Example 1, payload {PAYLOAD:g} kg (model 1 kg), "
+                 f"output noise σ = {runs[0].noise_std:g}")
     fig = a2.figure
     for old in list(fig.legends):                   # one legend for the three panels
         old.remove()
@@ -507,7 +513,8 @@ def verdicts(table, sweep, estimators, offsets=None):
         rows += [claim_output_model_removes_a_sensor_bias(offsets),
                  claim_state_model_removes_a_state_disturbance(offsets)]
     rows += [claim_gain_one_is_bias_only(table), claim_theory_predicts_the_runs(filtered),
-             claim_theory_tells_when_the_loop_gains(filtered), claim_small_gain_on_a_fast_mismatch(filtered),
+             claim_theory_tells_when_the_loop_gains(filtered),
+             claim_small_gain_on_a_fast_mismatch(filtered),
              claim_large_gain_on_a_slow_mismatch(filtered)]
     if len(sections):
         rows.append(claim_section_iv_agrees_with_gain_one(filtered, sections))
@@ -542,33 +549,43 @@ def what_you_should_see(estimators, points, table, sweep):
     newton = [n for n in e.index if n.startswith("Newton")]
     filters = [n for n in e.index if not n.startswith("Newton")]
     out = ["x4 (motor velocity) RMS error: " + ", ".join(f"{n} {v:.3g}" for n, v in x4.items())
-           + f". N = 8 {'lowers' if x4['Newton N=8'] < x4['Newton N=4'] else 'does not lower'} the Newton "
+           + f". N = 8 {'lowers' if x4['Newton N=8'] < x4['Newton N=4'] else 'does not lower'} "
+           f"the Newton "
            f"observer's error (×{x4['Newton N=8'] / x4['Newton N=4']:.2g}); the best filter is "
-           f"{x4[filters].idxmin()}, {x4[newton].min() / x4[filters].min():.3g}× below the best Newton observer."]
+           f"{x4[filters].idxmin()}, {x4[newton].min() / x4[filters].min():.3g}× "
+           f"below the best Newton observer."]
     trk = e["RMS(y − r)"]
-    out.append(f"Tracking RMS(y − r): best {trk.idxmin()} ({trk.min():.4f}), worst {trk.idxmax()} ({trk.max():.4f}).")
+    out.append(f"Tracking RMS(y − r): best {trk.idxmin()} ({trk.min():.4f}), "
+               f"worst {trk.idxmax()} ({trk.max():.4f}).")
     tr = e["time per update [ms]"]
-    out.append(f"Time per update: cheapest {tr.idxmin()} ({tr.min():.3f} ms), most expensive {tr.idxmax()} "
+    out.append(f"Time per update: cheapest {tr.idxmin()} ({tr.min():.3f} ms), "
+               f"most expensive {tr.idxmax()} "
                f"({tr.max():.3f} ms, {tr.max() / tr.min():.0f}× the cheapest).")
     bt = breaking_table(points)
     for name, row in bt.iterrows():
         parts = [f"σ = {v:g} at {c.split('(')[1].rstrip(')')}" if np.isfinite(v) else
-                 f"not up to σ = {points['noise σ'].max():g} at {c.split('(')[1].rstrip(')')}" for c, v in row.items()]
+                 f"not up to σ = {points['noise σ'].max():g} at {c.split('(')[1].rstrip(')')}"
+                 for c, v in row.items()]
         out.append(f"{name} breaks: " + "; ".join(parts) + ".")
     u = table.xs("unconstrained")
     if "Sec. IV, bias only, Hh=1" in u.index and "offset-free, gain 1" in u.index:
         d = float(np.max(np.abs(u.loc["Sec. IV, bias only, Hh=1"] - u.loc["offset-free, gain 1"])))
-        out.append(f"Gain 1 against Section IV bias-only Hh = 1 (Fig. 4 case): largest difference of any metric {d:.1e}.")
+        out.append(f"Gain 1 against Section IV bias-only Hh = 1 (Fig. 4 case): "
+                   f"largest difference of any metric {d:.1e}.")
     for case in table.index.get_level_values(0).unique():
         c = table.xs(case)
         corr = c.drop(index="none", errors="ignore")
-        out.append(f"{case}: lowest RMS(y − r) {corr['RMS(y − r)'].idxmin()} ({corr['RMS(y − r)'].min():.3f}, "
-                   f"none {c.loc['none', 'RMS(y − r)']:.3f}), smoothest input {corr['roughness'].idxmin()} "
-                   f"(roughness {corr['roughness'].min():.4f}), roughest {corr['roughness'].idxmax()} "
+        out.append(f"{case}: lowest RMS(y − r) {corr['RMS(y − r)'].idxmin()} "
+                   f"({corr['RMS(y − r)'].min():.3f}, "
+                   f"none {c.loc['none', 'RMS(y − r)']:.3f}), "
+                   f"smoothest input {corr['roughness'].idxmin()} "
+                   f"(roughness {corr['roughness'].min():.4f}), "
+                   f"roughest {corr['roughness'].idxmax()} "
                    f"({corr['roughness'].max():.4f}).")
     sweep = filtered_rows(sweep)
     worst = float(np.max(np.abs(sweep["measured ratio"] - sweep["theory ρ_α(ω)"])))
     agree = int(np.sum(sweep["theory: helps"] == sweep["run: helps"]))
-    out.append(f"ω sweep: measured ratios within {worst:.3f} of ρ_α(ω); the theory's 'helps' matches the closed "
+    out.append(f"ω sweep: measured ratios within {worst:.3f} of ρ_α(ω); "
+               f"the theory's 'helps' matches the closed "
                f"loop in {agree} of {len(sweep)} runs.")
     return out

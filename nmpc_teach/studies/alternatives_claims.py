@@ -44,9 +44,11 @@ def claim_output_model_removes_a_sensor_bias(offsets):
     free, err = offsets["offset-free"], offsets["max |y − r|, last samples"]
     key = ("stable", "output bias")
     ok = bool(free[key + ("output, gain 1 (DMC)",)] and not free[key + ("state, gain 1",)])
-    return _row("the output disturbance removes a sensor bias that the state disturbance cannot see", ok,
+    return _row("the output disturbance removes a sensor bias that the state disturbance "
+                "cannot see", ok,
                 f"max |y − r| at the end, stable plant: output (DMC) "
-                f"{err[key + ('output, gain 1 (DMC)',)]:.1e}, state {err[key + ('state, gain 1',)]:.3f}",
+                f"{err[key + ('output, gain 1 (DMC)',)]:.1e}, "
+                f"state {err[key + ('state, gain 1',)]:.3f}",
                 "a measured state does not contain the bias of the output sensor; y does" if ok
                 else "on these runs the state disturbance removed the bias too")
 
@@ -68,12 +70,15 @@ def claim_state_model_removes_a_state_disturbance(offsets):
     free, err = offsets["offset-free"], offsets["max |y − r|, last samples"]
     key = ("integrating", "state w")
     ok = bool(free[key + ("state, gain 1",)] and not free[key + ("output, gain 1 (DMC)",)])
-    return _row("on the integrating plant only the state disturbance removes a constant state disturbance", ok,
-                f"max |y − r| at the end: state {err[key + ('state, gain 1',)]:.1e}, output (DMC) "
+    return _row("on the integrating plant only the state disturbance removes a constant state "
+                "disturbance", ok,
+                f"max |y − r| at the end: state {err[key + ('state, gain 1',)]:.1e}, "
+                f"output (DMC) "
                 f"{err[key + ('output, gain 1 (DMC)',)]:.3f}",
                 "the output model runs its state open loop: through an integrator a constant "
                 "input disturbance is a ramp, not a constant output offset" if ok
-                else "on these runs the output disturbance removed the offset of the integrating plant")
+                else "on these runs the output disturbance removed the offset of the integrating "
+                     "plant")
 
 
 def claim_gain_one_is_bias_only(table):
@@ -92,10 +97,12 @@ def claim_gain_one_is_bias_only(table):
     """
     cases = list(table.index.get_level_values(0).unique())
     both = [c for c in cases
-            if (c, "Sec. IV, bias only, Hh=1") in table.index and (c, "offset-free, gain 1") in table.index]
+            if (c, "Sec. IV, bias only, Hh=1") in table.index
+            and (c, "offset-free, gain 1") in table.index]
     if not both:
         return None
-    eq = max(float(np.max(np.abs(table.loc[(c, "Sec. IV, bias only, Hh=1")] - table.loc[(c, "offset-free, gain 1")])))
+    eq = max(float(np.max(np.abs(table.loc[(c, "Sec. IV, bias only, Hh=1")]
+                                 - table.loc[(c, "offset-free, gain 1")])))
              for c in both)
     return _row("gain 1 ≡ Section IV bias-only, Hh = 1", eq == 0.0,
                 f"largest difference of any metric ({', '.join(both)}): {eq:.1e}",
@@ -121,7 +128,8 @@ def claim_theory_predicts_the_runs(sweep):
     return _row("the error-ratio theory predicts the runs (within 0.1)", worst < 0.1,
                 f"largest |measured − theory| = {worst:.3f}",
                 "the closed loop barely changes the additive residual; ρ_α(ω) is its filter's gain"
-                if worst < 0.1 else "the loop changes the residual it estimates: the derivation's assumption fails")
+                if worst < 0.1 else "the loop changes the residual it estimates: "
+                                    "the derivation's assumption fails")
 
 
 def claim_theory_tells_when_the_loop_gains(sweep):
@@ -143,7 +151,8 @@ def claim_theory_tells_when_the_loop_gains(sweep):
     return _row("ρ_α(ω) < 1 tells when the closed loop gains", agree == 1.0,
                 f"agreement on {agree:.0%} of the (ω, α) runs",
                 "below ω* = arccos(1 − α/2) the estimate helps; above it the correction adds error"
-                + ("" if agree == 1.0 else "; near ω* the closed loop's gain departs from the one-step ratio"))
+                + ("" if agree == 1.0
+                   else "; near ω* the closed loop's gain departs from the one-step ratio"))
 
 
 def claim_small_gain_on_a_fast_mismatch(sweep):
@@ -167,7 +176,8 @@ def claim_small_gain_on_a_fast_mismatch(sweep):
     by = fast.groupby("gain α")["closed-loop RMS / none"].mean()
     ok = bool(by.idxmin() == by.index.min())
     return _row("a smaller gain hurts less on a fast mismatch (ω ≥ 1.5)", ok,
-                "mean closed-loop RMS / none: " + ", ".join(f"α={a:g}: {v:.2f}" for a, v in by.items()),
+                "mean closed-loop RMS / none: "
+                + ", ".join(f"α={a:g}: {v:.2f}" for a, v in by.items()),
                 "a slow filter averages a sign-flipping residual away instead of chasing it" if ok
                 else "on these runs the smallest gain did not give the smallest ratio")
 
@@ -193,8 +203,10 @@ def claim_large_gain_on_a_slow_mismatch(sweep):
     by = slow.groupby("gain α")["closed-loop RMS / none"].mean()
     ok = bool(by.idxmin() == by.index.max())
     return _row("the largest gain wins on a slow mismatch (ω ≤ 0.1)", ok,
-                "mean closed-loop RMS / none: " + ", ".join(f"α={a:g}: {v:.3f}" for a, v in by.items()),
-                "a slowly varying residual is best predicted by the newest one (ρ_1 = 2 sin(ω/2))" if ok
+                "mean closed-loop RMS / none: "
+                + ", ".join(f"α={a:g}: {v:.3f}" for a, v in by.items()),
+                "a slowly varying residual is best predicted by the newest one "
+                "(ρ_1 = 2 sin(ω/2))" if ok
                 else "on these runs a filtered estimate beat the newest residual")
 
 
@@ -216,15 +228,17 @@ def claim_section_iv_agrees_with_gain_one(sweep, sections):
         ``{"claim", "verdict", "numbers", "reading"}`` (None: rows missing).
     """
     one = sweep[sweep["gain α"] == 1.0].set_index("ω [rad/step]")["closed-loop RMS / none"]
-    full = sections[sections["correction"] == "Sec. IV, Hh=1"].set_index("ω [rad/step]")["closed-loop RMS / none"]
+    full = sections[sections["correction"] == "Sec. IV, Hh=1"].set_index(
+        "ω [rad/step]")["closed-loop RMS / none"]
     common = one.index.intersection(full.index)
     if not len(common):
         return None
     rel = float(np.max(np.abs(full[common] - one[common]) / one[common]))
     same = rel < 0.02
-    return _row("Sec. IV Hh = 1 (Δf and Δg) and its bias-only form (gain 1) agree within 2 % on the ω family",
-                same, f"largest relative difference {rel:.1e}; RMS / none, Hh = 1 vs gain 1: " + ", ".join(
-                    f"ω={w:.2g}: {full[w]:.3f} vs {one[w]:.3f}" for w in common),
+    return _row("Sec. IV Hh = 1 (Δf and Δg) and its bias-only form (gain 1) agree within 2 % "
+                "on the ω family",
+                same, f"largest relative difference {rel:.1e}; RMS / none, Hh = 1 vs gain 1: "
+                + ", ".join(f"ω={w:.2g}: {full[w]:.3f} vs {one[w]:.3f}" for w in common),
                 "with one equation the minimum-norm split predicts the next step as the bias "
                 "does while u(k+1) ≈ u(k): Δf + Δg u(k+1) ≈ z(k)" if same else
                 "the input moves enough per step for the split into Δg to matter")
@@ -244,14 +258,18 @@ def claim_filter_gives_a_smoother_input(table):
     dict
         ``{"claim", "verdict", "numbers", "reading"}``.
     """
-    rough = {c: (table.loc[(c, "offset-free, gain 0.3"), "roughness"], table.loc[(c, "Sec. IV, Hh=1"), "roughness"])
+    rough = {c: (table.loc[(c, "offset-free, gain 0.3"), "roughness"],
+                 table.loc[(c, "Sec. IV, Hh=1"), "roughness"])
              for c in table.index.get_level_values(0).unique()}
     ok = bool(all(a < b for a, b in rough.values()))
-    return _row("the filtered estimate (α = 0.3) gives a smoother input than Sec. IV Hh = 1 in every case", ok,
-                "roughness, α = 0.3 vs Hh = 1: " + "; ".join(f"{c}: {a:.4f} vs {b:.4f}" for c, (a, b) in rough.items()),
+    return _row("the filtered estimate (α = 0.3) gives a smoother input than Sec. IV Hh = 1 "
+                "in every case", ok,
+                "roughness, α = 0.3 vs Hh = 1: "
+                + "; ".join(f"{c}: {a:.4f} vs {b:.4f}" for c, (a, b) in rough.items()),
                 "roughness = mean |Δu| after switch-on; " + (
-                    "the filter passes older residuals, weighted by (1 − α)^j, so less of their step-to-step "
-                    "change reaches the input" if ok else "in at least one case the filter's input moved more"))
+                    "the filter passes older residuals, weighted by (1 − α)^j, so less of their "
+                    "step-to-step change reaches the input" if ok
+                    else "in at least one case the filter's input moved more"))
 
 
 def claim_section_iv_tracks_better(table):
@@ -268,19 +286,23 @@ def claim_section_iv_tracks_better(table):
     dict
         ``{"claim", "verdict", "numbers", "reading"}``.
     """
-    track = {c: (table.loc[(c, "offset-free, gain 0.3"), "RMS(y − r)"], table.loc[(c, "Sec. IV, Hh=1"), "RMS(y − r)"])
+    track = {c: (table.loc[(c, "offset-free, gain 0.3"), "RMS(y − r)"],
+                 table.loc[(c, "Sec. IV, Hh=1"), "RMS(y − r)"])
              for c in table.index.get_level_values(0).unique()}
     ok = bool(all(b < a for a, b in track.values()))
-    return _row("Sec. IV Hh = 1 tracks better than the filtered estimate (α = 0.3) in every case", ok,
-                "RMS(y − r), Hh = 1 vs α = 0.3: " + "; ".join(f"{c}: {b:.3f} vs {a:.3f}" for c, (a, b) in track.items()),
+    return _row("Sec. IV Hh = 1 tracks better than the filtered estimate (α = 0.3) in every case",
+                ok, "RMS(y − r), Hh = 1 vs α = 0.3: "
+                + "; ".join(f"{c}: {b:.3f} vs {a:.3f}" for c, (a, b) in track.items()),
                 "smoothness is bought with tracking" if ok else
-                "no single winner: on the printed plant the bursts of x1 (notebook 06) decide single runs; "
+                "no single winner: on the printed plant the bursts of x1 (notebook 06) "
+                "decide single runs; "
                 "the ω sweep is the controlled comparison")
 
 
 def _newton_and_filters(estimators):
     names = list(estimators.index)
-    return [n for n in names if n.startswith("Newton")], [n for n in names if not n.startswith("Newton")]
+    return ([n for n in names if n.startswith("Newton")],
+            [n for n in names if not n.startswith("Newton")])
 
 
 def claim_filters_estimate_x4_better(estimators):
@@ -302,7 +324,8 @@ def claim_filters_estimate_x4_better(estimators):
         return None
     nx4 = float(estimators.loc[newton, "RMS error x4"].min())
     fx4 = float(estimators.loc[filters, "RMS error x4"].max())
-    return _row("with output noise, every filter estimates x4 better than the Newton observers", fx4 < nx4,
+    return _row("with output noise, every filter estimates x4 better than the Newton observers",
+                fx4 < nx4,
                 f"RMS error x4: worst filter {fx4:.3g}, best Newton {nx4:.3g}",
                 "the Newton step inverts a Jacobian of condition ~1e6 (notebook 03): the noise is "
                 "amplified; a filter weighs it against the model" if fx4 < nx4 else
@@ -361,5 +384,6 @@ def claim_better_estimate_tracks_better(estimators):
     return _row("the filters' better x4 estimate also gives better tracking", best_f < best_n,
                 f"best RMS(y − r): filters {best_f:.4f}, Newton {best_n:.4f}",
                 "the tracking follows the estimate" if best_f < best_n else
-                "it does not here: estimation error and tracking are separate measures; the estimate best "
+                "it does not here: estimation error and tracking are separate measures; "
+                "the estimate best "
                 "in x4 is not the one that tracks best")

@@ -80,7 +80,8 @@ def _factor_grid(values, name, allow_off=False, increasing=False):
             out.append(None)
             continue
         if isinstance(v, (bool, np.bool_)):
-            raise ValueError(f"{name}[{i}] must be a number{' or None (off)' if allow_off else ''}, got {v!r}")
+            raise ValueError(f"{name}[{i}] must be a number"
+                             f"{' or None (off)' if allow_off else ''}, got {v!r}")
         try:
             out.append(as_real(v, f"{name}[{i}]"))
         except ValueError:
@@ -250,8 +251,8 @@ class ClaimsMap:
                          for p in self.product_factors])
 
 
-def claims_map(sin_factors=MAP_SIN_FACTORS, product_factors=MAP_PRODUCT_FACTORS, steps=1500, start=500,
-               progress=False, tol=0.01, n_jobs=-1, client=None):
+def claims_map(sin_factors=MAP_SIN_FACTORS, product_factors=MAP_PRODUCT_FACTORS, steps=1500,
+               start=500, progress=False, tol=0.01, n_jobs=-1, client=None):
     """Where the paper's claims hold: :func:`paper_claims` on every plant of a grid of factors,
     and along each row every verdict change between the grid's factors located to ``tol``.
 
@@ -292,7 +293,8 @@ def claims_map(sin_factors=MAP_SIN_FACTORS, product_factors=MAP_PRODUCT_FACTORS,
     sins = _factor_grid(sin_factors, "sin_factors", increasing=True)
     prods = _factor_grid(product_factors, "product_factors", allow_off=True)
     steps, start = _claims_window(steps, start)
-    scans = {p: fine_scan(MAP_CLAIMS, sins, p, steps, start, tol, n_jobs, client, progress) for p in prods}
+    scans = {p: fine_scan(MAP_CLAIMS, sins, p, steps, start, tol, n_jobs, client, progress)
+             for p in prods}
     points = tuple(ClaimsPoint(s, p, tuple(scans[p].claims(s))) for p in prods for s in sins)
     return ClaimsMap(sins, prods, steps, start, points, scans)
 
@@ -307,7 +309,7 @@ def _claims_window(steps, start):
 
 @dataclass(frozen=True)
 class ClaimThreshold:
-    """Where one claim changes its verdict as the factor of ``sin x1`` grows (:func:`claim_thresholds`).
+    """Where one claim changes its verdict as ``sin x1``'s factor grows (:func:`claim_thresholds`).
 
     Attributes
     ----------
@@ -374,8 +376,8 @@ class ClaimThreshold:
         else:
             lo, hi = down[0]
         grid = tuple((s, v) for s, v, *_ in pts if s in scan.grid)
-        return cls(scan.name, lo, hi, tuple((a, b) for a, b, _ in scan.changes), scan.share_holding, grid,
-                   pts, int(steps), int(start), scan.tol, scan.note, scan.flickers)
+        return cls(scan.name, lo, hi, tuple((a, b) for a, b, _ in scan.changes), scan.share_holding,
+                   grid, pts, int(steps), int(start), scan.tol, scan.note, scan.flickers)
 
 
 def claim_thresholds(sin_factors=MAP_SIN_FACTORS, product_factor=PRINTED_PRODUCT_FACTOR, steps=1500,
@@ -420,12 +422,14 @@ def claim_thresholds(sin_factors=MAP_SIN_FACTORS, product_factor=PRINTED_PRODUCT
             raise ValueError(f"grid must be a ClaimsMap (claims_map), got {type(grid).__name__}")
         if (grid.steps, grid.start) != (steps, start) or product_factor not in grid.product_factors:
             raise ValueError(f"grid was run with steps={grid.steps}, start={grid.start}, product "
-                             f"factors {grid.product_factors}; asked: steps={steps}, start={start}, "
+                             f"factors {grid.product_factors}; "
+                             f"asked: steps={steps}, start={start}, "
                              f"product_factor={product_factor!r}")
         sins = grid.sin_factors
         found = (grid.scans or {}).get(product_factor)
         known = None if found is None else found.pairs
-        if found is not None and all((tol is None and np.isnan(t.tol)) or (tol is not None and np.isclose(t.tol, tol))
+        if found is not None and all((tol is None and np.isnan(t.tol))
+                                     or (tol is not None and np.isclose(t.tol, tol))
                                      for t in found.scans.values()):
             scan = found
     else:
@@ -435,7 +439,8 @@ def claim_thresholds(sin_factors=MAP_SIN_FACTORS, product_factor=PRINTED_PRODUCT
     if len(sins) < 2:
         raise ValueError(f"sin_factors needs at least two values to bracket a change, got {sins}")
     if scan is None:
-        scan = fine_scan(MAP_CLAIMS, sins, product_factor, steps, start, tol, n_jobs, client, progress, known)
+        scan = fine_scan(MAP_CLAIMS, sins, product_factor, steps, start, tol, n_jobs, client,
+                         progress, known)
     return {name: ClaimThreshold.from_scan(scan.scans[name], steps, start) for name in MAP_CLAIMS}
 
 
@@ -519,7 +524,8 @@ def claims_map_table(cmap):
                      ("Fig. 5b: largest |u|", "without"): f5b.without,
                      ("Fig. 5b: largest |u|", "with"): f5b.with_,
                      ("Fig. 5b: largest |u|", "≤ 0.5"): verdict(f5b.holds),
-                     ("Fig. 5b: input roughness", "without"): claim_holds(p.claims, MAP_CLAIMS[4])[1],
+                     ("Fig. 5b: input roughness", "without"):
+                         claim_holds(p.claims, MAP_CLAIMS[4])[1],
                      ("Fig. 5b: input roughness", "with"): claim_holds(p.claims, MAP_CLAIMS[4])[2],
                      ("Fig. 5b: input roughness", "unaffected"): verdict(p.holds(MAP_CLAIMS[4]))})
     table = pd.DataFrame(rows, index=pd.MultiIndex.from_tuples(
@@ -555,7 +561,8 @@ def thresholds_table(thresholds, fold=None):
     """
     rows = []
     for fig, t in thresholds.items():
-        row = {"claim": fig, "holds up to (factor of sin x1)": np.nan if t.threshold is None else t.threshold,
+        row = {"claim": fig,
+               "holds up to (factor of sin x1)": np.nan if t.threshold is None else t.threshold,
                "fails at": t.fails_from, "verdict changes found": len(t.changes),
                "share of the interval where it holds": t.share_holding,
                "what the fine scan found": t.note}
@@ -585,8 +592,8 @@ def claims_map_figure(cmap, thresholds=None):
     -------
     matplotlib.figure.Figure
     """
-    fig, axes = plots.new_figure(figsize=(9.5, 1.5 + 3 * (0.9 + 0.45 * len(cmap.product_factors))), nrows=3,
-                                 ncols=2, sharex=True, sharey=True)
+    fig, axes = plots.new_figure(figsize=(9.5, 1.5 + 3 * (0.9 + 0.45 * len(cmap.product_factors))),
+                                 nrows=3, ncols=2, sharex=True, sharey=True)
     axes[-1].set_visible(False)
     sins, prods = cmap.sin_factors, cmap.product_factors
     cmap_colours = ListedColormap(["#f4a9a8", "#a8dca8"])
@@ -598,10 +605,12 @@ def claims_map_figure(cmap, thresholds=None):
                 pt = cmap.point(s, p)
                 _, wo, wi = claim_holds(pt.claims, name)
                 txt = (f"{pt.rms_ratio:.2f}" if name.startswith("Fig. 4") else
-                       f"{wo:.2f}→{wi:.2f}" if name in ("Fig. 5a", MAP_CLAIMS[4]) else f"{max(wo, wi):.2f}")
+                       f"{wo:.2f}→{wi:.2f}" if name in ("Fig. 5a", MAP_CLAIMS[4]) else
+                       f"{max(wo, wi):.2f}")
                 ax.text(j, i, txt, ha="center", va="center", fontsize=8)
         if PRINTED_PRODUCT_FACTOR in prods and PRINTED_SIN_FACTOR in sins:
-            ax.add_patch(Rectangle((sins.index(PRINTED_SIN_FACTOR) - 0.5, prods.index(PRINTED_PRODUCT_FACTOR) - 0.5),
+            ax.add_patch(Rectangle((sins.index(PRINTED_SIN_FACTOR) - 0.5,
+                                    prods.index(PRINTED_PRODUCT_FACTOR) - 0.5),
                                    1, 1, fill=False, lw=2, ec="black"))
         t = (thresholds or {}).get(name)
         limit = (f"\nchanges found: {len(t.changes)}, holds on {100 * t.share_holding:.0f} % of "
@@ -610,7 +619,8 @@ def claims_map_figure(cmap, thresholds=None):
                       MAP_CLAIMS[1]: f"Fig. 4: 'significantly', ratio ≤ {SIGNIFICANT_RATIO:g}",
                       "Fig. 5a": "Fig. 5a: largest y-violation reduced (without→with)",
                       "Fig. 5b": "Fig. 5b: |u| ≤ 0.5 in both runs (largest |u|)",
-                      MAP_CLAIMS[4]: "Fig. 5b: input unaffected (roughness without→with)"}[name] + limit,
+                      MAP_CLAIMS[4]: "Fig. 5b: input unaffected (roughness without→with)"}[name]
+                     + limit,
                      fontsize=9)
     for ax in axes:
         ax.set_xticks(range(len(sins)), [f"{s:g}" for s in sins])
@@ -621,7 +631,8 @@ def claims_map_figure(cmap, thresholds=None):
     for ax in axes[::2]:
         ax.set_ylabel(r"factor of $x_1 x_2$")
     fig.suptitle(f"Example 2: where the paper's claims hold (green: holds, red: does not)\n"
-                 f"{cmap.steps} steps, correction from $k$ = {cmap.start}; framed: the printed plant",
+                 f"{cmap.steps} steps, correction from $k$ = {cmap.start}; "
+                 f"framed: the printed plant",
                  fontsize=10)
     return fig
 

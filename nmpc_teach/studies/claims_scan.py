@@ -151,7 +151,8 @@ def case_metrics(sin_factor, product_factor, case, steps, start):
     Returns
     -------
     dict
-        ``{"without": metrics, "with": metrics}`` (:func:`~nmpc_teach.studies.example2.run_metrics`).
+        ``{"without": metrics, "with": metrics}``
+        (:func:`~nmpc_teach.studies.example2.run_metrics`).
     """
     plant = claims_plant(sin_factor, product_factor)
     return {"without": run_example2(plant, case, False, steps, start).metrics,
@@ -230,10 +231,11 @@ class ClaimScan:
 
     @property
     def share_holding(self):
-        """The share of ``[lo, hi]`` in which the claim holds (a change counts half of its bracket)."""
+        """The share of ``[lo, hi]`` in which the claim holds (a change counts half its bracket)."""
         if self.hi == self.lo:
             return float(self.points[0][1])
-        held = sum((b - a) * (va + vb) / 2 for (a, va, *_), (b, vb, *_) in zip(self.points, self.points[1:]))
+        held = sum((b - a) * (va + vb) / 2
+                   for (a, va, *_), (b, vb, *_) in zip(self.points, self.points[1:]))
         return float(held / (self.hi - self.lo))
 
     @property
@@ -266,7 +268,8 @@ class ClaimScan:
         """
         pts = [p for p in self.points if lo <= p[0] <= hi]
         if len(pts) < 2 or hi <= lo:
-            raise ValueError(f"lo, hi must be two evaluated factors with lo < hi, got {lo!r}, {hi!r}")
+            raise ValueError(f"lo, hi must be two evaluated factors with lo < hi, "
+                             f"got {lo!r}, {hi!r}")
         held = sum((b - a) * (va + vb) / 2 for (a, va, *_), (b, vb, *_) in zip(pts, pts[1:]))
         return float(held / (hi - lo))
 
@@ -274,7 +277,8 @@ class ClaimScan:
     def flickers(self):
         """The regions where the verdict flickers (:func:`flicker_regions`), each with its share
         holding: ``(lo, hi, changes, share)``."""
-        return tuple((a, b, k, self.share_between(a, b)) for a, b, k in flicker_regions(self.changes))
+        return tuple((a, b, k, self.share_between(a, b))
+                     for a, b, k in flicker_regions(self.changes))
 
     @property
     def note(self):
@@ -283,25 +287,32 @@ class ClaimScan:
         n = len(self.changes)
         span = f"from {self.lo:g} to {self.hi:g}"
         if n == 0:
-            gap = max(b - a for a, b in zip(self.grid, self.grid[1:])) if len(self.grid) > 1 else 0.0
-            return (f"no change seen: {'held' if self.points[0][1] else 'failed'} at each of the "
-                    f"{len(self.points)} factors evaluated {span}; between grid factors {gap:g} apart "
+            gap = (max(b - a for a, b in zip(self.grid, self.grid[1:])) if len(self.grid) > 1
+                   else 0.0)
+            return (f"no change seen: {'held' if self.points[0][1] else 'failed'} "
+                    f"at each of the "
+                    f"{len(self.points)} factors evaluated {span}; "
+                    f"between grid factors {gap:g} apart "
                     f"it is not measured (a finer scan may find changes)")
         regions = self.flickers
         if regions:
-            where = "; ".join(f"flickers between {a:g} and {b:g}: {k} changes seen at {self.tol:g}, "
+            where = "; ".join(f"flickers between {a:g} and {b:g}: "
+                              f"{k} changes seen at {self.tol:g}, "
                               f"holding on {100 * x:.0f} % of it" for a, b, k, x in regions)
             rest = n - sum(k for _, _, k, _ in regions)
             return (f"{where} (not every change there is located: a finer scan may find more)"
                     + (f"; {rest} other change{'s' if rest != 1 else ''} {span}" if rest else "")
                     + f"; holds on {100 * self.share_holding:.0f} % of {self.lo:g}–{self.hi:g}")
-        where = "; ".join(f"{a:g}–{b:g}" if a != b else f"{a:g}" for a, b in self.holding_intervals) or "nowhere"
+        where = "; ".join(f"{a:g}–{b:g}" if a != b else f"{a:g}"
+                          for a, b in self.holding_intervals) or "nowhere"
         if n > 4:
-            return (f"the verdict changes {n} times {span}: holds on {100 * self.share_holding:.0f} % "
+            return (f"the verdict changes {n} times {span}: "
+                    f"holds on {100 * self.share_holding:.0f} % "
                     f"of the interval")
         located = (f"each change located to {self.tol:g}" if np.isfinite(self.tol) else
                    "grid only: each change lies somewhere between two grid factors")
-        return f"the verdict changes {n} time{'s' if n > 1 else ''} {span}; holds on {where} ({located})"
+        return (f"the verdict changes {n} time{'s' if n > 1 else ''} {span}; "
+                f"holds on {where} ({located})")
 
 
 @dataclass(frozen=True)
@@ -353,13 +364,14 @@ class FineScan:
 
 
 def _lattice(factors, tol):
-    """The factors as integer steps of ``tol`` from the first one (ValueError if off the lattice)."""
+    """The factors as integer steps of ``tol`` from the first (ValueError: one off the lattice)."""
     f0 = factors[0]
     idx = []
     for f in factors:
         i = round((f - f0) / tol)
         if abs(f0 + i * tol - f) > 1e-9 * max(1.0, abs(f)):
-            raise ValueError(f"factor {f!r} is not on the lattice {f0:g} + i·{tol:g} (tol must divide the "
+            raise ValueError(f"factor {f!r} is not on the lattice {f0:g} + i·{tol:g} "
+                             f"(tol must divide the "
                              f"grid's spacing)")
         idx.append(i)
     return f0, idx
@@ -427,8 +439,8 @@ def _scan_grid(names, factors):
     return names, factors
 
 
-def fine_scan(names=MAP_CLAIMS, factors=SCAN_FACTORS, product_factor=1.0, steps=1500, start=500, tol=0.01,
-              n_jobs=-1, client=None, progress=False, known=None, settle=3):
+def fine_scan(names=MAP_CLAIMS, factors=SCAN_FACTORS, product_factor=1.0, steps=1500, start=500,
+              tol=0.01, n_jobs=-1, client=None, progress=False, known=None, settle=3):
     """Every verdict change of every claim over the factor of ``sin x1``, located to ``tol``.
 
     Runs each claim's case with and without the correction at every factor of ``factors``,

@@ -168,7 +168,8 @@ def perturbed_members(n=20, seed=0, perturbation=PERTURBATION, steps=1500, start
     """
     if as_real(perturbation, "perturbation") <= 0:
         raise ValueError(f"perturbation must be positive, got {perturbation!r}")
-    return ensemble_members(n, seed, as_int(steps, "steps", minimum=2), as_int(start, "start", minimum=1),
+    return ensemble_members(n, seed, as_int(steps, "steps", minimum=2),
+                            as_int(start, "start", minimum=1),
                             phase=False, x0=0.0, perturbation=perturbation)
 
 
@@ -204,7 +205,8 @@ def member_run(member, controller, plant, correct, case="input"):
 def _member_result(member, controller, plant, correct):
     corr = PastInformationCorrection(controller.model, Hh=1,
                                      start=member.start if correct else member.steps + 1)
-    return simulate(plant, controller, _reference(member), member.steps, member.x0, correction=corr), corr
+    return simulate(plant, controller, _reference(member), member.steps, member.x0,
+                    correction=corr), corr
 
 
 def member_case(member, case, plant_kw=None, keep=False):
@@ -233,7 +235,8 @@ def member_case(member, case, plant_kw=None, keep=False):
     model, plant = ge_li_lee_model(), member.plant(plant_kw)
 
     def correction(correct):
-        return PastInformationCorrection(model, Hh=1, start=member.start if correct else member.steps + 1)
+        return PastInformationCorrection(model, Hh=1,
+                                         start=member.start if correct else member.steps + 1)
 
     # the two runs share their first `start` steps: simulated once (the same numbers as two runs)
     pair = runs_by_correction(plant, NMPC(model, ge_li_lee_settings(case)), _reference(member),
@@ -282,7 +285,8 @@ def _verdicts(member, metrics, nominal=None):
 
 
 #: The claims :func:`controllers_ensemble` checks per controller (on the Fig. 5b case).
-CONTROLLER_CLAIMS = ("correction lowers the RMS error", "input roughness with correction ≤ 2 × without",
+CONTROLLER_CLAIMS = ("correction lowers the RMS error",
+                     "input roughness with correction ≤ 2 × without",
                      "with correction, RMS within 5 % of the exact NMPC's (values: exact NMPC, QP)")
 
 
@@ -305,7 +309,8 @@ def controllers_member(member, controllers=(PAPER, FULL)):
     model, settings, plant = ge_li_lee_model(), ge_li_lee_settings("input"), member.plant()
     make = {PAPER: lambda: NMPC(model, settings), FULL: lambda: FullNMPC(model, settings)}
     return {name: {label: member_run(member, make[name](), plant, correct)
-                   for label, correct in (("without", False), ("with", True))} for name in controllers}
+                   for label, correct in (("without", False), ("with", True))}
+            for name in controllers}
 
 
 def _ratio(pair, key):
@@ -318,15 +323,19 @@ def _ratio(pair, key):
 #: ``{case: {"without": m, "with": m}}`` (:func:`~nmpc_teach.studies.example2.run_metrics`).
 MAGNITUDES = {
     "Fig. 4: RMS error after, with ÷ without": lambda m: _ratio(m["unconstrained"], "rms_after"),
-    "Fig. 5a: largest y-violation after, without": lambda m: m["output"]["without"]["y_violation_after"],
+    "Fig. 5a: largest y-violation after, without":
+        lambda m: m["output"]["without"]["y_violation_after"],
     "Fig. 5a: largest y-violation after, with": lambda m: m["output"]["with"]["y_violation_after"],
     "Fig. 5a: steps violating y by > 0.01 after, without":
         lambda m: m["output"]["without"]["y_violation_steps_after"],
-    "Fig. 5a: steps violating y by > 0.01 after, with": lambda m: m["output"]["with"]["y_violation_steps_after"],
+    "Fig. 5a: steps violating y by > 0.01 after, with":
+        lambda m: m["output"]["with"]["y_violation_steps_after"],
     "Fig. 5a: share of steps with |x1| > 1 after, without":
         lambda m: m["output"]["without"]["burst_fraction_after"],
-    "Fig. 5a: share of steps with |x1| > 1 after, with": lambda m: m["output"]["with"]["burst_fraction_after"],
-    "Fig. 5b: input roughness after, with ÷ without": lambda m: _ratio(m["input"], "input_roughness_after"),
+    "Fig. 5a: share of steps with |x1| > 1 after, with":
+        lambda m: m["output"]["with"]["burst_fraction_after"],
+    "Fig. 5b: input roughness after, with ÷ without":
+        lambda m: _ratio(m["input"], "input_roughness_after"),
     "Fig. 5b: share of steps where Δu flips sign after, with":
         lambda m: m["input"]["with"]["input_sign_flips_after"],
     "Fig. 5b: RMS error after, with ÷ without": lambda m: _ratio(m["input"], "rms_after"),
@@ -409,8 +418,10 @@ class Ensemble:
             rows.append({"controller": ctrl, "claim": claim, "holds in [runs]": f"{sh.k} of {sh.n}",
                          "share": sh.share, "95 % interval, low": lo, "95 % interval, high": hi,
                          "verdict": sh.verdict,
-                         "median without": np.median(w), "lowest without": w.min(), "highest without": w.max(),
-                         "median with": np.median(c), "lowest with": c.min(), "highest with": c.max()})
+                         "median without": np.median(w), "lowest without": w.min(),
+                         "highest without": w.max(),
+                         "median with": np.median(c), "lowest with": c.min(),
+                         "highest with": c.max()})
         return pd.DataFrame(rows)
 
     def values(self, name):
@@ -449,7 +460,8 @@ class Ensemble:
             v = self.values(name)
             v = v[np.isfinite(v)]
             rows.append({"quantity": name, "median": np.median(v) if v.size else np.nan,
-                         "lowest": v.min() if v.size else np.nan, "highest": v.max() if v.size else np.nan,
+                         "lowest": v.min() if v.size else np.nan,
+                         "highest": v.max() if v.size else np.nan,
                          "members": int(v.size)})
         return pd.DataFrame(rows)
 
@@ -458,8 +470,8 @@ def _same_window(members):
     return len({(m.steps, m.start, m.phase, m.x0) for m in members}) == 1
 
 
-def claims_ensemble(n=20, seed=0, n_jobs=-1, client=None, progress=False, plant_kw=None, perturbation=0.0,
-                    nominal=None, keep_runs=False, **ranges):
+def claims_ensemble(n=20, seed=0, n_jobs=-1, client=None, progress=False, plant_kw=None,
+                    perturbation=0.0, nominal=None, keep_runs=False, **ranges):
     """The paper's claims about Example 2 over ``n`` members (:func:`ensemble_members`).
 
     Parameters
@@ -530,8 +542,8 @@ def perturbed_ensemble(n=20, seed=0, perturbation=PERTURBATION, steps=1500, star
         As :func:`claims_ensemble`.
     """
     check_engine(n_jobs, client)
-    return _claims_over(perturbed_members(n, seed, perturbation, steps, start), n_jobs, client, progress,
-                        plant_kw, nominal, keep_runs)
+    return _claims_over(perturbed_members(n, seed, perturbation, steps, start), n_jobs, client,
+                        progress, plant_kw, nominal, keep_runs)
 
 
 def _claims_over(members, n_jobs, client, progress, plant_kw, nominal, keep=False):
@@ -580,8 +592,8 @@ def claims_share_table(claims, ens, controller=PAPER):
     return df
 
 
-def controllers_ensemble(n=10, seed=0, controllers=(PAPER, FULL), n_jobs=-1, client=None, progress=False,
-                         perturbation=0.0, **ranges):
+def controllers_ensemble(n=10, seed=0, controllers=(PAPER, FULL), n_jobs=-1, client=None,
+                         progress=False, perturbation=0.0, **ranges):
     """The paper's QP against the exact NMPC on the printed plant over ``n`` members.
 
     Per controller: the correction lowers the RMS error after the switch-on; it leaves the
@@ -617,8 +629,8 @@ def controllers_ensemble(n=10, seed=0, controllers=(PAPER, FULL), n_jobs=-1, cli
     if bad or not controllers:
         raise ValueError(f"controllers must be among {(PAPER, FULL)}, got {controllers!r}")
     members = ensemble_members(n, seed, perturbation=perturbation, **ranges)
-    results = run_tasks(controllers_member, [(m, controllers) for m in members], n_jobs, client, progress,
-                        "controllers ensemble")
+    results = run_tasks(controllers_member, [(m, controllers) for m in members], n_jobs, client,
+                        progress, "controllers ensemble")
     verdicts = {}
     for r in results:
         for name in controllers:

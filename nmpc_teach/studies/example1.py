@@ -166,7 +166,8 @@ def example1_metrics(run, start=0):
     out["diverged_at"] = float(-1 if run.diverged_at is None else run.diverged_at)
     out["x1_abs_max"] = float(np.nanmax(np.abs(res.x[:, 0])))
     for i in range(4):
-        out[f"est_err_x{i + 1}_max"] = float(np.abs(est[good, i]).max()) if good.any() else float("nan")
+        out[f"est_err_x{i + 1}_max"] = (float(np.abs(est[good, i]).max()) if good.any()
+                                        else float("nan"))
     return out
 
 
@@ -293,7 +294,8 @@ def draw_fig2(axes, run, full=None):
     a.set_title("(a) output and reference")
     b.plot(res.t, res.u, color="C0", label="observer feedback")
     if full is not None:
-        b.plot(full.result.t, full.result.u, color="C1", lw=1.0, ls="--", label="full-state feedback")
+        b.plot(full.result.t, full.result.u, color="C1", lw=1.0, ls="--",
+               label="full-state feedback")
         plots.legend_outside(b)
     b.set_ylabel("torque $u = T$ [N m]")
     b.set_title("(b) input")
@@ -384,7 +386,8 @@ def fig3_figure(run, figsize=(plots.WIDTH, 7)):
     return fig
 
 
-def reproduce_fig2_fig3(out_dir=None, fast=False, settings=None, plant="model", dpi=110, verbose=True):
+def reproduce_fig2_fig3(out_dir=None, fast=False, settings=None, plant="model", dpi=110,
+                        verbose=True):
     """Run Example 1 (60 s, or 10 s when ``fast``) and draw Fig. 2 and Fig. 3.
 
     Parameters
@@ -428,7 +431,8 @@ def reproduce_fig2_fig3(out_dir=None, fast=False, settings=None, plant="model", 
                                                              settings.R)
     Hp_found, _ = smallest_stable_horizon(R=settings.R, Q=settings.Q, Hu=settings.Hu)
     if Hp_found is not None:
-        found = run_example1(steps, settings=settings.replace(Hp=Hp_found), observer=True, plant=plant)
+        found = run_example1(steps, settings=settings.replace(Hp=Hp_found), observer=True,
+                             plant=plant)
         metrics["found_Hp"] = float(Hp_found)
         metrics.update({f"found_{k}": v for k, v in example1_metrics(found).items()})
     metrics["reference_abs_max"] = float(np.abs(run.result.r).max())
@@ -556,7 +560,8 @@ def horizon_search_table(Rs, Q=1000.0, Hu=2, x1=1.25, scale=0.05):
     for R in Rs:
         Hp, radii = smallest_stable_horizon(R=R, Q=Q, Hu=Hu)
         row = {"smallest Hp": Hp, "radius at Hp − 1": np.nan, "radius at Hp": np.nan,
-               "first inexact prediction step": None, "largest prediction error [rad, rad/s]": np.nan}
+               "first inexact prediction step": None,
+               "largest prediction error [rad, rad/s]": np.nan}
         if Hp is not None:
             err = prediction_error(model, xe, ue, Hp, Hu, scale=scale)
             row.update({"radius at Hp − 1": radii.get(Hp - 1, np.nan), "radius at Hp": radii[Hp],

@@ -73,7 +73,7 @@ class Comparison:
 
     @property
     def results(self):
-        """``{"without": SimulationResult, "with": SimulationResult}`` (as :func:`plot_case` takes)."""
+        """``{"without": SimulationResult, "with": SimulationResult}`` (for :func:`plot_case`)."""
         return {"without": self.without.result, "with": self.with_.result}
 
     @property
@@ -150,7 +150,8 @@ def run_example2(plant=None, case="unconstrained", correct=True, steps=1500, sta
     progress : bool
         Show a progress bar (see :func:`~nmpc_teach.simulate`).
     du_bound : float, optional
-        Add the rate bound ``|Δu| ≤ du_bound`` (10) to the case's settings (default: none, as printed).
+        Add the rate bound ``|Δu| ≤ du_bound`` (10) to the case's settings (default: none, as
+        printed).
     **correction_kw
         Further arguments of :class:`~nmpc_teach.PastInformationCorrection`.
 
@@ -319,7 +320,8 @@ TITLES = {"unconstrained": "Fig. 4: unconstrained",
 
 def _bounds_label(bounds, sig):
     lo, hi = bounds.get(f"{sig}_min"), bounds.get(f"{sig}_max")
-    parts = ([f"{lo:g}"] if lo is not None else []) + [sig] + ([f"{hi:g}"] if hi is not None else [])
+    parts = (([f"{lo:g}"] if lo is not None else []) + [sig]
+             + ([f"{hi:g}"] if hi is not None else []))
     return "bounds $" + r" \leq ".join(parts) + "$"
 
 
@@ -578,7 +580,8 @@ def paper_claims(metrics, u_bound=0.5, figures=None, nominal=None):
                          "largest violation of −0.1 ≤ y ≤ 0.5 after the switch-on",
                          w, c, c < w))
     if "Fig. 5b" in figures:
-        amp = [max(abs(float(metrics["input"][run]["u_min"])), abs(float(metrics["input"][run]["u_max"])))
+        amp = [max(abs(float(metrics["input"][run]["u_min"])),
+                   abs(float(metrics["input"][run]["u_max"])))
                for run in ("without", "with")]
         tol = 1e-9 * max(1.0, u_bound)
         out.append(Claim("Fig. 5b", "model uncertainty does not affect the control input signal",
@@ -586,20 +589,22 @@ def paper_claims(metrics, u_bound=0.5, figures=None, nominal=None):
                          max(amp) <= u_bound + tol, reading="bound"))
         w, c = pair("input", "input_roughness_after")
         n = float(nominal["input_roughness_after"]) if nominal is not None else float("nan")
-        against = "the uncorrected run's" + (" and the nominal plant's" if nominal is not None else "")
+        against = "the uncorrected run's" + (" and the nominal plant's" if nominal is not None
+                                             else "")
         ok = c <= UNAFFECTED_RATIO * w and (nominal is None or c <= UNAFFECTED_RATIO * n)
         out.append(Claim("Fig. 5b", "model uncertainty does not affect the control input signal",
-                         f"input roughness mean |u(k) − u(k−1)| after the switch-on (holds: at most "
-                         f"{UNAFFECTED_RATIO:g} × {against})", w, c, bool(ok), reading="unaffected",
-                         nominal=n))
+                         f"input roughness mean |u(k) − u(k−1)| after the switch-on "
+                         f"(holds: at most {UNAFFECTED_RATIO:g} × {against})", w, c, bool(ok),
+                         reading="unaffected", nominal=n))
         w, c = pair("input", "rms_after")
         out.append(Claim("Fig. 5b", "(our measure, not a claim of the paper)",
                          "RMS error after the switch-on", w, c, c < w, ours=True))
     if "Fig. 4" in figures:                     # last, so that the list's first places stay
         w, c = pair("unconstrained", "rms_after")
         out.append(Claim("Fig. 4", "tracking error is reduced significantly",
-                         f"RMS error after the switch-on (holds: with at most {SIGNIFICANT_RATIO:g} × "
-                         f"without)", w, c, bool(w > 0 and c <= SIGNIFICANT_RATIO * w), reading="significantly"))
+                         f"RMS error after the switch-on "
+                         f"(holds: with at most {SIGNIFICANT_RATIO:g} × without)", w, c,
+                         bool(w > 0 and c <= SIGNIFICANT_RATIO * w), reading="significantly"))
     return out
 
 
@@ -621,7 +626,8 @@ def claims_table(claims):
         (:data:`~nmpc_teach.studies.tables.HOLDS` or :data:`~nmpc_teach.studies.tables.FAILS`;
         show it with ``tables.styled(df, verdicts=["verdict"])``).
     """
-    df = pd.DataFrame([{"figure": c.figure, "the paper's words": c.words if c.ours else repr(c.words),
+    df = pd.DataFrame([{"figure": c.figure,
+                        "the paper's words": c.words if c.ours else repr(c.words),
                         "measure": c.measure, "without correction": c.without,
                         "with correction": c.with_, "nominal plant": c.nominal,
                         "verdict": tables.HOLDS if c.holds else tables.FAILS} for c in claims])

@@ -5,9 +5,11 @@ Four ways to choose ``u(k)`` on the same model, settings and plant:
 * the paper's QP (:class:`~nmpc_teach.NMPC`): one QP on the frozen-coefficient prediction;
 * the iterated QP (``NMPC(..., iterations=n)``, ``method="linearized"``): the prediction
   re-evaluated along the last plan, a Gauss–Newton SQP converging to the exact NMPC;
-* the exact NMPC (:class:`~nmpc_teach.controllers.full_nmpc.FullNMPC`): the nonlinear program, IPOPT;
-* do-mpc's ``MPC`` (:class:`~nmpc_teach.controllers.DoMPC`), the package a user would install for NMPC, set up as
-  its documentation does: a discrete model, ``set_objective`` on the output error,
+* the exact NMPC (:class:`~nmpc_teach.controllers.full_nmpc.FullNMPC`): the nonlinear
+  program, IPOPT;
+* do-mpc's ``MPC`` (:class:`~nmpc_teach.controllers.DoMPC`), the package a user would
+  install for NMPC, set up as its documentation does: a discrete model, ``set_objective``
+  on the output error,
   ``set_rterm`` on the input change, bounds, and the reference as a time-varying parameter.
 
 What do-mpc's formulation cannot express of the paper's problem (each measured in
@@ -38,8 +40,8 @@ from .linear_comparison import compare_controllers
 
 __all__ = ["PAPER", "FULL", "DO_MPC", "iterated", "controllers", "example1_comparison",
            "example2_comparison", "window_comparison", "table", "speed_table", "verdict_table",
-           "comparison_figure", "line_style", "IterationStudy", "iteration_study", "iteration_table",
-           "iteration_figure", "formulation_table"]
+           "comparison_figure", "line_style", "IterationStudy", "iteration_study",
+           "iteration_table", "iteration_figure", "formulation_table"]
 
 PAPER = "paper's QP"
 """The name of the paper's one QP per step (:class:`~nmpc_teach.NMPC`) in the tables."""
@@ -260,8 +262,9 @@ def line_style(name, index=0):
 
 
 @plots.styled
-def comparison_figure(runs, title, y_bounds=None, u_bounds=None, names=None, figsize=(plots.WIDTH, 5.5),
-                      unit="", u_unit="", relative_to=None, switch=None):
+def comparison_figure(runs, title, y_bounds=None, u_bounds=None, names=None,
+                      figsize=(plots.WIDTH, 5.5), unit="", u_unit="", relative_to=None,
+                      switch=None):
     """Output (top) and input (bottom) of each controller of one comparison.
 
     With ``relative_to`` (a controller's name) the figure has three panels: that
@@ -301,7 +304,8 @@ def comparison_figure(runs, title, y_bounds=None, u_bounds=None, names=None, fig
         If a name (or ``relative_to``) is not among the runs.
     """
     names = list(runs) if names is None else list(names)
-    missing = [n for n in names + ([relative_to] if relative_to is not None else []) if n not in runs]
+    missing = [n for n in names + ([relative_to] if relative_to is not None else [])
+               if n not in runs]
     if missing:
         raise KeyError(f"no runs for {missing}; the comparison has {list(runs)}")
     if relative_to is not None:
@@ -411,7 +415,8 @@ def window_comparison(steps=60, Hp=3, amplitude=1.0, iterations=3, case="input",
     ctrls = controllers(model, settings, (as_int(iterations, "iterations", minimum=1),), True,
                         do_mpc_too)
     corr = PastInformationCorrection(model, Hh=1, start=start) if correct else None
-    return compare_controllers(ge_li_lee_plant(), ctrls, lambda k: amplitude * ge_li_lee_reference(k),
+    return compare_controllers(ge_li_lee_plant(), ctrls,
+                               lambda k: amplitude * ge_li_lee_reference(k),
                                steps, GE_LI_LEE_X0, y_min=settings.y_min, y_max=settings.y_max,
                                u_min=settings.u_min, u_max=settings.u_max, start=start,
                                correction=corr)
@@ -440,11 +445,13 @@ def verdict_table(comparisons, rel=0.05):
         qp, ex = cmp.row(PAPER), cmp.row(FULL)
         viol = [np.nan_to_num(v, nan=0.0) for v in (qp.y_violation, ex.y_violation)]
         good = qp.rms_error <= (1 + rel) * ex.rms_error and viol[0] <= viol[1] + 1e-6
-        rows[example] = {"RMS error, paper's QP": qp.rms_error, "RMS error, exact NMPC": ex.rms_error,
+        rows[example] = {"RMS error, paper's QP": qp.rms_error,
+                         "RMS error, exact NMPC": ex.rms_error,
                          "RMS ratio QP / exact": qp.rms_error / ex.rms_error,
                          "y-bound violation, paper's QP": viol[0],
                          "y-bound violation, exact NMPC": viol[1],
-                         f"as good as the exact NMPC (RMS within {rel:.0%}, no larger violation)": bool(good),
+                         f"as good as the exact NMPC (RMS within {rel:.0%}, "
+                         f"no larger violation)": bool(good),
                          "paper's QP faster by [×]": ex.ms_per_step / qp.ms_per_step}
     return pd.DataFrame.from_dict(rows, orient="index")
 
@@ -494,7 +501,8 @@ def iteration_study(model, settings, x, u_prev, reference, n_max=8):
     n_max = as_int(n_max, "n_max", minimum=1)
     exact = FullNMPC(model, settings).step(x, u_prev, reference)
     if not exact.ok:
-        raise ValueError(f"the exact NMPC is not solved at this state ({exact.status}); choose another")
+        raise ValueError(f"the exact NMPC is not solved at this state ({exact.status}); "
+                         f"choose another")
     ns = np.arange(1, n_max + 1)
     errs = {}
     for method, iteration in (("paper", "paper"), ("linearized", "gauss-newton")):
@@ -603,7 +611,8 @@ def formulation_table(model, settings, n=6, seed=0):
     return pd.DataFrame([
         {"question": "max |Δu of do-mpc − Δu of the exact NMPC| with Hu = Hp (no control horizon)",
          "measured": d_free, "meaning": "the same problem: do-mpc frees every input"},
-        {"question": f"max |Δu of do-mpc − Δu of the exact NMPC| with the paper's Hu = {settings.Hu}",
+        {"question": ("max |Δu of do-mpc − Δu of the exact NMPC| "
+                      f"with the paper's Hu = {settings.Hu}"),
          "measured": d_paper, "meaning": "the control horizon changes the move"},
         {"question": f"y(k) = {y_max + 0.3:g} above the bound y ≤ {y_max:g}: do-mpc solved?",
          "measured": do_ok, "meaning": "set_nl_cons also binds the current state x(k)"},

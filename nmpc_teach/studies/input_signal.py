@@ -22,7 +22,7 @@ __all__ = ["input_roughness", "input_sign_flips", "flip_steps", "flip_mechanism"
 
 
 def input_roughness(u, start=0):
-    """The mean size of the input's moves after ``start``: mean of ``|u(k) − u(k−1)|`` over ``k > start``.
+    """The mean size of the input's moves after ``start``: mean ``|u(k) − u(k−1)|``, ``k > start``.
 
     Parameters
     ----------
@@ -130,7 +130,8 @@ def flip_mechanism(run, threshold=0.05):
         ks = k[sel]
         du = np.abs(res.du[ks]) if ks.size else np.array([])
         out[label] = {"steps": int(ks.size),
-                      "guard fired [share]": float(np.mean([j in guarded for j in ks])) if ks.size else np.nan,
+                      "guard fired [share]": (float(np.mean([j in guarded for j in ks]))
+                                              if ks.size else np.nan),
                       "mean |Δf(k) − Δf(k−1)|": float(np.nanmean(ddf[sel])) if ks.size else np.nan,
                       "mean |Δg|": float(np.nanmean(np.abs(dg[sel]))) if ks.size else np.nan,
                       "mean |Δu|": float(np.mean(du)) if ks.size else np.nan}
@@ -154,7 +155,7 @@ def mechanism_table(mechanism):
 
 @plots.styled
 def input_zoom_figure(runs, window, bound=0.5, title="Fig. 5b: the input, zoomed"):
-    """The input of several runs over a window of steps (each run in its own colour, the bound dashed).
+    """The input of several runs over a window of steps (one colour per run, the bound dashed).
 
     Parameters
     ----------

@@ -93,7 +93,8 @@ def move_agreement(model, settings, ftol=1e-10, n=8, seed=0, scale=0.5):
     ------
     ValueError
         If ``n`` is not an integer ≥ 1 or ``scale`` not a finite number ≥ 0 (and as
-        :class:`~nmpc_teach.controllers.linear_mpc.LinearMPC` for ``model``, ``settings`` and ``ftol``).
+        :class:`~nmpc_teach.controllers.linear_mpc.LinearMPC` for ``model``, ``settings``
+        and ``ftol``).
     """
     n = as_int(n, "n", minimum=1)
     scale = as_real(scale, "scale", minimum=0.0)
@@ -331,7 +332,8 @@ def compare_controllers(plant, controllers, reference, steps, x0, u0=0.0, y_min=
         :func:`nmpc_teach.simulate` for the rest.
     """
     if not isinstance(controllers, dict) or not controllers:
-        raise ValueError(f"controllers must be a non-empty dict name -> controller, got {controllers!r}")
+        raise ValueError("controllers must be a non-empty dict name -> controller, "
+                         f"got {controllers!r}")
     for name, ctrl in controllers.items():
         check_controller(ctrl, f"controllers[{name!r}]")
     steps = as_int(steps, "steps", minimum=1)
@@ -369,8 +371,8 @@ def _controllers(model, settings, x_op, u_op, ftol):
     }
 
 
-def example1_comparison(steps, theta0=2.0, amplitude=4.0, Hp=20, Hu=2, Q=1000.0, R=100.0, ftol=1e-10,
-                        progress=False):
+def example1_comparison(steps, theta0=2.0, amplitude=4.0, Hp=20, Hu=2, Q=1000.0, R=100.0,
+                        ftol=1e-10, progress=False):
     """Example 1 at large angles: NMPC against the linear MPC at the origin and at ``theta0``.
 
     The robot (14) (``ts = 0.01``) is the plant and the prediction model (full-state
@@ -381,8 +383,8 @@ def example1_comparison(steps, theta0=2.0, amplitude=4.0, Hp=20, Hu=2, Q=1000.0,
 
     ``Hp = 20`` replaces the paper's ``Hp = 3``: at ``Hp = 3`` the input reaches the link only
     through ``ts³ c5 c10`` and the unconstrained loop's spectral radius is 0.99997 (see
-    :func:`~nmpc_teach.studies.example1.closed_loop_spectral_radius`), so nobody tracks anything in a
-    short run. The weights are the paper's.
+    :func:`~nmpc_teach.studies.example1.closed_loop_spectral_radius`), so nobody tracks
+    anything in a short run. The weights are the paper's.
 
     Parameters
     ----------
@@ -688,7 +690,8 @@ def run_window(y_op=0.5, amplitude=1.0, k0=30, Hp=3, Hu=2, bounds=True, steps=WI
     x0, u0 = ctl.linear_mpc.operating_point(model, ref(0), x_guess=[0.0, ref(0)])
     x_op, u_op = ctl.linear_mpc.operating_point(model, y_op, x_guess=[0.0, y_op])
     runs, ms = [], []
-    for ctrl in (NMPC(model, settings), ctl.LinearMPC(model, settings, x_op=x_op, u_op=u_op, ftol=ftol)):
+    for ctrl in (NMPC(model, settings),
+                 ctl.LinearMPC(model, settings, x_op=x_op, u_op=u_op, ftol=ftol)):
         timed = Timed(ctrl)
         runs.append(simulate(model, timed, ref, steps, x0, u0))
         ms.append(timed.ms_per_step)

@@ -268,10 +268,12 @@ def tank_metrics(run):
     wrong_way = np.max(np.clip(-(run.y - start) * np.where(rise == 0, 1, rise), 0, None), axis=0)
     settled = np.all(err[-max(1, len(err) // 10):] < 0.05, axis=0)
     return {"controller": run.label, "setting": run.setting,
-            "IAE h1 (cm·s)": float(err[:, 0].sum() * qt.TS), "IAE h2 (cm·s)": float(err[:, 1].sum() * qt.TS),
+            "IAE h1 (cm·s)": float(err[:, 0].sum() * qt.TS),
+            "IAE h2 (cm·s)": float(err[:, 1].sum() * qt.TS),
             "final |e| (cm)": float(err[-1].max()), "settled": bool(np.all(settled)),
             "wrong-way h1, h2 (cm)": f"{wrong_way[0]:.2f}, {wrong_way[1]:.2f}",
-            "pump at bound (steps)": int(np.sum(np.any((run.u <= u_lo + 1e-6) | (run.u >= u_hi - 1e-6),
+            "pump at bound (steps)": int(np.sum(np.any((run.u <= u_lo + 1e-6)
+                                                       | (run.u >= u_hi - 1e-6),
                                                        axis=1))),
             "level bound violated (cm)": _violation(y, y_lo, y_hi),
             "failed steps": sum(st not in ("optimal", "plan") for st in run.statuses),
@@ -339,7 +341,8 @@ def tank_figure(runs, title="Quadruple tank: level step"):
         au.step(r.t[:-1], r.u[:, 1], "--", where="post", color=f"C{i}", label=f"v2, {r.label}")
     r0 = runs[0]
     for j in range(2):
-        ay.plot(r0.t[1:], r0.reference[:, j], **plots.REFERENCE, label="reference" if j == 0 else None)
+        ay.plot(r0.t[1:], r0.reference[:, j], **plots.REFERENCE,
+                label="reference" if j == 0 else None)
     s = r0.settings
     for b in np.unique(np.r_[np.broadcast_to(s.u_min, 2), np.broadcast_to(s.u_max, 2)]):
         if np.isfinite(b):
@@ -373,11 +376,14 @@ def what_you_should_see_tank(table, runs=None):
         lines.append(f"{setting}: smallest IAE h1 + h2: {iae.idxmin()}")
         for k in t.index:
             failed = int(t.loc[k, "failed steps"])
-            lines.append(f"    {k}: IAE {iae[k]:.1f} cm·s, {t.loc[k, 'ms per step']:.1f} ms per step"
+            lines.append(f"    {k}: IAE {iae[k]:.1f} cm·s, "
+                         f"{t.loc[k, 'ms per step']:.1f} ms per step"
                          + (f", {failed} failed steps (input held)" if failed else ""))
-            run = next((r for r in (runs or {}).values() if r.label == k and r.setting == setting), None)
+            run = next((r for r in (runs or {}).values()
+                        if r.label == k and r.setting == setting), None)
             if failed and run is not None:
-                bad = collections.Counter(st for st in run.statuses if st not in ("optimal", "plan"))
+                bad = collections.Counter(st for st in run.statuses
+                                          if st not in ("optimal", "plan"))
                 lines.append("        the solver's status there: "
                              + ", ".join(f"{st[:40]} ({n}×)" for st, n in bad.most_common(2)))
     return lines
@@ -397,7 +403,8 @@ def what_you_should_see_sweep(points):
     """
     below = [pt for pt in points if pt.total < 1]
     above = [pt for pt in points if pt.total > 1]
-    iae = {pt.total: sum(tank_metrics(pt.run)[k] for k in ("IAE h1 (cm·s)", "IAE h2 (cm·s)")) for pt in points}
+    iae = {pt.total: sum(tank_metrics(pt.run)[k] for k in ("IAE h1 (cm·s)", "IAE h2 (cm·s)"))
+           for pt in points}
     lines = [f"zero > 0 at every γ1 + γ2 < 1: {all(pt.zero > 0 for pt in below)}; "
              f"zero < 0 at every γ1 + γ2 > 1: {all(pt.zero < 0 for pt in above)}",
              f"relative gain < 0 below 1: {all(pt.relative_gain < 0 for pt in below)}; "
@@ -519,8 +526,10 @@ def gamma_table(points):
         rows.append({"γ1 + γ2": pt.total, "γ1, γ2": f"{pt.gamma[0]:.2f}, {pt.gamma[1]:.2f}",
                      "zero (1/s)": pt.zero, "phase": "non-minimum" if pt.zero > 0 else "minimum",
                      "relative gain λ": pt.relative_gain, "IAE h1 (cm·s)": m["IAE h1 (cm·s)"],
-                     "IAE h2 (cm·s)": m["IAE h2 (cm·s)"], "wrong-way h1, h2 (cm)": m["wrong-way h1, h2 (cm)"],
-                     "pump at bound (steps)": m["pump at bound (steps)"], "final |e| (cm)": m["final |e| (cm)"]})
+                     "IAE h2 (cm·s)": m["IAE h2 (cm·s)"],
+                     "wrong-way h1, h2 (cm)": m["wrong-way h1, h2 (cm)"],
+                     "pump at bound (steps)": m["pump at bound (steps)"],
+                     "final |e| (cm)": m["final |e| (cm)"]})
     return pd.DataFrame(rows).set_index("γ1 + γ2")
 
 
@@ -552,7 +561,8 @@ def gamma_figure(points, highlight=None):
     zer = np.array([pt.zero for pt in points])
     az.plot(tot, zer, "o-", color="C0", label="largest zero of the linearisation")
     if highlight is not None:
-        az.plot(tot[highlight], zer[highlight], "o", ms=10, mfc="none", color="C1", label="selected")
+        az.plot(tot[highlight], zer[highlight], "o", ms=10, mfc="none", color="C1",
+                label="selected")
     az.axhline(0, color="0.6", lw=0.8, label="zero = 0 (the imaginary axis)")
     az.axvline(1, **plots.BOUND, label="γ1 + γ2 = 1")
     az.set(xlabel="γ1 + γ2", ylabel="zero (1/s)")

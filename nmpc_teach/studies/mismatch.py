@@ -120,10 +120,12 @@ def mismatch_study(plants=None, cases=("unconstrained", "output"), steps=1500, s
     """
     plants = STUDY_PLANTS if plants is None else plants
     if not isinstance(plants, dict) or not plants:
-        raise ValueError(f"plants must be a non-empty dict label -> ge_li_lee_plant keywords, got {plants!r}")
+        raise ValueError("plants must be a non-empty dict label -> ge_li_lee_plant keywords, "
+                         f"got {plants!r}")
     for label, kw in plants.items():
         if not isinstance(kw, dict):
-            raise ValueError(f"plants[{label!r}] must be a dict of ge_li_lee_plant keywords, got {kw!r}")
+            raise ValueError(f"plants[{label!r}] must be a dict of ge_li_lee_plant keywords, "
+                             f"got {kw!r}")
         try:
             ge_li_lee_plant(**kw)
         except TypeError as exc:
@@ -150,7 +152,8 @@ def _check_cases(cases):
     try:
         cases = list(cases)
     except TypeError:
-        raise ValueError(f"cases must be a non-empty sequence of {tuple(CASES)}, got {cases!r}") from None
+        raise ValueError(f"cases must be a non-empty sequence of {tuple(CASES)}, "
+                         f"got {cases!r}") from None
     if not cases:
         raise ValueError(f"cases must be a non-empty sequence of {tuple(CASES)}, got {cases!r}")
     for case in cases:
@@ -206,7 +209,8 @@ def horizon_study(plant=None, case="unconstrained", Hhs=(1, 2, 5, 20), steps=150
     for key, run in runs.items():
         if getattr(run, "start", start) != start or len(run.result.y) != steps:
             raise ValueError(f"runs[{key!r}] is a run of {len(run.result.y)} steps from "
-                             f"k={getattr(run, 'start', None)}, not of steps={steps} from start={start}")
+                             f"k={getattr(run, 'start', None)}, "
+                             f"not of steps={steps} from start={start}")
     rows = []
     for Hh in tqdm(Hhs, desc=f"H_h study ({case})", disable=not progress, leave=False):
         todo = [b for b in (False, True) if not runs.get((Hh, b))]
@@ -295,7 +299,8 @@ def helps_summary(rows):
         if case == "output":
             lower = [r.plant for r in mine if r.viol_with < r.viol_without]
             other = [r.plant for r in mine if not r.viol_with < r.viol_without]
-            out.append(_wrapped(f"{case}, largest y-violation: lower with correction: {_names(lower)}; "
+            out.append(_wrapped(f"{case}, largest y-violation: lower with correction: "
+                                f"{_names(lower)}; "
                                 f"not lower: {_names(other)}"))
         else:
             helps = [r.plant for r in mine if r.rms_ratio < 1]
@@ -318,8 +323,9 @@ def horizon_summary(studies):
     -------
     list of str
         One entry per plant: the RMS error after the switch-on with ``H_h = 1``, the
-        variants with a lower and with a higher one (each with its RMS error), and the range of guard firings of the
-        full fits with ``H_h ≥ 2`` (wrapped to lines of at most 100 characters).
+        variants with a lower and with a higher one (each with its RMS error), and the
+        range of guard firings of the full fits with ``H_h ≥ 2`` (wrapped to lines of at most
+        100 characters).
 
     Raises
     ------
@@ -330,7 +336,8 @@ def horizon_summary(studies):
     for label, rows in studies.items():
         base = next((r for r in rows if r.Hh == 1 and not r.bias_only), None)
         if base is None:
-            raise ValueError(f"the rows of {label!r} have no Hh = 1 without bias-only to compare with")
+            raise ValueError(f"the rows of {label!r} have no Hh = 1 without bias-only "
+                             f"to compare with")
         ref = base.metrics["rms_after"]
         name = lambda r: (f"Hh={r.Hh}" + (" bias-only" if r.bias_only else "")   # noqa: E731
                           + f" {r.metrics['rms_after']:.3g}")
@@ -338,7 +345,8 @@ def horizon_summary(studies):
         better = [name(r) for r in others if r.metrics["rms_after"] < ref]
         worse = [name(r) for r in others if not r.metrics["rms_after"] < ref]
         guards = [r.metrics["guarded"] for r in rows if r.Hh >= 2 and not r.bias_only]
-        fired = (f"; guard firings with Hh ≥ 2: {min(guards)} to {max(guards)} steps" if guards else "")
+        fired = (f"; guard firings with Hh ≥ 2: {min(guards)} to {max(guards)} steps"
+                 if guards else "")
         out.append(_wrapped(f"{label}: RMS after the switch-on with Hh=1 {ref:.3g}; lower: "
                             f"{_names(better)}; higher: {_names(worse)}{fired}"))
     return out

@@ -24,17 +24,18 @@ from ..correction import PastInformationCorrection
 from ..disturbance import DisturbanceEstimator, filtered_error_ratio, helping_band, offset_free_rank
 from ..models import LinearModel
 from ..settings import MPCSettings
-from ..examples.ge_li_lee import (CASES, GE_LI_LEE_X0, ge_li_lee_model, ge_li_lee_plant, ge_li_lee_reference,
-                                  ge_li_lee_settings)
+from ..examples.ge_li_lee import (CASES, GE_LI_LEE_X0, ge_li_lee_model, ge_li_lee_plant,
+                                  ge_li_lee_reference, ge_li_lee_settings)
 from ..simulation import SimulationResult, simulate
 from . import plots
 from .engine import check_engine, run_tasks
 from .ensemble import Ensemble, ensemble_members
 
-__all__ = ["CORRECTIONS", "KALMAN_COVARIANCES", "make_correction", "CorrectionRun", "correction_run",
-           "roughness", "correction_metrics", "correction_table", "prediction_error_ratio", "frequency_sweep",
-           "filtered_rows", "frequency_figure", "correction_figure", "draw_corrections", "OFFSET_PLANTS",
-           "offset_study", "CORRECTION_CLAIMS", "corrections_member", "corrections_ensemble",
+__all__ = ["CORRECTIONS", "KALMAN_COVARIANCES", "make_correction", "CorrectionRun",
+           "correction_run", "roughness", "correction_metrics", "correction_table",
+           "prediction_error_ratio", "frequency_sweep", "filtered_rows", "frequency_figure",
+           "correction_figure", "draw_corrections", "OFFSET_PLANTS", "offset_study",
+           "CORRECTION_CLAIMS", "corrections_member", "corrections_ensemble",
            "corrections_ensemble_table"]
 
 
@@ -156,8 +157,8 @@ def correction_run(label, plant=None, case="unconstrained", steps=1000, start=50
     model = ge_li_lee_model()
     plant = ge_li_lee_plant() if plant is None else plant
     corr = make_correction(label, model, start)
-    res = simulate(plant, NMPC(model, ge_li_lee_settings(case)), ge_li_lee_reference, steps, GE_LI_LEE_X0,
-                   observer=getattr(corr, "observer", None), correction=corr)
+    res = simulate(plant, NMPC(model, ge_li_lee_settings(case)), ge_li_lee_reference, steps,
+                   GE_LI_LEE_X0, observer=getattr(corr, "observer", None), correction=corr)
     return CorrectionRun(label, case, res, corr, start)
 
 
@@ -295,15 +296,20 @@ def frequency_sweep(omegas=(0.05, 0.5, 1.5, np.pi), gains=(1.0, 0.3), steps=600,
             run = correction_run(label, plant, "unconstrained", steps, start)
             rms = run.result.rms_error(start + 1)
             rows.append({"ω [rad/step]": w, "correction": label, "gain α": float(a),
-                         "measured ratio": prediction_error_ratio(run), "theory ρ_α(ω)": filtered_error_ratio(w, a),
-                         "closed-loop RMS / none": rms / rms0, "ω* = arccos(1 − α/2)": helping_band(a),
-                         "theory: helps": bool(w < helping_band(a)), "run: helps": bool(rms < rms0)})
+                         "measured ratio": prediction_error_ratio(run),
+                         "theory ρ_α(ω)": filtered_error_ratio(w, a),
+                         "closed-loop RMS / none": rms / rms0,
+                         "ω* = arccos(1 − α/2)": helping_band(a),
+                         "theory: helps": bool(w < helping_band(a)),
+                         "run: helps": bool(rms < rms0)})
         for label in sections:
             run = correction_run(label, plant, "unconstrained", steps, start)
             rms = run.result.rms_error(start + 1)
-            rows.append({"ω [rad/step]": w, "correction": label, "gain α": np.nan, "measured ratio": np.nan,
+            rows.append({"ω [rad/step]": w, "correction": label, "gain α": np.nan,
+                         "measured ratio": np.nan,
                          "theory ρ_α(ω)": np.nan, "closed-loop RMS / none": rms / rms0,
-                         "ω* = arccos(1 − α/2)": np.nan, "theory: helps": np.nan, "run: helps": bool(rms < rms0)})
+                         "ω* = arccos(1 − α/2)": np.nan, "theory: helps": np.nan,
+                         "run: helps": bool(rms < rms0)})
     return pd.DataFrame(rows)
 
 
@@ -346,7 +352,8 @@ def frequency_figure(sweep, figsize=(plots.WIDTH, 4.0)):
     ax.axhline(1.0, **plots.BOUND, label="no correction (ratio 1)")
     ax.set_xlabel(r"frequency $\omega$ of the mismatch [rad per sample]")
     ax.set_ylabel("prediction error / uncorrected")
-    ax.set_title(r"filtered estimate: $\rho_\alpha(\omega) = 2\sin(\omega/2)\,/\,|e^{i\omega} - (1-\alpha)|$")
+    ax.set_title(r"filtered estimate: $\rho_\alpha(\omega) = "
+                 r"2\sin(\omega/2)\,/\,|e^{i\omega} - (1-\alpha)|$")
     plots.legend_outside(ax)
     return fig
 
@@ -382,7 +389,8 @@ def draw_corrections(axes, runs):
     """
     ay, au = axes
     k = np.arange(runs[0].result.y.size)
-    colours = [c for c in plots.COLORS if c != plots.SWITCH["color"]]   # the switch-on line's is its own
+    # the switch-on line's colour is its own
+    colours = [c for c in plots.COLORS if c != plots.SWITCH["color"]]
     for j, run in enumerate(runs):
         c = colours[j % len(colours)]
         ay.plot(k, run.result.y, color=c, lw=0.9, label=run.label)
@@ -468,12 +476,14 @@ def offset_study(steps=120, reference=0.7, w=(0.03, -0.05), bias=0.05, settle=20
         for dname, (plant, output) in disturbances.items():
             estimators = {"none": None,
                           "state, gain 1": DisturbanceEstimator(model, kind="state", gain=1.0),
-                          "output, gain 1 (DMC)": DisturbanceEstimator(model, kind="output", gain=1.0),
+                          "output, gain 1 (DMC)": DisturbanceEstimator(model, kind="output",
+                                                                       gain=1.0),
                           "output, Kalman": DisturbanceEstimator(model, kind="output",
                                                                  covariances=KALMAN_COVARIANCES)}
             for ename, est in estimators.items():
-                res = simulate(plant, NMPC(model, settings), np.full(steps, reference), steps, np.zeros(2),
-                               observer=getattr(est, "observer", None), correction=est, output=output)
+                res = simulate(plant, NMPC(model, settings), np.full(steps, reference), steps,
+                               np.zeros(2), observer=getattr(est, "observer", None),
+                               correction=est, output=output)
                 err = res.max_error(steps - settle, steps)
                 rows.append({"plant": pname, "disturbance": dname, "estimator": ename,
                              "rank condition": _rank_text(A, C, ename),
@@ -553,22 +563,25 @@ def corrections_ensemble(n=10, seed=0, labels=("Sec. IV, Hh=1", "offset-free, ga
     check_engine(n_jobs, client)
     labels = tuple(labels)
     if not labels or "none" in labels:
-        raise ValueError(f"labels must be one or more corrections other than 'none', got {labels!r}")
+        raise ValueError(f"labels must be one or more corrections other than 'none', "
+                         f"got {labels!r}")
     for label in labels:
         make_correction(label, ge_li_lee_model(), 1)          # an unknown label is named here
     if case not in CASES:
         raise ValueError(f"case must be one of {tuple(CASES)}, got {case!r}")
     members = ensemble_members(n, seed, steps=steps, start=start, **ranges)
-    results = run_tasks(corrections_member, [(m, labels, case) for m in members], n_jobs, client, progress,
-                        "corrections ensemble")
+    results = run_tasks(corrections_member, [(m, labels, case) for m in members], n_jobs, client,
+                        progress, "corrections ensemble")
     key = "RMS(y − r)"
     verdicts = {}
     for r in results:
         best = min(r[label][key] for label in labels)
         for label in labels:
             none, mine = r["none"][key], r[label][key]
-            verdicts.setdefault((label, CORRECTION_CLAIMS[0]), []).append((mine < none, none, mine))
-            verdicts.setdefault((label, CORRECTION_CLAIMS[1]), []).append((mine == best, best, mine))
+            verdicts.setdefault((label, CORRECTION_CLAIMS[0]), []).append(
+                (mine < none, none, mine))
+            verdicts.setdefault((label, CORRECTION_CLAIMS[1]), []).append(
+                (mine == best, best, mine))
     return Ensemble(members, verdicts)
 
 
@@ -590,6 +603,6 @@ def corrections_ensemble_table(ens):
     """
     t = ens.table().rename(columns={"controller": "correction", "median with": "median RMS(y − r)",
                                     "median without": "median, compared with"})
-    cols = ["correction", "claim", "holds in [runs]", "share", "95 % interval, low", "95 % interval, high",
-            "median RMS(y − r)", "median, compared with"]
+    cols = ["correction", "claim", "holds in [runs]", "share", "95 % interval, low",
+            "95 % interval, high", "median RMS(y − r)", "median, compared with"]
     return t[cols].set_index(["correction", "claim"])

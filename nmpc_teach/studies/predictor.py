@@ -168,7 +168,8 @@ def check_exact_horizon(model, answer, x=None, u_prev=0.2, Hp=8, Hu=2, scale=1.0
         raise AssertionError(f"Not quite: your horizon {answer} is {hint}. Follow u(k) through the "
                              "equations step by step: at which step does it first enter a "
                              "nonlinear function?")
-    return f"Correct: x(k+j) is affine in the future inputs for j <= {got} (measured up to Hp={Hp})."
+    return (f"Correct: x(k+j) is affine in the future inputs for j <= {got} "
+            f"(measured up to Hp={Hp}).")
 
 
 _SUPERSCRIPTS = str.maketrans("0123456789", "⁰¹²³⁴⁵⁶⁷⁸⁹")
@@ -526,7 +527,8 @@ def plot_prediction(ax, trace: PredictionTrace):
     ax.plot(j, np.r_[trace.y0, trace.simulated], "k-o", ms=4, label="simulated $y$")
     ax.plot(j, np.r_[trace.y0, trace.predicted], "C1--s", ms=4,
             label=rf"predicted $C\Psi + C\Omega\,\Delta U$ ({trace.method})")
-    ax.plot(j, np.r_[trace.y0, trace.nominal], ":", color="0.5", label=r"nominal $C\Psi$ ($\Delta U = 0$)")
+    ax.plot(j, np.r_[trace.y0, trace.nominal], ":", color="0.5",
+            label=r"nominal $C\Psi$ ($\Delta U = 0$)")
     ax.set_xlabel("horizon step $j$ (time $k+j$)")
     ax.set_ylabel("output $y(k+j)$")
     ax.set_title(f"{trace.model_name}: one ΔU = scale·(1, −1/2, ...)")
@@ -548,8 +550,9 @@ def plot_accuracy(ax, acc: Accuracy, method="paper"):
     jj = np.arange(1, acc.paper.size + 1)
     styles = {"paper": ("C1", "-s"), "linearized": ("C2", "-^"), "nonaffinity": ("C3", ":o")}
     for key, (col, st) in styles.items():
-        ax.semilogy(jj, np.maximum(getattr(acc, key), FLOOR), st, color=col, lw=2.5 if key == method else 1.2,
-                    ms=4, label=f"{key}: exact to j={acc.exact[key]}")
+        ax.semilogy(jj, np.maximum(getattr(acc, key), FLOOR), st, color=col,
+                    lw=2.5 if key == method else 1.2, ms=4,
+                    label=f"{key}: exact to j={acc.exact[key]}")
     ax.axhline(EXACT_TOL, color="0.6", lw=0.8, label=f"tolerance {EXACT_TOL:.0e} (exact below)")
     ax.set_ylim(FLOOR / 3, 1e2)
     ax.set_yticks(10.0 ** np.arange(-15, 1, 3))     # few ticks: drawing stays fast

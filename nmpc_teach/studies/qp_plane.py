@@ -131,7 +131,10 @@ def feasible_polygon(A, b, box):
 
 
 def available_backends():
-    """The QP backends of :class:`~nmpc_teach.NMPC` (:data:`nmpc_teach.controllers.nmpc.BACKENDS`)."""
+    """The QP backends of :class:`~nmpc_teach.NMPC`.
+
+    The tuple :data:`nmpc_teach.controllers.nmpc.BACKENDS`.
+    """
     return BACKENDS
 
 
@@ -333,7 +336,8 @@ def check_active_rows(model, settings: MPCSettings, x, u_prev, reference, answer
         parts.append("not active at the optimum: " + ", ".join(extra))
     if missing:
         kinds = ", ".join(sorted({_KINDS.get(label[0], "a bound") for label in missing}))
-        parts.append(f"{len(missing)} active row{'s' if len(missing) > 1 else ''} missing ({kinds})")
+        parts.append(f"{len(missing)} active row{'s' if len(missing) > 1 else ''} "
+                     f"missing ({kinds})")
     return not parts, "; ".join(parts)
 
 
@@ -407,7 +411,8 @@ def plot_closed_loop(result, settings: MPCSettings, title=""):
 
 
 def _bounds_label(sym, lo, hi):
-    parts = ([f"{lo:g}"] if lo is not None else []) + [sym] + ([f"{hi:g}"] if hi is not None else [])
+    parts = (([f"{lo:g}"] if lo is not None else []) + [sym]
+             + ([f"{hi:g}"] if hi is not None else []))
     return "bounds $" + r" \leq ".join(parts) + "$"
 
 
@@ -478,6 +483,7 @@ def steps_table(steps, u_prev, compare_to=None):
         if compare_to is not None:
             ref = got[compare_to][3]
             row[f"max |ΔU − ΔU {compare_to}|"] = (float(np.max(np.abs(dU - ref)))
-                                                  if dU is not None and ref is not None else float("nan"))
+                                                  if dU is not None and ref is not None
+                                                  else float("nan"))
         rows[name] = row
     return pd.DataFrame.from_dict(rows, orient="index").rename_axis("solved by")

@@ -152,15 +152,18 @@ def sensitivity(case="unconstrained", perturbation=PERTURBATION, seed=1, steps=1
         raise ValueError("plant_kw must not set perturbation or seed (they are this function's)")
     if base is None:
         base = run_example2(ge_li_lee_plant(**plant_kw), case, True, steps, start)
-    elif not isinstance(base, Example2Run) or base.result.x.shape[0] != steps + 1 or base.start != start:
-        raise ValueError(f"base must be an Example2Run of {steps} steps corrected from {start}, got "
-                         f"{type(base).__name__}" + (f" of {base.result.x.shape[0] - 1} steps from "
-                                                     f"{base.start}" if isinstance(base, Example2Run) else ""))
+    elif (not isinstance(base, Example2Run) or base.result.x.shape[0] != steps + 1
+          or base.start != start):
+        raise ValueError(f"base must be an Example2Run of {steps} steps corrected from {start}, "
+                         f"got {type(base).__name__}"
+                         + (f" of {base.result.x.shape[0] - 1} steps from {base.start}"
+                            if isinstance(base, Example2Run) else ""))
     if other is None:
-        other = run_example2(ge_li_lee_plant(**plant_kw, perturbation=perturbation, seed=seed), case, True,
-                             steps, start).result
+        other = run_example2(ge_li_lee_plant(**plant_kw, perturbation=perturbation, seed=seed),
+                             case, True, steps, start).result
     elif getattr(other, "x", np.empty((0, 0))).shape != base.result.x.shape:
-        raise ValueError(f"other must be a SimulationResult of {steps} steps, got {type(other).__name__}")
+        raise ValueError(f"other must be a SimulationResult of {steps} steps, "
+                         f"got {type(other).__name__}")
     a, b = base.result, other
     return Sensitivity(case, perturbation, int(seed), int(start), threshold,
                        np.max(np.abs(a.x - b.x), axis=1), np.abs(a.y - b.y))
@@ -185,15 +188,17 @@ def sensitivity_figure(found):
     found = list(found)
     if not found or not all(isinstance(s, Sensitivity) for s in found):
         raise ValueError("found must be a non-empty sequence of Sensitivity (sensitivity())")
-    fig, axes = plots.new_figure(figsize=(plots.WIDTH, 1.2 + 2.0 * len(found)), nrows=len(found), ncols=1,
-                                 sharex=True, sharey=True)
+    fig, axes = plots.new_figure(figsize=(plots.WIDTH, 1.2 + 2.0 * len(found)), nrows=len(found),
+                                 ncols=1, sharex=True, sharey=True)
     axes = np.atleast_1d(axes)
     for ax, s in zip(axes, found):
         k = np.arange(1, s.difference.size)             # x(0) is the same by construction
-        ax.semilogy(k, np.maximum(s.difference[1:], 1e-3 * s.perturbation), color=plots.COLORS[0], lw=1.0,
-                    label=r"$\max_i |x_i - \tilde x_i|$")
-        ax.axhline(s.perturbation, **plots.BOUND, label=f"perturbation per step ({s.perturbation:g})")
-        ax.axhline(s.threshold, color="0.35", ls=":", lw=1.0, label=f"parted: above {s.threshold:g}")
+        ax.semilogy(k, np.maximum(s.difference[1:], 1e-3 * s.perturbation), color=plots.COLORS[0],
+                    lw=1.0, label=r"$\max_i |x_i - \tilde x_i|$")
+        ax.axhline(s.perturbation, **plots.BOUND,
+                   label=f"perturbation per step ({s.perturbation:g})")
+        ax.axhline(s.threshold, color="0.35", ls=":", lw=1.0,
+                   label=f"parted: above {s.threshold:g}")
         if s.parted is not None:
             ax.axvline(s.parted, color=plots.COLORS[1], lw=1.2, label=f"parted at $k$ = {s.parted}")
         ax.axvline(s.start, **plots.SWITCH, label=f"correction on ($k$ = {s.start})")
@@ -202,6 +207,6 @@ def sensitivity_figure(found):
         plots.integer_ticks(ax, "x")
         plots.legend_outside(ax)
     axes[-1].set_xlabel("step $k$")
-    fig.suptitle(f"Example 2: the printed plant, and the same plant with {found[0].perturbation:g} added "
-                 f"to x(k+1) each step (seed {found[0].seed})")
+    fig.suptitle(f"Example 2: the printed plant, and the same plant with "
+                 f"{found[0].perturbation:g} added to x(k+1) each step (seed {found[0].seed})")
     return fig
