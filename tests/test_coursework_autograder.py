@@ -71,7 +71,7 @@ def test_the_student_version_is_the_notebook_without_solutions_or_tests(made, na
     assert [c.source for c in student.cells] == [c.source for c in stored.cells]
     text = "\n".join(c.source for c in student.cells) + json.dumps(student.metadata)
     assert "SOLUTION" not in text and "BEGIN PROMPT" not in text and "test_case(" not in text
-    assert "nmpc_teach" not in student.metadata                # no variant without a roster
+    assert "variant" not in student.metadata.get("nmpc_teach", {})   # no variant without a roster
     for ex in key.for_notebook(name):
         assert f"def test_{ex.name}" not in text, f"{ex.label}: the hidden test is in the student version"
         for var, value in ex.right.items():

@@ -346,8 +346,8 @@ def assign(path, out, key, student=None, seed=None, reqs=None):
     student_path = out / "student" / path.name
     if seed is not None:
         nb = nbformat.read(student_path, as_version=4)
-        nb.metadata["nmpc_teach"] = {"variant": {"assignment": path.stem, "student": student,
-                                                 "seed": int(seed)}}
+        nb.metadata.setdefault("nmpc_teach", {})["variant"] = {  # beside the site's card
+            "assignment": path.stem, "student": student, "seed": int(seed)}
         nbformat.write(nb, student_path)
     (zip_path,) = sorted((out / "autograder").glob("*.zip"))
     return {"student": student_path, "autograder": zip_path,
